@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+project(avsa VERSION 0.1.0 DESCRIPTION "Audio-visual selective-attention testbed" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+option(AVSA_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(AVSA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AVSA_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(AVSA_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+# Every project target gets the same warning set; third-party headers are SYSTEM includes.
+add_library(avsa_warnings INTERFACE)
+target_compile_options(avsa_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# GCC 12 reports a false -Wrestrict inside std::string's operator+ at -O2 and above
+# (GCC bug 105329, fixed in GCC 13); it would fire on ordinary string concatenation.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(avsa_warnings INTERFACE -Wno-restrict)
+endif()
+if(AVSA_WARNINGS_AS_ERRORS)
+  target_compile_options(avsa_warnings INTERFACE -Werror)
+endif()
+if(AVSA_SANITIZE)
+  target_compile_options(avsa_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                 -fno-sanitize-recover=undefined)
+  target_link_options(avsa_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(mujoco 2.2 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+set(AVSA_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
+
+add_subdirectory(robot)
+add_subdirectory(sim)
+add_subdirectory(tools)
+
+if(AVSA_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(AVSA_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,5 @@
+# Google Benchmark programs. Each prints its figure next to a baseline measured in the same run.
+add_executable(avsa_bench_render render_bench.cpp)
+target_link_libraries(avsa_bench_render PRIVATE avsa_sim mujoco::mujoco PkgConfig::OSMESA
+                                                benchmark::benchmark avsa_warnings)
+target_compile_definitions(avsa_bench_render PRIVATE AVSA_MODELS_DIR="${AVSA_MODELS_DIR}")

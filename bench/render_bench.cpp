@@ -1,0 +1,105 @@
+// Stereo pairs per second of sim::Renderer on the flute/violin scene, next to a bare MuJoCo
+// render loop (OSMesa context, mjv_updateScene, mjr_render, mjr_readPixels) of the same scene in
+// the same run. The figure is the ratio of the two rates (goal: within 10 %).
+//
+//   build/release/bench/avsa_bench_render
+#include <GL/osmesa.h>
+#include <benchmark/benchmark.h>
+#include <mujoco/mujoco.h>
+
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include "avsa/sim/renderer.hpp"
+#include "avsa/sim/world.hpp"
+
+namespace {
+
+const char* const kScene = AVSA_MODELS_DIR "/flute_violin.xml";
+
+avsa::sim::RenderQuality quality(bool shadows) {
+  avsa::sim::RenderQuality q = avsa::sim::RenderQuality::fast();
+  q.shadows = shadows;
+  return q;
+}
+
+void BM_SimRendererStereo(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0));
+  const int h = static_cast<int>(state.range(1));
+  const bool shadows = state.range(2) != 0;
+  avsa::sim::World world(kScene);
+  avsa::sim::Renderer renderer(world, quality(shadows));
+  for (auto _ : state) {
+    auto frame = renderer.renderStereo(world, w, h);
+    benchmark::DoNotOptimize(frame.left.rgb.data);
+  }
+  state.SetItemsProcessed(state.iterations());  // items = stereo pairs
+  state.SetLabel(shadows ? "shadows" : "no shadows");
+}
+
+/// The baseline: what any MuJoCo program must do to get two RGB images off-screen.
+void BM_BareMujocoStereo(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0));
+  const int h = static_cast<int>(state.range(1));
+  const bool shadows = state.range(2) != 0;
+  char error[1000] = "";
+  std::unique_ptr<mjModel, void (*)(mjModel*)> m(mj_loadXML(kScene, nullptr, error, 1000),
+                                                 mj_deleteModel);
+  if (!m) throw std::runtime_error(error);
+  m->vis.quality.offsamples = 0;
+  m->vis.quality.shadowsize = shadows ? 4096 : 1;
+  std::unique_ptr<mjData, void (*)(mjData*)> d(mj_makeData(m.get()), mj_deleteData);
+  mj_forward(m.get(), d.get());
+  OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
+  std::vector<unsigned char> fb(4 * 64 * 64);
+  OSMesaMakeCurrent(ctx, fb.data(), GL_UNSIGNED_BYTE, 64, 64);
+  mjvScene scn;
+  mjrContext con;
+  mjvOption opt;
+  mjv_defaultOption(&opt);
+  mjv_defaultScene(&scn);
+  mjr_defaultContext(&con);
+  mjv_makeScene(m.get(), &scn, 2000);
+  mjr_makeContext(m.get(), &con, mjFONTSCALE_100);
+  mjr_setBuffer(mjFB_OFFSCREEN, &con);
+  scn.flags[mjRND_SHADOW] = shadows ? 1 : 0;
+  scn.flags[mjRND_REFLECTION] = 0;
+  scn.flags[mjRND_SKYBOX] = 0;
+  std::vector<unsigned char> rgb(static_cast<std::size_t>(3 * w * h));
+  const int cams[2] = {mj_name2id(m.get(), mjOBJ_CAMERA, "left"),
+                       mj_name2id(m.get(), mjOBJ_CAMERA, "right")};
+  for (auto _ : state) {
+    for (int id : cams) {
+      mjvCamera cam;
+      mjv_defaultCamera(&cam);
+      cam.type = mjCAMERA_FIXED;
+      cam.fixedcamid = id;
+      mjv_updateScene(m.get(), d.get(), &opt, nullptr, &cam, mjCAT_ALL, &scn);
+      const mjrRect vp{0, 0, w, h};
+      mjr_render(vp, &scn, &con);
+      mjr_readPixels(rgb.data(), nullptr, vp, &con);
+      benchmark::DoNotOptimize(rgb.data());
+    }
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel(shadows ? "shadows" : "no shadows");
+  mjr_freeContext(&con);
+  mjv_freeScene(&scn);
+  OSMesaDestroyContext(ctx);
+}
+
+void sizes(benchmark::internal::Benchmark* b) {
+  for (int shadows : {0, 1}) {
+    b->Args({320, 240, shadows});
+    b->Args({640, 480, shadows});
+  }
+  b->ArgNames({"w", "h", "shadows"})->Unit(benchmark::kMillisecond)->MinTime(1.0);
+}
+
+BENCHMARK(BM_BareMujocoStereo)->Apply(sizes);
+BENCHMARK(BM_SimRendererStereo)->Apply(sizes);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,10 @@
+add_library(avsa_robot
+  src/types.cpp
+  src/frames.cpp
+  src/atomic_file.cpp
+)
+add_library(avsa::robot ALIAS avsa_robot)
+target_include_directories(avsa_robot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(avsa_robot
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE avsa_warnings)

@@ -1,0 +1,10 @@
+add_library(avsa_sim
+  src/world.cpp
+  src/renderer.cpp
+  src/sim_robot.cpp
+)
+add_library(avsa::sim ALIAS avsa_sim)
+target_include_directories(avsa_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(avsa_sim
+  PUBLIC avsa_robot
+  PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA spdlog::spdlog)

@@ -1,0 +1,15 @@
+# One test program per library target. Tests that render run headless: DISPLAY is removed from
+# their environment so that nothing can reach an X server by accident.
+function(avsa_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock
+                                        avsa_warnings)
+  target_compile_definitions(${name} PRIVATE AVSA_MODELS_DIR="${AVSA_MODELS_DIR}")
+  gtest_discover_tests(${name}
+    DISCOVERY_MODE PRE_TEST
+    PROPERTIES ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
+endfunction()
+
+add_subdirectory(robot)
+add_subdirectory(sim)

@@ -1,0 +1,15 @@
+configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/avsa/version.hpp @ONLY)
+
+add_library(avsa_tools
+  src/render_command.cpp
+  src/image_io.cpp
+)
+target_include_directories(avsa_tools
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(avsa_tools
+  PUBLIC avsa_sim avsa_robot CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgcodecs
+         opencv_imgproc spdlog::spdlog
+  PRIVATE avsa_warnings)
+
+add_executable(avsa src/main.cpp)
+target_link_libraries(avsa PRIVATE avsa_tools avsa_warnings mujoco::mujoco)

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package avsa needs (as root, through apt only), then configures and
+# builds the given CMake preset (default: release). Idempotent: when every package is already
+# installed it runs no apt command at all and prints nothing but the build's own output.
+#
+#   bash tools/setup.sh [release|debug|asan]
+set -euo pipefail
+
+preset="${1:-release}"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config clang-format
+  # simulation and rendering
+  libmujoco-dev libqhull-dev libosmesa6-dev
+  # numerics, images, signals
+  libeigen3-dev libopencv-dev libfftw3-dev libsndfile1-dev
+  # configuration, CLI, logging
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]} > 0)); then
+  if [[ $(id -u) -ne 0 ]]; then
+    echo "setup: missing Debian packages: ${missing[*]}" >&2
+    echo "setup: run this script as root (or install them with apt-get) and try again" >&2
+    exit 1
+  fi
+  echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+cd "$root"
+cmake --preset "$preset" >/dev/null
+cmake --build --preset "$preset"

@@ -1,0 +1,10 @@
+#pragma once
+// Subcommands of the avsa CLI. Each registers itself on the app; its callback throws
+// avsa::Error for bad input, which main() turns into a message and a non-zero exit.
+#include <CLI/CLI.hpp>
+
+namespace avsa::tools {
+
+void addRenderCommand(CLI::App& app);
+
+}  // namespace avsa::tools

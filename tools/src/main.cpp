@@ -1,0 +1,39 @@
+// avsa: the command-line front end of the audio-visual selective-attention testbed.
+#include <mujoco/mujoco.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "avsa/robot/error.hpp"
+#include "avsa/version.hpp"
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app("avsa: audio-visual selective attention on a simulated (or real) SIG humanoid",
+               "avsa");
+  app.set_version_flag(
+      "--version", std::string("avsa ") + avsa::kVersion + " (MuJoCo " + mj_versionString() + ")");
+  app.require_subcommand(1);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "Log debug messages");
+  app.parse_complete_callback([&verbose] {
+    if (verbose) spdlog::set_level(spdlog::level::debug);
+  });
+  avsa::tools::addRenderCommand(app);
+  spdlog::set_pattern("%^[%l]%$ %v");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const avsa::Error& e) {
+    std::fprintf(stderr, "avsa: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "avsa: internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

@@ -1,0 +1,148 @@
+// avsa render MODEL (--camera NAME | --stereo) --size WxH --out FILE.png
+#include <spdlog/spdlog.h>
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "avsa/robot/atomic_file.hpp"
+#include "avsa/robot/error.hpp"
+#include "avsa/robot/frames.hpp"
+#include "avsa/sim/renderer.hpp"
+#include "avsa/sim/world.hpp"
+#include "commands.hpp"
+#include "image_io.hpp"
+
+namespace avsa::tools {
+namespace {
+
+struct RenderOptions {
+  std::string model;
+  std::string camera;
+  bool stereo = false;
+  std::string size = "640x480";
+  std::string out;
+  std::string info;
+  std::string quality = "fast";
+  std::vector<std::string> joints;
+  double zoom = 1.0;
+};
+
+std::pair<int, int> parseSize(const std::string& text) {
+  static const std::regex re(R"((\d{1,5})x(\d{1,5}))");
+  std::smatch m;
+  if (!std::regex_match(text, m, re)) {
+    throw Error("--size '" + text + "': expected WIDTHxHEIGHT in pixels, for example 640x480");
+  }
+  return {std::stoi(m[1]), std::stoi(m[2])};
+}
+
+nlohmann::json cameraJson(const robot::CameraImage& image, const robot::ReportFrame& report) {
+  const auto& k = image.intrinsics;
+  const Eigen::Vector3d p = image.world_from_camera.translation();
+  const Eigen::Quaterniond q(image.world_from_camera.linear());
+  const Eigen::Vector3d p_report = report.fromWorldCm(p);
+  return {{"camera", image.camera},
+          {"width", k.width},
+          {"height", k.height},
+          {"fx", k.fx},
+          {"fy", k.fy},
+          {"cx", k.cx},
+          {"cy", k.cy},
+          {"zoom", image.zoom},
+          {"fovy_deg", robot::radToDeg(k.verticalFovRad())},
+          {"fovx_deg", robot::radToDeg(k.horizontalFovRad())},
+          {"position_world_m", {p.x(), p.y(), p.z()}},
+          {"orientation_world_wxyz", {q.w(), q.x(), q.y(), q.z()}},
+          {"position_report_cm", {p_report.x(), p_report.y(), p_report.z()}}};
+}
+
+void run(const RenderOptions& o) {
+  const auto [width, height] = parseSize(o.size);
+  sim::RenderQuality quality;
+  if (o.quality == "best") {
+    quality = sim::RenderQuality::best();
+  } else if (o.quality != "fast") {
+    throw Error("--quality '" + o.quality + "': expected fast or best");
+  }
+  sim::World world(o.model);
+  static const std::regex joint_re(R"(([a-z_]+)=(-?[0-9]+(\.[0-9]*)?))");
+  for (const auto& spec : o.joints) {
+    std::smatch m;
+    if (!std::regex_match(spec, m, joint_re)) {
+      throw Error("--joint '" + spec + "': expected NAME=DEGREES, for example body_yaw=30");
+    }
+    const auto joint = robot::jointFromName(m[1].str());
+    if (!joint) throw Error("--joint '" + spec + "': no joint named '" + m[1].str() + "'");
+    world.setJointTarget(*joint, robot::degToRad(std::stod(m[2])));
+  }
+  for (const auto& cam : world.cameraNames()) world.setZoom(cam, o.zoom);
+  if (!world.settle(10.0)) spdlog::warn("the robot did not settle within 10 s of simulated time");
+
+  sim::Renderer renderer(world, quality);
+  std::vector<robot::CameraImage> images;
+  if (o.stereo) {
+    auto frame = renderer.renderStereo(world, width, height);
+    images = {std::move(frame.left), std::move(frame.right)};
+  } else {
+    images.push_back(renderer.render(world, o.camera, width, height));
+  }
+  cv::Mat out;
+  if (images.size() == 2) {
+    cv::hconcat(images[0].rgb, images[1].rgb, out);
+  } else {
+    out = images[0].rgb;
+  }
+  writePngAtomically(o.out, out);
+
+  nlohmann::json info = {{"model", o.model},
+                         {"time_s", world.time()},
+                         {"layout", o.stereo ? "left|right side by side" : "single camera"},
+                         {"cameras", nlohmann::json::array()}};
+  for (const auto& image : images) {
+    info["cameras"].push_back(cameraJson(image, world.reportFrame()));
+    spdlog::info("{}: {}x{} fx = {:.2f} px, fovy = {:.2f} deg, zoom {:.2f}", image.camera, width,
+                 height, image.intrinsics.fx, robot::radToDeg(image.intrinsics.verticalFovRad()),
+                 image.zoom);
+  }
+  if (!o.info.empty()) writeFileAtomically(o.info, info.dump(2) + "\n");
+  spdlog::info("wrote {}", o.out);
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app) {
+  auto opts = std::make_shared<RenderOptions>();
+  CLI::App* cmd = app.add_subcommand("render", "Render a model's cameras off-screen to PNG");
+  cmd->add_option("MODEL", opts->model, "MJCF model file (e.g. models/flute_violin.xml)")
+      ->required();
+  auto* camera = cmd->add_option("--camera", opts->camera, "Render this camera (e.g. left)");
+  auto* stereo =
+      cmd->add_flag("--stereo", opts->stereo, "Render the left and right cameras side by side");
+  camera->excludes(stereo);
+  stereo->excludes(camera);
+  cmd->add_option("--size", opts->size, "Image size per camera, WIDTHxHEIGHT")
+      ->capture_default_str();
+  cmd->add_option("--out", opts->out, "Output PNG file (written atomically)")->required();
+  cmd->add_option("--info", opts->info,
+                  "Also write the cameras' intrinsics and poses to this JSON file");
+  cmd->add_option("--quality", opts->quality,
+                  "fast (no shadows, no multisampling) or best (4096 shadow map, 4x MSAA)")
+      ->capture_default_str();
+  cmd->add_option("--joint", opts->joints,
+                  "Pose a joint before rendering, NAME=DEGREES (repeatable), e.g. body_yaw=30");
+  cmd->add_option("--zoom", opts->zoom, "Zoom factor of every camera (1 = wide)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 100.0));
+  cmd->callback([opts, camera, stereo] {
+    if (camera->count() == 0 && stereo->count() == 0) {
+      throw Error("render: give --camera NAME or --stereo");
+    }
+    run(*opts);
+  });
+}
+
+}  // namespace avsa::tools
