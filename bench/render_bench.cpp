@@ -13,6 +13,7 @@
 
 #include "avsa/sim/renderer.hpp"
 #include "avsa/sim/world.hpp"
+#include "ratio_reporter.hpp"
 
 namespace {
 
@@ -94,7 +95,8 @@ void sizes(benchmark::internal::Benchmark* b) {
     b->Args({320, 240, shadows});
     b->Args({640, 480, shadows});
   }
-  b->ArgNames({"w", "h", "shadows"})->Unit(benchmark::kMillisecond)->MinTime(1.0);
+  // Wall time: llvmpipe renders on worker threads, so CPU time of the calling thread says little.
+  b->ArgNames({"w", "h", "shadows"})->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
 }
 
 BENCHMARK(BM_BareMujocoStereo)->Apply(sizes);
@@ -102,4 +104,6 @@ BENCHMARK(BM_SimRendererStereo)->Apply(sizes);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  return avsa::bench::runWithRatios(argc, argv, {{"BM_SimRendererStereo", "BM_BareMujocoStereo"}});
+}

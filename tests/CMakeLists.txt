@@ -13,3 +13,4 @@ endfunction()
 
 add_subdirectory(robot)
 add_subdirectory(sim)
+add_subdirectory(tools)

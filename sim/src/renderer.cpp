@@ -21,7 +21,10 @@ class OsMesaContext {
     makeCurrent();
   }
   ~OsMesaContext() {
-    if (ctx_ != nullptr) OSMesaDestroyContext(ctx_);
+    if (ctx_ == nullptr) return;
+    // Release the context first so that Mesa frees the framebuffer bound to it.
+    if (OSMesaGetCurrentContext() == ctx_) OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+    OSMesaDestroyContext(ctx_);
   }
   OsMesaContext(const OsMesaContext&) = delete;
   OsMesaContext& operator=(const OsMesaContext&) = delete;

@@ -1,10 +1,11 @@
 // avsa render MODEL (--camera NAME | --stereo) --size WxH --out FILE.png
 #include <spdlog/spdlog.h>
 
+#include <charconv>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <regex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,13 +32,26 @@ struct RenderOptions {
   double zoom = 1.0;
 };
 
+/// Parses a whole string as a number; empty if it is not one.
+template <typename T>
+std::optional<T> parseNumber(std::string_view text) {
+  T value{};
+  const auto* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || text.empty()) return std::nullopt;
+  return value;
+}
+
 std::pair<int, int> parseSize(const std::string& text) {
-  static const std::regex re(R"((\d{1,5})x(\d{1,5}))");
-  std::smatch m;
-  if (!std::regex_match(text, m, re)) {
+  const auto x = text.find('x');
+  const auto w =
+      x == std::string::npos ? std::nullopt : parseNumber<int>(std::string_view(text).substr(0, x));
+  const auto h = x == std::string::npos ? std::nullopt
+                                        : parseNumber<int>(std::string_view(text).substr(x + 1));
+  if (!w || !h || *w < 1 || *h < 1) {
     throw Error("--size '" + text + "': expected WIDTHxHEIGHT in pixels, for example 640x480");
   }
-  return {std::stoi(m[1]), std::stoi(m[2])};
+  return {*w, *h};
 }
 
 nlohmann::json cameraJson(const robot::CameraImage& image, const robot::ReportFrame& report) {
@@ -69,15 +83,18 @@ void run(const RenderOptions& o) {
     throw Error("--quality '" + o.quality + "': expected fast or best");
   }
   sim::World world(o.model);
-  static const std::regex joint_re(R"(([a-z_]+)=(-?[0-9]+(\.[0-9]*)?))");
   for (const auto& spec : o.joints) {
-    std::smatch m;
-    if (!std::regex_match(spec, m, joint_re)) {
+    const auto eq = spec.find('=');
+    const auto degrees = eq == std::string::npos
+                             ? std::nullopt
+                             : parseNumber<double>(std::string_view(spec).substr(eq + 1));
+    if (!degrees) {
       throw Error("--joint '" + spec + "': expected NAME=DEGREES, for example body_yaw=30");
     }
-    const auto joint = robot::jointFromName(m[1].str());
-    if (!joint) throw Error("--joint '" + spec + "': no joint named '" + m[1].str() + "'");
-    world.setJointTarget(*joint, robot::degToRad(std::stod(m[2])));
+    const std::string name = spec.substr(0, eq);
+    const auto joint = robot::jointFromName(name);
+    if (!joint) throw Error("--joint '" + spec + "': no joint named '" + name + "'");
+    world.setJointTarget(*joint, robot::degToRad(*degrees));
   }
   for (const auto& cam : world.cameraNames()) world.setZoom(cam, o.zoom);
   if (!world.settle(10.0)) spdlog::warn("the robot did not settle within 10 s of simulated time");

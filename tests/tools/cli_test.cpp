@@ -1,0 +1,95 @@
+// End-to-end checks of the avsa executable: exit codes, error messages, files written.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+using testing::HasSubstr;
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Result runAvsa(const std::string& args) {
+  const std::string cmd = std::string(AVSA_CLI) + " " + args + " 2>&1";
+  Result r;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(cmd.c_str(), "r"), ::pclose);
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe.get()) != nullptr) r.output += buf.data();
+  const int raw = ::pclose(pipe.release());
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+fs::path tempDir() {
+  const fs::path d = fs::temp_directory_path() / ("avsa_cli_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+const std::string kScene = AVSA_MODELS_DIR "/flute_violin.xml";
+
+TEST(Cli, VersionNamesTheProjectAndMujoco) {
+  const auto r = runAvsa("--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("avsa "));
+  EXPECT_THAT(r.output, HasSubstr("MuJoCo 2.2.2"));
+}
+
+TEST(Cli, RenderStereoWritesBothCamerasSideBySideAndTheirIntrinsics) {
+  const fs::path dir = tempDir();
+  const auto r =
+      runAvsa("render " + kScene + " --stereo --size 320x240 --out " + (dir / "s.png").string() +
+              " --info " + (dir / "s.json").string() + " --zoom 2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const cv::Mat png = cv::imread((dir / "s.png").string());
+  EXPECT_EQ(png.cols, 640);
+  EXPECT_EQ(png.rows, 240);
+  std::ifstream in(dir / "s.json");
+  const auto info = nlohmann::json::parse(in);
+  ASSERT_EQ(info["cameras"].size(), 2u);
+  // fx at zoom 2: twice the wide focal length (120 / tan(17 deg)).
+  EXPECT_NEAR(info["cameras"][0]["fx"].get<double>(), 2.0 * 120.0 / std::tan(17.0 * M_PI / 180.0),
+              1e-6);
+  // The left camera sits 3.25 cm left of the report origin (report x is to the right).
+  EXPECT_NEAR(info["cameras"][0]["position_report_cm"][0].get<double>(), -3.25, 1e-6);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, BadInputGivesOneClearLineAndANonZeroExit) {
+  const fs::path dir = tempDir();
+  const std::string out = " --out " + (dir / "x.png").string();
+  struct Case {
+    std::string args;
+    std::string message;
+  };
+  const Case cases[] = {
+      {"render /nonexistent.xml --stereo" + out, "/nonexistent.xml: model file not found"},
+      {"render " + kScene + " --camera middle" + out, "no camera named 'middle'"},
+      {"render " + kScene + " --stereo --size 64" + out, "--size '64'"},
+      {"render " + kScene + " --stereo --joint elbow=3" + out, "no joint named 'elbow'"},
+      {"render " + kScene + " --stereo --joint body_yaw=left" + out, "expected NAME=DEGREES"},
+      {"render " + kScene + out, "give --camera NAME or --stereo"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.args);
+    const auto r = runAvsa(c.args);
+    EXPECT_NE(r.status, 0);
+    EXPECT_THAT(r.output, HasSubstr(c.message));
+  }
+  EXPECT_FALSE(fs::exists(dir / "x.png"));  // nothing written on failure
+  fs::remove_all(dir);
+}
+
+}  // namespace
