@@ -2,9 +2,12 @@ add_library(avsa_sim
   src/world.cpp
   src/renderer.cpp
   src/sim_robot.cpp
+  src/acoustics.cpp
+  src/head_filters.cpp
 )
 add_library(avsa::sim ALIAS avsa_sim)
 target_include_directories(avsa_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_sim
   PUBLIC avsa_robot
-  PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA spdlog::spdlog)
+  PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA PkgConfig::FFTW3 PkgConfig::SNDFILE
+          spdlog::spdlog)

@@ -220,6 +220,10 @@ double World::jointVelocity(Joint j) const {
   return data_->qvel[servos_[robot::index(j)].dof_adr];
 }
 
+Eigen::Vector3d World::jointAnchor(Joint j) const {
+  return Eigen::Vector3d(data_->xanchor + 3 * servos_[robot::index(j)].joint_id);
+}
+
 robot::JointState World::jointState() const {
   robot::JointState s;
   s.t = time();

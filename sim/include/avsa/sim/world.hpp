@@ -70,6 +70,8 @@ class World {
   void command(const robot::GazeCommand& cmd);
   [[nodiscard]] double jointPosition(robot::Joint j) const;
   [[nodiscard]] double jointVelocity(robot::Joint j) const;
+  /// World position of a joint's axis anchor (where its motor sits).
+  [[nodiscard]] Eigen::Vector3d jointAnchor(robot::Joint j) const;
   [[nodiscard]] robot::JointState jointState() const;
   /// Any joint moving faster than the model's moving threshold, a servo still slewing, or a
   /// zoom still changing.

@@ -1,0 +1,44 @@
+#pragma once
+// The rigid-sphere head (Rayleigh; Duda & Martens 1998, "Range dependence of the response of a
+// spherical head model", JASA 104(5)): the sound pressure on the surface of a rigid sphere of
+// radius a for a plane wave, relative to the free-field pressure at the sphere's centre.
+// Shared by the acoustic simulator (sim/) and audition (perception/audio/), which corrects the
+// auditory epipolar geometry for the head.
+#include <complex>
+
+namespace avsa::robot {
+
+class SphereHead {
+ public:
+  /// radius in metres, speed of sound in m/s.
+  SphereHead(double radius_m, double speed_of_sound_m_s);
+
+  /// Transfer function at frequency f (Hz) for a point on the surface whose outward normal makes
+  /// the angle `incidence_rad` (0..pi) with the direction toward the source. DSP sign
+  /// convention: a delay tau is exp(-i 2 pi f tau). H(0) = 1.
+  [[nodiscard]] std::complex<double> response(double f_hz, double incidence_rad) const;
+
+  /// Phase delay of the surface point relative to the centre, seconds: -arg(H) / omega
+  /// (negative on the lit side, where sound arrives before it reaches the centre).
+  [[nodiscard]] double phaseDelay(double f_hz, double incidence_rad) const;
+
+  /// Interaural phase delay (seconds) between two antipodal ears for a source at `azimuth_rad`
+  /// from the median plane toward the right ear (positive = source on the right, the left ear
+  /// hears it later): phaseDelay(left) - phaseDelay(right).
+  [[nodiscard]] double interauralPhaseDelay(double f_hz, double azimuth_rad) const;
+  /// Interaural level difference, dB, right minus left, same azimuth convention.
+  [[nodiscard]] double interauralLevelDifferenceDb(double f_hz, double azimuth_rad) const;
+
+  /// Woodworth's frequency-independent arrival time relative to the centre (seconds):
+  /// -(a/c) cos(theta) on the lit side, (a/c)(theta - pi/2) in the shadow.
+  [[nodiscard]] double woodworthDelay(double incidence_rad) const;
+
+  [[nodiscard]] double radius() const { return a_; }
+  [[nodiscard]] double speedOfSound() const { return c_; }
+
+ private:
+  double a_;
+  double c_;
+};
+
+}  // namespace avsa::robot

@@ -1,0 +1,143 @@
+#pragma once
+// Synthetic acoustics of the simulated scene: sound sources attached to bodies, propagation to
+// the robot's four microphones (delay, 1/r, rigid-sphere head, head cover), motor noise, stopper
+// bursts, an optional shoebox room and microphone self-noise (DESIGN.md section 5;
+// docs/acoustics.md documents the models and their measured accuracy).
+//
+// Lockstep use: after each World step call capture(world, hits); render(frames) then produces
+// the next `frames` samples. Geometry between snapshots is interpolated linearly on a 1 ms
+// control grid aligned to the session's sample clock, so the samples do not depend on how the
+// output is cut into blocks as long as the snapshots cover the rendered span (after the last
+// snapshot the geometry is held).
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <span>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "avsa/robot/types.hpp"
+#include "avsa/sim/world.hpp"
+
+namespace avsa::sim {
+
+/// A harmonic tone: partial h (1-based) has frequency h f0 (1 + vibrato) and relative amplitude
+/// harmonic_amplitudes[h - 1]; partials at or above 20 kHz are dropped.
+struct HarmonicTone {
+  double f0_hz = 440.0;
+  std::vector<double> harmonic_amplitudes = {1.0};
+  double vibrato_depth = 0.0;  ///< relative frequency deviation, e.g. 0.005 = +-0.5 %
+  double vibrato_rate_hz = 5.0;
+
+  /// Flute-like 525 Hz (Sect. 8.1): strong fundamental, few weak harmonics.
+  static HarmonicTone flute();
+  /// Violin-like 262 Hz (Sect. 8.1): rich harmonic series falling off as 1/h.
+  static HarmonicTone violin();
+};
+
+/// A mono (or mixed-down) 48 kHz WAV file, read with libsndfile.
+struct WavSignal {
+  std::filesystem::path path;
+  bool loop = true;
+};
+
+struct NoiseSignal {
+  enum class Color { kWhite, kPink };
+  Color color = Color::kWhite;
+};
+
+using SourceSignal = std::variant<HarmonicTone, WavSignal, NoiseSignal>;
+
+/// A sound source attached to a scene body. Its level is the RMS free-field sound pressure level
+/// at 1 m (dB SPL); AcousticConfig::full_scale_db_spl maps it to dBFS.
+struct SoundSource {
+  std::string name;
+  std::string body;
+  SourceSignal signal = HarmonicTone{};
+  double level_db_spl = 80.0;
+  double start_s = 0.0;  ///< plays from start_s to stop_s (scheduled on/off can be added)
+  double stop_s = std::numeric_limits<double>::infinity();
+  double attack_s = 0.02;   ///< raised-cosine onset ramp
+  double release_s = 0.05;  ///< raised-cosine offset ramp
+};
+
+enum class HeadModel { kNone, kSphere };
+
+/// A shoebox room (axis-aligned, world frame) for image sources.
+struct RoomConfig {
+  bool enabled = false;
+  Eigen::Vector3d min_corner{-4.0, -3.5, 0.0};
+  Eigen::Vector3d max_corner{3.5, 3.5, 3.0};
+  int max_order = 3;
+  /// Energy absorption per wall: -x, +x, -y, +y, floor (-z), ceiling (+z).
+  std::array<double, 6> absorption{0.3, 0.3, 0.3, 0.3, 0.3, 0.3};
+};
+
+struct MotorNoiseConfig {
+  bool enabled = true;
+  /// RMS level (dB SPL) at 0.1 m from a motor running at its joint's speed limit; scales with
+  /// speed (20 log10 of speed / limit) and is zero while the joint is still.
+  std::array<double, robot::kJointCount> level_db_spl{78, 72, 72, 68, 62, 62, 62, 62};
+  double tone_hz_per_rad_s = 1200.0;  ///< tone fundamental per joint speed (gear x commutation)
+  double tone_power_fraction = 0.3;   ///< share of the motor's power in its tones
+  double broadband_center_hz = 2500.0;
+  double burst_level_db_spl = 90.0;  ///< stopper burst RMS at 0.1 m for a hit at the speed limit
+  double burst_decay_s = 0.006;
+};
+
+struct AcousticConfig {
+  double speed_of_sound = 340.0;
+  HeadModel head = HeadModel::kSphere;
+  /// Cover transmission loss TL(f) = cover_tl_db + 10 log10(1 + (f / cover_tl_corner_hz)^2):
+  /// flat below the corner, mass-law-like 6 dB/octave above it.
+  double cover_tl_db = 15.0;
+  double cover_tl_corner_hz = 2000.0;
+  double full_scale_db_spl = 100.0;  ///< RMS level that maps to 0 dBFS RMS
+  double self_noise_dbfs = -60.0;    ///< RMS, independent per channel; -inf disables
+  std::uint64_t seed = 1;
+  MotorNoiseConfig motors;
+  RoomConfig room;
+
+  /// Expected cover transmission loss (dB) at f.
+  [[nodiscard]] double coverLossDb(double f_hz) const;
+};
+
+class AcousticPropagator {
+ public:
+  /// Validates the configuration against `world` (bodies, microphone sites, head) and loads
+  /// WAV files. Throws avsa::Error naming the source and field on bad input.
+  AcousticPropagator(const World& world, AcousticConfig config, std::vector<SoundSource> sources);
+  ~AcousticPropagator();
+  AcousticPropagator(AcousticPropagator&&) noexcept;
+  AcousticPropagator& operator=(AcousticPropagator&&) noexcept;
+
+  /// Records the geometry (sources, microphones, motors) and joint speeds at world.time(), and
+  /// the stopper hits since the previous capture.
+  void capture(const World& world, std::span<const StopperHit> hits = {});
+  /// The next `frames` samples of the four channels.
+  robot::AudioBlock render(std::size_t frames);
+
+  /// Switches a source on or off at time t (seconds; not before the next unrendered sample).
+  void setSourceActive(std::string_view name, bool active, double t);
+
+  [[nodiscard]] std::int64_t nextSample() const;
+  [[nodiscard]] const AcousticConfig& config() const;
+  [[nodiscard]] const std::vector<SoundSource>& sources() const;
+  /// Samples clipped at +-1 so far (each channel counted).
+  [[nodiscard]] std::int64_t clippedSamples() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Converts dB SPL to a linear RMS amplitude in full-scale units.
+[[nodiscard]] double splToAmplitude(double db_spl, double full_scale_db_spl);
+
+}  // namespace avsa::sim

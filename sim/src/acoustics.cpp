@@ -1,0 +1,694 @@
+#include "avsa/sim/acoustics.hpp"
+
+#include <sndfile.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "avsa/robot/error.hpp"
+#include "avsa/robot/sphere_head.hpp"
+#include "dsp.hpp"
+#include "head_filters.hpp"
+
+namespace avsa::sim {
+namespace {
+
+using robot::AudioBlock;
+using robot::kJointCount;
+
+constexpr double kFs = AudioBlock::kSampleRate;
+constexpr int kControl = 48;             // samples per control point: 1 ms
+constexpr std::int64_t kRing = 1 << 15;  // source history: 0.68 s, 232 m of path
+constexpr std::int64_t kRingMask = kRing - 1;
+constexpr int kSincTaps = dsp::FractionalDelayKernel::kTaps;
+constexpr int kFirTaps = HeadFilterBank::kTaps;
+constexpr double kMotorReferenceM = 0.1;
+constexpr double kMinMotorDistanceM = 0.02;
+const char* const kMicSites[4] = {"mic_ext_left", "mic_ext_right", "mic_int_left", "mic_int_right"};
+
+std::vector<float> loadWav(const SoundSource& src, const WavSignal& wav) {
+  const std::string file = wav.path.string();
+  SF_INFO info{};
+  SNDFILE* f = sf_open(file.c_str(), SFM_READ, &info);
+  if (f == nullptr) {
+    throw Error("source '" + src.name + "': wav '" + file + "': " + sf_strerror(nullptr));
+  }
+  std::unique_ptr<SNDFILE, int (*)(SNDFILE*)> guard(f, sf_close);
+  if (info.samplerate != AudioBlock::kSampleRate) {
+    throw Error("source '" + src.name + "': wav '" + file + "': sample rate " +
+                std::to_string(info.samplerate) +
+                " Hz; expected 48000 Hz (resample it first, e.g. sox IN.wav -r 48000 OUT.wav)");
+  }
+  std::vector<float> interleaved(static_cast<std::size_t>(info.frames * info.channels));
+  const sf_count_t got = sf_readf_float(f, interleaved.data(), info.frames);
+  std::vector<float> mono(static_cast<std::size_t>(got));
+  for (sf_count_t i = 0; i < got; ++i) {
+    double sum = 0.0;
+    for (int c = 0; c < info.channels; ++c)
+      sum += interleaved[static_cast<std::size_t>(i * info.channels + c)];
+    mono[static_cast<std::size_t>(i)] = static_cast<float>(sum / info.channels);
+  }
+  double energy = 0.0;
+  for (float v : mono) energy += static_cast<double>(v) * v;
+  if (mono.empty() || energy == 0.0) {
+    throw Error("source '" + src.name + "': wav '" + file + "': the file is empty or silent");
+  }
+  return mono;
+}
+
+/// Linear interpolation helper for the control grid.
+double lerp(double a, double b, double w) {
+  return a + w * (b - a);
+}
+
+}  // namespace
+
+HarmonicTone HarmonicTone::flute() {
+  return {525.0, {1.0, 0.35, 0.15, 0.08, 0.04}, 0.0, 5.0};
+}
+
+HarmonicTone HarmonicTone::violin() {
+  HarmonicTone t{262.0, {}, 0.0, 5.5};
+  for (int h = 1; h <= 12; ++h) t.harmonic_amplitudes.push_back(1.0 / h);
+  return t;
+}
+
+double AcousticConfig::coverLossDb(double f) const {
+  return cover_tl_db + 10.0 * std::log10(1.0 + (f / cover_tl_corner_hz) * (f / cover_tl_corner_hz));
+}
+
+double splToAmplitude(double db_spl, double full_scale_db_spl) {
+  return std::pow(10.0, (db_spl - full_scale_db_spl) / 20.0);
+}
+
+struct AcousticPropagator::Impl {
+  struct Snapshot {
+    double t = 0.0;
+    std::vector<Eigen::Vector3d> sources;
+    std::array<Eigen::Vector3d, 4> mics;
+    Eigen::Vector3d head = Eigen::Vector3d::Zero();
+    std::array<Eigen::Vector3d, kJointCount> motors;
+    std::array<double, kJointCount> speed{};
+  };
+
+  struct Event {
+    std::int64_t sample;
+    bool on;
+  };
+
+  struct Source {
+    SoundSource spec;
+    double amplitude = 0.0;  // RMS target / RMS of the unit signal
+    std::vector<double> partials;
+    std::vector<float> wav;
+    std::size_t wav_pos = 0;
+    double phase = 0.0;  // cycles of the fundamental
+    std::vector<Event> events;
+    std::size_t next_event = 0;
+    bool gate = false;
+    double env = 0.0;
+    dsp::Rng rng;
+    dsp::PinkFilter pink;
+    std::vector<float> ring = std::vector<float>(2 * kRing, 0.0f);  // doubled for contiguous reads
+  };
+
+  struct Image {
+    std::array<int, 3> p{};  // mirror parity per axis
+    std::array<int, 3> q{};  // shift per axis
+    double beta = 1.0;       // product of the walls' pressure reflection coefficients
+    bool direct = true;
+  };
+
+  struct Ctrl {
+    double delay = 0.0;  // samples
+    double gain = 0.0;
+    double theta = 0.0;
+  };
+
+  struct Path {
+    int source = 0;
+    int image = 0;
+    int side = 0;  // 0 left, 1 right
+    bool fir = false;
+    Ctrl c0, c1;
+    std::vector<float> coeffs;  // reversed FIR for this segment
+    std::vector<float> hist;    // doubled ring of the FIR input
+    int hist_pos = 0;
+  };
+
+  struct Burst {
+    std::int64_t start = 0;
+    double amplitude = 0.0;
+  };
+
+  struct Motor {
+    double amplitude_full = 0.0;
+    double speed_limit = 1.0;
+    double threshold = 0.0;
+    dsp::Rng rng;
+    dsp::Rng burst_rng;
+    dsp::Biquad band;
+    double band_scale = 1.0;
+    double tone_phase = 0.0;
+    std::vector<Burst> bursts;
+    double s0 = 0.0, s1 = 0.0;         // |speed| at the segment's ends
+    std::array<double, 4> g0{}, g1{};  // gains to the four microphones (0.1 m / distance)
+  };
+
+  Impl(const World& world, AcousticConfig c, std::vector<SoundSource> specs_in)
+      : cfg(std::move(c)),
+        head(world.numeric("cover_radius_m").at(0), checkedSpeed(cfg.speed_of_sound)),
+        specs(std::move(specs_in)) {
+    validate(world, specs);
+    if (cfg.head == HeadModel::kSphere) bank = std::make_unique<HeadFilterBank>(head, kFs);
+    for (std::size_t i = 0; i < specs.size(); ++i) {
+      Source s;
+      s.spec = specs[i];
+      s.rng = dsp::Rng(cfg.seed, 100 + i);
+      double unit_rms = 1.0;
+      if (const auto* tone = std::get_if<HarmonicTone>(&s.spec.signal)) {
+        double power = 0.0;
+        for (std::size_t h = 0; h < tone->harmonic_amplitudes.size(); ++h) {
+          if ((h + 1) * tone->f0_hz * (1.0 + tone->vibrato_depth) >= 20000.0) break;
+          s.partials.push_back(tone->harmonic_amplitudes[h]);
+          power += 0.5 * tone->harmonic_amplitudes[h] * tone->harmonic_amplitudes[h];
+        }
+        unit_rms = std::sqrt(power);
+      } else if (const auto* wav = std::get_if<WavSignal>(&s.spec.signal)) {
+        s.wav = loadWav(s.spec, *wav);
+        double e = 0.0;
+        for (float v : s.wav) e += static_cast<double>(v) * v;
+        unit_rms = std::sqrt(e / static_cast<double>(s.wav.size()));
+      }
+      s.amplitude = splToAmplitude(s.spec.level_db_spl, cfg.full_scale_db_spl) / unit_rms;
+      s.events.push_back({std::llround(s.spec.start_s * kFs), true});
+      if (std::isfinite(s.spec.stop_s))
+        s.events.push_back({std::llround(s.spec.stop_s * kFs), false});
+      sources.push_back(std::move(s));
+    }
+    buildImages();
+    for (int s = 0; s < static_cast<int>(sources.size()); ++s) {
+      for (int im = 0; im < static_cast<int>(images.size()); ++im) {
+        for (int side = 0; side < 2; ++side) {
+          Path p;
+          p.source = s;
+          p.image = im;
+          p.side = side;
+          p.fir = bank && images[static_cast<std::size_t>(im)].direct;
+          if (p.fir) {
+            p.coeffs.assign(kFirTaps, 0.0f);
+            p.hist.assign(2 * kFirTaps, 0.0f);
+          }
+          paths.push_back(std::move(p));
+        }
+      }
+    }
+    const double tl = std::pow(10.0, -cfg.cover_tl_db / 20.0);
+    for (int side = 0; side < 2; ++side) {
+      tl_outside[side] = dsp::Biquad::firstOrderLowPass(tl, cfg.cover_tl_corner_hz, kFs);
+      tl_motor[side] = tl_outside[side];
+    }
+    for (int j = 0; j < kJointCount; ++j) {
+      Motor& m = motors[static_cast<std::size_t>(j)];
+      const JointInfo& info = world.joint(static_cast<robot::Joint>(j));
+      m.amplitude_full = splToAmplitude(cfg.motors.level_db_spl[static_cast<std::size_t>(j)],
+                                        cfg.full_scale_db_spl);
+      m.speed_limit = info.speed_limit;
+      m.threshold = robot::degToRad(world.numeric("moving_threshold_deg_s").at(0));
+      m.rng = dsp::Rng(cfg.seed, 200 + static_cast<std::uint64_t>(j));
+      m.burst_rng = dsp::Rng(cfg.seed, 300 + static_cast<std::uint64_t>(j));
+      m.band = dsp::Biquad::bandPass(cfg.motors.broadband_center_hz, 0.5, kFs);
+      m.band_scale = 1.0 / std::sqrt(m.band.whiteNoisePowerGain());
+    }
+    for (int c = 0; c < 4; ++c)
+      self_noise.emplace_back(cfg.seed, 400 + static_cast<std::uint64_t>(c));
+    self_noise_rms =
+        std::isfinite(cfg.self_noise_dbfs) ? std::pow(10.0, cfg.self_noise_dbfs / 20.0) : 0.0;
+  }
+
+  static double checkedSpeed(double c) {
+    if (!(c > 0.0) || !std::isfinite(c)) throw Error("acoustics: speed_of_sound: expected > 0 m/s");
+    return c;
+  }
+
+  void validate(const World& world, const std::vector<SoundSource>& specs) const {
+    const auto fail = [](const std::string& field, const std::string& expected) {
+      throw Error("acoustics: " + field + ": expected " + expected);
+    };
+    if (!(cfg.cover_tl_db >= 0.0)) fail("cover_tl_db", "a loss >= 0 dB");
+    if (!(cfg.cover_tl_corner_hz > 0.0)) fail("cover_tl_corner_hz", "a frequency > 0 Hz");
+    if (!std::isfinite(cfg.full_scale_db_spl)) fail("full_scale_db_spl", "a finite level");
+    if (std::isnan(cfg.self_noise_dbfs) || cfg.self_noise_dbfs > 0.0) {
+      fail("self_noise_dbfs", "a level <= 0 dBFS (or -inf for none)");
+    }
+    if (cfg.room.enabled) {
+      if (cfg.room.max_order < 0 || cfg.room.max_order > 8) fail("room.max_order", "0..8");
+      for (double a : cfg.room.absorption) {
+        if (!(a >= 0.0 && a <= 1.0)) fail("room.absorption", "values in 0..1");
+      }
+      if (!((cfg.room.max_corner - cfg.room.min_corner).minCoeff() > 0.0)) {
+        fail("room.max_corner", "a corner above min_corner on every axis");
+      }
+    }
+    for (const char* site : kMicSites) (void)world.sitePose(site);
+    (void)world.bodyPose("head");
+    std::map<std::string, int> names;
+    for (const auto& s : specs) {
+      const std::string where = "source '" + s.name + "'";
+      if (s.name.empty()) fail("source name", "a non-empty name");
+      if (names[s.name]++ > 0) fail(where, "a unique name");
+      try {
+        (void)world.bodyPose(s.body);
+      } catch (const Error& e) {
+        throw Error(where + ": body: " + e.what());
+      }
+      if (!std::isfinite(s.level_db_spl)) fail(where + ": level_db_spl", "a finite level");
+      if (!(s.attack_s >= 0.0) || !(s.release_s >= 0.0))
+        fail(where + ": attack_s/release_s", ">= 0 s");
+      if (!(s.stop_s >= s.start_s)) fail(where + ": stop_s", "a time after start_s");
+      if (const auto* t = std::get_if<HarmonicTone>(&s.signal)) {
+        if (!(t->f0_hz > 0.0 && t->f0_hz < 20000.0)) fail(where + ": f0_hz", "0 < f0 < 20000 Hz");
+        if (t->harmonic_amplitudes.empty())
+          fail(where + ": harmonic_amplitudes", "at least one amplitude");
+        if (!(t->vibrato_depth >= 0.0 && t->vibrato_depth < 0.5))
+          fail(where + ": vibrato_depth", "0 <= depth < 0.5");
+      }
+    }
+  }
+
+  void buildImages() {
+    const int n = cfg.room.enabled ? cfg.room.max_order : 0;
+    images.push_back(Image{});
+    if (n == 0) return;
+    std::array<double, 6> beta{};
+    for (int w = 0; w < 6; ++w)
+      beta[static_cast<std::size_t>(w)] =
+          std::sqrt(1.0 - cfg.room.absorption[static_cast<std::size_t>(w)]);
+    for (int px = 0; px < 2; ++px)
+      for (int py = 0; py < 2; ++py)
+        for (int pz = 0; pz < 2; ++pz)
+          for (int qx = -n; qx <= n; ++qx)
+            for (int qy = -n; qy <= n; ++qy)
+              for (int qz = -n; qz <= n; ++qz) {
+                const std::array<int, 3> p{px, py, pz};
+                const std::array<int, 3> q{qx, qy, qz};
+                int order = 0;
+                double g = 1.0;
+                for (int a = 0; a < 3; ++a) {
+                  // Allen & Berkley: |q - p| reflections off the low wall, |q| off the high wall.
+                  const int low =
+                      std::abs(q[static_cast<std::size_t>(a)] - p[static_cast<std::size_t>(a)]);
+                  const int high = std::abs(q[static_cast<std::size_t>(a)]);
+                  order += low + high;
+                  g *= std::pow(beta[static_cast<std::size_t>(2 * a)], low) *
+                       std::pow(beta[static_cast<std::size_t>(2 * a + 1)], high);
+                }
+                if (order == 0 || order > n) continue;
+                images.push_back(Image{p, q, g, false});
+              }
+  }
+
+  Eigen::Vector3d imagePosition(const Eigen::Vector3d& x, const Image& im) const {
+    if (im.direct) return x;
+    Eigen::Vector3d out;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = cfg.room.min_corner[a];
+      const double len = cfg.room.max_corner[a] - lo;
+      const double u = x[a] - lo;
+      out[a] = lo + 2.0 * im.q[static_cast<std::size_t>(a)] * len +
+               (1 - 2 * im.p[static_cast<std::size_t>(a)]) * u;
+    }
+    return out;
+  }
+
+  Snapshot geometryAt(double t) const {
+    if (snaps.empty()) throw Error("acoustics: render() before the first capture()");
+    if (t <= snaps.front().t) return snaps.front();
+    if (t >= snaps.back().t) return snaps.back();
+    const auto it = std::upper_bound(snaps.begin(), snaps.end(), t,
+                                     [](double v, const Snapshot& x) { return v < x.t; });
+    const Snapshot& b = *it;
+    const Snapshot& a = *(it - 1);
+    const double w = (t - a.t) / (b.t - a.t);
+    Snapshot s = a;
+    s.t = t;
+    for (std::size_t k = 0; k < s.sources.size(); ++k)
+      s.sources[k] = a.sources[k] + w * (b.sources[k] - a.sources[k]);
+    for (std::size_t k = 0; k < 4; ++k) s.mics[k] = a.mics[k] + w * (b.mics[k] - a.mics[k]);
+    s.head = a.head + w * (b.head - a.head);
+    for (std::size_t k = 0; k < kJointCount; ++k) {
+      s.motors[k] = a.motors[k] + w * (b.motors[k] - a.motors[k]);
+      s.speed[k] = lerp(a.speed[k], b.speed[k], w);
+    }
+    return s;
+  }
+
+  /// Source position at the emission time of the sound that reaches `receiver` at g.t: the
+  /// retarded time t - tau with tau = |x_src(t - tau) - receiver| / c, by fixed-point iteration
+  /// (it contracts by v / c per step).
+  Eigen::Vector3d emittedFrom(const Path& p, const Snapshot& g,
+                              const Eigen::Vector3d& receiver) const {
+    const Image& im = images[static_cast<std::size_t>(p.image)];
+    const auto s = static_cast<std::size_t>(p.source);
+    Eigen::Vector3d src = imagePosition(g.sources[s], im);
+    for (int it = 0; it < 3; ++it) {
+      const double tau = (src - receiver).norm() / cfg.speed_of_sound;
+      src = imagePosition(sourcePositionAt(s, g.t - tau), im);
+    }
+    return src;
+  }
+
+  Eigen::Vector3d sourcePositionAt(std::size_t s, double t) const {
+    if (t <= snaps.front().t) return snaps.front().sources[s];
+    if (t >= snaps.back().t) return snaps.back().sources[s];
+    const auto it = std::upper_bound(snaps.begin(), snaps.end(), t,
+                                     [](double v, const Snapshot& x) { return v < x.t; });
+    const Snapshot& b = *it;
+    const Snapshot& a = *(it - 1);
+    const double w = (t - a.t) / (b.t - a.t);
+    return a.sources[s] + w * (b.sources[s] - a.sources[s]);
+  }
+
+  Ctrl pathCtrl(const Path& p, const Snapshot& g) const {
+    const Image& im = images[static_cast<std::size_t>(p.image)];
+    const Eigen::Vector3d receiver =
+        cfg.head == HeadModel::kSphere ? g.head : g.mics[static_cast<std::size_t>(p.side)];
+    const Eigen::Vector3d src = emittedFrom(p, g, receiver);
+    const double c = cfg.speed_of_sound;
+    Ctrl out;
+    if (cfg.head == HeadModel::kSphere) {
+      const Eigen::Vector3d v = src - g.head;
+      const double r = v.norm();
+      const Eigen::Vector3d normal =
+          (g.mics[static_cast<std::size_t>(p.side)] - g.head).normalized();
+      const double cos_theta = std::clamp(v.dot(normal) / r, -1.0, 1.0);
+      out.theta = std::acos(cos_theta);
+      // Direct path: bulk delay + residual FIR. Reflections: the sphere's low-frequency
+      // arrival time only (no head shadow), which keeps a room of order 3 affordable.
+      const double head_delay =
+          p.fir ? bank->bulkDelay(out.theta) : -1.5 * head.radius() / c * cos_theta;
+      out.delay = (r / c + head_delay) * kFs;
+      out.gain = im.beta / r;
+    } else {
+      const double r = (src - g.mics[static_cast<std::size_t>(p.side)]).norm();
+      out.delay = r / c * kFs;
+      out.gain = im.beta / r;
+    }
+    const double min_delay = kSincTaps / 2 + 1;
+    if (out.delay < min_delay) {
+      throw Error("acoustics: source '" + sources[static_cast<std::size_t>(p.source)].spec.name +
+                  "' is too close to a microphone (delay " + std::to_string(out.delay) +
+                  " samples; the propagator needs >= " + std::to_string(min_delay) + ")");
+    }
+    if (out.delay > kRing - kSincTaps - 2 * kControl) {
+      throw Error("acoustics: source '" + sources[static_cast<std::size_t>(p.source)].spec.name +
+                  "': a path is longer than the propagator's " +
+                  std::to_string(static_cast<int>(kRing / kFs * c)) + " m history");
+    }
+    return out;
+  }
+
+  void motorCtrl(const Snapshot& g, bool end) {
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      Motor& m = motors[j];
+      (end ? m.s1 : m.s0) = std::abs(g.speed[j]);
+      auto& gains = end ? m.g1 : m.g0;
+      for (std::size_t k = 0; k < 4; ++k) {
+        gains[k] =
+            kMotorReferenceM / std::max((g.mics[k] - g.motors[j]).norm(), kMinMotorDistanceM);
+      }
+    }
+  }
+
+  void enterSegment(std::int64_t k) {
+    if (k == segment) return;
+    const bool next = k == segment + 1 && segment >= 0;
+    segment = k;
+    const Snapshot g0 = next ? Snapshot{} : geometryAt(static_cast<double>(k * kControl) / kFs);
+    const Snapshot g1 = geometryAt(static_cast<double>((k + 1) * kControl) / kFs);
+    for (Path& p : paths) {
+      p.c0 = next ? p.c1 : pathCtrl(p, g0);
+      p.c1 = pathCtrl(p, g1);
+      if (p.fir) {
+        std::vector<float> h(kFirTaps);
+        bank->coefficients(p.c0.theta, h.data());
+        std::reverse_copy(h.begin(), h.end(), p.coeffs.begin());
+      }
+    }
+    if (next) {
+      for (Motor& m : motors) {
+        m.s0 = m.s1;
+        m.g0 = m.g1;
+      }
+    } else {
+      motorCtrl(g0, false);
+    }
+    motorCtrl(g1, true);
+    // Geometry older than the longest path's travel time is no longer needed.
+    const double t0 = static_cast<double>(k * kControl) / kFs - static_cast<double>(kRing) / kFs;
+    while (snaps.size() > 1 && snaps[1].t <= t0) snaps.pop_front();
+  }
+
+  double sourceSample(Source& s, std::int64_t n) {
+    while (s.next_event < s.events.size() && s.events[s.next_event].sample <= n) {
+      const bool on = s.events[s.next_event++].on;
+      if (on && !s.gate) s.wav_pos = 0;  // a WAV plays from its start at each onset
+      s.gate = on;
+    }
+    const double attack = std::max(s.spec.attack_s * kFs, 1.0);
+    const double release = std::max(s.spec.release_s * kFs, 1.0);
+    s.env = s.gate ? std::min(1.0, s.env + 1.0 / attack) : std::max(0.0, s.env - 1.0 / release);
+    const double gain = 0.5 - 0.5 * std::cos(M_PI * s.env);  // raised-cosine ramps
+    double x = 0.0;
+    if (const auto* tone = std::get_if<HarmonicTone>(&s.spec.signal)) {
+      if (gain > 0.0) {
+        const double w = 2.0 * M_PI * s.phase;
+        const double s1 = std::sin(w);
+        const double c2 = 2.0 * std::cos(w);
+        double prev = 0.0;  // sin(0 w)
+        double cur = s1;    // sin(1 w)
+        for (double a : s.partials) {
+          x += a * cur;
+          const double nxt = c2 * cur - prev;
+          prev = cur;
+          cur = nxt;
+        }
+      }
+      const double t = static_cast<double>(n) / kFs;
+      const double f = tone->f0_hz * (1.0 + tone->vibrato_depth *
+                                                std::sin(2.0 * M_PI * tone->vibrato_rate_hz * t));
+      s.phase += f / kFs;
+      s.phase -= std::floor(s.phase);
+    } else if (const auto* wav = std::get_if<WavSignal>(&s.spec.signal)) {
+      if (gain > 0.0 && s.wav_pos < s.wav.size()) {
+        x = s.wav[s.wav_pos++];
+        if (wav->loop && s.wav_pos == s.wav.size()) s.wav_pos = 0;
+      }
+    } else if (gain > 0.0) {
+      const auto& noise = std::get<NoiseSignal>(s.spec.signal);
+      const double w = s.rng.gaussian();
+      x = noise.color == NoiseSignal::Color::kPink ? s.pink(w) : w;
+    }
+    return s.amplitude * gain * x;
+  }
+
+  double motorSample(Motor& m, std::int64_t n, double speed) {
+    double x = 0.0;
+    if (speed > m.threshold) {
+      const double a = m.amplitude_full * std::min(speed / m.speed_limit, 2.0);
+      const double tone_frac = cfg.motors.tone_power_fraction;
+      x += a * std::sqrt(1.0 - tone_frac) * m.band_scale * m.band(m.rng.gaussian());
+      const double w = 2.0 * M_PI * m.tone_phase;
+      // Three harmonics 1, 1/2, 1/4: unit RMS after the sqrt(2 / 1.3125) normalisation.
+      x += a * std::sqrt(tone_frac) * 1.2344 *
+           (std::sin(w) + 0.5 * std::sin(2 * w) + 0.25 * std::sin(3 * w));
+      m.tone_phase += cfg.motors.tone_hz_per_rad_s * speed / kFs;
+      m.tone_phase -= std::floor(m.tone_phase);
+    }
+    const double tau = cfg.motors.burst_decay_s * kFs;
+    for (const Burst& b : m.bursts) {
+      if (n >= b.start && n < b.start + static_cast<std::int64_t>(8 * tau)) {
+        x += b.amplitude * std::exp(-static_cast<double>(n - b.start) / tau) *
+             m.burst_rng.gaussian();
+      }
+    }
+    return x;
+  }
+
+  void processRange(std::int64_t n0, std::int64_t n1, AudioBlock& block, std::size_t offset) {
+    const auto len = static_cast<std::size_t>(n1 - n0);
+    const std::int64_t seg_start = segment * kControl;
+    for (Source& s : sources) {
+      for (std::int64_t n = n0; n < n1; ++n) {
+        const auto v = static_cast<float>(sourceSample(s, n));
+        s.ring[static_cast<std::size_t>(n & kRingMask)] = v;
+        s.ring[static_cast<std::size_t>((n & kRingMask) + kRing)] = v;
+      }
+    }
+    for (auto& o : outside) o.assign(len, 0.0);
+    for (Path& p : paths) {
+      const std::vector<float>& ring = sources[static_cast<std::size_t>(p.source)].ring;
+      std::vector<double>& out = outside[static_cast<std::size_t>(p.side)];
+      for (std::size_t i = 0; i < len; ++i) {
+        const std::int64_t n = n0 + static_cast<std::int64_t>(i);
+        const double w = static_cast<double>(n - seg_start) / kControl;
+        const double delay = lerp(p.c0.delay, p.c1.delay, w);
+        const double gain = lerp(p.c0.gain, p.c1.gain, w);
+        const double pos = static_cast<double>(n) - delay;
+        const double ip = std::floor(pos);
+        const auto base = static_cast<std::int64_t>(ip) - kSincTaps / 2 + 1;
+        const float* taps = kernel.taps(pos - ip);
+        const float v =
+            static_cast<float>(gain) *
+            dsp::dot(taps, &ring[static_cast<std::size_t>(base & kRingMask)], kSincTaps);
+        if (p.fir) {
+          p.hist_pos = (p.hist_pos + 1) % kFirTaps;
+          p.hist[static_cast<std::size_t>(p.hist_pos)] = v;
+          p.hist[static_cast<std::size_t>(p.hist_pos + kFirTaps)] = v;
+          out[i] += dsp::dot(p.coeffs.data(), &p.hist[static_cast<std::size_t>(p.hist_pos + 1)],
+                             kFirTaps);
+        } else {
+          out[i] += v;
+        }
+      }
+    }
+    const bool motors_on = cfg.motors.enabled;
+    for (std::size_t i = 0; i < len; ++i) {
+      const std::int64_t n = n0 + static_cast<std::int64_t>(i);
+      const double w = static_cast<double>(n - seg_start) / kControl;
+      std::array<double, 4> motor{};  // motor sound at each microphone (before the cover)
+      if (motors_on) {
+        for (Motor& m : motors) {
+          const double x = motorSample(m, n, lerp(m.s0, m.s1, w));
+          if (x == 0.0) continue;
+          for (std::size_t k = 0; k < 4; ++k) motor[k] += lerp(m.g0[k], m.g1[k], w) * x;
+        }
+      }
+      std::array<double, 4> ch{};
+      for (int side = 0; side < 2; ++side) {
+        const double out = outside[static_cast<std::size_t>(side)][i];
+        // External: outside sound + motors through the cover. Internal: motors directly +
+        // the outside sound reaching the twin external microphone, through the cover.
+        ch[static_cast<std::size_t>(side)] =
+            out + tl_motor[side](motor[static_cast<std::size_t>(side)]);
+        ch[static_cast<std::size_t>(side + 2)] =
+            tl_outside[side](out) + motor[static_cast<std::size_t>(side + 2)];
+      }
+      for (std::size_t k = 0; k < 4; ++k) {
+        double v = ch[k];
+        if (self_noise_rms > 0.0) v += self_noise_rms * self_noise[k].gaussian();
+        if (v > 1.0 || v < -1.0) {
+          v = std::clamp(v, -1.0, 1.0);
+          block.clipped = true;
+          ++clipped;
+        }
+        block.channels[k][offset + i] = static_cast<float>(v);
+      }
+    }
+    // Bursts that are over no longer need checking.
+    const auto tau8 = static_cast<std::int64_t>(8 * cfg.motors.burst_decay_s * kFs);
+    for (Motor& m : motors) {
+      std::erase_if(m.bursts, [&](const Burst& b) { return b.start + tau8 < n1; });
+    }
+  }
+
+  AcousticConfig cfg;
+  robot::SphereHead head;
+  std::vector<SoundSource> specs;
+  std::unique_ptr<HeadFilterBank> bank;
+  dsp::FractionalDelayKernel kernel;
+  std::vector<Source> sources;
+  std::vector<Image> images;
+  std::vector<Path> paths;
+  std::array<Motor, kJointCount> motors;
+  std::array<dsp::Biquad, 2> tl_outside;
+  std::array<dsp::Biquad, 2> tl_motor;
+  std::vector<dsp::Rng> self_noise;
+  double self_noise_rms = 0.0;
+  std::array<std::vector<double>, 2> outside;
+  std::deque<Snapshot> snaps;
+  std::int64_t segment = -1;
+  std::int64_t next = 0;
+  std::int64_t clipped = 0;
+};
+
+AcousticPropagator::AcousticPropagator(const World& world, AcousticConfig config,
+                                       std::vector<SoundSource> sources)
+    : impl_(std::make_unique<Impl>(world, std::move(config), std::move(sources))) {}
+AcousticPropagator::~AcousticPropagator() = default;
+AcousticPropagator::AcousticPropagator(AcousticPropagator&&) noexcept = default;
+AcousticPropagator& AcousticPropagator::operator=(AcousticPropagator&&) noexcept = default;
+
+void AcousticPropagator::capture(const World& world, std::span<const StopperHit> hits) {
+  Impl& m = *impl_;
+  Impl::Snapshot s;
+  s.t = world.time();
+  if (!m.snaps.empty() && s.t <= m.snaps.back().t) {
+    if (s.t < m.snaps.back().t) throw Error("acoustics: capture() went back in time");
+    m.snaps.pop_back();  // the same instant again: the newer state wins
+  }
+  for (const auto& src : m.sources)
+    s.sources.push_back(world.bodyPose(src.spec.body).translation());
+  for (std::size_t k = 0; k < 4; ++k) s.mics[k] = world.sitePose(kMicSites[k]).translation();
+  s.head = world.bodyPose("head").translation();
+  for (int j = 0; j < kJointCount; ++j) {
+    const auto joint = static_cast<robot::Joint>(j);
+    s.speed[static_cast<std::size_t>(j)] = world.jointVelocity(joint);
+    s.motors[static_cast<std::size_t>(j)] = world.jointAnchor(joint);
+  }
+  m.snaps.push_back(std::move(s));
+  for (const StopperHit& hit : hits) {
+    auto& motor = m.motors[static_cast<std::size_t>(robot::index(hit.joint))];
+    const double amp = splToAmplitude(m.cfg.motors.burst_level_db_spl, m.cfg.full_scale_db_spl) *
+                       std::min(hit.speed / motor.speed_limit, 2.0);
+    motor.bursts.push_back({std::max<std::int64_t>(std::llround(hit.t * kFs), m.next), amp});
+  }
+}
+
+robot::AudioBlock AcousticPropagator::render(std::size_t frames) {
+  Impl& m = *impl_;
+  AudioBlock block;
+  block.first_sample = m.next;
+  for (auto& c : block.channels) c.assign(frames, 0.0f);
+  std::int64_t n = m.next;
+  const std::int64_t end = m.next + static_cast<std::int64_t>(frames);
+  while (n < end) {
+    const std::int64_t k = n / kControl;
+    const std::int64_t seg_end = std::min(end, (k + 1) * kControl);
+    m.enterSegment(k);
+    m.processRange(n, seg_end, block, static_cast<std::size_t>(n - m.next));
+    n = seg_end;
+  }
+  m.next = end;
+  return block;
+}
+
+void AcousticPropagator::setSourceActive(std::string_view name, bool active, double t) {
+  for (auto& s : impl_->sources) {
+    if (s.spec.name != name) continue;
+    const std::int64_t at = std::max<std::int64_t>(std::llround(t * kFs), impl_->next);
+    auto it = std::upper_bound(s.events.begin() + static_cast<std::ptrdiff_t>(s.next_event),
+                               s.events.end(), at,
+                               [](std::int64_t v, const Impl::Event& e) { return v < e.sample; });
+    s.events.insert(it, {at, active});
+    return;
+  }
+  throw Error("acoustics: no sound source named '" + std::string(name) + "'");
+}
+
+std::int64_t AcousticPropagator::nextSample() const {
+  return impl_->next;
+}
+const AcousticConfig& AcousticPropagator::config() const {
+  return impl_->cfg;
+}
+std::int64_t AcousticPropagator::clippedSamples() const {
+  return impl_->clipped;
+}
+
+const std::vector<SoundSource>& AcousticPropagator::sources() const {
+  return impl_->specs;
+}
+
+}  // namespace avsa::sim

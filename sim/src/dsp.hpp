@@ -1,0 +1,175 @@
+#pragma once
+// Small signal-processing building blocks of the acoustic simulator (private to avsa_sim).
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace avsa::sim::dsp {
+
+/// Seeded random numbers whose sequence is fixed by the standard (mt19937_64) and by our own
+/// transforms, so that a seed gives the same samples with any standard library.
+class Rng {
+ public:
+  Rng() : Rng(0, 0) {}
+  Rng(std::uint64_t seed, std::uint64_t stream)
+      : gen_(mix(seed ^ mix(stream + 0x632be59bd9b4e019ULL))) {}
+  /// Uniform in [0, 1).
+  double uniform() { return static_cast<double>(gen_() >> 11) * 0x1.0p-53; }
+  /// Standard normal (Box-Muller, both values used).
+  double gaussian() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    double u1 = uniform();
+    while (u1 <= 0.0) u1 = uniform();
+    const double u2 = uniform();
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    spare_ = r * std::sin(2.0 * M_PI * u2);
+    has_spare_ = true;
+    return r * std::cos(2.0 * M_PI * u2);
+  }
+
+ private:
+  static std::uint64_t mix(std::uint64_t z) {  // SplitMix64 finaliser
+    z += 0x9e3779b97f4a7c15ULL;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  std::mt19937_64 gen_;
+  bool has_spare_ = false;
+  double spare_ = 0.0;
+};
+
+/// Direct-form-I biquad in double precision.
+class Biquad {
+ public:
+  Biquad() = default;
+  Biquad(double b0, double b1, double b2, double a1, double a2)
+      : b0_(b0), b1_(b1), b2_(b2), a1_(a1), a2_(a2) {}
+  /// RBJ band-pass with 0 dB peak gain.
+  static Biquad bandPass(double f0_hz, double q, double fs) {
+    const double w = 2.0 * M_PI * f0_hz / fs;
+    const double alpha = std::sin(w) / (2.0 * q);
+    const double a0 = 1.0 + alpha;
+    return {alpha / a0, 0.0, -alpha / a0, -2.0 * std::cos(w) / a0, (1.0 - alpha) / a0};
+  }
+  /// First-order low-pass g / (1 + s / wc) by the bilinear transform, pre-warped at fc.
+  static Biquad firstOrderLowPass(double gain, double fc_hz, double fs) {
+    const double k = std::tan(M_PI * fc_hz / fs);
+    const double a0 = k + 1.0;
+    return {gain * k / a0, gain * k / a0, 0.0, (k - 1.0) / a0, 0.0};
+  }
+  double operator()(double x) {
+    const double y = b0_ * x + b1_ * x1_ + b2_ * x2_ - a1_ * y1_ - a2_ * y2_;
+    x2_ = x1_;
+    x1_ = x;
+    y2_ = y1_;
+    y1_ = y;
+    return y;
+  }
+  /// Sum of the squared impulse response: the power gain for white noise.
+  [[nodiscard]] double whiteNoisePowerGain() const {
+    Biquad copy(b0_, b1_, b2_, a1_, a2_);
+    double sum = 0.0;
+    for (int n = 0; n < 1 << 16; ++n) {
+      const double h = copy(n == 0 ? 1.0 : 0.0);
+      sum += h * h;
+    }
+    return sum;
+  }
+
+ private:
+  double b0_ = 1.0, b1_ = 0.0, b2_ = 0.0, a1_ = 0.0, a2_ = 0.0;
+  double x1_ = 0.0, x2_ = 0.0, y1_ = 0.0, y2_ = 0.0;
+};
+
+/// Pink (1/f) noise from white noise: Paul Kellet's refined filter (within 0.05 dB of -3 dB per
+/// octave from 9 Hz to Nyquist at 44.1 kHz), normalised to unit RMS.
+class PinkFilter {
+ public:
+  PinkFilter() {
+    PinkFilter probe(0);
+    double sum = 0.0;
+    for (int n = 0; n < 1 << 18; ++n) {
+      const double h = probe.raw(n == 0 ? 1.0 : 0.0);
+      sum += h * h;
+    }
+    scale_ = 1.0 / std::sqrt(sum);
+  }
+  double operator()(double white) { return scale_ * raw(white); }
+
+ private:
+  explicit PinkFilter(int /*no normalisation*/) {}
+  double raw(double w) {
+    b_[0] = 0.99886 * b_[0] + w * 0.0555179;
+    b_[1] = 0.99332 * b_[1] + w * 0.0750759;
+    b_[2] = 0.96900 * b_[2] + w * 0.1538520;
+    b_[3] = 0.86650 * b_[3] + w * 0.3104856;
+    b_[4] = 0.55000 * b_[4] + w * 0.5329522;
+    b_[5] = -0.7616 * b_[5] - w * 0.0168980;
+    const double out = b_[0] + b_[1] + b_[2] + b_[3] + b_[4] + b_[5] + b_[6] + w * 0.5362;
+    b_[6] = w * 0.115926;
+    return out;
+  }
+  std::array<double, 7> b_{};
+  double scale_ = 1.0;
+};
+
+/// Band-limited fractional delay: a Kaiser-windowed sinc of kTaps taps (cut-off 0.9 x Nyquist,
+/// beta 7), tabulated at kPhases fractional offsets, each phase normalised to unit DC gain.
+/// Reading at position p uses samples floor(p) - kTaps/2 + 1 .. floor(p) + kTaps/2.
+class FractionalDelayKernel {
+ public:
+  static constexpr int kTaps = 16;
+  static constexpr int kPhases = 1024;
+
+  FractionalDelayKernel() : table_(static_cast<std::size_t>((kPhases + 1) * kTaps)) {
+    const double cutoff = 0.9;
+    const double beta = 7.0;
+    const double half = kTaps / 2.0;
+    for (int ph = 0; ph <= kPhases; ++ph) {
+      const double frac = static_cast<double>(ph) / kPhases;
+      double sum = 0.0;
+      float* taps = &table_[static_cast<std::size_t>(ph * kTaps)];
+      for (int j = 0; j < kTaps; ++j) {
+        const double x = (j - kTaps / 2 + 1) - frac;  // tap position relative to p
+        const double arg = M_PI * cutoff * x;
+        const double sinc = std::abs(x) < 1e-12 ? 1.0 : std::sin(arg) / arg;
+        const double r = x / half;
+        const double w = std::abs(r) >= 1.0
+                             ? 0.0
+                             : std::cyl_bessel_i(0.0, beta * std::sqrt(1.0 - r * r)) /
+                                   std::cyl_bessel_i(0.0, beta);
+        taps[j] = static_cast<float>(sinc * w);
+        sum += sinc * w;
+      }
+      for (int j = 0; j < kTaps; ++j) taps[j] = static_cast<float>(taps[j] / sum);
+    }
+  }
+  /// Taps for fractional offset frac in [0, 1).
+  [[nodiscard]] const float* taps(double frac) const {
+    const int ph = static_cast<int>(frac * kPhases + 0.5);
+    return &table_[static_cast<std::size_t>(ph * kTaps)];
+  }
+
+ private:
+  std::vector<float> table_;
+};
+
+/// Sum of a[j] * b[j] for j < n with independent partial sums, which compilers vectorise.
+inline float dot(const float* a, const float* b, int n) {
+  float s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  int j = 0;
+  for (; j + 8 <= n; j += 8) {
+    for (int k = 0; k < 8; ++k) s[k] += a[j + k] * b[j + k];
+  }
+  float tail = 0.0f;
+  for (; j < n; ++j) tail += a[j] * b[j];
+  return ((s[0] + s[4]) + (s[1] + s[5])) + ((s[2] + s[6]) + (s[3] + s[7])) + tail;
+}
+
+}  // namespace avsa::sim::dsp

@@ -1,0 +1,416 @@
+#include "avsa/sim/acoustics.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sndfile.h>
+
+#include <cmath>
+#include <complex>
+#include <numeric>
+
+#include "avsa/robot/error.hpp"
+#include "avsa/robot/sphere_head.hpp"
+
+namespace avsa::sim {
+namespace {
+
+using robot::AudioBlock;
+using robot::degToRad;
+using robot::Joint;
+constexpr double kFs = AudioBlock::kSampleRate;
+const std::string kScene = AVSA_MODELS_DIR "/flute_violin.xml";
+
+AcousticConfig quietConfig(HeadModel head) {
+  AcousticConfig c;
+  c.head = head;
+  c.motors.enabled = false;
+  c.self_noise_dbfs = -std::numeric_limits<double>::infinity();
+  return c;
+}
+
+SoundSource toneAt(const std::string& body, HarmonicTone tone, double level = 80.0) {
+  SoundSource s;
+  s.name = body + "_tone";
+  s.body = body;
+  s.signal = std::move(tone);
+  s.level_db_spl = level;
+  return s;
+}
+
+HarmonicTone pureTone(double f) {
+  return {f, {1.0}, 0.0, 5.0};
+}
+
+/// Complex amplitude of frequency f in x[n0, n0 + len): 2/N sum x e^{-i w n}, phase referred to
+/// sample 0 of the session clock.
+std::complex<double> phasor(const std::vector<float>& x, std::int64_t first_sample, std::size_t n0,
+                            std::size_t len, double f) {
+  std::complex<double> sum = 0.0;
+  for (std::size_t i = n0; i < n0 + len; ++i) {
+    const double t = static_cast<double>(first_sample + static_cast<std::int64_t>(i)) / kFs;
+    sum += static_cast<double>(x[i]) * std::exp(std::complex<double>(0.0, -2.0 * M_PI * f * t));
+  }
+  return 2.0 / static_cast<double>(len) * sum;
+}
+
+double wrapPi(double a) {
+  return std::remainder(a, 2.0 * M_PI);
+}
+
+double rms(const std::vector<float>& x, std::size_t n0, std::size_t n1) {
+  double e = 0.0;
+  for (std::size_t i = n0; i < n1; ++i) e += static_cast<double>(x[i]) * x[i];
+  return std::sqrt(e / static_cast<double>(n1 - n0));
+}
+
+TEST(AcousticPropagator, FreeFieldDelayIsDistanceOverCAndLevelFollowsInverseDistance) {
+  for (const double d : {0.5, 1.0, 2.0, 4.0}) {
+    SCOPED_TRACE("distance " + std::to_string(d));
+    World world(kScene);
+    const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
+    const Eigen::Vector3d dir = Eigen::Vector3d(0.8, 0.5, 0.2).normalized();
+    world.setMocapPose("violin", mic + d * dir);
+    // 100 Hz with 20 harmonics: the phase slope over the harmonics gives the delay.
+    HarmonicTone comb{100.0, std::vector<double>(20, 1.0), 0.0, 5.0};
+    AcousticPropagator prop(world, quietConfig(HeadModel::kNone), {toneAt("violin", comb)});
+    prop.capture(world);
+    const AudioBlock b = prop.render(static_cast<std::size_t>(0.5 * kFs));
+    for (const int ch : {AudioBlock::kExternalLeft, AudioBlock::kExternalRight}) {
+      const Eigen::Vector3d m =
+          world.sitePose(ch == 0 ? "mic_ext_left" : "mic_ext_right").translation();
+      const double r = (world.bodyPose("violin").translation() - m).norm();
+      const double expected = r / 340.0;
+      // Phases of the harmonics relative to the expectation: their slope is the delay error.
+      double num = 0.0;
+      double den = 0.0;
+      for (int h = 1; h <= 20; ++h) {
+        const double f = 100.0 * h;
+        const auto z =
+            phasor(b.channels[static_cast<std::size_t>(ch)], b.first_sample, 9600, 14400, f);
+        // Emitted: sin(2 pi f t) = phase -pi/2; received: -pi/2 - 2 pi f tau.
+        const double residual = wrapPi(std::arg(z) + M_PI / 2 + 2.0 * M_PI * f * expected);
+        num += f * residual;
+        den += f * f;
+      }
+      const double delay_error_samples = -num / den / (2.0 * M_PI) * kFs;
+      EXPECT_LT(std::abs(delay_error_samples), 0.05);
+      // RMS at distance r: the 1 m level (80 dB SPL, full scale 100 dB SPL) over r.
+      const double level_db =
+          20.0 * std::log10(rms(b.channels[static_cast<std::size_t>(ch)], 9600, 24000));
+      EXPECT_NEAR(level_db, (80.0 - 100.0) - 20.0 * std::log10(r), 0.2);
+    }
+  }
+}
+
+TEST(AcousticPropagator, InterauralTimeDifferenceMatchesTheSphereHead) {
+  const robot::SphereHead sphere(0.09, 340.0);
+  for (const double f : {262.0, 525.0, 1050.0, 2100.0}) {
+    for (double az_deg = -90; az_deg <= 90; az_deg += 15) {
+      SCOPED_TRACE("f " + std::to_string(f) + " azimuth " + std::to_string(az_deg));
+      World world(kScene);
+      const Eigen::Vector3d head = world.bodyPose("head").translation();
+      const double az = degToRad(az_deg);  // positive to the right (-y)
+      world.setMocapPose("violin", head + 3.0 * Eigen::Vector3d(std::cos(az), -std::sin(az), 0.0));
+      AcousticPropagator prop(world, quietConfig(HeadModel::kSphere),
+                              {toneAt("violin", pureTone(f))});
+      prop.capture(world);
+      const AudioBlock b = prop.render(static_cast<std::size_t>(0.3 * kFs));
+      const auto zl = phasor(b.channels[0], b.first_sample, 4800, 9600, f);
+      const auto zr = phasor(b.channels[1], b.first_sample, 4800, 9600, f);
+      const double expected = sphere.interauralPhaseDelay(f, az);  // tau_L - tau_R
+      const double omega = 2.0 * M_PI * f;
+      const double measured = expected + wrapPi(std::arg(zr / zl) - omega * expected) / omega;
+      EXPECT_NEAR(measured * 1e6, expected * 1e6, 10.0);
+      EXPECT_NEAR(20.0 * std::log10(std::abs(zr) / std::abs(zl)),
+                  sphere.interauralLevelDifferenceDb(f, az), 0.1);
+    }
+  }
+}
+
+/// Runs the world for `seconds` with the violin moving at 1 m/s and the body turning,
+/// capturing every physics step into each propagator.
+void runMovingScene(World& world, std::vector<AcousticPropagator*> props, double seconds) {
+  const Eigen::Vector3d p0 = world.bodyPose("violin").translation();
+  robot::GazeCommand turn;
+  turn.body_yaw = degToRad(-40.0);
+  world.command(turn);
+  for (auto* p : props) p->capture(world);
+  const double dt = world.timestep();
+  for (int i = 1; i * dt <= seconds + 1e-9; ++i) {
+    world.setMocapPose("violin", p0 + Eigen::Vector3d(0.0, 1.0, 0.0) * (i * dt));
+    world.step(dt);
+    const auto hits = world.takeStopperHits();
+    for (auto* p : props) p->capture(world, hits);
+  }
+}
+
+TEST(AcousticPropagator, BlockSizeDoesNotChangeTheSamples) {
+  World world(kScene);
+  AcousticConfig cfg;  // sphere head, motor noise, self-noise: everything on
+  cfg.room.enabled = true;
+  cfg.room.max_order = 1;
+  std::vector<SoundSource> sources = {toneAt("violin", HarmonicTone::violin())};
+  SoundSource noise;
+  noise.name = "pink";
+  noise.body = "flute";
+  noise.signal = NoiseSignal{NoiseSignal::Color::kPink};
+  noise.level_db_spl = 70.0;
+  noise.start_s = 0.4;
+  noise.stop_s = 2.0;
+  sources.push_back(noise);
+  AcousticPropagator whole(world, cfg, sources);
+  AcousticPropagator b360(world, cfg, sources);
+  AcousticPropagator b1024(world, cfg, sources);
+  AcousticPropagator b4801(world, cfg, sources);
+  runMovingScene(world, {&whole, &b360, &b1024, &b4801}, 3.0);
+  const std::size_t total = static_cast<std::size_t>(3.0 * kFs);
+  const AudioBlock ref = whole.render(total);
+  for (auto [prop, block] : {std::pair{&b360, 360}, {&b1024, 1024}, {&b4801, 4801}}) {
+    SCOPED_TRACE("block " + std::to_string(block));
+    std::size_t done = 0;
+    double worst = 0.0;
+    while (done < total) {
+      const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(block), total - done);
+      const AudioBlock b = prop->render(n);
+      EXPECT_EQ(b.first_sample, static_cast<std::int64_t>(done));
+      for (std::size_t c = 0; c < 4; ++c) {
+        for (std::size_t i = 0; i < n; ++i) {
+          worst = std::max(
+              worst, std::abs(static_cast<double>(b.channels[c][i]) - ref.channels[c][done + i]));
+        }
+      }
+      done += n;
+    }
+    EXPECT_LT(worst, 1e-6);
+  }
+  // The run is not silent: the comparison compared signals.
+  EXPECT_GT(rms(ref.channels[0], 0, total), 1e-3);
+}
+
+TEST(AcousticPropagator, MovingSourceDelayFollowsItsRetardedDistanceWithoutClicks) {
+  World world(kScene);
+  const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
+  const Eigen::Vector3d p0 = mic + Eigen::Vector3d(1.0, 0.0, 0.0);
+  const Eigen::Vector3d v(1.0, 0.0, 0.0);  // 1 m/s away from the microphone
+  world.setMocapPose("violin", p0);
+  const double f = 480.0;  // 100 samples per period
+  AcousticPropagator prop(world, quietConfig(HeadModel::kNone), {toneAt("violin", pureTone(f))});
+  prop.capture(world);
+  const double dt = world.timestep();
+  for (int i = 1; i * dt <= 2.0 + 1e-9; ++i) {
+    world.setMocapPose("violin", p0 + v * (i * dt));
+    world.step(dt);
+    prop.capture(world);
+  }
+  const AudioBlock b = prop.render(static_cast<std::size_t>(2.0 * kFs));
+  const auto& x = b.channels[0];
+  const double amp = std::sqrt(2.0) * std::pow(10.0, -20.0 / 20.0);  // peak at 1 m
+  // No clicks: the largest step between samples is what a sine at the Doppler-shifted
+  // frequency and the largest amplitude (nearest distance, 1 m) can have.
+  double max_step = 0.0;
+  for (std::size_t i = 2400; i + 1 < x.size(); ++i)
+    max_step = std::max(max_step, static_cast<double>(std::abs(x[i + 1] - x[i])));
+  EXPECT_LT(max_step, 1.01 * amp * 2.0 * std::sin(M_PI * f / kFs));
+  // Delay track: demodulate over one period, compare with the retarded-time solution of
+  // tau = |p(t - tau) - mic| / c, which for radial motion is (d0 + v (t - tau)) / c.
+  double worst = 0.0;
+  for (double t = 0.2; t < 1.9; t += 0.1) {
+    const auto n0 = static_cast<std::size_t>(t * kFs);
+    const auto z = phasor(x, b.first_sample, n0, 100, f);
+    const double tc = (static_cast<double>(n0) + 49.5) / kFs;  // centre of the window
+    const double expected = (1.0 + 1.0 * tc) / (340.0 + 1.0);
+    const double tau =
+        expected + wrapPi(-(std::arg(z) + M_PI / 2) - 2.0 * M_PI * f * expected) / (2.0 * M_PI * f);
+    worst = std::max(worst, std::abs(tau - expected) * kFs);
+  }
+  EXPECT_LT(worst, 0.05);
+}
+
+TEST(AcousticPropagator, MotorNoiseIsLoudInsideSilentWhenStillAndBurstsOnAStopper) {
+  World world(kScene);
+  AcousticConfig cfg;
+  cfg.self_noise_dbfs = -std::numeric_limits<double>::infinity();
+  AcousticConfig no_burst = cfg;
+  no_burst.motors.burst_level_db_spl = -std::numeric_limits<double>::infinity();
+  AcousticPropagator prop(world, cfg, {});
+  AcousticPropagator ref(world, no_burst, {});
+  const auto run = [&](double seconds) {
+    const double dt = world.timestep();
+    for (int i = 0; i < static_cast<int>(std::lround(seconds / dt)); ++i) {
+      world.step(dt);
+      const auto hits = world.takeStopperHits();
+      prop.capture(world, hits);
+      ref.capture(world, hits);
+    }
+  };
+  prop.capture(world);
+  ref.capture(world);
+  run(0.5);  // everything still
+  const AudioBlock still = prop.render(static_cast<std::size_t>(0.5 * kFs));
+  (void)ref.render(static_cast<std::size_t>(0.5 * kFs));
+  for (const auto& ch : still.channels) {
+    EXPECT_EQ(*std::max_element(ch.begin(), ch.end(),
+                                [](float a, float b) { return std::abs(a) < std::abs(b); }),
+              0.0f);
+  }
+  robot::GazeCommand turn;
+  turn.body_yaw = degToRad(45.0);
+  world.command(turn);
+  run(0.6);  // turning at 60 deg/s
+  const AudioBlock moving = prop.render(static_cast<std::size_t>(0.6 * kFs));
+  (void)ref.render(static_cast<std::size_t>(0.6 * kFs));
+  const std::size_t a = 2400;
+  const std::size_t e = moving.frames();
+  for (int side = 0; side < 2; ++side) {
+    const double ext = rms(moving.channels[static_cast<std::size_t>(side)], a, e);
+    const double in = rms(moving.channels[static_cast<std::size_t>(side + 2)], a, e);
+    EXPECT_GT(ext, 0.0);
+    EXPECT_GE(20.0 * std::log10(in / ext), 15.0);
+  }
+  // Drive the neck onto its stopper: the difference to a run without bursts is the burst alone.
+  robot::GazeCommand pan;
+  pan.neck_pan = degToRad(60.0);
+  world.command(pan);
+  std::vector<StopperHit> hits;
+  const double dt = world.timestep();
+  for (int i = 0; i < 1200; ++i) {
+    world.step(dt);
+    const auto h = world.takeStopperHits();
+    hits.insert(hits.end(), h.begin(), h.end());
+    prop.capture(world, h);
+    ref.capture(world, h);
+  }
+  const AudioBlock with = prop.render(static_cast<std::size_t>(1.2 * kFs));
+  const AudioBlock without = ref.render(static_cast<std::size_t>(1.2 * kFs));
+  ASSERT_EQ(hits.size(), 1u);
+  std::int64_t onset = -1;
+  for (std::size_t i = 0; i < with.frames() && onset < 0; ++i) {
+    if (with.channels[2][i] != without.channels[2][i])
+      onset = with.first_sample + static_cast<std::int64_t>(i);
+  }
+  ASSERT_GE(onset, 0);
+  EXPECT_NEAR(static_cast<double>(onset) / kFs, hits[0].t, 0.002);
+}
+
+TEST(AcousticPropagator, CoverAttenuatesAnExternalSourceByItsTransmissionLoss) {
+  for (const double f : {262.0, 525.0, 2100.0}) {
+    SCOPED_TRACE("f " + std::to_string(f));
+    World world(kScene);
+    world.setMocapPose("violin",
+                       world.bodyPose("head").translation() + Eigen::Vector3d(2.0, 0.3, 0.0));
+    const AcousticConfig cfg = quietConfig(HeadModel::kSphere);
+    AcousticPropagator prop(world, cfg, {toneAt("violin", pureTone(f))});
+    prop.capture(world);
+    const AudioBlock b = prop.render(static_cast<std::size_t>(0.5 * kFs));
+    for (int side = 0; side < 2; ++side) {
+      const double loss =
+          20.0 * std::log10(rms(b.channels[static_cast<std::size_t>(side)], 9600, 24000) /
+                            rms(b.channels[static_cast<std::size_t>(side + 2)], 9600, 24000));
+      EXPECT_NEAR(loss, cfg.coverLossDb(f), 1.0);
+    }
+  }
+}
+
+std::string writeWav(const std::string& name, const std::vector<float>& samples, int rate) {
+  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  SF_INFO info{};
+  info.samplerate = rate;
+  info.channels = 1;
+  info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
+  SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
+  sf_writef_float(f, samples.data(), static_cast<sf_count_t>(samples.size()));
+  sf_close(f);
+  return path;
+}
+
+TEST(AcousticPropagator, FloorReflectionArrivesAtTheImageSourceDelay) {
+  World world(kScene);
+  const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
+  const Eigen::Vector3d src = mic + Eigen::Vector3d(2.0, 0.4, 0.0);
+  world.setMocapPose("violin", src);
+  // A Gaussian pulse (sigma 4 samples): band-limited, and its log is a parabola, so three
+  // samples locate its peak exactly.
+  std::vector<float> pulse(4800, 0.0f);
+  for (int i = 0; i < 4800; ++i)
+    pulse[static_cast<std::size_t>(i)] =
+        static_cast<float>(std::exp(-0.5 * std::pow((i - 1000) / 4.0, 2)));
+  SoundSource s;
+  s.name = "click";
+  s.body = "violin";
+  s.signal = WavSignal{writeWav("avsa_pulse.wav", pulse, 48000), false};
+  s.attack_s = 0.0;
+  s.level_db_spl = 60.0;  // the file's RMS; the pulse peaks well below full scale
+  AcousticConfig cfg = quietConfig(HeadModel::kNone);
+  cfg.room.enabled = true;
+  cfg.room.max_order = 1;
+  cfg.room.absorption = {1.0, 1.0, 1.0, 1.0, 0.0, 1.0};  // only the floor reflects
+  AcousticPropagator prop(world, cfg, {s});
+  prop.capture(world);
+  const AudioBlock b = prop.render(4800);
+  ASSERT_FALSE(b.clipped);
+  const auto& x = b.channels[0];
+  const Eigen::Vector3d image(src.x(), src.y(), -src.z());  // the floor is z = 0
+  const double direct = (src - mic).norm() / 340.0 * kFs + 1000.0;
+  const double reflected = (image - mic).norm() / 340.0 * kFs + 1000.0;
+  const auto peakNear = [&](double expected) {
+    std::size_t best = static_cast<std::size_t>(expected) - 20;
+    for (std::size_t i = best; i < static_cast<std::size_t>(expected) + 20; ++i) {
+      if (x[i] > x[best]) best = i;
+    }
+    const double l = std::log(x[best - 1]);
+    const double c = std::log(x[best]);
+    const double r = std::log(x[best + 1]);
+    return static_cast<double>(best) + 0.5 * (l - r) / (l - 2.0 * c + r);
+  };
+  EXPECT_NEAR(peakNear(direct), direct, 0.1);
+  EXPECT_NEAR(peakNear(reflected), reflected, 0.1);
+}
+
+TEST(AcousticPropagator, SameSeedSameSamplesOtherSeedOtherNoise) {
+  World world(kScene);
+  AcousticConfig cfg;
+  std::vector<SoundSource> sources = {toneAt("violin", HarmonicTone::violin())};
+  AcousticPropagator a(world, cfg, sources);
+  AcousticPropagator b(world, cfg, sources);
+  cfg.seed = 2;
+  AcousticPropagator c(world, cfg, sources);
+  for (auto* p : {&a, &b, &c}) p->capture(world);
+  const auto xa = a.render(4800);
+  const auto xb = b.render(4800);
+  const auto xc = c.render(4800);
+  EXPECT_EQ(xa.channels, xb.channels);
+  EXPECT_NE(xa.channels[0], xc.channels[0]);
+}
+
+TEST(AcousticPropagator, ClippingIsFlagged) {
+  World world(kScene);
+  AcousticPropagator prop(world, quietConfig(HeadModel::kNone),
+                          {toneAt("violin", pureTone(300.0), 125.0)});
+  prop.capture(world);
+  const auto b = prop.render(4800);
+  EXPECT_TRUE(b.clipped);
+  EXPECT_GT(prop.clippedSamples(), 0);
+  EXPECT_LE(*std::max_element(b.channels[0].begin(), b.channels[0].end()), 1.0f);
+}
+
+TEST(AcousticPropagator, BadInputNamesTheSourceAndField) {
+  World world(kScene);
+  SoundSource s = toneAt("violin", pureTone(300.0));
+  s.body = "cello";
+  EXPECT_THAT([&] { AcousticPropagator(world, {}, {s}); },
+              testing::ThrowsMessage<Error>(testing::HasSubstr("source 'violin_tone': body")));
+  SoundSource w;
+  w.name = "recording";
+  w.body = "violin";
+  w.signal = WavSignal{writeWav("avsa_44k.wav", std::vector<float>(4410, 0.5f), 44100), true};
+  EXPECT_THAT([&] { AcousticPropagator(world, {}, {w}); },
+              testing::ThrowsMessage<Error>(testing::HasSubstr("expected 48000 Hz")));
+  AcousticConfig bad;
+  bad.room.enabled = true;
+  bad.room.absorption[2] = 1.5;
+  EXPECT_THAT([&] { AcousticPropagator(world, bad, {}); },
+              testing::ThrowsMessage<Error>(testing::HasSubstr("room.absorption")));
+}
+
+}  // namespace
+}  // namespace avsa::sim
