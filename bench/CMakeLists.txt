@@ -3,3 +3,7 @@ add_executable(avsa_bench_render render_bench.cpp)
 target_link_libraries(avsa_bench_render PRIVATE avsa_sim mujoco::mujoco PkgConfig::OSMESA
                                                 benchmark::benchmark avsa_warnings)
 target_compile_definitions(avsa_bench_render PRIVATE AVSA_MODELS_DIR="${AVSA_MODELS_DIR}")
+
+add_executable(avsa_bench_acoustics acoustics_bench.cpp)
+target_link_libraries(avsa_bench_acoustics PRIVATE avsa_sim benchmark::benchmark avsa_warnings)
+target_compile_definitions(avsa_bench_acoustics PRIVATE AVSA_MODELS_DIR="${AVSA_MODELS_DIR}")

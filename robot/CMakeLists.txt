@@ -3,9 +3,10 @@ add_library(avsa_robot
   src/frames.cpp
   src/atomic_file.cpp
   src/sphere_head.cpp
+  src/wav.cpp
 )
 add_library(avsa::robot ALIAS avsa_robot)
 target_include_directories(avsa_robot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_robot
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE avsa_warnings)
+  PRIVATE avsa_warnings PkgConfig::SNDFILE)

@@ -9,5 +9,5 @@ add_library(avsa::sim ALIAS avsa_sim)
 target_include_directories(avsa_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_sim
   PUBLIC avsa_robot
-  PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA PkgConfig::FFTW3 PkgConfig::SNDFILE
+  PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA PkgConfig::FFTW3
           spdlog::spdlog)

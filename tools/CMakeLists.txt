@@ -3,6 +3,8 @@ configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/avsa/ver
 add_library(avsa_tools
   src/render_command.cpp
   src/image_io.cpp
+  src/parse.cpp
+  src/audio_sim_command.cpp
 )
 target_include_directories(avsa_tools
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)

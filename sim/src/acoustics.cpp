@@ -1,13 +1,12 @@
 #include "avsa/sim/acoustics.hpp"
 
-#include <sndfile.h>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
 
 #include "avsa/robot/error.hpp"
 #include "avsa/robot/sphere_head.hpp"
+#include "avsa/robot/wav.hpp"
 #include "dsp.hpp"
 #include "head_filters.hpp"
 
@@ -28,32 +27,27 @@ constexpr double kMinMotorDistanceM = 0.02;
 const char* const kMicSites[4] = {"mic_ext_left", "mic_ext_right", "mic_int_left", "mic_int_right"};
 
 std::vector<float> loadWav(const SoundSource& src, const WavSignal& wav) {
-  const std::string file = wav.path.string();
-  SF_INFO info{};
-  SNDFILE* f = sf_open(file.c_str(), SFM_READ, &info);
-  if (f == nullptr) {
-    throw Error("source '" + src.name + "': wav '" + file + "': " + sf_strerror(nullptr));
+  const std::string where = "source '" + src.name + "': wav '" + wav.path.string() + "'";
+  robot::WavData data;
+  try {
+    data = robot::readWav(wav.path);
+  } catch (const Error& e) {
+    throw Error("source '" + src.name + "': wav: " + e.what());
   }
-  std::unique_ptr<SNDFILE, int (*)(SNDFILE*)> guard(f, sf_close);
-  if (info.samplerate != AudioBlock::kSampleRate) {
-    throw Error("source '" + src.name + "': wav '" + file + "': sample rate " +
-                std::to_string(info.samplerate) +
+  if (data.sample_rate != AudioBlock::kSampleRate) {
+    throw Error(where + ": sample rate " + std::to_string(data.sample_rate) +
                 " Hz; expected 48000 Hz (resample it first, e.g. sox IN.wav -r 48000 OUT.wav)");
   }
-  std::vector<float> interleaved(static_cast<std::size_t>(info.frames * info.channels));
-  const sf_count_t got = sf_readf_float(f, interleaved.data(), info.frames);
-  std::vector<float> mono(static_cast<std::size_t>(got));
-  for (sf_count_t i = 0; i < got; ++i) {
-    double sum = 0.0;
-    for (int c = 0; c < info.channels; ++c)
-      sum += interleaved[static_cast<std::size_t>(i * info.channels + c)];
-    mono[static_cast<std::size_t>(i)] = static_cast<float>(sum / info.channels);
-  }
+  // Several channels are mixed down to one.
+  std::vector<float> mono(data.frames());
   double energy = 0.0;
-  for (float v : mono) energy += static_cast<double>(v) * v;
-  if (mono.empty() || energy == 0.0) {
-    throw Error("source '" + src.name + "': wav '" + file + "': the file is empty or silent");
+  for (std::size_t i = 0; i < mono.size(); ++i) {
+    double sum = 0.0;
+    for (int c = 0; c < data.channels; ++c) sum += data.interleaved[i * static_cast<std::size_t>(data.channels) + static_cast<std::size_t>(c)];
+    mono[i] = static_cast<float>(sum / data.channels);
+    energy += static_cast<double>(mono[i]) * mono[i];
   }
+  if (mono.empty() || energy == 0.0) throw Error(where + ": the file is empty or silent");
   return mono;
 }
 
@@ -130,6 +124,7 @@ struct AcousticPropagator::Impl {
     int source = 0;
     int image = 0;
     int side = 0;  // 0 left, 1 right
+    bool direct = true;
     bool fir = false;
     Ctrl c0, c1;
     std::vector<float> coeffs;  // reversed FIR for this segment
@@ -195,7 +190,8 @@ struct AcousticPropagator::Impl {
           p.source = s;
           p.image = im;
           p.side = side;
-          p.fir = bank && images[static_cast<std::size_t>(im)].direct;
+          p.direct = images[static_cast<std::size_t>(im)].direct;
+          p.fir = bank && p.direct;
           if (p.fir) {
             p.coeffs.assign(kFirTaps, 0.0f);
             p.hist.assign(2 * kFirTaps, 0.0f);
@@ -395,7 +391,7 @@ struct AcousticPropagator::Impl {
       out.delay = r / c * kFs;
       out.gain = im.beta / r;
     }
-    const double min_delay = kSincTaps / 2 + 1;
+    const double min_delay = kSincTaps / 2 + 2;
     if (out.delay < min_delay) {
       throw Error("acoustics: source '" + sources[static_cast<std::size_t>(p.source)].spec.name +
                   "' is too close to a microphone (delay " + std::to_string(out.delay) +
@@ -535,10 +531,12 @@ struct AcousticPropagator::Impl {
         const double w = static_cast<double>(n - seg_start) / kControl;
         const double delay = lerp(p.c0.delay, p.c1.delay, w);
         const double gain = lerp(p.c0.gain, p.c1.gain, w);
-        const double pos = static_cast<double>(n) - delay;
-        const double ip = std::floor(pos);
-        const auto base = static_cast<std::int64_t>(ip) - kSincTaps / 2 + 1;
-        const float* taps = kernel.taps(pos - ip);
+        // floor() by integer truncation of a shifted, positive position: std::floor is a
+        // library call on baseline x86-64, and this is the innermost loop.
+        const double pos = static_cast<double>(n) - delay + static_cast<double>(kRing);
+        const auto ip = static_cast<std::int64_t>(pos);
+        const auto base = ip - kRing - kSincTaps / 2 + 1;
+        const float* taps = kernel.taps(pos - static_cast<double>(ip));
         const float v =
             static_cast<float>(gain) *
             dsp::dot(taps, &ring[static_cast<std::size_t>(base & kRingMask)], kSincTaps);

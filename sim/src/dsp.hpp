@@ -17,19 +17,24 @@ class Rng {
       : gen_(mix(seed ^ mix(stream + 0x632be59bd9b4e019ULL))) {}
   /// Uniform in [0, 1).
   double uniform() { return static_cast<double>(gen_() >> 11) * 0x1.0p-53; }
-  /// Standard normal (Box-Muller, both values used).
+  /// Standard normal (Marsaglia's polar method, both values used).
   double gaussian() {
     if (has_spare_) {
       has_spare_ = false;
       return spare_;
     }
-    double u1 = uniform();
-    while (u1 <= 0.0) u1 = uniform();
-    const double u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2.0 * M_PI * u2);
+    double u = 0.0;
+    double v = 0.0;
+    double s = 0.0;
+    do {
+      u = 2.0 * uniform() - 1.0;
+      v = 2.0 * uniform() - 1.0;
+      s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double k = std::sqrt(-2.0 * std::log(s) / s);
+    spare_ = v * k;
     has_spare_ = true;
-    return r * std::cos(2.0 * M_PI * u2);
+    return u * k;
   }
 
  private:
@@ -160,7 +165,22 @@ class FractionalDelayKernel {
   std::vector<float> table_;
 };
 
-/// Sum of a[j] * b[j] for j < n with independent partial sums, which compilers vectorise.
+/// Cubic (4-point) Lagrange interpolation between x[1] and x[2] at fraction f in [0, 1):
+/// exact for cubics; for a sine at 0.1 fs its amplitude error is below 0.03 dB, at 0.2 fs 0.4 dB.
+inline double lagrange3(const float* x, double f) {
+  const double fm1 = f - 1.0;
+  const double fm2 = f - 2.0;
+  const double fp1 = f + 1.0;
+  return -f * fm1 * fm2 / 6.0 * x[0] + fp1 * fm1 * fm2 / 2.0 * x[1] - fp1 * f * fm2 / 2.0 * x[2] +
+         fp1 * f * fm1 / 6.0 * x[3];
+}
+
+/// Sum of a[j] * b[j] for j < n with eight independent partial sums, which compilers vectorise.
+/// The association of the sums is fixed by the code, so SSE and AVX builds give the same bits
+/// (no FMA contraction: -ffp-contract is off for x86 targets without FMA).
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 inline float dot(const float* a, const float* b, int n) {
   float s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   int j = 0;

@@ -1,17 +1,40 @@
 #include "avsa/sim/sim_robot.hpp"
 
+#include <cmath>
+
 #include "avsa/robot/error.hpp"
 
 namespace avsa::sim {
 
 SimRobot::SimRobot(const std::filesystem::path& model_file, const SimRobotConfig& config)
-    : config_(config), world_(model_file), renderer_(world_, config.quality) {
+    : config_(config),
+      world_(model_file),
+      renderer_(world_, config.quality),
+      acoustics_(world_, config.acoustics, config.sounds) {
+  acoustics_.capture(world_);
   if (config.image_width > renderer_.maxWidth() || config.image_height > renderer_.maxHeight() ||
       config.image_width < 1 || config.image_height < 1) {
     throw Error(model_file.string() + ": camera resolution " + std::to_string(config.image_width) +
                 "x" + std::to_string(config.image_height) + " is outside 1x1.." +
                 std::to_string(renderer_.maxWidth()) + "x" + std::to_string(renderer_.maxHeight()));
   }
+}
+
+void SimRobot::advance(double seconds) {
+  if (!(seconds >= 0.0)) throw Error("SimRobot::advance: expected a non-negative duration");
+  const double dt = world_.timestep();
+  const auto steps = std::llround(seconds / dt);
+  for (long long i = 0; i < steps; ++i) {
+    world_.step(dt);
+    const auto hits = world_.takeStopperHits();
+    acoustics_.capture(world_, hits);
+  }
+}
+
+robot::AudioBlock SimRobot::readAudio() {
+  const auto now = static_cast<std::int64_t>(
+      std::floor(world_.time() * robot::AudioBlock::kSampleRate + 1e-6));
+  return acoustics_.render(static_cast<std::size_t>(std::max<std::int64_t>(0, now - acoustics_.nextSample())));
 }
 
 robot::StereoFrame SimRobot::captureStereo() {

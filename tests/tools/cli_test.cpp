@@ -11,6 +11,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "avsa/robot/wav.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -67,6 +69,30 @@ TEST(Cli, RenderStereoWritesBothCamerasSideBySideAndTheirIntrinsics) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, AudioSimWritesFourChannelsAndTheGeometry) {
+  const fs::path dir = tempDir();
+  const auto r = runAvsa("audio-sim " + kScene + " --source violin:violin@80/0.1-0.4 --seconds 0.5 --out " +
+                         (dir / "a.wav").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto block = avsa::robot::readAudioWav(dir / "a.wav");
+  EXPECT_EQ(block.frames(), 24000u);
+  std::ifstream in(dir / "a.json");
+  const auto info = nlohmann::json::parse(in);
+  const auto& mics = info["microphones"];
+  const double spacing = std::abs(mics["mic_ext_left"]["report_cm"][0].get<double>() -
+                                  mics["mic_ext_right"]["report_cm"][0].get<double>());
+  EXPECT_NEAR(spacing, 18.0, 1e-9);  // b = 0.18 m
+  EXPECT_EQ(info["sources"][0]["body"], "violin");
+  // The violin plays from 0.1 s: before it only the -60 dBFS self-noise is there.
+  double before = 0.0;
+  double during = 0.0;
+  for (std::size_t i = 0; i < 4000; ++i) before = std::max(before, std::abs(double(block.channels[0][i])));
+  for (std::size_t i = 9600; i < 14400; ++i) during = std::max(during, std::abs(double(block.channels[0][i])));
+  EXPECT_LT(before, 0.01);
+  EXPECT_GT(during, 0.05);
+  fs::remove_all(dir);
+}
+
 TEST(Cli, BadInputGivesOneClearLineAndANonZeroExit) {
   const fs::path dir = tempDir();
   const std::string out = " --out " + (dir / "x.png").string();
@@ -79,8 +105,11 @@ TEST(Cli, BadInputGivesOneClearLineAndANonZeroExit) {
       {"render " + kScene + " --camera middle" + out, "no camera named 'middle'"},
       {"render " + kScene + " --stereo --size 64" + out, "--size '64'"},
       {"render " + kScene + " --stereo --joint elbow=3" + out, "no joint named 'elbow'"},
-      {"render " + kScene + " --stereo --joint body_yaw=left" + out, "expected NAME=DEGREES"},
+      {"render " + kScene + " --stereo --joint body_yaw=left" + out, "expected NAME=NUMBER"},
       {"render " + kScene + out, "give --camera NAME or --stereo"},
+      {"audio-sim " + kScene + " --source cello:violin" + out, "no body named 'cello'"},
+      {"audio-sim " + kScene + " --source violin:guitar" + out, "unknown KIND 'guitar'"},
+      {"audio-sim " + kScene + " --source violin:violin --head cube" + out, "--head 'cube'"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.args);

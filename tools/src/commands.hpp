@@ -6,5 +6,6 @@
 namespace avsa::tools {
 
 void addRenderCommand(CLI::App& app);
+void addAudioSimCommand(CLI::App& app);
 
 }  // namespace avsa::tools

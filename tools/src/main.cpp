@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
     if (verbose) spdlog::set_level(spdlog::level::debug);
   });
   avsa::tools::addRenderCommand(app);
+  avsa::tools::addAudioSimCommand(app);
   spdlog::set_pattern("%^[%l]%$ %v");
   try {
     app.parse(argc, argv);

@@ -16,6 +16,7 @@
 #include "avsa/sim/world.hpp"
 #include "commands.hpp"
 #include "image_io.hpp"
+#include "parse.hpp"
 
 namespace avsa::tools {
 namespace {
@@ -31,28 +32,6 @@ struct RenderOptions {
   std::vector<std::string> joints;
   double zoom = 1.0;
 };
-
-/// Parses a whole string as a number; empty if it is not one.
-template <typename T>
-std::optional<T> parseNumber(std::string_view text) {
-  T value{};
-  const auto* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec != std::errc() || ptr != end || text.empty()) return std::nullopt;
-  return value;
-}
-
-std::pair<int, int> parseSize(const std::string& text) {
-  const auto x = text.find('x');
-  const auto w =
-      x == std::string::npos ? std::nullopt : parseNumber<int>(std::string_view(text).substr(0, x));
-  const auto h = x == std::string::npos ? std::nullopt
-                                        : parseNumber<int>(std::string_view(text).substr(x + 1));
-  if (!w || !h || *w < 1 || *h < 1) {
-    throw Error("--size '" + text + "': expected WIDTHxHEIGHT in pixels, for example 640x480");
-  }
-  return {*w, *h};
-}
 
 nlohmann::json cameraJson(const robot::CameraImage& image, const robot::ReportFrame& report) {
   const auto& k = image.intrinsics;
@@ -75,7 +54,7 @@ nlohmann::json cameraJson(const robot::CameraImage& image, const robot::ReportFr
 }
 
 void run(const RenderOptions& o) {
-  const auto [width, height] = parseSize(o.size);
+  const auto [width, height] = parseSize("--size", o.size);
   sim::RenderQuality quality;
   if (o.quality == "best") {
     quality = sim::RenderQuality::best();
@@ -84,17 +63,10 @@ void run(const RenderOptions& o) {
   }
   sim::World world(o.model);
   for (const auto& spec : o.joints) {
-    const auto eq = spec.find('=');
-    const auto degrees = eq == std::string::npos
-                             ? std::nullopt
-                             : parseNumber<double>(std::string_view(spec).substr(eq + 1));
-    if (!degrees) {
-      throw Error("--joint '" + spec + "': expected NAME=DEGREES, for example body_yaw=30");
-    }
-    const std::string name = spec.substr(0, eq);
+    const auto [name, degrees] = parseNamedNumber("--joint", spec, "body_yaw=30");
     const auto joint = robot::jointFromName(name);
     if (!joint) throw Error("--joint '" + spec + "': no joint named '" + name + "'");
-    world.setJointTarget(*joint, robot::degToRad(*degrees));
+    world.setJointTarget(*joint, robot::degToRad(degrees));
   }
   for (const auto& cam : world.cameraNames()) world.setZoom(cam, o.zoom);
   if (!world.settle(10.0)) spdlog::warn("the robot did not settle within 10 s of simulated time");

@@ -22,8 +22,17 @@ class MotorControl {
   [[nodiscard]] virtual JointState jointState() const = 0;
 };
 
-/// A robot: cameras, motors and the session clock.
-class RobotIO : public CameraSource, public MotorControl {
+/// The four microphones.
+class MicrophoneSource {
+ public:
+  virtual ~MicrophoneSource() = default;
+  /// Every sample captured since the previous call (the first call: since the session began),
+  /// contiguous on the session's sample clock.
+  virtual AudioBlock readAudio() = 0;
+};
+
+/// A robot: cameras, motors, microphones and the session clock.
+class RobotIO : public CameraSource, public MotorControl, public MicrophoneSource {
  public:
   /// Seconds on the session clock.
   [[nodiscard]] virtual Timestamp now() const = 0;

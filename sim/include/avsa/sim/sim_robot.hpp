@@ -3,7 +3,10 @@
 // simulated time.
 #include <filesystem>
 
+#include <optional>
+
 #include "avsa/robot/robot_io.hpp"
+#include "avsa/sim/acoustics.hpp"
 #include "avsa/sim/renderer.hpp"
 #include "avsa/sim/world.hpp"
 
@@ -13,6 +16,8 @@ struct SimRobotConfig {
   int image_width = 640;  ///< NTSC 640 x 480 by default (DESIGN.md section 4)
   int image_height = 480;
   RenderQuality quality = RenderQuality::fast();
+  AcousticConfig acoustics;
+  std::vector<SoundSource> sounds;
 };
 
 class SimRobot final : public robot::RobotIO {
@@ -23,17 +28,23 @@ class SimRobot final : public robot::RobotIO {
   void command(const robot::GazeCommand& command) override { world_.command(command); }
   [[nodiscard]] robot::JointState jointState() const override { return world_.jointState(); }
   [[nodiscard]] robot::Timestamp now() const override { return world_.time(); }
-  void advance(double seconds) override { world_.step(seconds); }
+  /// Steps the physics and records the acoustic geometry after every step, so that audio and
+  /// motion stay in lockstep.
+  void advance(double seconds) override;
+  /// The samples up to the current simulated time.
+  robot::AudioBlock readAudio() override;
 
   /// The simulation itself, for scenario scripts and ground truth.
   [[nodiscard]] World& world() { return world_; }
   [[nodiscard]] const World& world() const { return world_; }
   [[nodiscard]] const SimRobotConfig& config() const { return config_; }
+  [[nodiscard]] AcousticPropagator& acoustics() { return acoustics_; }
 
  private:
   SimRobotConfig config_;
   World world_;
   Renderer renderer_;
+  AcousticPropagator acoustics_;
   std::uint64_t frames_ = 0;
 };
 

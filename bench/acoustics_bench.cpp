@@ -1,0 +1,65 @@
+// Real-time factor of the acoustic propagator: 2 harmonic sources (the flute and violin
+// presets) moving at 0.5 m/s, 4 microphones, sphere head, motor noise of a turning body, in free
+// field and in a shoebox room of order 3. Each iteration simulates 1 s of audio; the physics
+// steps are excluded from the timing (PauseTiming), the geometry captures and the rendering are
+// included. Counter x_realtime = audio seconds per second of computation (goal: >= 100 in free
+// field, >= 20 with the room, one core).
+//
+//   build/release/bench/avsa_bench_acoustics
+#include <benchmark/benchmark.h>
+
+#include "avsa/sim/acoustics.hpp"
+#include "avsa/sim/world.hpp"
+
+namespace {
+
+const char* const kScene = AVSA_MODELS_DIR "/flute_violin.xml";
+
+void runAcoustics(benchmark::State& state, int room_order) {
+  avsa::sim::World world(kScene);
+  avsa::sim::AcousticConfig cfg;
+  cfg.room.enabled = room_order > 0;
+  cfg.room.max_order = room_order;
+  std::vector<avsa::sim::SoundSource> sources(2);
+  sources[0].name = "violin";
+  sources[0].body = "violin";
+  sources[0].signal = avsa::sim::HarmonicTone::violin();
+  sources[1].name = "flute";
+  sources[1].body = "flute";
+  sources[1].signal = avsa::sim::HarmonicTone::flute();
+  avsa::sim::AcousticPropagator prop(world, cfg, sources);
+  prop.capture(world);
+  const Eigen::Vector3d v0 = world.bodyPose("violin").translation();
+  const Eigen::Vector3d f0 = world.bodyPose("flute").translation();
+  const double dt = world.timestep();
+  double sign = 1.0;
+  for (auto _ : state) {
+    avsa::robot::GazeCommand turn;
+    turn.body_yaw = sign * 0.5;
+    sign = -sign;
+    world.command(turn);
+    for (int i = 0; i < 1000; ++i) {
+      state.PauseTiming();
+      const double s = 0.5 * std::sin(world.time());
+      world.setMocapPose("violin", v0 + Eigen::Vector3d(0.0, s, 0.0));
+      world.setMocapPose("flute", f0 + Eigen::Vector3d(0.0, -s, 0.0));
+      world.step(dt);
+      const auto hits = world.takeStopperHits();
+      state.ResumeTiming();
+      prop.capture(world, hits);
+    }
+    auto block = prop.render(48000);
+    benchmark::DoNotOptimize(block.channels[0].data());
+  }
+  state.counters["x_realtime"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_AcousticsFreeField(benchmark::State& state) { runAcoustics(state, 0); }
+void BM_AcousticsRoomOrder3(benchmark::State& state) { runAcoustics(state, 3); }
+
+BENCHMARK(BM_AcousticsFreeField)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_AcousticsRoomOrder3)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();

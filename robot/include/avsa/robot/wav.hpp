@@ -1,0 +1,31 @@
+#pragma once
+// WAV files through libsndfile: reading any PCM or float WAV, writing the robot's four-channel
+// 48 kHz float32 recordings atomically.
+#include <filesystem>
+#include <vector>
+
+#include "avsa/robot/types.hpp"
+
+namespace avsa::robot {
+
+struct WavData {
+  int sample_rate = 0;
+  int channels = 0;
+  std::vector<float> interleaved;  ///< frames x channels, in [-1, 1]
+
+  [[nodiscard]] std::size_t frames() const {
+    return channels > 0 ? interleaved.size() / static_cast<std::size_t>(channels) : 0;
+  }
+};
+
+/// Reads a whole sound file. Throws avsa::Error naming the file and libsndfile's reason.
+WavData readWav(const std::filesystem::path& path);
+
+/// Reads a four-channel 48 kHz recording into an AudioBlock (channel order of DESIGN.md
+/// section 3). Throws avsa::Error naming the file if it has another channel count or rate.
+AudioBlock readAudioWav(const std::filesystem::path& path);
+
+/// Writes the block's four channels as a 48 kHz float32 WAV, atomically.
+void writeAudioWavAtomically(const std::filesystem::path& path, const AudioBlock& block);
+
+}  // namespace avsa::robot

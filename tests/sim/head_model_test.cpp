@@ -1,0 +1,51 @@
+// The FIR realisation of the rigid-sphere head against the exact series solution, and the
+// series solution against its known limits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "avsa/robot/sphere_head.hpp"
+#include "head_filters.hpp"
+
+namespace avsa::sim {
+namespace {
+
+constexpr double kA = 0.09;
+constexpr double kC = 340.0;
+
+TEST(SphereHead, LowFrequencyLimitsAreTheKnownOnes) {
+  const robot::SphereHead head(kA, kC);
+  for (double az = 0; az <= 90; az += 15) {
+    const double a = az * M_PI / 180.0;
+    // Kuhn's low-frequency ITD of a sphere: 3 (a / c) sin(azimuth).
+    EXPECT_NEAR(head.interauralPhaseDelay(30.0, a), 3.0 * kA / kC * std::sin(a), 2e-6);
+  }
+  // DESIGN.md section 5: ILD at 90 degrees about 0.3 dB at 262 Hz and 2 dB at 525 Hz.
+  EXPECT_NEAR(head.interauralLevelDifferenceDb(262.0, M_PI / 2), 0.3, 0.1);
+  EXPECT_NEAR(head.interauralLevelDifferenceDb(525.0, M_PI / 2), 2.0, 0.2);
+  // Pressure doubling on the lit pole at high frequency: +6 dB.
+  EXPECT_NEAR(20.0 * std::log10(std::abs(head.response(16000.0, 0.0))), 6.0, 0.3);
+  EXPECT_NEAR(std::abs(head.response(0.0, 1.0)), 1.0, 1e-12);
+}
+
+TEST(HeadFilterBank, FirMatchesTheExactSphereAtTheBandsOfInterest) {
+  const robot::SphereHead head(kA, kC);
+  const HeadFilterBank bank(head, 48000.0);
+  for (const double f : {262.0, 525.0, 1050.0, 2100.0}) {
+    for (double az = -90; az <= 90; az += 5) {
+      const double a = az * M_PI / 180.0;
+      const auto hr = bank.response(f, M_PI / 2 - a);
+      const auto hl = bank.response(f, M_PI / 2 + a);
+      const double omega = 2.0 * M_PI * f;
+      const double exact_itd = head.interauralPhaseDelay(f, a);
+      const double fir_itd = exact_itd + std::remainder(std::arg(hr / hl) - omega * exact_itd, 2 * M_PI) / omega;
+      EXPECT_NEAR(fir_itd * 1e6, exact_itd * 1e6, 0.5) << f << " Hz, " << az << " deg";
+      EXPECT_NEAR(20.0 * std::log10(std::abs(hr) / std::abs(hl)),
+                  head.interauralLevelDifferenceDb(f, a), 0.05)
+          << f << " Hz, " << az << " deg";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace avsa::sim

@@ -1,0 +1,180 @@
+// avsa audio-sim SCENE --source BODY:KIND[@DB][/START-STOP] ... --seconds N --out FILE.wav
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "avsa/robot/atomic_file.hpp"
+#include "avsa/robot/error.hpp"
+#include "avsa/robot/frames.hpp"
+#include "avsa/robot/wav.hpp"
+#include "avsa/sim/acoustics.hpp"
+#include "avsa/sim/world.hpp"
+#include "commands.hpp"
+#include "parse.hpp"
+
+namespace avsa::tools {
+namespace {
+
+struct AudioSimOptions {
+  std::string scene;
+  std::vector<std::string> sources;
+  double seconds = 3.0;
+  std::string out;
+  std::uint64_t seed = 1;
+  std::string head = "sphere";
+  int room_order = 0;
+  bool no_motor_noise = false;
+  double self_noise_dbfs = -60.0;
+  std::vector<std::string> joints;
+  double joints_at = 0.5;
+};
+
+/// BODY:KIND[@LEVEL][/START-STOP], KIND = flute | violin | white | pink | tone=F0 | wav=PATH.
+sim::SoundSource parseSource(const std::string& spec, int index) {
+  const auto bad = [&](const std::string& why) {
+    return Error("--source '" + spec + "': " + why +
+                 " (expected BODY:KIND[@DB_SPL][/START-STOP], KIND one of flute, violin, white, "
+                 "pink, tone=F0, wav=FILE; e.g. violin:violin@80/1-4)");
+  };
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos || colon == 0) throw bad("no BODY:");
+  sim::SoundSource s;
+  s.body = spec.substr(0, colon);
+  std::string rest = spec.substr(colon + 1);
+  if (const auto slash = rest.rfind('/'); slash != std::string::npos && rest.compare(0, 4, "wav=") != 0) {
+    const std::string range = rest.substr(slash + 1);
+    rest = rest.substr(0, slash);
+    const auto dash = range.find('-');
+    const auto a = dash == std::string::npos ? std::nullopt : parseNumber<double>(std::string_view(range).substr(0, dash));
+    const auto b = dash == std::string::npos ? std::nullopt : parseNumber<double>(std::string_view(range).substr(dash + 1));
+    if (!a || !b || *b < *a) throw bad("START-STOP must be two times in seconds, START <= STOP");
+    s.start_s = *a;
+    s.stop_s = *b;
+  }
+  if (const auto at = rest.rfind('@'); at != std::string::npos) {
+    const auto level = parseNumber<double>(std::string_view(rest).substr(at + 1));
+    if (!level) throw bad("@DB_SPL must be a number");
+    s.level_db_spl = *level;
+    rest = rest.substr(0, at);
+  }
+  if (rest == "flute") {
+    s.signal = sim::HarmonicTone::flute();
+  } else if (rest == "violin") {
+    s.signal = sim::HarmonicTone::violin();
+  } else if (rest == "white" || rest == "pink") {
+    s.signal = sim::NoiseSignal{rest == "pink" ? sim::NoiseSignal::Color::kPink : sim::NoiseSignal::Color::kWhite};
+  } else if (rest.compare(0, 5, "tone=") == 0) {
+    const auto f0 = parseNumber<double>(std::string_view(rest).substr(5));
+    if (!f0) throw bad("tone=F0 needs a frequency in Hz");
+    s.signal = sim::HarmonicTone{*f0, {1.0}, 0.0, 5.0};
+  } else if (rest.compare(0, 4, "wav=") == 0) {
+    s.signal = sim::WavSignal{rest.substr(4), true};
+  } else {
+    throw bad("unknown KIND '" + rest + "'");
+  }
+  s.name = s.body + "#" + std::to_string(index);
+  return s;
+}
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+void run(const AudioSimOptions& o) {
+  if (!(o.seconds > 0.0 && o.seconds <= 3600.0)) throw Error("--seconds: expected 0 < N <= 3600");
+  sim::World world(o.scene);
+  sim::AcousticConfig cfg;
+  cfg.seed = o.seed;
+  if (o.head == "none") {
+    cfg.head = sim::HeadModel::kNone;
+  } else if (o.head != "sphere") {
+    throw Error("--head '" + o.head + "': expected none or sphere");
+  }
+  cfg.room.enabled = o.room_order > 0;
+  cfg.room.max_order = o.room_order;
+  cfg.motors.enabled = !o.no_motor_noise;
+  cfg.self_noise_dbfs = o.self_noise_dbfs;
+  std::vector<sim::SoundSource> sources;
+  for (std::size_t i = 0; i < o.sources.size(); ++i) sources.push_back(parseSource(o.sources[i], static_cast<int>(i)));
+  std::vector<std::pair<robot::Joint, double>> targets;
+  for (const auto& spec : o.joints) {
+    const auto [name, deg] = parseNamedNumber("--joint", spec, "body_yaw=30");
+    const auto joint = robot::jointFromName(name);
+    if (!joint) throw Error("--joint '" + spec + "': no joint named '" + name + "'");
+    targets.emplace_back(*joint, robot::degToRad(deg));
+  }
+  sim::AcousticPropagator prop(world, cfg, sources);
+
+  nlohmann::json info = {{"scene", o.scene}, {"seconds", o.seconds}, {"seed", o.seed},
+                         {"sample_rate", robot::AudioBlock::kSampleRate},
+                         {"channels", {"external_left", "external_right", "internal_left", "internal_right"}},
+                         {"head_model", o.head}, {"room_order", o.room_order},
+                         {"speed_of_sound_m_s", cfg.speed_of_sound},
+                         {"full_scale_db_spl", cfg.full_scale_db_spl},
+                         {"cover_tl_db", cfg.cover_tl_db}, {"cover_tl_corner_hz", cfg.cover_tl_corner_hz}};
+  const auto& report = world.reportFrame();
+  for (const char* site : {"mic_ext_left", "mic_ext_right", "mic_int_left", "mic_int_right"}) {
+    const Eigen::Vector3d p = world.sitePose(site).translation();
+    info["microphones"][site] = {{"world_m", vec(p)}, {"report_cm", vec(report.fromWorldCm(p))}};
+  }
+  for (const auto& s : sources) {
+    const Eigen::Vector3d p = world.bodyPose(s.body).translation();
+    info["sources"].push_back({{"name", s.name}, {"body", s.body}, {"level_db_spl_at_1m", s.level_db_spl},
+                               {"start_s", s.start_s},
+                               {"stop_s", std::isfinite(s.stop_s) ? nlohmann::json(s.stop_s) : nlohmann::json(nullptr)},
+                               {"world_m", vec(p)}, {"report_cm", vec(report.fromWorldCm(p))}});
+  }
+
+  prop.capture(world);
+  const double dt = world.timestep();
+  const auto steps = std::llround(o.seconds / dt);
+  int hit_count = 0;
+  for (long long i = 1; i <= steps; ++i) {
+    if (!targets.empty() && world.time() < o.joints_at && world.time() + dt >= o.joints_at) {
+      for (const auto& [joint, rad] : targets) world.setJointTarget(joint, rad);
+    }
+    world.step(dt);
+    const auto hits = world.takeStopperHits();
+    hit_count += static_cast<int>(hits.size());
+    prop.capture(world, hits);
+  }
+  const auto block = prop.render(static_cast<std::size_t>(std::llround(o.seconds * robot::AudioBlock::kSampleRate)));
+  info["clipped_samples"] = prop.clippedSamples();
+  info["stopper_hits"] = hit_count;
+  robot::writeAudioWavAtomically(o.out, block);
+  std::filesystem::path sidecar = o.out;
+  sidecar.replace_extension(".json");
+  writeFileAtomically(sidecar, info.dump(2) + "\n");
+  if (block.clipped) spdlog::warn("{} samples clipped at +-1 (lower the source levels)", prop.clippedSamples());
+  spdlog::info("wrote {} ({} s, 4 channels, 48 kHz float) and {}", o.out, o.seconds, sidecar.string());
+}
+
+}  // namespace
+
+void addAudioSimCommand(CLI::App& app) {
+  auto o = std::make_shared<AudioSimOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "audio-sim", "Simulate the four microphone channels of a scene and write them to a WAV file");
+  cmd->add_option("SCENE", o->scene, "MJCF scene (e.g. models/flute_violin.xml)")->required();
+  cmd->add_option("--source", o->sources,
+                  "BODY:KIND[@DB_SPL][/START-STOP]; KIND: flute, violin, white, pink, tone=F0, "
+                  "wav=FILE (repeatable), e.g. violin:violin@80/0.5-2.5");
+  cmd->add_option("--seconds", o->seconds, "Duration in seconds")->capture_default_str();
+  cmd->add_option("--out", o->out, "Output WAV (a JSON sidecar with the geometry is written beside it)")
+      ->required();
+  cmd->add_option("--seed", o->seed, "Seed of every random source")->capture_default_str();
+  cmd->add_option("--head", o->head, "Head model: sphere (rigid sphere) or none (free field)")
+      ->capture_default_str();
+  cmd->add_option("--room", o->room_order, "Shoebox room image-source order (0 = free field)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
+  cmd->add_flag("--no-motor-noise", o->no_motor_noise, "Silence the motors");
+  cmd->add_option("--self-noise", o->self_noise_dbfs, "Microphone self-noise, dBFS RMS")->capture_default_str();
+  cmd->add_option("--joint", o->joints, "Command a joint to NAME=DEGREES (repeatable) at --joints-at");
+  cmd->add_option("--joints-at", o->joints_at, "When the --joint commands are given, seconds")->capture_default_str();
+  cmd->callback([o] { run(*o); });
+}
+
+}  // namespace avsa::tools
