@@ -37,11 +37,13 @@ pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 set(AVSA_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 
 add_subdirectory(robot)
 add_subdirectory(sim)
+add_subdirectory(perception/vision)
 add_subdirectory(tools)
 
 if(AVSA_BUILD_TESTS)

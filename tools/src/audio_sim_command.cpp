@@ -45,12 +45,17 @@ sim::SoundSource parseSource(const std::string& spec, int index) {
   sim::SoundSource s;
   s.body = spec.substr(0, colon);
   std::string rest = spec.substr(colon + 1);
-  if (const auto slash = rest.rfind('/'); slash != std::string::npos && rest.compare(0, 4, "wav=") != 0) {
+  if (const auto slash = rest.rfind('/');
+      slash != std::string::npos && rest.compare(0, 4, "wav=") != 0) {
     const std::string range = rest.substr(slash + 1);
     rest = rest.substr(0, slash);
     const auto dash = range.find('-');
-    const auto a = dash == std::string::npos ? std::nullopt : parseNumber<double>(std::string_view(range).substr(0, dash));
-    const auto b = dash == std::string::npos ? std::nullopt : parseNumber<double>(std::string_view(range).substr(dash + 1));
+    const auto a = dash == std::string::npos
+                       ? std::nullopt
+                       : parseNumber<double>(std::string_view(range).substr(0, dash));
+    const auto b = dash == std::string::npos
+                       ? std::nullopt
+                       : parseNumber<double>(std::string_view(range).substr(dash + 1));
     if (!a || !b || *b < *a) throw bad("START-STOP must be two times in seconds, START <= STOP");
     s.start_s = *a;
     s.stop_s = *b;
@@ -66,7 +71,8 @@ sim::SoundSource parseSource(const std::string& spec, int index) {
   } else if (rest == "violin") {
     s.signal = sim::HarmonicTone::violin();
   } else if (rest == "white" || rest == "pink") {
-    s.signal = sim::NoiseSignal{rest == "pink" ? sim::NoiseSignal::Color::kPink : sim::NoiseSignal::Color::kWhite};
+    s.signal = sim::NoiseSignal{rest == "pink" ? sim::NoiseSignal::Color::kPink
+                                               : sim::NoiseSignal::Color::kWhite};
   } else if (rest.compare(0, 5, "tone=") == 0) {
     const auto f0 = parseNumber<double>(std::string_view(rest).substr(5));
     if (!f0) throw bad("tone=F0 needs a frequency in Hz");
@@ -80,7 +86,9 @@ sim::SoundSource parseSource(const std::string& spec, int index) {
   return s;
 }
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json vec(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 void run(const AudioSimOptions& o) {
   if (!(o.seconds > 0.0 && o.seconds <= 3600.0)) throw Error("--seconds: expected 0 < N <= 3600");
@@ -97,7 +105,8 @@ void run(const AudioSimOptions& o) {
   cfg.motors.enabled = !o.no_motor_noise;
   cfg.self_noise_dbfs = o.self_noise_dbfs;
   std::vector<sim::SoundSource> sources;
-  for (std::size_t i = 0; i < o.sources.size(); ++i) sources.push_back(parseSource(o.sources[i], static_cast<int>(i)));
+  for (std::size_t i = 0; i < o.sources.size(); ++i)
+    sources.push_back(parseSource(o.sources[i], static_cast<int>(i)));
   std::vector<std::pair<robot::Joint, double>> targets;
   for (const auto& spec : o.joints) {
     const auto [name, deg] = parseNamedNumber("--joint", spec, "body_yaw=30");
@@ -107,13 +116,18 @@ void run(const AudioSimOptions& o) {
   }
   sim::AcousticPropagator prop(world, cfg, sources);
 
-  nlohmann::json info = {{"scene", o.scene}, {"seconds", o.seconds}, {"seed", o.seed},
-                         {"sample_rate", robot::AudioBlock::kSampleRate},
-                         {"channels", {"external_left", "external_right", "internal_left", "internal_right"}},
-                         {"head_model", o.head}, {"room_order", o.room_order},
-                         {"speed_of_sound_m_s", cfg.speed_of_sound},
-                         {"full_scale_db_spl", cfg.full_scale_db_spl},
-                         {"cover_tl_db", cfg.cover_tl_db}, {"cover_tl_corner_hz", cfg.cover_tl_corner_hz}};
+  nlohmann::json info = {
+      {"scene", o.scene},
+      {"seconds", o.seconds},
+      {"seed", o.seed},
+      {"sample_rate", robot::AudioBlock::kSampleRate},
+      {"channels", {"external_left", "external_right", "internal_left", "internal_right"}},
+      {"head_model", o.head},
+      {"room_order", o.room_order},
+      {"speed_of_sound_m_s", cfg.speed_of_sound},
+      {"full_scale_db_spl", cfg.full_scale_db_spl},
+      {"cover_tl_db", cfg.cover_tl_db},
+      {"cover_tl_corner_hz", cfg.cover_tl_corner_hz}};
   const auto& report = world.reportFrame();
   for (const char* site : {"mic_ext_left", "mic_ext_right", "mic_int_left", "mic_int_right"}) {
     const Eigen::Vector3d p = world.sitePose(site).translation();
@@ -121,10 +135,14 @@ void run(const AudioSimOptions& o) {
   }
   for (const auto& s : sources) {
     const Eigen::Vector3d p = world.bodyPose(s.body).translation();
-    info["sources"].push_back({{"name", s.name}, {"body", s.body}, {"level_db_spl_at_1m", s.level_db_spl},
-                               {"start_s", s.start_s},
-                               {"stop_s", std::isfinite(s.stop_s) ? nlohmann::json(s.stop_s) : nlohmann::json(nullptr)},
-                               {"world_m", vec(p)}, {"report_cm", vec(report.fromWorldCm(p))}});
+    info["sources"].push_back(
+        {{"name", s.name},
+         {"body", s.body},
+         {"level_db_spl_at_1m", s.level_db_spl},
+         {"start_s", s.start_s},
+         {"stop_s", std::isfinite(s.stop_s) ? nlohmann::json(s.stop_s) : nlohmann::json(nullptr)},
+         {"world_m", vec(p)},
+         {"report_cm", vec(report.fromWorldCm(p))}});
   }
 
   prop.capture(world);
@@ -140,15 +158,18 @@ void run(const AudioSimOptions& o) {
     hit_count += static_cast<int>(hits.size());
     prop.capture(world, hits);
   }
-  const auto block = prop.render(static_cast<std::size_t>(std::llround(o.seconds * robot::AudioBlock::kSampleRate)));
+  const auto block = prop.render(
+      static_cast<std::size_t>(std::llround(o.seconds * robot::AudioBlock::kSampleRate)));
   info["clipped_samples"] = prop.clippedSamples();
   info["stopper_hits"] = hit_count;
   robot::writeAudioWavAtomically(o.out, block);
   std::filesystem::path sidecar = o.out;
   sidecar.replace_extension(".json");
   writeFileAtomically(sidecar, info.dump(2) + "\n");
-  if (block.clipped) spdlog::warn("{} samples clipped at +-1 (lower the source levels)", prop.clippedSamples());
-  spdlog::info("wrote {} ({} s, 4 channels, 48 kHz float) and {}", o.out, o.seconds, sidecar.string());
+  if (block.clipped)
+    spdlog::warn("{} samples clipped at +-1 (lower the source levels)", prop.clippedSamples());
+  spdlog::info("wrote {} ({} s, 4 channels, 48 kHz float) and {}", o.out, o.seconds,
+               sidecar.string());
 }
 
 }  // namespace
@@ -162,7 +183,8 @@ void addAudioSimCommand(CLI::App& app) {
                   "BODY:KIND[@DB_SPL][/START-STOP]; KIND: flute, violin, white, pink, tone=F0, "
                   "wav=FILE (repeatable), e.g. violin:violin@80/0.5-2.5");
   cmd->add_option("--seconds", o->seconds, "Duration in seconds")->capture_default_str();
-  cmd->add_option("--out", o->out, "Output WAV (a JSON sidecar with the geometry is written beside it)")
+  cmd->add_option("--out", o->out,
+                  "Output WAV (a JSON sidecar with the geometry is written beside it)")
       ->required();
   cmd->add_option("--seed", o->seed, "Seed of every random source")->capture_default_str();
   cmd->add_option("--head", o->head, "Head model: sphere (rigid sphere) or none (free field)")
@@ -171,9 +193,12 @@ void addAudioSimCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0, 8));
   cmd->add_flag("--no-motor-noise", o->no_motor_noise, "Silence the motors");
-  cmd->add_option("--self-noise", o->self_noise_dbfs, "Microphone self-noise, dBFS RMS")->capture_default_str();
-  cmd->add_option("--joint", o->joints, "Command a joint to NAME=DEGREES (repeatable) at --joints-at");
-  cmd->add_option("--joints-at", o->joints_at, "When the --joint commands are given, seconds")->capture_default_str();
+  cmd->add_option("--self-noise", o->self_noise_dbfs, "Microphone self-noise, dBFS RMS")
+      ->capture_default_str();
+  cmd->add_option("--joint", o->joints,
+                  "Command a joint to NAME=DEGREES (repeatable) at --joints-at");
+  cmd->add_option("--joints-at", o->joints_at, "When the --joint commands are given, seconds")
+      ->capture_default_str();
   cmd->callback([o] { run(*o); });
 }
 

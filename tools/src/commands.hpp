@@ -7,5 +7,6 @@ namespace avsa::tools {
 
 void addRenderCommand(CLI::App& app);
 void addAudioSimCommand(CLI::App& app);
+void addVisionCommand(CLI::App& app);
 
 }  // namespace avsa::tools

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   });
   avsa::tools::addRenderCommand(app);
   avsa::tools::addAudioSimCommand(app);
+  avsa::tools::addVisionCommand(app);
   spdlog::set_pattern("%^[%l]%$ %v");
   try {
     app.parse(argc, argv);

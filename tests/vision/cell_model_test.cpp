@@ -1,0 +1,251 @@
+#include "avsa/vision/cell_model.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "avsa/robot/error.hpp"
+#include "synthetic.hpp"
+
+namespace avsa::vision {
+namespace {
+
+using testing::Shape;
+
+TEST(GaborKernel, ZeroIntegralAndOneNormIndependentOfSigma) {
+  const CellModelParameters p;
+  double first = 0.0;
+  for (int j = 0; j < p.scales; ++j) {
+    for (int i = 0; i < p.orientations; ++i) {
+      const GaborKernel k(p.sigma(j), i * M_PI / p.orientations, p.intensity_scale);
+      EXPECT_LT(k.sum(), 1e-6 * k.oneNorm());
+      if (first == 0.0) first = k.oneNorm();
+      EXPECT_NEAR(k.oneNorm(), first, 0.01 * first);
+    }
+  }
+}
+
+/// A half-plane edge through `at` with direction phi (degrees, image coordinates).
+cv::Mat edgeImage(double phi_deg, cv::Size size, int dark, int light) {
+  const double a = phi_deg * M_PI / 180.0;
+  const double big = 1000.0;
+  const cv::Point2d c(size.width / 2.0, size.height / 2.0);
+  const cv::Point2d d(std::cos(a), std::sin(a));
+  const cv::Point2d n(-d.y, d.x);
+  Shape half{{{c - big * d, c + big * d, c + big * d + big * n, c - big * d + big * n}}, {}};
+  return testing::render(size, {half}, cv::Scalar(dark, dark, dark),
+                         cv::Scalar(light, light, light));
+}
+
+TEST(ComplexCells, AnEdgeExcitesTheOrthogonalOrientationMost) {
+  CellModel model;
+  for (int k = 0; k < 4; ++k) {
+    const double phi = 45.0 * k;
+    const auto r = model.process(edgeImage(phi, {160, 160}, 60, 180), true);
+    for (int j = 0; j < model.parameters().scales; ++j) {
+      int best = 0;
+      for (int i = 1; i < 4; ++i) {
+        if (r.c_grey[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)].at<float>(80, 80) >
+            r.c_grey[static_cast<std::size_t>(j)][static_cast<std::size_t>(best)].at<float>(80,
+                                                                                            80)) {
+          best = i;
+        }
+      }
+      // theta is the Gabor's modulation direction: orthogonal to the edge.
+      EXPECT_EQ(best, (k + 2) % 4) << "edge at " << phi << " deg, scale " << j;
+    }
+    // On the edge, C is 1.78 x the contrast (120 grey levels) by the intensity scale's design
+    // (a right-angled corner of contrast 30 reaches T_E; docs/vision.md).
+    EXPECT_NEAR(r.c_avg.at<float>(80, 80), 1.78 * 120.0, 0.05 * 1.78 * 120.0);
+  }
+}
+
+TEST(ComplexCells, ResponseAlongAStraightEdgeIsFlat) {
+  CellModel model;
+  for (const double phi : {0.0, 30.0, 90.0}) {
+    const auto r = model.process(edgeImage(phi, {200, 200}, 40, 200));
+    const double a = phi * M_PI / 180.0;
+    std::vector<float> along;
+    for (double t = -60; t <= 60; t += 1.0) {
+      // Sample the ridge: the maximum across the edge near each point along it.
+      float best = 0.0f;
+      for (double u = -2; u <= 2; u += 1) {
+        const int x = static_cast<int>(std::lround(100 + t * std::cos(a) - u * std::sin(a)));
+        const int y = static_cast<int>(std::lround(100 + t * std::sin(a) + u * std::cos(a)));
+        best = std::max(best, r.c_avg.at<float>(y, x));
+      }
+      along.push_back(best);
+    }
+    const auto [lo, hi] = std::minmax_element(along.begin(), along.end());
+    EXPECT_LT((*hi - *lo) / *hi, 0.05) << "edge at " << phi;
+    EXPECT_TRUE(r.corners.empty()) << "edge at " << phi;
+  }
+}
+
+struct Score {
+  int missed = 0;
+  int false_corners = 0;
+  double worst = 0.0;
+};
+
+Score score(const std::vector<Corner>& found, const std::vector<cv::Point2d>& truth, double tol) {
+  Score s;
+  std::vector<bool> used(found.size(), false);
+  for (const auto& t : truth) {
+    double best = 1e9;
+    std::size_t arg = 0;
+    for (std::size_t i = 0; i < found.size(); ++i) {
+      const double d = std::hypot(found[i].x - t.x, found[i].y - t.y);
+      if (d < best) {
+        best = d;
+        arg = i;
+      }
+    }
+    if (best <= tol) {
+      used[arg] = true;
+      s.worst = std::max(s.worst, best);
+    } else {
+      ++s.missed;
+    }
+  }
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    // A second response next to a found corner counts as false too.
+    if (!used[i]) ++s.false_corners;
+  }
+  return s;
+}
+
+TEST(EndStoppedCorners, PolygonsAtAnyRotationAndScaleOnGreyAndColourWithNoise) {
+  CellModel model;
+  const std::vector<std::pair<std::string, Shape>> shapes = {
+      {"triangle", testing::triangle(80)},
+      {"right triangle", testing::rightTriangle(70)},
+      {"rectangle", testing::rectangle(80, 55)},
+      {"L", testing::lShape(80)},
+      {"P", testing::pShape(21, 180, 45, 20)}};  // the proportions of the paper's Fig. 3a
+  struct Colours {
+    cv::Scalar fg, bg;
+  };
+  const Colours colours[] = {{{30, 30, 30}, {190, 190, 190}}, {{200, 60, 40}, {60, 110, 190}}};
+  int images = 0;
+  unsigned seed = 1;
+  for (const auto& [name, shape] : shapes) {
+    for (const double scale : {0.5, 1.0, 2.0}) {
+      for (double angle = 10; angle < 360; angle += 45) {
+        for (const auto& c : colours) {
+          const int side = static_cast<int>(std::ceil(200 * scale)) + 40;
+          const Shape s =
+              testing::transformed(shape, angle, scale, {side / 2.0 + 0.3, side / 2.0 - 0.2});
+          cv::Mat img = testing::render({side, side}, {s}, c.fg, c.bg);
+          testing::addNoise(img, 10.0, seed++);
+          const auto r = model.process(img);
+          const Score sc = score(r.corners, s.corners, 2.0);
+          EXPECT_EQ(sc.missed, 0) << name << " scale " << scale << " angle " << angle;
+          EXPECT_LE(sc.false_corners, 1) << name << " scale " << scale << " angle " << angle;
+          ++images;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(images, 5 * 3 * 8 * 2);
+}
+
+TEST(EndStoppedCorners, RoundedCornersAndLowContrastAreFoundTextureIsNot) {
+  CellModel model;
+  // A rounded square (corner radius 3 px), at two rotations.
+  Shape rounded;
+  std::vector<cv::Point2d> outline;
+  const double half = 35.0;
+  const double rad = 3.0;
+  const cv::Point2d centres[] = {{half - rad, -half + rad},
+                                 {half - rad, half - rad},
+                                 {-half + rad, half - rad},
+                                 {-half + rad, -half + rad}};
+  for (int q = 0; q < 4; ++q) {
+    for (int k = 0; k <= 8; ++k) {
+      const double a = -M_PI / 2 + q * M_PI / 2 + k * (M_PI / 2) / 8;
+      outline.push_back(centres[q] + rad * cv::Point2d(std::cos(a), std::sin(a)));
+    }
+  }
+  rounded.contours = {outline};
+  // Where the two straight sides would meet, pulled in by the rounding: (1 - 1/sqrt 2) r.
+  const double pull = rad * (1.0 - 1.0 / std::sqrt(2.0));
+  for (const auto& c :
+       {cv::Point2d(1, -1), cv::Point2d(1, 1), cv::Point2d(-1, 1), cv::Point2d(-1, -1)}) {
+    rounded.corners.push_back(c * (half - pull));
+  }
+  for (const double angle : {20.0, 65.0}) {
+    const Shape s = testing::transformed(rounded, angle, 1.0, {80.4, 79.7});
+    cv::Mat img =
+        testing::render({160, 160}, {s}, cv::Scalar(40, 40, 40), cv::Scalar(180, 180, 180));
+    const Score sc = score(model.process(img).corners, s.corners, 2.0);
+    EXPECT_EQ(sc.missed, 0) << angle;
+    EXPECT_EQ(sc.false_corners, 0) << angle;
+  }
+  // Sharp corners at 40 grey levels of contrast, with noise.
+  for (const double angle : {5.0, 50.0}) {
+    const Shape s = testing::transformed(testing::triangle(90), angle, 1.0, {80.4, 85.7});
+    cv::Mat img =
+        testing::render({160, 160}, {s}, cv::Scalar(120, 120, 120), cv::Scalar(160, 160, 160));
+    testing::addNoise(img, 3.0, 11);
+    const Score sc = score(model.process(img).corners, s.corners, 2.0);
+    EXPECT_EQ(sc.missed, 0) << angle;
+    EXPECT_EQ(sc.false_corners, 0) << angle;
+  }
+
+  // A fine checkerboard of period 3 px (full contrast) gives no corner above T_E.
+  cv::Mat checker(160, 160, CV_8UC3);
+  for (int y = 0; y < 160; ++y) {
+    for (int x = 0; x < 160; ++x) {
+      const unsigned char v = ((x / 3 + y / 3) % 2 == 0) ? 40 : 210;  // squares of 3 px
+      checker.at<cv::Vec3b>(y, x) = cv::Vec3b(v, v, v);
+    }
+  }
+  EXPECT_TRUE(model.process(checker).corners.empty());
+}
+
+TEST(EndStoppedCorners, ContrastBelowThirtyGreyLevelsIsNotACorner) {
+  CellModel model;
+  const Shape sq = testing::transformed(testing::rectangle(70, 70), 10.0, 1.0, {80, 80});
+  const auto at = [&](int contrast) {
+    return model
+        .process(testing::render({160, 160}, {sq},
+                                 cv::Scalar(150 - contrast, 150 - contrast, 150 - contrast),
+                                 cv::Scalar(150, 150, 150)))
+        .corners.size();
+  };
+  EXPECT_EQ(at(24), 0u);
+  EXPECT_EQ(at(40), 4u);
+}
+
+TEST(ColourOpponency, AnIsoluminantSquareIsFoundOnlyThroughTheOpponentChannels) {
+  // Red (160, 60, 100) on green (60, 160, 100): equal grey (R + G + B) / 3 = 106.7.
+  const Shape sq = testing::transformed(testing::rectangle(70, 70), 15.0, 1.0, {80.2, 79.6});
+  const cv::Mat img =
+      testing::render({160, 160}, {sq}, cv::Scalar(160, 60, 100), cv::Scalar(60, 160, 100));
+  CellModel colour;
+  CellModelParameters grey_only;
+  grey_only.colour = false;
+  CellModel grey(grey_only);
+  const Score with = score(colour.process(img).corners, sq.corners, 2.0);
+  EXPECT_EQ(with.missed, 0);
+  EXPECT_EQ(with.false_corners, 0);
+  const auto without = grey.process(img).corners;
+  EXPECT_TRUE(without.empty()) << without.size() << " corners from grey alone";
+}
+
+TEST(CellModel, BadParametersAndImagesGiveClearErrors) {
+  CellModelParameters p;
+  p.orientations = 3;
+  EXPECT_THAT([&] { CellModel m(p); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("orientations")));
+  CellModel m;
+  EXPECT_THAT([&] { (void)m.process(cv::Mat(10, 10, CV_8UC3, cv::Scalar(0))); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("smaller than")));
+  EXPECT_THAT([&] { (void)m.process(cv::Mat(100, 100, CV_32F, cv::Scalar(0))); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("8-bit")));
+}
+
+}  // namespace
+}  // namespace avsa::vision
