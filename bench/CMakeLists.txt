@@ -7,3 +7,6 @@ target_compile_definitions(avsa_bench_render PRIVATE AVSA_MODELS_DIR="${AVSA_MOD
 add_executable(avsa_bench_acoustics acoustics_bench.cpp)
 target_link_libraries(avsa_bench_acoustics PRIVATE avsa_sim benchmark::benchmark avsa_warnings)
 target_compile_definitions(avsa_bench_acoustics PRIVATE AVSA_MODELS_DIR="${AVSA_MODELS_DIR}")
+
+add_executable(avsa_bench_vision vision_bench.cpp)
+target_link_libraries(avsa_bench_vision PRIVATE avsa_vision opencv_imgproc benchmark::benchmark avsa_warnings)

@@ -51,11 +51,16 @@ void runAcoustics(benchmark::State& state, int room_order) {
     auto block = prop.render(48000);
     benchmark::DoNotOptimize(block.channels[0].data());
   }
-  state.counters["x_realtime"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["x_realtime"] =
+      benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-void BM_AcousticsFreeField(benchmark::State& state) { runAcoustics(state, 0); }
-void BM_AcousticsRoomOrder3(benchmark::State& state) { runAcoustics(state, 3); }
+void BM_AcousticsFreeField(benchmark::State& state) {
+  runAcoustics(state, 0);
+}
+void BM_AcousticsRoomOrder3(benchmark::State& state) {
+  runAcoustics(state, 3);
+}
 
 BENCHMARK(BM_AcousticsFreeField)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_AcousticsRoomOrder3)->Unit(benchmark::kMillisecond)->MinTime(2.0);

@@ -93,6 +93,29 @@ TEST(Cli, AudioSimWritesFourChannelsAndTheGeometry) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, VisionFindsTheCornersOfASquareAndWritesThemAsJson) {
+  const fs::path dir = tempDir();
+  cv::Mat img(160, 200, CV_8UC3, cv::Scalar(200, 200, 200));
+  cv::rectangle(img, cv::Point(60, 40), cv::Point(129, 109), cv::Scalar(30, 30, 30), cv::FILLED);
+  cv::imwrite((dir / "sq.png").string(), img);
+  const auto r = runAvsa("vision " + (dir / "sq.png").string() + " --json " + (dir / "c.json").string() +
+                         " --dump " + (dir / "maps").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir / "c.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["corners"].size(), 4u);
+  // The square's corners are at the pixel boundaries 59.5 / 129.5 and 39.5 / 109.5.
+  for (const auto& c : j["corners"]) {
+    const double x = c["x"].get<double>();
+    const double y = c["y"].get<double>();
+    EXPECT_LT(std::min(std::abs(x - 59.5), std::abs(x - 129.5)), 2.0);
+    EXPECT_LT(std::min(std::abs(y - 39.5), std::abs(y - 109.5)), 2.0);
+  }
+  EXPECT_TRUE(fs::exists(dir / "maps" / "corners.png"));
+  EXPECT_TRUE(fs::exists(dir / "maps" / "e_avg.png"));
+  fs::remove_all(dir);
+}
+
 TEST(Cli, BadInputGivesOneClearLineAndANonZeroExit) {
   const fs::path dir = tempDir();
   const std::string out = " --out " + (dir / "x.png").string();
@@ -110,6 +133,7 @@ TEST(Cli, BadInputGivesOneClearLineAndANonZeroExit) {
       {"audio-sim " + kScene + " --source cello:violin" + out, "no body named 'cello'"},
       {"audio-sim " + kScene + " --source violin:guitar" + out, "unknown KIND 'guitar'"},
       {"audio-sim " + kScene + " --source violin:violin --head cube" + out, "--head 'cube'"},
+      {"vision /nonexistent.png", "/nonexistent.png: cannot read the image"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.args);

@@ -83,6 +83,9 @@ class CellModel {
   /// `rgb`: CV_8UC3 (RGB) or CV_8UC1 (grey). Throws avsa::Error for other types or an image
   /// smaller than the kernels.
   CellModelResult process(const cv::Mat& rgb, bool keep_per_scale = false);
+  /// Only the complex cells (Eq. 2): C_{sigma_j, theta_i} per channel, index [channel][j N + i],
+  /// image size. The maps are views of the model's buffers, valid until its next call.
+  std::vector<std::vector<cv::Mat>> complexCells(const cv::Mat& rgb);
   [[nodiscard]] const CellModelParameters& parameters() const;
 
  private:
