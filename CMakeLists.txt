@@ -44,6 +44,7 @@ set(AVSA_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 add_subdirectory(robot)
 add_subdirectory(sim)
 add_subdirectory(perception/vision)
+add_subdirectory(perception/audio)
 add_subdirectory(tools)
 
 if(AVSA_BUILD_TESTS)

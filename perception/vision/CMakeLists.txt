@@ -5,4 +5,4 @@ add_library(avsa::vision ALIAS avsa_vision)
 target_include_directories(avsa_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_vision
   PUBLIC avsa_robot opencv_core
-  PRIVATE avsa_warnings opencv_imgproc PkgConfig::FFTW3 Threads::Threads)
+  PRIVATE avsa_warnings opencv_imgproc PkgConfig::FFTW3 fftw3f_threads Threads::Threads)

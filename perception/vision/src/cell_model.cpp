@@ -15,8 +15,11 @@
 namespace avsa::vision {
 namespace {
 
-/// FFTW's planner is not thread-safe; executing plans is.
+/// FFTW's planner is not thread-safe by default (executing plans is); every avsa library that
+/// plans single-precision transforms switches it to its thread-safe mode first.
 std::mutex& plannerMutex() {
+  static std::once_flag once;
+  std::call_once(once, [] { fftwf_make_planner_thread_safe(); });
   static std::mutex m;
   return m;
 }

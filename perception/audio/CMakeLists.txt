@@ -1,0 +1,8 @@
+add_library(avsa_audio
+  src/audition.cpp
+)
+add_library(avsa::audio ALIAS avsa_audio)
+target_include_directories(avsa_audio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(avsa_audio
+  PUBLIC avsa_robot
+  PRIVATE avsa_warnings PkgConfig::FFTW3 fftw3f_threads)

@@ -1,0 +1,145 @@
+#pragma once
+// Audition (Sect. 3.4 and 7 of the paper): streaming STFT of the four channels, motor-noise
+// cancellation (burst heuristic and an adaptive filter on the internal microphones), peak
+// extraction with interpolation (Eq. 14 to 16), harmonic pitch grouping and tracking, direction
+// by auditory epipolar geometry (Eq. 17, 18), onset and offset events. docs/audition.md derives
+// and documents the formulas.
+#include <array>
+#include <complex>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "avsa/robot/types.hpp"
+
+namespace avsa::audio {
+
+enum class HeadGeometry { kNone, kSphere };
+
+struct AuditionParameters {
+  int fft_size = 1024;     ///< Sect. 7: 1024 points at 48 kHz
+  int hop = 360;           ///< 7.5 ms
+  double speed_of_sound = 340.0;
+  double mic_spacing = 0.18;  ///< b (m), the model's external microphone spacing
+  HeadGeometry head = HeadGeometry::kSphere;
+  double head_radius = 0.09;  ///< sphere radius (m) for HeadGeometry::kSphere
+  double peak_snr_db = 12.0;  ///< a peak must exceed the noise floor by this
+  double min_f0_hz = 80.0;
+  double max_f0_hz = 1200.0;
+  double max_harmonic_hz = 6000.0;
+  double harmonic_tolerance = 0.03;  ///< relative frequency tolerance of a harmonic
+  int min_harmonics = 2;
+  bool noise_cancellation = true;    ///< adaptive filter (NLMS per subband) while motors run
+  double nlms_step = 0.3;
+  bool burst_heuristic = true;       ///< Sect. 7.1's three-condition rule
+  double burst_internal_excess_db = 10.0;  ///< "much stronger": internal over external
+  double burst_strong_db = 30.0;           ///< "strong power (30 dB)" above the floor
+  int burst_adjacent_subbands = 20;        ///< "twenty adjacent subbands"
+  double track_gap_s = 0.04;   ///< a pitch missing longer than this ends its track
+  double min_track_s = 0.05;   ///< shorter tracks are dropped (no events)
+  void validate() const;
+};
+
+/// One interpolated spectral peak of the external pair.
+struct Peak {
+  double f_hz = 0.0;
+  double amplitude = 0.0;  ///< sinusoid amplitude, full-scale units (mean of the two channels)
+  double phase_left = 0.0;   ///< Eq. (15), radians, at the frame's start
+  double phase_right = 0.0;
+  double level_left = 0.0;   ///< amplitude on each channel
+  double level_right = 0.0;
+};
+
+/// Direction of one pitch in one frame.
+struct Direction {
+  double h_alpha_deg = 0.0;  ///< azimuth in the head frame, positive right (DESIGN.md sec. 3)
+  double theta_deg = 90.0;   ///< Eq. (18)'s theta: 0 = right ear axis, 90 = ahead
+  double confidence = 0.0;   ///< 0..1: agreement of the harmonics' IPDs with the direction
+  int harmonics_used = 0;
+};
+
+/// A pitch in one frame: fundamental and the peaks of its harmonics.
+struct FramePitch {
+  double f0_hz = 0.0;
+  std::vector<int> harmonic_numbers;
+  std::vector<Peak> harmonics;
+  bool fundamental_present = false;
+  std::optional<Direction> direction;
+};
+
+struct AnalysisFrame {
+  double t = 0.0;  ///< centre of the analysis window, seconds on the session clock
+  std::vector<Peak> peaks;
+  std::vector<FramePitch> pitches;
+  int burst_subbands = 0;  ///< subbands ignored by the burst heuristic
+  bool motors_active = false;
+  std::vector<float> power_db;  ///< external power spectrum (dBFS), for the spectrogram
+};
+
+/// A pitch followed over frames: a sound.
+struct PitchTrack {
+  int id = 0;
+  double f0_hz = 0.0;       ///< mean fundamental
+  std::vector<int> harmonic_numbers;  ///< harmonics seen in at least a third of its frames
+  double onset_s = 0.0;
+  double offset_s = 0.0;
+  double h_alpha_deg = 0.0;   ///< confidence-weighted mean direction
+  double confidence = 0.0;
+  bool ended = false;
+  std::vector<std::pair<double, double>> direction_track;  ///< (t, h_alpha) per frame
+};
+
+struct AudioEvent {
+  enum class Type { kOnset, kOffset };
+  Type type = Type::kOnset;
+  double t = 0.0;
+  int track = 0;
+  double f0_hz = 0.0;
+  double h_alpha_deg = 0.0;
+};
+
+/// The whole audition pipeline, streaming.
+class Audition {
+ public:
+  explicit Audition(AuditionParameters params = {});
+  ~Audition();
+  Audition(Audition&&) noexcept;
+  Audition& operator=(Audition&&) noexcept;
+
+  /// Feeds a block (any length, contiguous with the previous one). `motors_active` says whether
+  /// a motor ran during the block (JointState::anyMoving of the robot). Returns the frames
+  /// completed by this block.
+  std::vector<AnalysisFrame> feed(const robot::AudioBlock& block, bool motors_active);
+  /// Ends the stream: open tracks get their offset.
+  void finish();
+
+  /// Events since the last call.
+  std::vector<AudioEvent> takeEvents();
+  /// All tracks so far (open ones included).
+  [[nodiscard]] const std::vector<PitchTrack>& tracks() const;
+  [[nodiscard]] const AuditionParameters& parameters() const;
+  /// Improvement of the adaptive filter so far: external motor-noise power before / after
+  /// cancellation over the frames with motors running and no pitch, dB (0 if none).
+  [[nodiscard]] double cancellationDb() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Interpolated peak of a periodic-Hann spectrum around local maximum bin k (Eq. 14 to 16 with
+/// the corrections of docs/audition.md, plus the removal of the negative-frequency image).
+/// Returns frequency in bins, amplitude (sinusoid amplitude) and phase at sample 0 of the frame.
+struct InterpolatedPeak {
+  double bin = 0.0;
+  double amplitude = 0.0;
+  double phase = 0.0;
+};
+InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& spectrum, int k, int fft_size);
+
+/// Periodic Hann window of length n.
+std::vector<float> hannWindow(int n);
+
+}  // namespace avsa::audio

@@ -1,0 +1,632 @@
+#include "avsa/audio/audition.hpp"
+
+#include <fftw3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <numeric>
+
+#include "avsa/robot/error.hpp"
+#include "avsa/robot/sphere_head.hpp"
+
+namespace avsa::audio {
+namespace {
+
+using C = std::complex<double>;
+using robot::AudioBlock;
+constexpr double kFs = AudioBlock::kSampleRate;
+
+void makePlannerThreadSafe() {
+  static std::once_flag once;
+  std::call_once(once, [] { fftwf_make_planner_thread_safe(); });
+}
+
+/// Dirichlet kernel sum_{n<N} exp(-i 2 pi x n / N).
+C dirichlet(double x, int n) {
+  const double r = std::remainder(x, static_cast<double>(n));
+  if (std::abs(r) < 1e-9) return {static_cast<double>(n), 0.0};
+  return std::exp(C(0.0, -M_PI * x * (n - 1) / n)) * (std::sin(M_PI * x) / std::sin(M_PI * x / n));
+}
+
+/// DFT of the periodic Hann window at (fractional) bin offset x.
+C hannKernel(double x, int n) {
+  return 0.5 * dirichlet(x, n) - 0.25 * dirichlet(x - 1.0, n) - 0.25 * dirichlet(x + 1.0, n);
+}
+
+/// Eq. (14) with the sign that moves toward the larger neighbour: the two-bin ratio of the
+/// Hann window, delta = (2 y3 - y2) / (y2 + y3) bins.
+double twoBinOffset(double y1, double y2, double y3) {
+  if (y3 >= y1) return (2.0 * y3 - y2) / (y2 + y3);
+  return -(2.0 * y1 - y2) / (y1 + y2);
+}
+
+double wrapPi(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+struct FftwfFree {
+  void operator()(void* p) const { fftwf_free(p); }
+};
+struct PlanDestroy {
+  void operator()(fftwf_plan_s* p) const { fftwf_destroy_plan(p); }
+};
+
+}  // namespace
+
+std::vector<float> hannWindow(int n) {
+  std::vector<float> w(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) w[static_cast<std::size_t>(i)] = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * M_PI * i / n));
+  return w;
+}
+
+InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int k, int n) {
+  const auto at = [&](int j) { return C(s[static_cast<std::size_t>(j)].real(), s[static_cast<std::size_t>(j)].imag()); };
+  const C x1 = at(k - 1);
+  const C x2 = at(k);
+  const C x3 = at(k + 1);
+  double k0 = k + twoBinOffset(std::abs(x1), std::abs(x2), std::abs(x3));
+  C c = 0.0;
+  // The ratio assumes one complex exponential; a real tone has a mirror at -k0 whose leakage
+  // biases low bins. Fit c e^{i...} + conj(c) (mirror) to the three bins, remove the mirror,
+  // re-estimate; three rounds converge to well below 0.001 bins.
+  for (int iter = 0; iter < 3; ++iter) {
+    double ata[2][2] = {{0, 0}, {0, 0}};
+    double atb[2] = {0, 0};
+    for (int j = k - 1; j <= k + 1; ++j) {
+      const C w1 = hannKernel(j - k0, n);
+      const C w2 = hannKernel(j + k0, n);
+      const C a_re = w1 + w2;                // multiplies Re(c)
+      const C a_im = C(0.0, 1.0) * (w1 - w2);  // multiplies Im(c)
+      const C b = at(j);
+      const double rows[2][3] = {{a_re.real(), a_im.real(), b.real()}, {a_re.imag(), a_im.imag(), b.imag()}};
+      for (const auto& r : rows) {
+        ata[0][0] += r[0] * r[0];
+        ata[0][1] += r[0] * r[1];
+        ata[1][1] += r[1] * r[1];
+        atb[0] += r[0] * r[2];
+        atb[1] += r[1] * r[2];
+      }
+    }
+    const double det = ata[0][0] * ata[1][1] - ata[0][1] * ata[0][1];
+    if (std::abs(det) < 1e-30) break;
+    c = C((atb[0] * ata[1][1] - atb[1] * ata[0][1]) / det, (ata[0][0] * atb[1] - ata[0][1] * atb[0]) / det);
+    const auto clean = [&](int j) { return std::abs(at(j) - std::conj(c) * hannKernel(j + k0, n)); };
+    k0 = k + twoBinOffset(clean(k - 1), clean(k), clean(k + 1));
+  }
+  // Amplitude and phase of the fitted exponential: c = (A / 2) e^{i phi} for A cos(w n + phi).
+  // This is Eq. (15) and (16) evaluated exactly (docs/audition.md).
+  return {k0, 2.0 * std::abs(c), std::arg(c)};
+}
+
+void AuditionParameters::validate() const {
+  const auto fail = [](const std::string& f, const std::string& e) { throw Error("audition parameters: " + f + ": expected " + e); };
+  if (fft_size < 64 || (fft_size & (fft_size - 1)) != 0) fail("fft_size", "a power of two >= 64");
+  if (hop < 1 || hop > fft_size) fail("hop", "1..fft_size samples");
+  if (!(speed_of_sound > 0.0)) fail("speed_of_sound", "> 0 m/s");
+  if (!(mic_spacing > 0.0 && mic_spacing < 2.0)) fail("mic_spacing", "0 < b < 2 m");
+  if (!(head_radius > 0.0)) fail("head_radius", "> 0 m");
+  if (!(min_f0_hz > 0.0 && max_f0_hz > min_f0_hz)) fail("min_f0_hz/max_f0_hz", "0 < min < max");
+  if (!(harmonic_tolerance > 0.0 && harmonic_tolerance < 0.2)) fail("harmonic_tolerance", "0..0.2");
+}
+
+struct Audition::Impl {
+  explicit Impl(AuditionParameters p) : params(p), window(hannWindow(p.fft_size)) {
+    params.validate();
+    makePlannerThreadSafe();
+    const int n = params.fft_size;
+    bins = n / 2 + 1;
+    in.reset(static_cast<float*>(fftwf_malloc(sizeof(float) * static_cast<std::size_t>(n))));
+    out.reset(static_cast<fftwf_complex*>(fftwf_malloc(sizeof(fftwf_complex) * static_cast<std::size_t>(bins))));
+    plan.reset(fftwf_plan_dft_r2c_1d(n, in.get(), out.get(), FFTW_ESTIMATE));
+    for (auto& h : nlms) h.assign(static_cast<std::size_t>(bins), C(0.0, 0.0));
+    int_floor.assign(static_cast<std::size_t>(bins), -1.0);
+    if (params.head == HeadGeometry::kSphere) buildSphereTable();
+  }
+
+  // --- direction model ---------------------------------------------------------------
+  static constexpr double kTableStepHz = 10.0;
+  static constexpr int kAzimuths = 181;  // -90..90 deg, 1 deg
+  void buildSphereTable() {
+    const robot::SphereHead head(params.head_radius, params.speed_of_sound);
+    table_freqs = static_cast<int>(params.max_harmonic_hz / kTableStepHz) + 2;
+    itd_table.resize(static_cast<std::size_t>(table_freqs * kAzimuths));
+    for (int fi = 0; fi < table_freqs; ++fi) {
+      const double f = std::max(fi * kTableStepHz, 5.0);
+      for (int a = 0; a < kAzimuths; ++a) {
+        itd_table[static_cast<std::size_t>(fi * kAzimuths + a)] = head.interauralPhaseDelay(f, (a - 90) * M_PI / 180.0);
+      }
+    }
+  }
+  /// Interaural time difference (tau_L - tau_R, s) for azimuth h (deg, positive right).
+  double itd(double f, double h_deg) const {
+    if (params.head == HeadGeometry::kNone) {
+      return params.mic_spacing * std::sin(h_deg * M_PI / 180.0) / params.speed_of_sound;  // Eq. (18)
+    }
+    const double fx = std::clamp(f / kTableStepHz, 0.0, table_freqs - 1.001);
+    const double ax = std::clamp(h_deg + 90.0, 0.0, kAzimuths - 1.001);
+    const int f0 = static_cast<int>(fx);
+    const int a0 = static_cast<int>(ax);
+    const double wf = fx - f0;
+    const double wa = ax - a0;
+    const auto t = [&](int fi, int ai) { return itd_table[static_cast<std::size_t>(fi * kAzimuths + ai)]; };
+    return (1 - wf) * ((1 - wa) * t(f0, a0) + wa * t(f0, a0 + 1)) + wf * ((1 - wa) * t(f0 + 1, a0) + wa * t(f0 + 1, a0 + 1));
+  }
+
+  std::optional<Direction> direction(const std::vector<Peak>& harmonics) const {
+    if (harmonics.empty()) return std::nullopt;
+    double total = 0.0;
+    for (const auto& p : harmonics) total += p.amplitude;
+    if (total <= 0.0) return std::nullopt;
+    const auto score = [&](double h) {
+      double s = 0.0;
+      for (const auto& p : harmonics) {
+        const double ipd = wrapPi(p.phase_right - p.phase_left);  // Eq. (17)
+        s += p.amplitude * std::cos(ipd - 2.0 * M_PI * p.f_hz * itd(p.f_hz, h));
+      }
+      return s;
+    };
+    // Every direction hypothesis is tested on all harmonics together: phase wraps above
+    // v / (2 b) are resolved by the harmonics that agree.
+    double best_h = 0.0;
+    double best = -1e300;
+    for (double h = -90.0; h <= 90.0; h += 1.0) {
+      const double s = score(h);
+      if (s > best) {
+        best = s;
+        best_h = h;
+      }
+    }
+    for (double h = best_h - 1.0; h <= best_h + 1.0; h += 0.02) {
+      const double s = score(std::clamp(h, -90.0, 90.0));
+      if (s > best) {
+        best = s;
+        best_h = std::clamp(h, -90.0, 90.0);
+      }
+    }
+    Direction d;
+    d.h_alpha_deg = best_h;
+    d.theta_deg = 90.0 - best_h;  // H_alpha = 90 - theta (DESIGN.md section 3)
+    d.confidence = std::max(0.0, best / total);
+    d.harmonics_used = static_cast<int>(harmonics.size());
+    return d;
+  }
+
+  // --- spectra --------------------------------------------------------------------------
+  std::vector<std::complex<float>> spectrum(const std::vector<float>& x, std::size_t start) {
+    const int n = params.fft_size;
+    for (int i = 0; i < n; ++i) in.get()[i] = window[static_cast<std::size_t>(i)] * x[start + static_cast<std::size_t>(i)];
+    fftwf_execute(plan.get());
+    std::vector<std::complex<float>> s(static_cast<std::size_t>(bins));
+    for (int k = 0; k < bins; ++k) s[static_cast<std::size_t>(k)] = {out.get()[k][0], out.get()[k][1]};
+    return s;
+  }
+
+  static std::vector<double> spectralFloor(const std::vector<double>& power) {
+    // The noise floor from the 10th percentile over +-16 bins: the main lobes of a dense
+    // harmonic series (every 5.6 bins at 262 Hz) cover most bins, so a median would sit on
+    // them. For noise alone |X|^2 is exponential, whose 10th percentile is 0.105 x its mean.
+    const int n = static_cast<int>(power.size());
+    std::vector<double> floor(power.size());
+    std::vector<double> tmp;
+    for (int k = 0; k < n; ++k) {
+      tmp.assign(power.begin() + std::max(0, k - 16), power.begin() + std::min(n, k + 17));
+      const auto q = static_cast<std::ptrdiff_t>(tmp.size() / 10);
+      std::nth_element(tmp.begin(), tmp.begin() + q, tmp.end());
+      floor[static_cast<std::size_t>(k)] = std::max(tmp[static_cast<std::size_t>(q)] / 0.105, 1e-20);
+    }
+    return floor;
+  }
+
+  AnalysisFrame analyse(std::size_t start, double t_centre, bool motors) {
+    std::array<std::vector<std::complex<float>>, 4> s;
+    for (std::size_t c = 0; c < 4; ++c) s[c] = spectrum(buffer[c], start);
+    AnalysisFrame frame;
+    frame.t = t_centre;
+    frame.motors_active = motors;
+    const int nb = bins;
+    // Burst heuristic (Sect. 7.1): ignore a subband when (1) internal power is much stronger
+    // than external, (2) it lies in a run of twenty adjacent subbands with strong power (30 dB
+    // over the internal floor), (3) a motor is active.
+    std::vector<bool> ignore(static_cast<std::size_t>(nb), false);
+    std::vector<double> p_int(static_cast<std::size_t>(nb));
+    std::vector<double> p_ext(static_cast<std::size_t>(nb));
+    for (int k = 0; k < nb; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      p_int[kk] = std::norm(s[2][kk]) + std::norm(s[3][kk]);
+      p_ext[kk] = std::norm(s[0][kk]) + std::norm(s[1][kk]);
+      double& fl = int_floor[kk];
+      fl = fl < 0.0 ? p_int[kk] : std::min(fl * 1.002, p_int[kk]);  // slow minimum tracking
+      fl = std::max(fl, 1e-20);
+    }
+    if (params.burst_heuristic && motors) {
+      const double strong = std::pow(10.0, params.burst_strong_db / 10.0);
+      const double excess = std::pow(10.0, params.burst_internal_excess_db / 10.0);
+      int run = 0;
+      for (int k = 0; k <= nb; ++k) {
+        const bool is_strong = k < nb && p_int[static_cast<std::size_t>(k)] > strong * int_floor[static_cast<std::size_t>(k)];
+        if (is_strong) {
+          ++run;
+          continue;
+        }
+        if (run >= params.burst_adjacent_subbands) {
+          for (int j = k - run; j < k; ++j) {
+            if (p_int[static_cast<std::size_t>(j)] > excess * p_ext[static_cast<std::size_t>(j)]) {
+              ignore[static_cast<std::size_t>(j)] = true;
+              ++frame.burst_subbands;
+            }
+          }
+        }
+        run = 0;
+      }
+    }
+    // Adaptive filter: per subband, the internal microphone is the noise reference of its
+    // external twin (frequency-domain NLMS), adapted and applied while motors run.
+    if (params.noise_cancellation && motors) {
+      double before = 0.0;
+      double after = 0.0;
+      for (int side = 0; side < 2; ++side) {
+        auto& h = nlms[static_cast<std::size_t>(side)];
+        for (int k = 1; k < nb; ++k) {
+          const auto kk = static_cast<std::size_t>(k);
+          const C x_ext(s[side][kk].real(), s[side][kk].imag());
+          const C x_int(s[side + 2][kk].real(), s[side + 2][kk].imag());
+          const C e = x_ext - h[kk] * x_int;
+          h[kk] += params.nlms_step * e * std::conj(x_int) / (std::norm(x_int) + 1e-12);
+          before += std::norm(x_ext);
+          after += std::norm(e);
+          s[static_cast<std::size_t>(side)][kk] = {static_cast<float>(e.real()), static_cast<float>(e.imag())};
+        }
+      }
+      nc_before += before;
+      nc_after += after;
+    }
+    // Peaks of the external pair above the spectral floor (spectral subtraction).
+    std::vector<double> p(static_cast<std::size_t>(nb));
+    for (int k = 0; k < nb; ++k) p[static_cast<std::size_t>(k)] = std::norm(s[0][static_cast<std::size_t>(k)]) + std::norm(s[1][static_cast<std::size_t>(k)]);
+    const auto floor = spectralFloor(p);
+    const double snr = std::pow(10.0, params.peak_snr_db / 10.0);
+    const double norm = 4.0 / params.fft_size;  // |X| of a sinusoid of amplitude A is A N / 4
+    frame.power_db.resize(static_cast<std::size_t>(nb));
+    for (int k = 0; k < nb; ++k) {
+      frame.power_db[static_cast<std::size_t>(k)] = static_cast<float>(10.0 * std::log10(0.5 * p[static_cast<std::size_t>(k)] * norm * norm + 1e-20));
+    }
+    const double bin_hz = kFs / params.fft_size;
+    const int k_max = std::min(nb - 2, static_cast<int>(params.max_harmonic_hz / bin_hz) + 1);
+    for (int k = 2; k <= k_max; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      if (ignore[kk] || p[kk] <= snr * floor[kk] || p[kk] < p[kk - 1] || p[kk] <= p[kk + 1]) continue;
+      const auto l = interpolatePeak(s[0], k, params.fft_size);
+      const auto r = interpolatePeak(s[1], k, params.fft_size);
+      Peak pk;
+      const double wl = l.amplitude;
+      const double wr = r.amplitude;
+      pk.f_hz = (wl + wr > 0.0 ? (wl * l.bin + wr * r.bin) / (wl + wr) : static_cast<double>(k)) * bin_hz;
+      pk.level_left = l.amplitude;
+      pk.level_right = r.amplitude;
+      pk.amplitude = 0.5 * (l.amplitude + r.amplitude);
+      pk.phase_left = l.phase;
+      pk.phase_right = r.phase;
+      frame.peaks.push_back(pk);
+    }
+    frame.pitches = pitches(frame.peaks);
+    for (auto& fp : frame.pitches) fp.direction = direction(fp.harmonics);
+    return frame;
+  }
+
+  // --- pitch ------------------------------------------------------------------------------
+  struct Candidate {
+    double f0 = 0.0;
+    double score = 0.0;
+    std::vector<int> peaks;
+    std::vector<int> numbers;
+  };
+
+  Candidate evaluate(double f0, const std::vector<Peak>& peaks, const std::vector<bool>& used) const {
+    Candidate c;
+    c.f0 = f0;
+    int highest = 0;
+    double matched = 0.0;
+    for (int n = 1; n * f0 <= params.max_harmonic_hz; ++n) {
+      const double target = n * f0;
+      const double tol = std::min(params.harmonic_tolerance * target, 0.25 * f0);
+      int best = -1;
+      double best_d = tol;
+      for (std::size_t i = 0; i < peaks.size(); ++i) {
+        if (used[i]) continue;
+        const double d = std::abs(peaks[i].f_hz - target);
+        if (d <= best_d) {
+          best_d = d;
+          best = static_cast<int>(i);
+        }
+      }
+      if (best >= 0) {
+        c.peaks.push_back(best);
+        c.numbers.push_back(n);
+        matched += std::sqrt(peaks[static_cast<std::size_t>(best)].amplitude);
+        highest = n;
+      }
+    }
+    if (highest == 0) return c;
+    // Subharmonics explain the same peaks but leave every other harmonic missing.
+    const double missing = 1.0 - static_cast<double>(c.numbers.size()) / highest;
+    c.score = matched * (1.0 - missing);
+    return c;
+  }
+
+  std::vector<FramePitch> pitches(const std::vector<Peak>& peaks) const {
+    std::vector<FramePitch> out;
+    std::vector<bool> used(peaks.size(), false);
+    for (int round = 0; round < 4; ++round) {
+      Candidate best;
+      std::vector<std::size_t> order(peaks.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return peaks[a].amplitude > peaks[b].amplitude; });
+      int tried = 0;
+      for (std::size_t i : order) {
+        if (used[i]) continue;
+        if (++tried > 12) break;
+        for (int h = 1; h <= 4; ++h) {  // the peak may be harmonic h of a missing fundamental
+          const double f0 = peaks[i].f_hz / h;
+          if (f0 < params.min_f0_hz || f0 > params.max_f0_hz) continue;
+          const Candidate c = evaluate(f0, peaks, used);
+          if (static_cast<int>(c.numbers.size()) >= params.min_harmonics && c.score > best.score) best = c;
+        }
+      }
+      if (best.numbers.empty()) break;
+      out.push_back(makePitch(best, peaks));
+      for (int i : best.peaks) used[static_cast<std::size_t>(i)] = true;
+    }
+    // A second sound an octave (or a twelfth) above shares every one of its harmonics with the
+    // lower one; it shows as excess energy on the lower pitch's harmonics n = m k.
+    std::vector<FramePitch> hidden;
+    for (const auto& fp : out) {
+      for (int m : {2, 3}) {
+        double observed = 0.0;
+        double expected = 0.0;
+        std::vector<Peak> hs;
+        std::vector<int> ns;
+        double f_sum = 0.0;
+        double w_sum = 0.0;
+        for (std::size_t i = 0; i < fp.harmonic_numbers.size(); ++i) {
+          const int n = fp.harmonic_numbers[i];
+          if (n % m != 0) continue;
+          double below = -1.0;
+          double above = -1.0;
+          for (std::size_t j = 0; j < fp.harmonic_numbers.size(); ++j) {
+            if (fp.harmonic_numbers[j] == n - 1) below = fp.harmonics[j].amplitude;
+            if (fp.harmonic_numbers[j] == n + 1) above = fp.harmonics[j].amplitude;
+          }
+          if (below <= 0.0 || above <= 0.0) continue;
+          observed += fp.harmonics[i].amplitude;
+          expected += std::sqrt(below * above);
+          hs.push_back(fp.harmonics[i]);
+          ns.push_back(n / m);
+          f_sum += fp.harmonics[i].amplitude * fp.harmonics[i].f_hz / (n / m);
+          w_sum += fp.harmonics[i].amplitude;
+        }
+        if (hs.size() >= 2 && observed > 1.5 * expected && w_sum > 0.0) {
+          FramePitch h;
+          h.f0_hz = f_sum / w_sum;
+          h.harmonics = hs;
+          h.harmonic_numbers = ns;
+          h.fundamental_present = ns.front() == 1;
+          hidden.push_back(h);
+          break;
+        }
+      }
+    }
+    out.insert(out.end(), hidden.begin(), hidden.end());
+    return out;
+  }
+
+  static FramePitch makePitch(const Candidate& c, const std::vector<Peak>& peaks) {
+    FramePitch fp;
+    double num = 0.0;
+    double den = 0.0;
+    for (std::size_t i = 0; i < c.peaks.size(); ++i) {
+      const Peak& p = peaks[static_cast<std::size_t>(c.peaks[i])];
+      fp.harmonics.push_back(p);
+      fp.harmonic_numbers.push_back(c.numbers[i]);
+      // Least squares f0 = sum n f_n w / sum n^2 w, weighted by amplitude.
+      num += c.numbers[i] * p.f_hz * p.amplitude;
+      den += c.numbers[i] * c.numbers[i] * p.amplitude;
+    }
+    fp.f0_hz = den > 0.0 ? num / den : c.f0;
+    fp.fundamental_present = !c.numbers.empty() && c.numbers.front() == 1;
+    return fp;
+  }
+
+  // --- tracking ---------------------------------------------------------------------------
+  struct TrackState {
+    PitchTrack track;
+    std::vector<std::pair<double, double>> power;  // (t, sum of harmonic amplitudes^2)
+    std::vector<std::pair<double, double>> f0s;
+    std::vector<int> number_counts = std::vector<int>(64, 0);
+    int frames = 0;
+    double last_t = 0.0;
+    double dir_num = 0.0;
+    double dir_den = 0.0;
+    bool announced = false;
+  };
+
+  void track(const AnalysisFrame& frame) {
+    std::vector<bool> taken(open.size(), false);
+    for (const auto& fp : frame.pitches) {
+      int best = -1;
+      double best_d = params.harmonic_tolerance;
+      for (std::size_t i = 0; i < open.size(); ++i) {
+        if (taken[i]) continue;
+        const double d = std::abs(fp.f0_hz - open[i].f0s.back().second) / fp.f0_hz;
+        if (d < best_d) {
+          best_d = d;
+          best = static_cast<int>(i);
+        }
+      }
+      if (best < 0) {
+        TrackState s;
+        s.track.id = next_id++;
+        open.push_back(s);
+        taken.push_back(false);
+        best = static_cast<int>(open.size()) - 1;
+      }
+      taken[static_cast<std::size_t>(best)] = true;
+      TrackState& s = open[static_cast<std::size_t>(best)];
+      double pw = 0.0;
+      for (const auto& h : fp.harmonics) pw += h.amplitude * h.amplitude;
+      s.power.emplace_back(frame.t, pw);
+      s.f0s.emplace_back(frame.t, fp.f0_hz);
+      for (int n : fp.harmonic_numbers) {
+        if (n < 64) ++s.number_counts[static_cast<std::size_t>(n)];
+      }
+      ++s.frames;
+      s.last_t = frame.t;
+      if (fp.direction) {
+        s.dir_num += fp.direction->confidence * fp.direction->h_alpha_deg;
+        s.dir_den += fp.direction->confidence;
+        s.track.direction_track.emplace_back(frame.t, fp.direction->h_alpha_deg);
+      }
+      summarise(s);
+      if (!s.announced && s.track.offset_s - s.track.onset_s >= params.min_track_s) {
+        s.announced = true;
+        events.push_back({AudioEvent::Type::kOnset, s.track.onset_s, s.track.id, s.track.f0_hz, s.track.h_alpha_deg});
+      }
+      publish(s);
+    }
+    for (std::size_t i = 0; i < open.size();) {
+      if (frame.t - open[i].last_t > params.track_gap_s) {
+        close(open[i]);
+        open.erase(open.begin() + static_cast<std::ptrdiff_t>(i));
+      } else {
+        ++i;
+      }
+    }
+  }
+
+  /// Onset and offset at half power (-6 dB of the track's median power): the frame centres
+  /// where the sound fills half the window's weight.
+  void summarise(TrackState& s) const {
+    std::vector<double> pw;
+    for (const auto& [t, p] : s.power) pw.push_back(p);
+    std::nth_element(pw.begin(), pw.begin() + static_cast<std::ptrdiff_t>(pw.size() / 2), pw.end());
+    const double half = 0.25 * pw[pw.size() / 2];
+    s.track.onset_s = s.power.front().first;
+    for (const auto& [t, p] : s.power) {
+      if (p >= half) {
+        s.track.onset_s = t;
+        break;
+      }
+    }
+    s.track.offset_s = s.power.back().first;
+    for (auto it = s.power.rbegin(); it != s.power.rend(); ++it) {
+      if (it->second >= half) {
+        s.track.offset_s = it->first;
+        break;
+      }
+    }
+    double f = 0.0;
+    for (const auto& [t, v] : s.f0s) f += v;
+    s.track.f0_hz = f / static_cast<double>(s.f0s.size());
+    s.track.harmonic_numbers.clear();
+    for (int n = 1; n < 64; ++n) {
+      if (3 * s.number_counts[static_cast<std::size_t>(n)] >= s.frames) s.track.harmonic_numbers.push_back(n);
+    }
+    if (s.dir_den > 0.0) {
+      s.track.h_alpha_deg = s.dir_num / s.dir_den;
+      s.track.confidence = s.dir_den / static_cast<double>(s.frames);
+    }
+  }
+
+  void publish(const TrackState& s) {
+    for (auto& t : all) {
+      if (t.id == s.track.id) {
+        t = s.track;
+        return;
+      }
+    }
+    if (s.announced) all.push_back(s.track);
+  }
+
+  void close(TrackState& s) {
+    summarise(s);
+    s.track.ended = true;
+    if (s.announced) {
+      publish(s);
+      events.push_back({AudioEvent::Type::kOffset, s.track.offset_s, s.track.id, s.track.f0_hz, s.track.h_alpha_deg});
+    }
+  }
+
+  std::vector<AnalysisFrame> feed(const AudioBlock& block, bool motors) {
+    if (block.first_sample != buffer_start + static_cast<std::int64_t>(buffer[0].size())) {
+      if (buffer_start == 0 && buffer[0].empty()) {
+        buffer_start = block.first_sample;
+        next_frame = block.first_sample;
+      } else {
+        throw Error("audition: audio block starts at sample " + std::to_string(block.first_sample) +
+                    "; expected " + std::to_string(buffer_start + static_cast<std::int64_t>(buffer[0].size())) +
+                    " (blocks must be contiguous)");
+      }
+    }
+    for (std::size_t c = 0; c < 4; ++c) buffer[c].insert(buffer[c].end(), block.channels[c].begin(), block.channels[c].end());
+    motor_recent = motors;
+    std::vector<AnalysisFrame> frames;
+    const auto n = static_cast<std::int64_t>(params.fft_size);
+    while (next_frame + n <= buffer_start + static_cast<std::int64_t>(buffer[0].size())) {
+      const auto start = static_cast<std::size_t>(next_frame - buffer_start);
+      const double t = (static_cast<double>(next_frame) + 0.5 * params.fft_size) / kFs;
+      frames.push_back(analyse(start, t, motors));
+      track(frames.back());
+      next_frame += params.hop;
+    }
+    // Drop samples no future frame needs.
+    const auto drop = static_cast<std::size_t>(std::max<std::int64_t>(0, next_frame - buffer_start));
+    if (drop > 0) {
+      for (auto& b : buffer) b.erase(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(std::min(drop, b.size())));
+      buffer_start += static_cast<std::int64_t>(drop);
+    }
+    return frames;
+  }
+
+  void finish() {
+    for (auto& s : open) close(s);
+    open.clear();
+  }
+
+  AuditionParameters params;
+  std::vector<float> window;
+  int bins = 0;
+  std::unique_ptr<float, FftwfFree> in;
+  std::unique_ptr<fftwf_complex, FftwfFree> out;
+  std::unique_ptr<fftwf_plan_s, PlanDestroy> plan;
+  std::array<std::vector<C>, 2> nlms;
+  std::vector<double> int_floor;
+  int table_freqs = 0;
+  std::vector<double> itd_table;
+  std::array<std::vector<float>, 4> buffer;
+  std::int64_t buffer_start = 0;
+  std::int64_t next_frame = 0;
+  bool motor_recent = false;
+  double nc_before = 0.0;
+  double nc_after = 0.0;
+  std::vector<TrackState> open;
+  std::vector<PitchTrack> all;
+  std::vector<AudioEvent> events;
+  int next_id = 1;
+};
+
+Audition::Audition(AuditionParameters params) : impl_(std::make_unique<Impl>(params)) {}
+Audition::~Audition() = default;
+Audition::Audition(Audition&&) noexcept = default;
+Audition& Audition::operator=(Audition&&) noexcept = default;
+
+std::vector<AnalysisFrame> Audition::feed(const robot::AudioBlock& block, bool motors_active) {
+  return impl_->feed(block, motors_active);
+}
+void Audition::finish() { impl_->finish(); }
+std::vector<AudioEvent> Audition::takeEvents() { return std::exchange(impl_->events, {}); }
+const std::vector<PitchTrack>& Audition::tracks() const { return impl_->all; }
+const AuditionParameters& Audition::parameters() const { return impl_->params; }
+double Audition::cancellationDb() const {
+  if (impl_->nc_after <= 0.0 || impl_->nc_before <= 0.0) return 0.0;
+  return 10.0 * std::log10(impl_->nc_before / impl_->nc_after);
+}
+
+}  // namespace avsa::audio

@@ -1,0 +1,3 @@
+avsa_add_test(avsa_audio_tests
+  SOURCES audition_test.cpp
+  LIBS avsa_audio)
