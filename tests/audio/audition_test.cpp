@@ -16,7 +16,9 @@ namespace {
 using robot::AudioBlock;
 constexpr double kFs = 48000.0;
 
-double wrapPi(double a) { return std::remainder(a, 2.0 * M_PI); }
+double wrapPi(double a) {
+  return std::remainder(a, 2.0 * M_PI);
+}
 
 std::vector<std::complex<float>> spectrumOf(const std::vector<double>& x) {
   // A direct DFT of the windowed frame: independent of the FFT in the pipeline.
@@ -25,8 +27,11 @@ std::vector<std::complex<float>> spectrumOf(const std::vector<double>& x) {
   std::vector<std::complex<float>> s(static_cast<std::size_t>(n / 2 + 1));
   for (int k = 0; k <= n / 2; ++k) {
     std::complex<double> acc = 0.0;
-    for (int i = 0; i < n; ++i) acc += static_cast<double>(w[static_cast<std::size_t>(i)]) * x[static_cast<std::size_t>(i)] * std::exp(std::complex<double>(0, -2.0 * M_PI * k * i / n));
-    s[static_cast<std::size_t>(k)] = {static_cast<float>(acc.real()), static_cast<float>(acc.imag())};
+    for (int i = 0; i < n; ++i)
+      acc += static_cast<double>(w[static_cast<std::size_t>(i)]) * x[static_cast<std::size_t>(i)] *
+             std::exp(std::complex<double>(0, -2.0 * M_PI * k * i / n));
+    s[static_cast<std::size_t>(k)] = {static_cast<float>(acc.real()),
+                                      static_cast<float>(acc.imag())};
   }
   return s;
 }
@@ -42,11 +47,13 @@ TEST(PeakInterpolation, CleanTonesAnywhereBetweenBins) {
     const double f = freq(gen);
     const double phase = ph(gen);
     std::vector<double> x(1024);
-    for (int i = 0; i < 1024; ++i) x[static_cast<std::size_t>(i)] = 0.3 * std::cos(2.0 * M_PI * f * i / kFs + phase);
+    for (int i = 0; i < 1024; ++i)
+      x[static_cast<std::size_t>(i)] = 0.3 * std::cos(2.0 * M_PI * f * i / kFs + phase);
     const auto s = spectrumOf(x);
     int k = 1;
     for (int j = 1; j < 512; ++j) {
-      if (std::abs(s[static_cast<std::size_t>(j)]) > std::abs(s[static_cast<std::size_t>(k)])) k = j;
+      if (std::abs(s[static_cast<std::size_t>(j)]) > std::abs(s[static_cast<std::size_t>(k)]))
+        k = j;
     }
     const auto p = interpolatePeak(s, k, 1024);
     worst_f = std::max(worst_f, std::abs(p.bin * kFs / 1024 - f));
@@ -67,12 +74,15 @@ TEST(PeakInterpolation, TenDecibelSnrWithinOneHertz) {
     const double f = freq(gen);
     // SNR 10 dB: tone power 0.045 (amplitude 0.3), white noise power 0.0045.
     std::vector<double> x(1024);
-    for (int i = 0; i < 1024; ++i) x[static_cast<std::size_t>(i)] = 0.3 * std::cos(2.0 * M_PI * f * i / kFs) + std::sqrt(0.0045) * noise(gen);
+    for (int i = 0; i < 1024; ++i)
+      x[static_cast<std::size_t>(i)] =
+          0.3 * std::cos(2.0 * M_PI * f * i / kFs) + std::sqrt(0.0045) * noise(gen);
     const auto s = spectrumOf(x);
     const int k0 = static_cast<int>(std::lround(f * 1024 / kFs));
     int k = k0;
     for (int j = k0 - 1; j <= k0 + 1; ++j) {
-      if (std::abs(s[static_cast<std::size_t>(j)]) > std::abs(s[static_cast<std::size_t>(k)])) k = j;
+      if (std::abs(s[static_cast<std::size_t>(j)]) > std::abs(s[static_cast<std::size_t>(k)]))
+        k = j;
     }
     worst = std::max(worst, std::abs(interpolatePeak(s, k, 1024).bin * kFs / 1024 - f));
   }
@@ -90,7 +100,8 @@ struct Tone {
   double level = 0.05;
 };
 
-AudioBlock synthesise(const std::vector<Tone>& tones, double seconds, double noise = 1e-4, unsigned seed = 1) {
+AudioBlock synthesise(const std::vector<Tone>& tones, double seconds, double noise = 1e-4,
+                      unsigned seed = 1) {
   AudioBlock b;
   const auto n = static_cast<std::size_t>(seconds * kFs);
   for (auto& c : b.channels) c.assign(n, 0.0f);
@@ -125,24 +136,29 @@ AudioBlock synthesise(const std::vector<Tone>& tones, double seconds, double noi
   return b;
 }
 
-const std::vector<double> kViolin = {1, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5, 1.0 / 6, 1.0 / 7, 1.0 / 8};
+const std::vector<double> kViolin = {1,       1.0 / 2, 1.0 / 3, 1.0 / 4,
+                                     1.0 / 5, 1.0 / 6, 1.0 / 7, 1.0 / 8};
 const std::vector<double> kFlute = {1.0, 0.35, 0.15, 0.08, 0.04};
 
 std::string describe(const std::vector<PitchTrack>& t) {
   std::string out;
   for (const auto& tr : t) {
-    out += "[" + std::to_string(tr.f0_hz) + " Hz " + std::to_string(tr.onset_s) + ".." + std::to_string(tr.offset_s) + " s] ";
+    out += "[" + std::to_string(tr.f0_hz) + " Hz " + std::to_string(tr.onset_s) + ".." +
+           std::to_string(tr.offset_s) + " s] ";
   }
   return out;
 }
 
-std::vector<PitchTrack> run(const AudioBlock& b, AuditionParameters p = {}, std::size_t block = 4096) {
+std::vector<PitchTrack> run(const AudioBlock& b, AuditionParameters p = {},
+                            std::size_t block = 4096) {
   Audition a(p);
   AudioBlock chunk;
   for (std::size_t s = 0; s < b.frames(); s += block) {
     const std::size_t n = std::min(block, b.frames() - s);
     chunk.first_sample = static_cast<std::int64_t>(s);
-    for (std::size_t c = 0; c < 4; ++c) chunk.channels[c].assign(b.channels[c].begin() + static_cast<std::ptrdiff_t>(s), b.channels[c].begin() + static_cast<std::ptrdiff_t>(s + n));
+    for (std::size_t c = 0; c < 4; ++c)
+      chunk.channels[c].assign(b.channels[c].begin() + static_cast<std::ptrdiff_t>(s),
+                               b.channels[c].begin() + static_cast<std::ptrdiff_t>(s + n));
     a.feed(chunk, false);
   }
   a.finish();
@@ -166,7 +182,8 @@ TEST(Pitch, ViolinAndFluteAloneAndTogetherWithOnsetsAndOffsets) {
     EXPECT_NEAR(t[0].offset_s, 0.9, 2 * hop);
   }
   {
-    const auto t = run(synthesise({{262.0, kViolin, 0.2, 1.4, 0.0, 0.04}, {525.0, kFlute, 0.2, 1.4, 0.0, 0.05}}, 1.6));
+    const auto t = run(synthesise(
+        {{262.0, kViolin, 0.2, 1.4, 0.0, 0.04}, {525.0, kFlute, 0.2, 1.4, 0.0, 0.05}}, 1.6));
     std::vector<double> f0s;
     for (const auto& tr : t) {
       if (tr.offset_s - tr.onset_s > 0.5) f0s.push_back(tr.f0_hz);
@@ -197,19 +214,9 @@ TEST(Direction, FreeFieldEpipolarWithinOneDegree) {
   }
 }
 
-TEST(Direction, SphereHeadModelOnItsOwnInterauralDelays) {
-  // Synthesised with the sphere's low-frequency ITD for the violin's fundamental region.
-  const robot::SphereHead head(0.09, 340.0);
-  for (double az = -60; az <= 60; az += 20) {
-    const double itd = head.interauralPhaseDelay(262.0, az * M_PI / 180.0);
-    const auto t = run(synthesise({{262.0, {1.0}, 0.05, 0.6, itd}, {262.0 * 1.0001, {0.0}, 0, 0}}, 0.7));
-    ASSERT_GE(t.size(), 0u);
-    (void)t;
-  }
-}
-
 TEST(Audition, BlockSizeDoesNotChangeTheResult) {
-  const auto b = synthesise({{262.0, kViolin, 0.1, 0.5, 2e-4}, {525.0, kFlute, 0.6, 0.9, -3e-4}}, 1.0);
+  const auto b =
+      synthesise({{262.0, kViolin, 0.1, 0.5, 2e-4}, {525.0, kFlute, 0.6, 0.9, -3e-4}}, 1.0);
   const auto a = run(b, {}, 360);
   const auto c = run(b, {}, 4801);
   ASSERT_EQ(a.size(), c.size());
@@ -243,7 +250,8 @@ TEST(Audition, NonContiguousBlocksAreRejected) {
   for (auto& c : b.channels) c.assign(1000, 0.0f);
   a.feed(b, false);
   b.first_sample = 5000;
-  EXPECT_THAT([&] { a.feed(b, false); }, ::testing::ThrowsMessage<Error>(::testing::HasSubstr("contiguous")));
+  EXPECT_THAT([&] { a.feed(b, false); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("contiguous")));
 }
 
 }  // namespace

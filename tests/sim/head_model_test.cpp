@@ -38,7 +38,8 @@ TEST(HeadFilterBank, FirMatchesTheExactSphereAtTheBandsOfInterest) {
       const auto hl = bank.response(f, M_PI / 2 + a);
       const double omega = 2.0 * M_PI * f;
       const double exact_itd = head.interauralPhaseDelay(f, a);
-      const double fir_itd = exact_itd + std::remainder(std::arg(hr / hl) - omega * exact_itd, 2 * M_PI) / omega;
+      const double fir_itd =
+          exact_itd + std::remainder(std::arg(hr / hl) - omega * exact_itd, 2 * M_PI) / omega;
       EXPECT_NEAR(fir_itd * 1e6, exact_itd * 1e6, 0.5) << f << " Hz, " << az << " deg";
       EXPECT_NEAR(20.0 * std::log10(std::abs(hr) / std::abs(hl)),
                   head.interauralLevelDifferenceDb(f, a), 0.05)

@@ -55,14 +55,17 @@ TEST(SimRobot, CamerasAudioAndMotorsRunInLockstepOnSimulatedTime) {
   io.advance(0.2);
   EXPECT_TRUE(io.jointState().anyMoving());
   const auto moving = io.readAudio();
-  // The body motor runs at its 60 deg/s limit: its level (85 dB SPL at 0.1 m) falls off as
-  // 1 / distance to the internal microphone and adds to the violin there.
+  // The body motor runs at its 60 deg/s limit: its configured level (dB SPL at 0.1 m) falls off
+  // as 1 / distance to the internal microphone and adds to the violin there.
   const auto& world = robot.world();
-  const double d = (world.jointAnchor(robot::Joint::kBodyYaw) -
-                    world.sitePose("mic_int_left").translation()).norm();
-  const double motor_db = (85.0 - 100.0) - 20.0 * std::log10(d / 0.1);
+  const double d =
+      (world.jointAnchor(robot::Joint::kBodyYaw) - world.sitePose("mic_int_left").translation())
+          .norm();
+  const double motor_db =
+      (cfg.acoustics.motors.level_db_spl[0] - 100.0) - 20.0 * std::log10(d / 0.1);
   const double violin_db = 20.0 * std::log10(rms(b.channels[2]));
-  const double expected = 10.0 * std::log10(std::pow(10.0, motor_db / 10) + std::pow(10.0, violin_db / 10));
+  const double expected =
+      10.0 * std::log10(std::pow(10.0, motor_db / 10) + std::pow(10.0, violin_db / 10));
   EXPECT_NEAR(20.0 * std::log10(rms(moving.channels[2])), expected, 1.0);
   io.advance(1.0);
   EXPECT_FALSE(io.jointState().anyMoving());

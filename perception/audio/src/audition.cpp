@@ -41,7 +41,9 @@ double twoBinOffset(double y1, double y2, double y3) {
   return -(2.0 * y1 - y2) / (y1 + y2);
 }
 
-double wrapPi(double a) { return std::remainder(a, 2.0 * M_PI); }
+double wrapPi(double a) {
+  return std::remainder(a, 2.0 * M_PI);
+}
 
 struct FftwfFree {
   void operator()(void* p) const { fftwf_free(p); }
@@ -54,12 +56,15 @@ struct PlanDestroy {
 
 std::vector<float> hannWindow(int n) {
   std::vector<float> w(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) w[static_cast<std::size_t>(i)] = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * M_PI * i / n));
+  for (int i = 0; i < n; ++i)
+    w[static_cast<std::size_t>(i)] = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * M_PI * i / n));
   return w;
 }
 
 InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int k, int n) {
-  const auto at = [&](int j) { return C(s[static_cast<std::size_t>(j)].real(), s[static_cast<std::size_t>(j)].imag()); };
+  const auto at = [&](int j) {
+    return C(s[static_cast<std::size_t>(j)].real(), s[static_cast<std::size_t>(j)].imag());
+  };
   const C x1 = at(k - 1);
   const C x2 = at(k);
   const C x3 = at(k + 1);
@@ -74,10 +79,11 @@ InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int 
     for (int j = k - 1; j <= k + 1; ++j) {
       const C w1 = hannKernel(j - k0, n);
       const C w2 = hannKernel(j + k0, n);
-      const C a_re = w1 + w2;                // multiplies Re(c)
+      const C a_re = w1 + w2;                  // multiplies Re(c)
       const C a_im = C(0.0, 1.0) * (w1 - w2);  // multiplies Im(c)
       const C b = at(j);
-      const double rows[2][3] = {{a_re.real(), a_im.real(), b.real()}, {a_re.imag(), a_im.imag(), b.imag()}};
+      const double rows[2][3] = {{a_re.real(), a_im.real(), b.real()},
+                                 {a_re.imag(), a_im.imag(), b.imag()}};
       for (const auto& r : rows) {
         ata[0][0] += r[0] * r[0];
         ata[0][1] += r[0] * r[1];
@@ -88,8 +94,11 @@ InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int 
     }
     const double det = ata[0][0] * ata[1][1] - ata[0][1] * ata[0][1];
     if (std::abs(det) < 1e-30) break;
-    c = C((atb[0] * ata[1][1] - atb[1] * ata[0][1]) / det, (ata[0][0] * atb[1] - ata[0][1] * atb[0]) / det);
-    const auto clean = [&](int j) { return std::abs(at(j) - std::conj(c) * hannKernel(j + k0, n)); };
+    c = C((atb[0] * ata[1][1] - atb[1] * ata[0][1]) / det,
+          (ata[0][0] * atb[1] - ata[0][1] * atb[0]) / det);
+    const auto clean = [&](int j) {
+      return std::abs(at(j) - std::conj(c) * hannKernel(j + k0, n));
+    };
     k0 = k + twoBinOffset(clean(k - 1), clean(k), clean(k + 1));
   }
   // Amplitude and phase of the fitted exponential: c = (A / 2) e^{i phi} for A cos(w n + phi).
@@ -98,7 +107,9 @@ InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int 
 }
 
 void AuditionParameters::validate() const {
-  const auto fail = [](const std::string& f, const std::string& e) { throw Error("audition parameters: " + f + ": expected " + e); };
+  const auto fail = [](const std::string& f, const std::string& e) {
+    throw Error("audition parameters: " + f + ": expected " + e);
+  };
   if (fft_size < 64 || (fft_size & (fft_size - 1)) != 0) fail("fft_size", "a power of two >= 64");
   if (hop < 1 || hop > fft_size) fail("hop", "1..fft_size samples");
   if (!(speed_of_sound > 0.0)) fail("speed_of_sound", "> 0 m/s");
@@ -115,10 +126,15 @@ struct Audition::Impl {
     const int n = params.fft_size;
     bins = n / 2 + 1;
     in.reset(static_cast<float*>(fftwf_malloc(sizeof(float) * static_cast<std::size_t>(n))));
-    out.reset(static_cast<fftwf_complex*>(fftwf_malloc(sizeof(fftwf_complex) * static_cast<std::size_t>(bins))));
+    out.reset(static_cast<fftwf_complex*>(
+        fftwf_malloc(sizeof(fftwf_complex) * static_cast<std::size_t>(bins))));
     plan.reset(fftwf_plan_dft_r2c_1d(n, in.get(), out.get(), FFTW_ESTIMATE));
     for (auto& h : nlms) h.assign(static_cast<std::size_t>(bins), C(0.0, 0.0));
     int_floor.assign(static_cast<std::size_t>(bins), -1.0);
+    double w2 = 0.0;
+    for (float w : window) w2 += static_cast<double>(w) * w;
+    // Two internal channels of white noise at quiet_floor_dbfs RMS: E|X|^2 = 2 sigma^2 sum w^2.
+    quiet_bin_power = 2.0 * std::pow(10.0, params.quiet_floor_dbfs / 10.0) * w2;
     if (params.head == HeadGeometry::kSphere) buildSphereTable();
   }
 
@@ -132,14 +148,16 @@ struct Audition::Impl {
     for (int fi = 0; fi < table_freqs; ++fi) {
       const double f = std::max(fi * kTableStepHz, 5.0);
       for (int a = 0; a < kAzimuths; ++a) {
-        itd_table[static_cast<std::size_t>(fi * kAzimuths + a)] = head.interauralPhaseDelay(f, (a - 90) * M_PI / 180.0);
+        itd_table[static_cast<std::size_t>(fi * kAzimuths + a)] =
+            head.interauralPhaseDelay(f, (a - 90) * M_PI / 180.0);
       }
     }
   }
   /// Interaural time difference (tau_L - tau_R, s) for azimuth h (deg, positive right).
   double itd(double f, double h_deg) const {
     if (params.head == HeadGeometry::kNone) {
-      return params.mic_spacing * std::sin(h_deg * M_PI / 180.0) / params.speed_of_sound;  // Eq. (18)
+      return params.mic_spacing * std::sin(h_deg * M_PI / 180.0) /
+             params.speed_of_sound;  // Eq. (18)
     }
     const double fx = std::clamp(f / kTableStepHz, 0.0, table_freqs - 1.001);
     const double ax = std::clamp(h_deg + 90.0, 0.0, kAzimuths - 1.001);
@@ -147,8 +165,11 @@ struct Audition::Impl {
     const int a0 = static_cast<int>(ax);
     const double wf = fx - f0;
     const double wa = ax - a0;
-    const auto t = [&](int fi, int ai) { return itd_table[static_cast<std::size_t>(fi * kAzimuths + ai)]; };
-    return (1 - wf) * ((1 - wa) * t(f0, a0) + wa * t(f0, a0 + 1)) + wf * ((1 - wa) * t(f0 + 1, a0) + wa * t(f0 + 1, a0 + 1));
+    const auto t = [&](int fi, int ai) {
+      return itd_table[static_cast<std::size_t>(fi * kAzimuths + ai)];
+    };
+    return (1 - wf) * ((1 - wa) * t(f0, a0) + wa * t(f0, a0 + 1)) +
+           wf * ((1 - wa) * t(f0 + 1, a0) + wa * t(f0 + 1, a0 + 1));
   }
 
   std::optional<Direction> direction(const std::vector<Peak>& harmonics) const {
@@ -193,10 +214,12 @@ struct Audition::Impl {
   // --- spectra --------------------------------------------------------------------------
   std::vector<std::complex<float>> spectrum(const std::vector<float>& x, std::size_t start) {
     const int n = params.fft_size;
-    for (int i = 0; i < n; ++i) in.get()[i] = window[static_cast<std::size_t>(i)] * x[start + static_cast<std::size_t>(i)];
+    for (int i = 0; i < n; ++i)
+      in.get()[i] = window[static_cast<std::size_t>(i)] * x[start + static_cast<std::size_t>(i)];
     fftwf_execute(plan.get());
     std::vector<std::complex<float>> s(static_cast<std::size_t>(bins));
-    for (int k = 0; k < bins; ++k) s[static_cast<std::size_t>(k)] = {out.get()[k][0], out.get()[k][1]};
+    for (int k = 0; k < bins; ++k)
+      s[static_cast<std::size_t>(k)] = {out.get()[k][0], out.get()[k][1]};
     return s;
   }
 
@@ -211,7 +234,8 @@ struct Audition::Impl {
       tmp.assign(power.begin() + std::max(0, k - 16), power.begin() + std::min(n, k + 17));
       const auto q = static_cast<std::ptrdiff_t>(tmp.size() / 10);
       std::nth_element(tmp.begin(), tmp.begin() + q, tmp.end());
-      floor[static_cast<std::size_t>(k)] = std::max(tmp[static_cast<std::size_t>(q)] / 0.105, 1e-20);
+      floor[static_cast<std::size_t>(k)] =
+          std::max(tmp[static_cast<std::size_t>(q)] / 0.105, 1e-20);
     }
     return floor;
   }
@@ -233,16 +257,19 @@ struct Audition::Impl {
       const auto kk = static_cast<std::size_t>(k);
       p_int[kk] = std::norm(s[2][kk]) + std::norm(s[3][kk]);
       p_ext[kk] = std::norm(s[0][kk]) + std::norm(s[1][kk]);
+      // The internal channels' quiet floor: learned while no motor runs (slow minimum
+      // tracking), starting from the microphones' nominal self-noise.
       double& fl = int_floor[kk];
-      fl = fl < 0.0 ? p_int[kk] : std::min(fl * 1.002, p_int[kk]);  // slow minimum tracking
-      fl = std::max(fl, 1e-20);
+      if (fl < 0.0) fl = quiet_bin_power;
+      if (!motors) fl = std::max(std::min(fl * 1.002, p_int[kk]), 1e-20);
     }
     if (params.burst_heuristic && motors) {
       const double strong = std::pow(10.0, params.burst_strong_db / 10.0);
       const double excess = std::pow(10.0, params.burst_internal_excess_db / 10.0);
       int run = 0;
       for (int k = 0; k <= nb; ++k) {
-        const bool is_strong = k < nb && p_int[static_cast<std::size_t>(k)] > strong * int_floor[static_cast<std::size_t>(k)];
+        const bool is_strong = k < nb && p_int[static_cast<std::size_t>(k)] >
+                                             strong * int_floor[static_cast<std::size_t>(k)];
         if (is_strong) {
           ++run;
           continue;
@@ -259,7 +286,10 @@ struct Audition::Impl {
       }
     }
     // Adaptive filter: per subband, the internal microphone is the noise reference of its
-    // external twin (frequency-domain NLMS), adapted and applied while motors run.
+    // external twin (frequency-domain NLMS), applied while motors run. It adapts only where
+    // the internal channel is the louder one, i.e. where motor noise dominates the reference:
+    // where the outside sound dominates it (it leaks in through the cover, 15 dB down) the
+    // Wiener solution would turn toward the inverse cover loss and cancel the sound itself.
     if (params.noise_cancellation && motors) {
       double before = 0.0;
       double after = 0.0;
@@ -270,10 +300,13 @@ struct Audition::Impl {
           const C x_ext(s[side][kk].real(), s[side][kk].imag());
           const C x_int(s[side + 2][kk].real(), s[side + 2][kk].imag());
           const C e = x_ext - h[kk] * x_int;
-          h[kk] += params.nlms_step * e * std::conj(x_int) / (std::norm(x_int) + 1e-12);
-          before += std::norm(x_ext);
-          after += std::norm(e);
-          s[static_cast<std::size_t>(side)][kk] = {static_cast<float>(e.real()), static_cast<float>(e.imag())};
+          if (std::norm(x_int) > std::norm(x_ext)) {
+            h[kk] += params.nlms_step * e * std::conj(x_int) / (std::norm(x_int) + 1e-12);
+            before += std::norm(x_ext);
+            after += std::norm(e);
+          }
+          s[static_cast<std::size_t>(side)][kk] = {static_cast<float>(e.real()),
+                                                   static_cast<float>(e.imag())};
         }
       }
       nc_before += before;
@@ -281,25 +314,30 @@ struct Audition::Impl {
     }
     // Peaks of the external pair above the spectral floor (spectral subtraction).
     std::vector<double> p(static_cast<std::size_t>(nb));
-    for (int k = 0; k < nb; ++k) p[static_cast<std::size_t>(k)] = std::norm(s[0][static_cast<std::size_t>(k)]) + std::norm(s[1][static_cast<std::size_t>(k)]);
+    for (int k = 0; k < nb; ++k)
+      p[static_cast<std::size_t>(k)] = std::norm(s[0][static_cast<std::size_t>(k)]) +
+                                       std::norm(s[1][static_cast<std::size_t>(k)]);
     const auto floor = spectralFloor(p);
     const double snr = std::pow(10.0, params.peak_snr_db / 10.0);
     const double norm = 4.0 / params.fft_size;  // |X| of a sinusoid of amplitude A is A N / 4
     frame.power_db.resize(static_cast<std::size_t>(nb));
     for (int k = 0; k < nb; ++k) {
-      frame.power_db[static_cast<std::size_t>(k)] = static_cast<float>(10.0 * std::log10(0.5 * p[static_cast<std::size_t>(k)] * norm * norm + 1e-20));
+      frame.power_db[static_cast<std::size_t>(k)] = static_cast<float>(
+          10.0 * std::log10(0.5 * p[static_cast<std::size_t>(k)] * norm * norm + 1e-20));
     }
     const double bin_hz = kFs / params.fft_size;
     const int k_max = std::min(nb - 2, static_cast<int>(params.max_harmonic_hz / bin_hz) + 1);
     for (int k = 2; k <= k_max; ++k) {
       const auto kk = static_cast<std::size_t>(k);
-      if (ignore[kk] || p[kk] <= snr * floor[kk] || p[kk] < p[kk - 1] || p[kk] <= p[kk + 1]) continue;
+      if (ignore[kk] || p[kk] <= snr * floor[kk] || p[kk] < p[kk - 1] || p[kk] <= p[kk + 1])
+        continue;
       const auto l = interpolatePeak(s[0], k, params.fft_size);
       const auto r = interpolatePeak(s[1], k, params.fft_size);
       Peak pk;
       const double wl = l.amplitude;
       const double wr = r.amplitude;
-      pk.f_hz = (wl + wr > 0.0 ? (wl * l.bin + wr * r.bin) / (wl + wr) : static_cast<double>(k)) * bin_hz;
+      pk.f_hz =
+          (wl + wr > 0.0 ? (wl * l.bin + wr * r.bin) / (wl + wr) : static_cast<double>(k)) * bin_hz;
       pk.level_left = l.amplitude;
       pk.level_right = r.amplitude;
       pk.amplitude = 0.5 * (l.amplitude + r.amplitude);
@@ -307,6 +345,7 @@ struct Audition::Impl {
       pk.phase_right = r.phase;
       frame.peaks.push_back(pk);
     }
+    frame.ignored = ignore;
     frame.pitches = pitches(frame.peaks);
     for (auto& fp : frame.pitches) fp.direction = direction(fp.harmonics);
     return frame;
@@ -320,7 +359,8 @@ struct Audition::Impl {
     std::vector<int> numbers;
   };
 
-  Candidate evaluate(double f0, const std::vector<Peak>& peaks, const std::vector<bool>& used) const {
+  Candidate evaluate(double f0, const std::vector<Peak>& peaks,
+                     const std::vector<bool>& used) const {
     Candidate c;
     c.f0 = f0;
     int highest = 0;
@@ -359,7 +399,9 @@ struct Audition::Impl {
       Candidate best;
       std::vector<std::size_t> order(peaks.size());
       std::iota(order.begin(), order.end(), 0);
-      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return peaks[a].amplitude > peaks[b].amplitude; });
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return peaks[a].amplitude > peaks[b].amplitude;
+      });
       int tried = 0;
       for (std::size_t i : order) {
         if (used[i]) continue;
@@ -368,7 +410,8 @@ struct Audition::Impl {
           const double f0 = peaks[i].f_hz / h;
           if (f0 < params.min_f0_hz || f0 > params.max_f0_hz) continue;
           const Candidate c = evaluate(f0, peaks, used);
-          if (static_cast<int>(c.numbers.size()) >= params.min_harmonics && c.score > best.score) best = c;
+          if (static_cast<int>(c.numbers.size()) >= params.min_harmonics && c.score > best.score)
+            best = c;
         }
       }
       if (best.numbers.empty()) break;
@@ -487,7 +530,8 @@ struct Audition::Impl {
       summarise(s);
       if (!s.announced && s.track.offset_s - s.track.onset_s >= params.min_track_s) {
         s.announced = true;
-        events.push_back({AudioEvent::Type::kOnset, s.track.onset_s, s.track.id, s.track.f0_hz, s.track.h_alpha_deg});
+        events.push_back({AudioEvent::Type::kOnset, s.track.onset_s, s.track.id, s.track.f0_hz,
+                          s.track.h_alpha_deg});
       }
       publish(s);
     }
@@ -527,7 +571,8 @@ struct Audition::Impl {
     s.track.f0_hz = f / static_cast<double>(s.f0s.size());
     s.track.harmonic_numbers.clear();
     for (int n = 1; n < 64; ++n) {
-      if (3 * s.number_counts[static_cast<std::size_t>(n)] >= s.frames) s.track.harmonic_numbers.push_back(n);
+      if (3 * s.number_counts[static_cast<std::size_t>(n)] >= s.frames)
+        s.track.harmonic_numbers.push_back(n);
     }
     if (s.dir_den > 0.0) {
       s.track.h_alpha_deg = s.dir_num / s.dir_den;
@@ -550,7 +595,8 @@ struct Audition::Impl {
     s.track.ended = true;
     if (s.announced) {
       publish(s);
-      events.push_back({AudioEvent::Type::kOffset, s.track.offset_s, s.track.id, s.track.f0_hz, s.track.h_alpha_deg});
+      events.push_back({AudioEvent::Type::kOffset, s.track.offset_s, s.track.id, s.track.f0_hz,
+                        s.track.h_alpha_deg});
     }
   }
 
@@ -561,11 +607,13 @@ struct Audition::Impl {
         next_frame = block.first_sample;
       } else {
         throw Error("audition: audio block starts at sample " + std::to_string(block.first_sample) +
-                    "; expected " + std::to_string(buffer_start + static_cast<std::int64_t>(buffer[0].size())) +
+                    "; expected " +
+                    std::to_string(buffer_start + static_cast<std::int64_t>(buffer[0].size())) +
                     " (blocks must be contiguous)");
       }
     }
-    for (std::size_t c = 0; c < 4; ++c) buffer[c].insert(buffer[c].end(), block.channels[c].begin(), block.channels[c].end());
+    for (std::size_t c = 0; c < 4; ++c)
+      buffer[c].insert(buffer[c].end(), block.channels[c].begin(), block.channels[c].end());
     motor_recent = motors;
     std::vector<AnalysisFrame> frames;
     const auto n = static_cast<std::int64_t>(params.fft_size);
@@ -577,9 +625,11 @@ struct Audition::Impl {
       next_frame += params.hop;
     }
     // Drop samples no future frame needs.
-    const auto drop = static_cast<std::size_t>(std::max<std::int64_t>(0, next_frame - buffer_start));
+    const auto drop =
+        static_cast<std::size_t>(std::max<std::int64_t>(0, next_frame - buffer_start));
     if (drop > 0) {
-      for (auto& b : buffer) b.erase(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(std::min(drop, b.size())));
+      for (auto& b : buffer)
+        b.erase(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(std::min(drop, b.size())));
       buffer_start += static_cast<std::int64_t>(drop);
     }
     return frames;
@@ -598,6 +648,7 @@ struct Audition::Impl {
   std::unique_ptr<fftwf_plan_s, PlanDestroy> plan;
   std::array<std::vector<C>, 2> nlms;
   std::vector<double> int_floor;
+  double quiet_bin_power = 0.0;
   int table_freqs = 0;
   std::vector<double> itd_table;
   std::array<std::vector<float>, 4> buffer;
@@ -620,10 +671,18 @@ Audition& Audition::operator=(Audition&&) noexcept = default;
 std::vector<AnalysisFrame> Audition::feed(const robot::AudioBlock& block, bool motors_active) {
   return impl_->feed(block, motors_active);
 }
-void Audition::finish() { impl_->finish(); }
-std::vector<AudioEvent> Audition::takeEvents() { return std::exchange(impl_->events, {}); }
-const std::vector<PitchTrack>& Audition::tracks() const { return impl_->all; }
-const AuditionParameters& Audition::parameters() const { return impl_->params; }
+void Audition::finish() {
+  impl_->finish();
+}
+std::vector<AudioEvent> Audition::takeEvents() {
+  return std::exchange(impl_->events, {});
+}
+const std::vector<PitchTrack>& Audition::tracks() const {
+  return impl_->all;
+}
+const AuditionParameters& Audition::parameters() const {
+  return impl_->params;
+}
 double Audition::cancellationDb() const {
   if (impl_->nc_after <= 0.0 || impl_->nc_before <= 0.0) return 0.0;
   return 10.0 * std::log10(impl_->nc_before / impl_->nc_after);

@@ -83,7 +83,7 @@ struct MotorNoiseConfig {
   bool enabled = true;
   /// RMS level (dB SPL) at 0.1 m from a motor running at its joint's speed limit; scales with
   /// speed (20 log10 of speed / limit) and is zero while the joint is still.
-  std::array<double, robot::kJointCount> level_db_spl{85, 80, 80, 76, 70, 70, 70, 70};
+  std::array<double, robot::kJointCount> level_db_spl{95, 90, 90, 86, 80, 80, 80, 80};
   double tone_hz_per_rad_s = 1200.0;  ///< tone fundamental per joint speed (gear x commutation)
   double tone_power_fraction = 0.3;   ///< share of the motor's power in its tones
   double broadband_center_hz = 2500.0;

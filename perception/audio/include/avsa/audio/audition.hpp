@@ -19,8 +19,8 @@ namespace avsa::audio {
 enum class HeadGeometry { kNone, kSphere };
 
 struct AuditionParameters {
-  int fft_size = 1024;     ///< Sect. 7: 1024 points at 48 kHz
-  int hop = 360;           ///< 7.5 ms
+  int fft_size = 1024;  ///< Sect. 7: 1024 points at 48 kHz
+  int hop = 360;        ///< 7.5 ms
   double speed_of_sound = 340.0;
   double mic_spacing = 0.18;  ///< b (m), the model's external microphone spacing
   HeadGeometry head = HeadGeometry::kSphere;
@@ -31,24 +31,25 @@ struct AuditionParameters {
   double max_harmonic_hz = 6000.0;
   double harmonic_tolerance = 0.03;  ///< relative frequency tolerance of a harmonic
   int min_harmonics = 2;
-  bool noise_cancellation = true;    ///< adaptive filter (NLMS per subband) while motors run
+  bool noise_cancellation = true;  ///< adaptive filter (NLMS per subband) while motors run
   double nlms_step = 0.3;
-  bool burst_heuristic = true;       ///< Sect. 7.1's three-condition rule
-  double burst_internal_excess_db = 10.0;  ///< "much stronger": internal over external
-  double burst_strong_db = 30.0;           ///< "strong power (30 dB)" above the floor
+  bool burst_heuristic = true;             ///< Sect. 7.1's three-condition rule
+  double burst_internal_excess_db = 15.0;  ///< "much stronger": internal over external
+  double burst_strong_db = 30.0;           ///< "strong power (30 dB)" above the quiet floor
+  double quiet_floor_dbfs = -60.0;         ///< internal channels' self-noise until learned (RMS)
   int burst_adjacent_subbands = 20;        ///< "twenty adjacent subbands"
-  double track_gap_s = 0.04;   ///< a pitch missing longer than this ends its track
-  double min_track_s = 0.05;   ///< shorter tracks are dropped (no events)
+  double track_gap_s = 0.04;               ///< a pitch missing longer than this ends its track
+  double min_track_s = 0.05;               ///< shorter tracks are dropped (no events)
   void validate() const;
 };
 
 /// One interpolated spectral peak of the external pair.
 struct Peak {
   double f_hz = 0.0;
-  double amplitude = 0.0;  ///< sinusoid amplitude, full-scale units (mean of the two channels)
-  double phase_left = 0.0;   ///< Eq. (15), radians, at the frame's start
+  double amplitude = 0.0;   ///< sinusoid amplitude, full-scale units (mean of the two channels)
+  double phase_left = 0.0;  ///< Eq. (15), radians, at the frame's start
   double phase_right = 0.0;
-  double level_left = 0.0;   ///< amplitude on each channel
+  double level_left = 0.0;  ///< amplitude on each channel
   double level_right = 0.0;
 };
 
@@ -73,7 +74,8 @@ struct AnalysisFrame {
   double t = 0.0;  ///< centre of the analysis window, seconds on the session clock
   std::vector<Peak> peaks;
   std::vector<FramePitch> pitches;
-  int burst_subbands = 0;  ///< subbands ignored by the burst heuristic
+  int burst_subbands = 0;     ///< subbands ignored by the burst heuristic
+  std::vector<bool> ignored;  ///< per subband: ignored by the burst heuristic
   bool motors_active = false;
   std::vector<float> power_db;  ///< external power spectrum (dBFS), for the spectrogram
 };
@@ -81,11 +83,11 @@ struct AnalysisFrame {
 /// A pitch followed over frames: a sound.
 struct PitchTrack {
   int id = 0;
-  double f0_hz = 0.0;       ///< mean fundamental
+  double f0_hz = 0.0;                 ///< mean fundamental
   std::vector<int> harmonic_numbers;  ///< harmonics seen in at least a third of its frames
   double onset_s = 0.0;
   double offset_s = 0.0;
-  double h_alpha_deg = 0.0;   ///< confidence-weighted mean direction
+  double h_alpha_deg = 0.0;  ///< confidence-weighted mean direction
   double confidence = 0.0;
   bool ended = false;
   std::vector<std::pair<double, double>> direction_track;  ///< (t, h_alpha) per frame
@@ -120,8 +122,8 @@ class Audition {
   /// All tracks so far (open ones included).
   [[nodiscard]] const std::vector<PitchTrack>& tracks() const;
   [[nodiscard]] const AuditionParameters& parameters() const;
-  /// Improvement of the adaptive filter so far: external motor-noise power before / after
-  /// cancellation over the frames with motors running and no pitch, dB (0 if none).
+  /// Improvement of the adaptive filter so far: external power before / after cancellation in
+  /// the motor-dominated subbands (internal louder than external) while motors run, dB.
   [[nodiscard]] double cancellationDb() const;
 
  private:
@@ -137,7 +139,8 @@ struct InterpolatedPeak {
   double amplitude = 0.0;
   double phase = 0.0;
 };
-InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& spectrum, int k, int fft_size);
+InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& spectrum, int k,
+                                 int fft_size);
 
 /// Periodic Hann window of length n.
 std::vector<float> hannWindow(int n);

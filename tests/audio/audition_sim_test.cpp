@@ -1,0 +1,183 @@
+// Audition on the acoustic propagator's signals: the rigid-sphere head, motor noise while the
+// body turns, and stopper bursts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <limits>
+
+#include "avsa/audio/audition.hpp"
+#include "avsa/sim/acoustics.hpp"
+#include "avsa/sim/world.hpp"
+
+namespace avsa::audio {
+namespace {
+
+using robot::degToRad;
+using robot::Joint;
+const std::string kScene = AVSA_MODELS_DIR "/flute_violin.xml";
+
+sim::SoundSource violin(double level = 80.0) {
+  sim::SoundSource s;
+  s.name = "violin";
+  s.body = "violin";
+  s.signal = sim::HarmonicTone::violin();
+  s.level_db_spl = level;
+  return s;
+}
+
+/// Azimuth (deg, positive right) of a world point in the head's frame.
+double headAzimuth(const sim::World& w, const Eigen::Vector3d& p) {
+  const Eigen::Isometry3d head = w.bodyPose("head");
+  const Eigen::Vector3d local = head.inverse() * p;
+  return -robot::radToDeg(std::atan2(local.y(), local.x()));
+}
+
+struct Frame {
+  double t;
+  double truth;
+  std::optional<double> measured;
+};
+
+/// Runs world, propagator and audition together; the body follows `yaw_target` from t = 0.3 s.
+std::vector<Frame> runScene(double seconds, double yaw_target_deg, double level,
+                            const AuditionParameters& ap,
+                            std::vector<AnalysisFrame>* all = nullptr) {
+  sim::World world(kScene);
+  sim::AcousticConfig cfg;
+  sim::AcousticPropagator prop(world, cfg, {violin(level)});
+  Audition audition(ap);
+  prop.capture(world);
+  std::vector<Frame> out;
+  std::vector<std::pair<double, double>> truth;  // (t, azimuth) every ms
+  const Eigen::Vector3d src = world.bodyPose("violin").translation();
+  const double dt = world.timestep();
+  bool moving = false;
+  for (int i = 1; i * dt <= seconds + 1e-9; ++i) {
+    if (std::abs(i * dt - 0.3) < dt / 2) {
+      robot::GazeCommand c;
+      c.body_yaw = degToRad(yaw_target_deg);
+      world.command(c);
+    }
+    world.step(dt);
+    prop.capture(world, world.takeStopperHits());
+    moving = moving || world.isMoving();
+    truth.emplace_back(world.time(), headAzimuth(world, src));
+    if (i % 10 == 0) {  // 10 ms blocks
+      const auto block = prop.render(480);
+      for (auto& f : audition.feed(block, world.isMoving())) {
+        // The window centre's truth.
+        double az = truth.front().second;
+        for (const auto& [t, a] : truth) {
+          if (t <= f.t) az = a;
+        }
+        Frame fr{f.t, az, std::nullopt};
+        for (const auto& p : f.pitches) {
+          if (std::abs(p.f0_hz - 262.0) < 5.0 && p.direction)
+            fr.measured = p.direction->h_alpha_deg;
+        }
+        out.push_back(fr);
+        if (all != nullptr) all->push_back(f);
+      }
+    }
+  }
+  return out;
+}
+
+TEST(AuditionOnPropagator, SphereHeadDirectionWithinThreeDegrees) {
+  for (double az = -60; az <= 60; az += 15) {
+    sim::World world(kScene);
+    const Eigen::Vector3d head = world.bodyPose("head").translation();
+    const double a = degToRad(az);
+    world.setMocapPose("violin", head + 2.0 * Eigen::Vector3d(std::cos(a), -std::sin(a), 0.0));
+    sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {violin()});
+    prop.capture(world);
+    Audition audition;  // sphere head, b = 0.18 m
+    audition.feed(prop.render(static_cast<std::size_t>(0.5 * 48000)), false);
+    audition.finish();
+    ASSERT_EQ(audition.tracks().size(), 1u) << az;
+    EXPECT_NEAR(audition.tracks()[0].h_alpha_deg, az, 3.0) << az;
+    EXPECT_NEAR(audition.tracks()[0].f0_hz, 262.0, 1.0);
+  }
+}
+
+double meanError(const std::vector<Frame>& frames, double from, double to) {
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& f : frames) {
+    if (f.t < from || f.t > to || !f.measured) continue;
+    sum += std::abs(*f.measured - f.truth);
+    ++n;
+  }
+  return n > 0 ? sum / n : 1e9;
+}
+
+TEST(AuditionOnPropagator, MotorNoiseCancellationKeepsTheDirectionWhileTheBodyTurns) {
+  // A quiet violin (58 dB SPL at 1 m, -48 dBFS at the head) while the body turns 40 degrees
+  // at 60 deg/s, its motor 95 dB SPL at 0.1 m. Over 55..64 dB the cancellation lowers the
+  // error from 5.2..6.5 to 2.9..3.8 degrees.
+  AuditionParameters with;
+  AuditionParameters without;
+  without.noise_cancellation = false;
+  const auto a = runScene(1.2, -40.0, 58.0, with);
+  const auto b = runScene(1.2, -40.0, 58.0, without);
+  const double err_with = meanError(a, 0.33, 1.0);
+  const double err_without = meanError(b, 0.33, 1.0);
+  EXPECT_LE(err_with, 5.0);
+  EXPECT_GT(err_without, err_with + 1.0) << "with " << err_with << ", without " << err_without;
+  std::printf("direction error while turning: %.2f deg with cancellation, %.2f deg without\n",
+              err_with, err_without);
+}
+
+TEST(AuditionOnPropagator, BurstHeuristicRemovesMoreSubbandsAtAStopperHit) {
+  // The rule (Sect. 7.1) drops motor-dominated subbands while a motor runs; a stopper burst,
+  // broadband and loud, adds many more in the frames that hold it.
+  sim::World world(kScene);
+  sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {});
+  Audition a;
+  prop.capture(world);
+  robot::GazeCommand c;
+  c.neck_pan = degToRad(60.0);  // beyond the 45-degree stopper
+  world.command(c);
+  std::vector<double> hits;
+  std::vector<int> moving;
+  int at_hit = 0;
+  const double dt = world.timestep();
+  for (int i = 1; i <= 1200; ++i) {
+    world.step(dt);
+    const auto h = world.takeStopperHits();
+    for (const auto& hit : h) hits.push_back(hit.t);
+    prop.capture(world, h);
+    if (i % 10 != 0) continue;
+    for (const auto& f : a.feed(prop.render(480), true)) {
+      bool near = false;
+      for (double t : hits) near = near || std::abs(f.t - t) < 0.012;
+      if (near) {
+        at_hit = std::max(at_hit, f.burst_subbands);
+      } else if (f.t > 0.1 && hits.empty()) {
+        moving.push_back(f.burst_subbands);
+      }
+    }
+  }
+  ASSERT_EQ(hits.size(), 1u);
+  ASSERT_FALSE(moving.empty());
+  std::nth_element(moving.begin(), moving.begin() + static_cast<std::ptrdiff_t>(moving.size() / 2),
+                   moving.end());
+  const int median = moving[moving.size() / 2];
+  EXPECT_GE(at_hit, 20);  // twenty adjacent subbands at least
+  EXPECT_GT(at_hit, median + 40) << "at the hit " << at_hit << ", while moving " << median;
+}
+
+TEST(AuditionOnPropagator, BurstHeuristicKeepsEverythingWhileTheRobotIsStill) {
+  sim::World world(kScene);
+  sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {violin(95.0)});
+  Audition a;
+  prop.capture(world);
+  int ignored = 0;
+  for (const auto& f : a.feed(prop.render(24000), false)) ignored += f.burst_subbands;
+  EXPECT_EQ(ignored, 0);
+}
+
+}  // namespace
+}  // namespace avsa::audio
