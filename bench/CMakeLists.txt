@@ -10,3 +10,7 @@ target_compile_definitions(avsa_bench_acoustics PRIVATE AVSA_MODELS_DIR="${AVSA_
 
 add_executable(avsa_bench_vision vision_bench.cpp)
 target_link_libraries(avsa_bench_vision PRIVATE avsa_vision opencv_imgproc benchmark::benchmark avsa_warnings)
+
+add_executable(avsa_bench_audition audition_bench.cpp)
+target_link_libraries(avsa_bench_audition PRIVATE avsa_audio avsa_sim benchmark::benchmark avsa_warnings)
+target_compile_definitions(avsa_bench_audition PRIVATE AVSA_MODELS_DIR="${AVSA_MODELS_DIR}")

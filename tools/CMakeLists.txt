@@ -6,11 +6,12 @@ add_library(avsa_tools
   src/parse.cpp
   src/audio_sim_command.cpp
   src/vision_command.cpp
+  src/audio_command.cpp
 )
 target_include_directories(avsa_tools
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(avsa_tools
-  PUBLIC avsa_vision avsa_sim avsa_robot CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgcodecs
+  PUBLIC avsa_audio avsa_vision avsa_sim avsa_robot CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgcodecs
          opencv_imgproc spdlog::spdlog
   PRIVATE avsa_warnings)
 

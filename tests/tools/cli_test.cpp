@@ -72,8 +72,9 @@ TEST(Cli, RenderStereoWritesBothCamerasSideBySideAndTheirIntrinsics) {
 
 TEST(Cli, AudioSimWritesFourChannelsAndTheGeometry) {
   const fs::path dir = tempDir();
-  const auto r = runAvsa("audio-sim " + kScene + " --source violin:violin@80/0.1-0.4 --seconds 0.5 --out " +
-                         (dir / "a.wav").string());
+  const auto r =
+      runAvsa("audio-sim " + kScene + " --source violin:violin@80/0.1-0.4 --seconds 0.5 --out " +
+              (dir / "a.wav").string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto block = avsa::robot::readAudioWav(dir / "a.wav");
   EXPECT_EQ(block.frames(), 24000u);
@@ -87,8 +88,10 @@ TEST(Cli, AudioSimWritesFourChannelsAndTheGeometry) {
   // The violin plays from 0.1 s: before it only the -60 dBFS self-noise is there.
   double before = 0.0;
   double during = 0.0;
-  for (std::size_t i = 0; i < 4000; ++i) before = std::max(before, std::abs(double(block.channels[0][i])));
-  for (std::size_t i = 9600; i < 14400; ++i) during = std::max(during, std::abs(double(block.channels[0][i])));
+  for (std::size_t i = 0; i < 4000; ++i)
+    before = std::max(before, std::abs(double(block.channels[0][i])));
+  for (std::size_t i = 9600; i < 14400; ++i)
+    during = std::max(during, std::abs(double(block.channels[0][i])));
   EXPECT_LT(before, 0.01);
   EXPECT_GT(during, 0.05);
   fs::remove_all(dir);
@@ -99,8 +102,8 @@ TEST(Cli, VisionFindsTheCornersOfASquareAndWritesThemAsJson) {
   cv::Mat img(160, 200, CV_8UC3, cv::Scalar(200, 200, 200));
   cv::rectangle(img, cv::Point(60, 40), cv::Point(129, 109), cv::Scalar(30, 30, 30), cv::FILLED);
   cv::imwrite((dir / "sq.png").string(), img);
-  const auto r = runAvsa("vision " + (dir / "sq.png").string() + " --json " + (dir / "c.json").string() +
-                         " --dump " + (dir / "maps").string());
+  const auto r = runAvsa("vision " + (dir / "sq.png").string() + " --json " +
+                         (dir / "c.json").string() + " --dump " + (dir / "maps").string());
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream in(dir / "c.json");
   const auto j = nlohmann::json::parse(in);
@@ -114,6 +117,29 @@ TEST(Cli, VisionFindsTheCornersOfASquareAndWritesThemAsJson) {
   }
   EXPECT_TRUE(fs::exists(dir / "maps" / "corners.png"));
   EXPECT_TRUE(fs::exists(dir / "maps" / "e_avg.png"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, AudioFindsTheViolinsPitchAndDirectionInAnAudioSimRecording) {
+  const fs::path dir = tempDir();
+  const std::string wav = (dir / "v.wav").string();
+  ASSERT_EQ(runAvsa("audio-sim " + kScene +
+                    " --source violin:violin@80/0.1-0.6 --seconds 0.8 --out " + wav)
+                .status,
+            0);
+  const auto r =
+      runAvsa("audio " + wav + " --motor-log " + (dir / "v.motors.jsonl").string() + " --json " +
+              (dir / "a.json").string() + " --plots " + (dir / "plots").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir / "a.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["pitches"].size(), 1u);
+  EXPECT_NEAR(j["pitches"][0]["f0_hz"].get<double>(), 262.0, 1.0);
+  // The violin stands at (27, -38, 183) cm from the camera midpoint, 10 cm in front of the
+  // head centre: azimuth atan(27 / 193) = 8.0 degrees to the right.
+  EXPECT_NEAR(j["pitches"][0]["h_alpha_deg"].get<double>(), 8.0, 3.0);
+  EXPECT_EQ(j["events"].size(), 2u);
+  EXPECT_TRUE(fs::exists(dir / "plots" / "spectrogram.png"));
   fs::remove_all(dir);
 }
 
@@ -135,7 +161,17 @@ TEST(Cli, BadInputGivesOneClearLineAndANonZeroExit) {
       {"audio-sim " + kScene + " --source violin:guitar" + out, "unknown KIND 'guitar'"},
       {"audio-sim " + kScene + " --source violin:violin --head cube" + out, "--head 'cube'"},
       {"vision /nonexistent.png", "/nonexistent.png: cannot read the image"},
+      {"audio /nonexistent.wav", "/nonexistent.wav: cannot read the sound file"},
   };
+  // A silent four-channel file is valid input: no sounds, exit 0.
+  {
+    avsa::robot::AudioBlock silent;
+    for (auto& ch : silent.channels) ch.assign(4800, 0.0f);
+    avsa::robot::writeAudioWavAtomically(dir / "silent.wav", silent);
+    const auto r = runAvsa("audio " + (dir / "silent.wav").string());
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("0 sounds"));
+  }
   for (const auto& c : cases) {
     SCOPED_TRACE(c.args);
     const auto r = runAvsa(c.args);

@@ -149,7 +149,12 @@ void run(const AudioSimOptions& o) {
   const double dt = world.timestep();
   const auto steps = std::llround(o.seconds / dt);
   int hit_count = 0;
+  std::string motor_log;  // JSONL: the robot's motor activity every 10 ms, for `avsa audio`
   for (long long i = 1; i <= steps; ++i) {
+    if ((i - 1) % 10 == 0) {
+      motor_log +=
+          nlohmann::json({{"t", world.time()}, {"moving", world.isMoving()}}).dump() + "\n";
+    }
     if (!targets.empty() && world.time() < o.joints_at && world.time() + dt >= o.joints_at) {
       for (const auto& [joint, rad] : targets) world.setJointTarget(joint, rad);
     }
@@ -165,11 +170,15 @@ void run(const AudioSimOptions& o) {
   robot::writeAudioWavAtomically(o.out, block);
   std::filesystem::path sidecar = o.out;
   sidecar.replace_extension(".json");
+  std::filesystem::path motors = o.out;
+  motors.replace_extension(".motors.jsonl");
+  info["motor_log"] = motors.filename().string();
   writeFileAtomically(sidecar, info.dump(2) + "\n");
+  writeFileAtomically(motors, motor_log);
   if (block.clipped)
     spdlog::warn("{} samples clipped at +-1 (lower the source levels)", prop.clippedSamples());
-  spdlog::info("wrote {} ({} s, 4 channels, 48 kHz float) and {}", o.out, o.seconds,
-               sidecar.string());
+  spdlog::info("wrote {} ({} s, 4 channels, 48 kHz float), {} and {}", o.out, o.seconds,
+               sidecar.string(), motors.string());
 }
 
 }  // namespace

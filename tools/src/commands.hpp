@@ -8,5 +8,6 @@ namespace avsa::tools {
 void addRenderCommand(CLI::App& app);
 void addAudioSimCommand(CLI::App& app);
 void addVisionCommand(CLI::App& app);
+void addAudioCommand(CLI::App& app);
 
 }  // namespace avsa::tools

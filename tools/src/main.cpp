@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   avsa::tools::addRenderCommand(app);
   avsa::tools::addAudioSimCommand(app);
   avsa::tools::addVisionCommand(app);
+  avsa::tools::addAudioCommand(app);
   spdlog::set_pattern("%^[%l]%$ %v");
   try {
     app.parse(argc, argv);

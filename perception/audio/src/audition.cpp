@@ -24,7 +24,7 @@ void makePlannerThreadSafe() {
 
 /// Dirichlet kernel sum_{n<N} exp(-i 2 pi x n / N).
 C dirichlet(double x, int n) {
-  const double r = std::remainder(x, static_cast<double>(n));
+  const double r = x - std::round(x / n) * n;
   if (std::abs(r) < 1e-9) return {static_cast<double>(n), 0.0};
   return std::exp(C(0.0, -M_PI * x * (n - 1) / n)) * (std::sin(M_PI * x) / std::sin(M_PI * x / n));
 }
@@ -39,10 +39,6 @@ C hannKernel(double x, int n) {
 double twoBinOffset(double y1, double y2, double y3) {
   if (y3 >= y1) return (2.0 * y3 - y2) / (y2 + y3);
   return -(2.0 * y1 - y2) / (y1 + y2);
-}
-
-double wrapPi(double a) {
-  return std::remainder(a, 2.0 * M_PI);
 }
 
 struct FftwfFree {
@@ -69,6 +65,12 @@ InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int 
   const C x2 = at(k);
   const C x3 = at(k + 1);
   double k0 = k + twoBinOffset(std::abs(x1), std::abs(x2), std::abs(x3));
+  if (k > 16) {
+    // The mirror at -k0 is 2 k0 > 32 bins away, where the Hann window's leakage is below
+    // -100 dB: the exponential alone fits; c = X(k) / W(k - k0) is Eq. (15) and (16) exactly.
+    const C c = x2 / hannKernel(k - k0, n);
+    return {k0, 2.0 * std::abs(c), std::arg(c)};
+  }
   C c = 0.0;
   // The ratio assumes one complex exponential; a real tone has a mirror at -k0 whose leakage
   // biases low bins. Fit c e^{i...} + conj(c) (mirror) to the three bins, remove the mirror,
@@ -180,7 +182,7 @@ struct Audition::Impl {
     const auto score = [&](double h) {
       double s = 0.0;
       for (const auto& p : harmonics) {
-        const double ipd = wrapPi(p.phase_right - p.phase_left);  // Eq. (17)
+        const double ipd = p.phase_right - p.phase_left;  // Eq. (17); cos needs no wrapping
         s += p.amplitude * std::cos(ipd - 2.0 * M_PI * p.f_hz * itd(p.f_hz, h));
       }
       return s;
@@ -189,18 +191,26 @@ struct Audition::Impl {
     // v / (2 b) are resolved by the harmonics that agree.
     double best_h = 0.0;
     double best = -1e300;
-    for (double h = -90.0; h <= 90.0; h += 1.0) {
+    for (double h = -90.0; h <= 90.0; h += 2.0) {
       const double s = score(h);
       if (s > best) {
         best = s;
         best_h = h;
       }
     }
-    for (double h = best_h - 1.0; h <= best_h + 1.0; h += 0.02) {
-      const double s = score(std::clamp(h, -90.0, 90.0));
-      if (s > best) {
-        best = s;
-        best_h = std::clamp(h, -90.0, 90.0);
+    // Parabolic refinement on the 2-degree grid.
+    if (best_h > -90.0 && best_h < 90.0) {
+      const double sl = score(best_h - 2.0);
+      const double sr = score(best_h + 2.0);
+      const double den = sl - 2.0 * best + sr;
+      if (den < 0.0) {
+        const double off = std::clamp(0.5 * (sl - sr) / den, -1.0, 1.0) * 2.0;
+        const double h = best_h + off;
+        const double s = score(h);
+        if (s >= best - 1e-12 * std::abs(best)) {
+          best = std::max(best, s);
+          best_h = h;
+        }
       }
     }
     Direction d;
@@ -223,14 +233,14 @@ struct Audition::Impl {
     return s;
   }
 
-  static std::vector<double> spectralFloor(const std::vector<double>& power) {
+  static std::vector<double> spectralFloor(const std::vector<double>& power, int up_to) {
     // The noise floor from the 10th percentile over +-16 bins: the main lobes of a dense
     // harmonic series (every 5.6 bins at 262 Hz) cover most bins, so a median would sit on
     // them. For noise alone |X|^2 is exponential, whose 10th percentile is 0.105 x its mean.
     const int n = static_cast<int>(power.size());
-    std::vector<double> floor(power.size());
+    std::vector<double> floor(power.size(), 1e-20);
     std::vector<double> tmp;
-    for (int k = 0; k < n; ++k) {
+    for (int k = 0; k < std::min(n, up_to); ++k) {
       tmp.assign(power.begin() + std::max(0, k - 16), power.begin() + std::min(n, k + 17));
       const auto q = static_cast<std::ptrdiff_t>(tmp.size() / 10);
       std::nth_element(tmp.begin(), tmp.begin() + q, tmp.end());
@@ -317,7 +327,9 @@ struct Audition::Impl {
     for (int k = 0; k < nb; ++k)
       p[static_cast<std::size_t>(k)] = std::norm(s[0][static_cast<std::size_t>(k)]) +
                                        std::norm(s[1][static_cast<std::size_t>(k)]);
-    const auto floor = spectralFloor(p);
+    const double bin_hz = kFs / params.fft_size;
+    const int k_max = std::min(nb - 2, static_cast<int>(params.max_harmonic_hz / bin_hz) + 1);
+    const auto floor = spectralFloor(p, k_max + 2);
     const double snr = std::pow(10.0, params.peak_snr_db / 10.0);
     const double norm = 4.0 / params.fft_size;  // |X| of a sinusoid of amplitude A is A N / 4
     frame.power_db.resize(static_cast<std::size_t>(nb));
@@ -325,8 +337,6 @@ struct Audition::Impl {
       frame.power_db[static_cast<std::size_t>(k)] = static_cast<float>(
           10.0 * std::log10(0.5 * p[static_cast<std::size_t>(k)] * norm * norm + 1e-20));
     }
-    const double bin_hz = kFs / params.fft_size;
-    const int k_max = std::min(nb - 2, static_cast<int>(params.max_harmonic_hz / bin_hz) + 1);
     for (int k = 2; k <= k_max; ++k) {
       const auto kk = static_cast<std::size_t>(k);
       if (ignore[kk] || p[kk] <= snr * floor[kk] || p[kk] < p[kk - 1] || p[kk] <= p[kk + 1])
@@ -527,7 +537,8 @@ struct Audition::Impl {
         s.dir_den += fp.direction->confidence;
         s.track.direction_track.emplace_back(frame.t, fp.direction->h_alpha_deg);
       }
-      summarise(s);
+      // The summary scans the whole track: while announced, refresh it every 16 frames.
+      if (!s.announced || s.frames % 16 == 0) summarise(s);
       if (!s.announced && s.track.offset_s - s.track.onset_s >= params.min_track_s) {
         s.announced = true;
         events.push_back({AudioEvent::Type::kOnset, s.track.onset_s, s.track.id, s.track.f0_hz,

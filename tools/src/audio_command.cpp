@@ -1,0 +1,240 @@
+// avsa audio FILE.wav [--motor-log JOINTS.jsonl] [--json OUT.json] [--plots DIR]
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "avsa/audio/audition.hpp"
+#include "avsa/robot/atomic_file.hpp"
+#include "avsa/robot/error.hpp"
+#include "avsa/robot/wav.hpp"
+#include "commands.hpp"
+#include "image_io.hpp"
+
+namespace avsa::tools {
+namespace {
+
+struct AudioOptions {
+  std::string wav;
+  std::string motor_log;
+  std::string json;
+  std::string plots;
+  std::string head = "sphere";
+  double mic_spacing = 0.18;
+  bool no_cancellation = false;
+};
+
+/// Motor activity from a JSONL log: one object per line with "t" (s) and "moving" (bool);
+/// the state holds until the next line.
+std::vector<std::pair<double, bool>> readMotorLog(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open the motor log");
+  std::vector<std::pair<double, bool>> out;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(path + ":" + std::to_string(n) + ": not JSON: " + e.what());
+    }
+    if (!j.is_object() || !j.contains("t") || !j["t"].is_number() || !j.contains("moving") ||
+        !j["moving"].is_boolean()) {
+      throw Error(path + ":" + std::to_string(n) +
+                  ": expected {\"t\": seconds, \"moving\": true|false}");
+    }
+    out.emplace_back(j["t"].get<double>(), j["moving"].get<bool>());
+  }
+  return out;
+}
+
+bool movingAt(const std::vector<std::pair<double, bool>>& log, double t) {
+  bool m = false;
+  for (const auto& [tt, v] : log) {
+    if (tt > t) break;
+    m = v;
+  }
+  return m;
+}
+
+cv::Scalar trackColour(int id) {
+  static const cv::Scalar palette[] = {
+      {230, 60, 40}, {40, 120, 230}, {40, 170, 60}, {200, 60, 200}, {230, 160, 0}};
+  return palette[static_cast<std::size_t>(id) % 5];
+}
+
+/// Spectrogram (external pair, 0..4 kHz, 60 dB range) with the pitches' harmonics over it (Fig.
+/// 11e).
+cv::Mat spectrogram(const std::vector<audio::AnalysisFrame>& frames,
+                    const std::vector<audio::PitchTrack>& tracks, double bin_hz) {
+  const int bins = static_cast<int>(4000.0 / bin_hz);
+  const int scale = 3;
+  const int w = std::max(1, static_cast<int>(frames.size()));
+  cv::Mat grey(bins, w, CV_8U, cv::Scalar(255));
+  float top = -200.0f;
+  for (const auto& f : frames) {
+    for (int k = 0; k < bins; ++k) top = std::max(top, f.power_db[static_cast<std::size_t>(k)]);
+  }
+  for (int x = 0; x < static_cast<int>(frames.size()); ++x) {
+    for (int k = 0; k < bins; ++k) {
+      const double v = (frames[static_cast<std::size_t>(x)].power_db[static_cast<std::size_t>(k)] -
+                        (top - 60.0)) /
+                       60.0;
+      grey.at<unsigned char>(bins - 1 - k, x) =
+          cv::saturate_cast<unsigned char>(255.0 * (1.0 - std::clamp(v, 0.0, 1.0)));
+    }
+  }
+  cv::Mat big;
+  cv::resize(grey, big, cv::Size(w * 2, bins * scale), 0, 0, cv::INTER_NEAREST);
+  cv::Mat rgb;
+  cv::cvtColor(big, rgb, cv::COLOR_GRAY2RGB);
+  for (std::size_t x = 0; x < frames.size(); ++x) {
+    for (const auto& p : frames[x].pitches) {
+      int id = 0;
+      for (const auto& t : tracks) {
+        if (std::abs(t.f0_hz - p.f0_hz) < 0.03 * p.f0_hz && frames[x].t >= t.onset_s - 0.05 &&
+            frames[x].t <= t.offset_s + 0.05)
+          id = t.id;
+      }
+      for (const auto& h : p.harmonics) {
+        const int y = bins * scale - 1 - static_cast<int>(h.f_hz / bin_hz * scale);
+        if (y >= 0) cv::circle(rgb, {static_cast<int>(2 * x), y}, 1, trackColour(id), cv::FILLED);
+      }
+    }
+  }
+  return rgb;
+}
+
+/// Direction of each sound over time (Fig. 11f): H_alpha from -90 (top) to 90 degrees.
+cv::Mat directionPlot(const std::vector<audio::PitchTrack>& tracks, double duration) {
+  const int w = 720;
+  const int h = 360;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (int deg = -90; deg <= 90; deg += 30) {
+    const int y = static_cast<int>((deg + 90) / 180.0 * (h - 1));
+    cv::line(img, {0, y}, {w - 1, y},
+             deg == 0 ? cv::Scalar(150, 150, 150) : cv::Scalar(220, 220, 220));
+    cv::putText(img, std::to_string(deg), {2, std::max(10, y - 2)}, cv::FONT_HERSHEY_SIMPLEX, 0.35,
+                cv::Scalar(90, 90, 90));
+  }
+  for (const auto& t : tracks) {
+    for (const auto& [time, az] : t.direction_track) {
+      const int x = static_cast<int>(time / std::max(duration, 1e-3) * (w - 1));
+      const int y = static_cast<int>((std::clamp(az, -90.0, 90.0) + 90.0) / 180.0 * (h - 1));
+      cv::circle(img, {x, y}, 2, trackColour(t.id), cv::FILLED);
+    }
+  }
+  return img;
+}
+
+void run(const AudioOptions& o) {
+  const robot::AudioBlock all = robot::readAudioWav(o.wav);
+  audio::AuditionParameters p;
+  if (o.head == "none") {
+    p.head = audio::HeadGeometry::kNone;
+  } else if (o.head != "sphere") {
+    throw Error("--head '" + o.head + "': expected none or sphere");
+  }
+  p.mic_spacing = o.mic_spacing;
+  p.noise_cancellation = !o.no_cancellation;
+  const auto log =
+      o.motor_log.empty() ? std::vector<std::pair<double, bool>>{} : readMotorLog(o.motor_log);
+  audio::Audition audition(p);
+  std::vector<audio::AnalysisFrame> frames;
+  robot::AudioBlock chunk;
+  const std::size_t step = 480;
+  for (std::size_t s = 0; s < all.frames(); s += step) {
+    const std::size_t n = std::min(step, all.frames() - s);
+    chunk.first_sample = static_cast<std::int64_t>(s);
+    for (std::size_t c = 0; c < 4; ++c) {
+      chunk.channels[c].assign(all.channels[c].begin() + static_cast<std::ptrdiff_t>(s),
+                               all.channels[c].begin() + static_cast<std::ptrdiff_t>(s + n));
+    }
+    auto f = audition.feed(chunk, movingAt(log, static_cast<double>(s) / 48000.0));
+    frames.insert(frames.end(), std::make_move_iterator(f.begin()),
+                  std::make_move_iterator(f.end()));
+  }
+  audition.finish();
+  const auto events = audition.takeEvents();
+  const auto& tracks = audition.tracks();
+  const double duration = static_cast<double>(all.frames()) / 48000.0;
+  spdlog::info("{}: {:.2f} s, {} frames, {} sounds", o.wav, duration, frames.size(), tracks.size());
+  for (const auto& t : tracks) {
+    std::string hs;
+    for (int n : t.harmonic_numbers) hs += (hs.empty() ? "" : ",") + std::to_string(n);
+    spdlog::info(
+        "  sound {}: f0 {:.1f} Hz (harmonics {}), {:.3f}..{:.3f} s, H_alpha {:+.1f} deg "
+        "(confidence {:.2f})",
+        t.id, t.f0_hz, hs, t.onset_s, t.offset_s, t.h_alpha_deg, t.confidence);
+  }
+  if (!log.empty())
+    spdlog::info("  noise cancellation: {:.1f} dB in motor-dominated subbands",
+                 audition.cancellationDb());
+  if (!o.json.empty()) {
+    nlohmann::json j = {{"file", o.wav},
+                        {"duration_s", duration},
+                        {"pitches", nlohmann::json::array()},
+                        {"events", nlohmann::json::array()},
+                        {"noise_cancellation_db", audition.cancellationDb()}};
+    for (const auto& t : tracks) {
+      j["pitches"].push_back({{"id", t.id},
+                              {"f0_hz", t.f0_hz},
+                              {"harmonics", t.harmonic_numbers},
+                              {"onset_s", t.onset_s},
+                              {"offset_s", t.offset_s},
+                              {"h_alpha_deg", t.h_alpha_deg},
+                              {"confidence", t.confidence}});
+    }
+    for (const auto& e : events) {
+      j["events"].push_back(
+          {{"type", e.type == audio::AudioEvent::Type::kOnset ? "onset" : "offset"},
+           {"t", e.t},
+           {"sound", e.track},
+           {"f0_hz", e.f0_hz},
+           {"h_alpha_deg", e.h_alpha_deg}});
+    }
+    writeFileAtomically(o.json, j.dump(2) + "\n");
+  }
+  if (!o.plots.empty()) {
+    std::filesystem::create_directories(o.plots);
+    writePngAtomically(std::filesystem::path(o.plots) / "spectrogram.png",
+                       spectrogram(frames, tracks, 48000.0 / p.fft_size));
+    writePngAtomically(std::filesystem::path(o.plots) / "direction.png",
+                       directionPlot(tracks, duration));
+    spdlog::info("wrote spectrogram.png and direction.png to {}", o.plots);
+  }
+}
+
+}  // namespace
+
+void addAudioCommand(CLI::App& app) {
+  auto o = std::make_shared<AudioOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "audio", "Analyse a four-channel 48 kHz recording: pitches, directions, events");
+  cmd->add_option("FILE", o->wav,
+                  "Four-channel 48 kHz WAV (ext left, ext right, int left, int right)")
+      ->required();
+  cmd->add_option("--motor-log", o->motor_log,
+                  "JSONL of {\"t\": s, \"moving\": bool} (avsa audio-sim writes one)");
+  cmd->add_option("--json", o->json, "Write pitches and events as JSON");
+  cmd->add_option("--plots", o->plots,
+                  "Write spectrogram.png (Fig. 11e) and direction.png (Fig. 11f) here");
+  cmd->add_option("--head", o->head,
+                  "Direction model: sphere (the robot's head) or none (free field, Eq. 18)")
+      ->capture_default_str();
+  cmd->add_option("--mic-spacing", o->mic_spacing, "External microphone spacing b, metres")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 2.0));
+  cmd->add_flag("--no-cancellation", o->no_cancellation, "Disable the adaptive motor-noise filter");
+  cmd->callback([o] { run(*o); });
+}
+
+}  // namespace avsa::tools
