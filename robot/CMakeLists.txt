@@ -4,6 +4,7 @@ add_library(avsa_robot
   src/atomic_file.cpp
   src/sphere_head.cpp
   src/wav.cpp
+  src/kinematics.cpp
 )
 add_library(avsa::robot ALIAS avsa_robot)
 target_include_directories(avsa_robot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

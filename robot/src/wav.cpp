@@ -30,8 +30,9 @@ WavData readWav(const std::filesystem::path& path) {
 AudioBlock readAudioWav(const std::filesystem::path& path) {
   const WavData wav = readWav(path);
   if (wav.channels != AudioBlock::kChannels) {
-    throw Error(path.string() + ": " + std::to_string(wav.channels) +
-                " channels; expected 4 (external left, external right, internal left, internal right)");
+    throw Error(
+        path.string() + ": " + std::to_string(wav.channels) +
+        " channels; expected 4 (external left, external right, internal left, internal right)");
   }
   if (wav.sample_rate != AudioBlock::kSampleRate) {
     throw Error(path.string() + ": sample rate " + std::to_string(wav.sample_rate) +

@@ -1,0 +1,3 @@
+avsa_add_test(avsa_attention_tests
+  SOURCES gaze_test.cpp
+  LIBS avsa_attention avsa_sim)
