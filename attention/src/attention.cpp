@@ -1,0 +1,385 @@
+#include "avsa/attention/attention.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <numeric>
+#include <ostream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "avsa/robot/error.hpp"
+
+namespace avsa::attention {
+namespace {
+
+/// Corners in order around their centroid (a simple polygon for convex clusters).
+std::vector<cv::Point2d> ordered(std::vector<cv::Point2d> pts) {
+  cv::Point2d c(0, 0);
+  for (const auto& p : pts) c += p;
+  c *= 1.0 / std::max<std::size_t>(1, pts.size());
+  std::sort(pts.begin(), pts.end(), [&](const cv::Point2d& a, const cv::Point2d& b) {
+    return std::atan2(a.y - c.y, a.x - c.x) < std::atan2(b.y - c.y, b.x - c.x);
+  });
+  return pts;
+}
+
+/// Interior angles (degrees) of a polygon, sorted: invariant to translation, rotation, scale.
+std::vector<double> interiorAngles(const std::vector<cv::Point2d>& poly) {
+  std::vector<double> out;
+  const std::size_t n = poly.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const cv::Point2d a = poly[(i + n - 1) % n] - poly[i];
+    const cv::Point2d b = poly[(i + 1) % n] - poly[i];
+    const double cosang = a.dot(b) / std::max(1e-12, std::hypot(a.x, a.y) * std::hypot(b.x, b.y));
+    out.push_back(std::acos(std::clamp(cosang, -1.0, 1.0)) * 180.0 / M_PI);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+double angleDiff(double a, double b) {
+  return std::abs(std::remainder(a - b, 360.0));
+}
+
+nlohmann::json rowJson(const MapObject& o) {
+  nlohmann::json j = {{"key", o.key},
+                      {"name", o.name},
+                      {"azimuth_deg", o.azimuth_deg},
+                      {"elevation_deg", o.elevation_deg},
+                      {"localised_by_vision", o.localised_by_vision},
+                      {"t_recognised", o.t_recognised}};
+  if (o.localised_by_vision)
+    j["center_world_m"] = {o.center_world.x(), o.center_world.y(), o.center_world.z()};
+  if (o.audio)
+    j["audio"] = {
+        {"t", o.audio->t}, {"azimuth_deg", o.audio->azimuth_deg}, {"playing", o.audio->playing}};
+  if (o.vision) j["vision"] = {{"t", o.vision->t}, {"corners", o.vision->corners_left.size()}};
+  return j;
+}
+
+}  // namespace
+
+AuditoryObservation fromAudioEvent(const audio::AudioEvent& e, const audio::PitchTrack& track,
+                                   double head_yaw_deg) {
+  AuditoryObservation o;
+  o.t = e.t;
+  o.onset = e.type == audio::AudioEvent::Type::kOnset;
+  o.f0_hz = e.f0_hz;
+  o.harmonics = track.harmonic_numbers;
+  // H_alpha is positive to the right, yaw positive to the left.
+  o.azimuth_deg = e.h_alpha_deg - head_yaw_deg;
+  o.confidence = track.confidence;
+  return o;
+}
+
+std::optional<std::string> ScriptedTeacher::ask(const Question& q) {
+  ++asked_;
+  for (const auto& a : answers_) {
+    if (a.kind != q.kind) continue;
+    if (q.kind == Question::Kind::kSound && std::abs(q.f0_hz - a.f0_hz) <= 0.03 * a.f0_hz)
+      return a.name;
+    if (q.kind == Question::Kind::kShape && q.corners == a.corners) return a.name;
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> InteractiveTeacher::ask(const Question& q) {
+  std::string where;
+  if (!q.crop.empty()) {
+    std::filesystem::create_directories(crop_dir_);
+    const auto path = crop_dir_ / ("question_" + std::to_string(++count_) + ".png");
+    cv::Mat bgr;
+    cv::cvtColor(q.crop, bgr, cv::COLOR_RGB2BGR);
+    if (cv::imwrite(path.string(), bgr)) where = " (see " + path.string() + ")";
+  }
+  out_ << "[teacher] t = " << q.t << " s: " << q.text << where << "\n"
+       << "[teacher] what is it? (a name, or an empty line to decline) " << std::flush;
+  std::string line;
+  if (!std::getline(in_, line)) return std::nullopt;
+  line.erase(0, line.find_first_not_of(" \t"));
+  line.erase(line.find_last_not_of(" \t\r") + 1);
+  if (line.empty()) return std::nullopt;
+  return line;
+}
+
+std::optional<std::string> PolygonShapeRecognizer::recognise(const VisualObservation& o,
+                                                             const KnowledgeBase& kb) {
+  ++calls_;
+  const auto seen = interiorAngles(ordered(o.corners_left));
+  std::optional<std::string> best;
+  double best_err = 1e300;
+  for (const auto& m : kb.shapes()) {
+    if (m.vertices.size() != o.corners_left.size()) continue;
+    const auto model = interiorAngles(m.vertices);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < model.size(); ++i)
+      worst = std::max(worst, std::abs(model[i] - seen[i]));
+    if (worst <= tol_ && worst < best_err) {
+      best_err = worst;
+      best = m.name;
+    }
+  }
+  return best;
+}
+
+const MapObject* AttentionMap::find(const std::string& name) const {
+  const auto it = std::find_if(objects.begin(), objects.end(),
+                               [&](const MapObject& o) { return o.name == name; });
+  return it == objects.end() ? nullptr : &*it;
+}
+
+const MapObject* AttentionMap::byKey(int key) const {
+  const auto it = std::find_if(objects.begin(), objects.end(),
+                               [&](const MapObject& o) { return o.key == key; });
+  return it == objects.end() ? nullptr : &*it;
+}
+
+SelectiveAttention::SelectiveAttention(KnowledgeBase kb, Teacher& teacher,
+                                       ShapeRecognizer& recognizer, AttentionParameters params,
+                                       std::filesystem::path kb_file)
+    : kb_(std::move(kb)),
+      teacher_(teacher),
+      recognizer_(recognizer),
+      params_(params),
+      kb_file_(std::move(kb_file)) {}
+
+double SelectiveAttention::attentionValue(const MapObject& o, robot::Timestamp t) const {
+  // The evaluation function: salience of the last update, fading with the time since it, and
+  // habituation with the time the object has been the centre of attention.
+  double a = o.salience * std::exp(-(t - o.t_updated) / params_.salience_decay_s);
+  if (o.centre_since >= 0.0) a *= std::exp(-(t - o.centre_since) / params_.habituation_s);
+  return a;
+}
+
+bool SelectiveAttention::unchanged(const VisualObservation& o) const {
+  for (const auto& m : map_.objects) {
+    if (!m.vision || m.vision->corners_left.size() != o.corners_left.size() ||
+        o.corners_left.empty())
+      continue;
+    double sum = 0.0;
+    for (const auto& c : o.corners_left) {
+      double best = 1e300;
+      for (const auto& d : m.vision->corners_left)
+        best = std::min(best, std::hypot(c.x - d.x, c.y - d.y));
+      sum += best;
+    }
+    if (sum / static_cast<double>(o.corners_left.size()) <= params_.unchanged_px) return true;
+  }
+  return false;
+}
+
+std::optional<std::string> SelectiveAttention::recogniseVisual(const VisualObservation& o) {
+  ++recognitions_;
+  if (const auto shape = recognizer_.recognise(o, kb_)) {
+    if (const auto* obj = kb_.objectWithShape(*shape)) return obj->name;
+    return *shape;
+  }
+  Question q{Question::Kind::kShape,
+             o.t,
+             "an unknown shape with " + std::to_string(o.corners_left.size()) + " corners",
+             0.0,
+             static_cast<int>(o.corners_left.size()),
+             o.crop};
+  const auto answer = teacher_.ask(q);
+  if (!answer) return std::nullopt;
+  ShapeModel m;
+  m.vertices = ordered(o.corners_left);
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    m.edges.emplace_back(static_cast<int>(i), static_cast<int>((i + 1) % m.vertices.size()));
+  }
+  kb_.addShape(*answer, m);
+  if (!kb_file_.empty()) kb_.save(kb_file_);
+  return *answer;
+}
+
+std::optional<std::string> SelectiveAttention::recogniseSound(const AuditoryObservation& o) {
+  ++recognitions_;
+  if (const auto* p = kb_.matchSound(o.f0_hz)) {
+    if (const auto* obj = kb_.objectWithSound(p->name)) return obj->name;
+    return p->name;
+  }
+  char text[96];
+  std::snprintf(text, sizeof(text), "an unknown sound of %.1f Hz", o.f0_hz);
+  const auto answer = teacher_.ask({Question::Kind::kSound, o.t, text, o.f0_hz, 0, {}});
+  if (!answer) return std::nullopt;
+  kb_.addSound(*answer, {"", o.f0_hz, 0.03, o.harmonics});
+  if (!kb_file_.empty()) kb_.save(kb_file_);
+  return *answer;
+}
+
+int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r) {
+  auto it = std::find_if(map_.objects.begin(), map_.objects.end(),
+                         [&](const MapObject& o) { return o.name == r.name; });
+  const bool is_new = it == map_.objects.end();
+  if (is_new) {  // Fig. 10, line 8: AddToMap with strong attention
+    MapObject o;
+    o.name = r.name;
+    o.key = next_key_++;
+    o.t_recognised = t;
+    o.t_updated = t;
+    o.salience = params_.strong;
+    map_.objects.push_back(o);
+    it = map_.objects.end() - 1;
+  }
+  MapObject& o = *it;
+  bool draws = false;  // the update draws (medium) attention: moved, or sounded
+  if (r.v != nullptr) {
+    const VisualObservation& v = *r.v;
+    if (v.center_world) {
+      const bool moved =
+          o.localised_by_vision && (*v.center_world - o.center_world).norm() > params_.moved_m;
+      draws = draws || moved;
+      o.center_world = *v.center_world;
+      o.localised_by_vision = true;
+    }
+    o.azimuth_deg = v.direction.h_deg;  // vision localises more accurately than audition
+    o.elevation_deg = v.direction.v_deg;
+    o.vision = MapObject::Vision{t, v.direction, v.corners_left, v.corners_right};
+  }
+  if (r.a != nullptr) {
+    draws = draws || r.a->onset;
+    o.audio = MapObject::Audio{t, r.a->azimuth_deg, r.a->onset};
+    if (!o.localised_by_vision && r.v == nullptr) o.azimuth_deg = r.a->azimuth_deg;
+  }
+  if (!is_new && draws) {  // Fig. 10, line 6: UpdateMap with medium attention
+    o.salience = params_.medium;
+    o.t_updated = t;
+  }
+  return o.key;
+}
+
+Decision SelectiveAttention::process(robot::Timestamp t,
+                                     const std::vector<VisualObservation>& vision,
+                                     const std::vector<AuditoryObservation>& audio,
+                                     const std::string& trigger) {
+  Decision d;
+  d.t = t;
+  d.trigger = trigger;
+  if (!initialised_) {  // Fig. 10, line 3: empty map, weak attention at the centre
+    map_.focus = {0.0, 0.0};
+    initialised_ = true;
+  }
+  // Evaluate features: inhibit what the map already holds, recognise the rest (Fig. 2).
+  std::vector<Recognised> ro;
+  for (const auto& v : vision) {
+    if (unchanged(v)) continue;
+    if (const auto name = recogniseVisual(v)) ro.push_back({*name, true, &v, nullptr});
+  }
+  for (const auto& a : audio) {
+    if (!a.onset) {
+      for (auto& o : map_.objects) {
+        if (o.audio && o.audio->playing && std::abs(a.azimuth_deg - o.audio->azimuth_deg) < 30.0) {
+          const auto* known = kb_.object(o.name);
+          const auto* particle = known ? kb_.sound(known->sound) : nullptr;
+          if (particle == nullptr ||
+              std::abs(a.f0_hz - particle->f0_hz) <= particle->tolerance * particle->f0_hz) {
+            o.audio->playing = false;
+            d.changed_keys.push_back(o.key);
+          }
+        }
+      }
+      continue;
+    }
+    const auto name = recogniseSound(a);
+    if (!name) continue;
+    // One object: an audio direction and a visual object that agree and are associated.
+    auto same = std::find_if(ro.begin(), ro.end(), [&](const Recognised& r) {
+      return r.name == *name && r.a == nullptr;
+    });
+    if (same != ro.end() && same->v != nullptr &&
+        angleDiff(same->v->direction.h_deg, a.azimuth_deg) <= params_.fuse_angle_deg) {
+      same->a = &a;
+    } else {
+      ro.push_back({*name, false, nullptr, &a});
+    }
+  }
+  for (const auto& r : ro) d.changed_keys.push_back(apply(t, r));
+  // UpdateAttention (Fig. 10, line 9): the highest attention value wins.
+  const MapObject* best = nullptr;
+  double best_a = params_.weak * std::exp(-t / params_.salience_decay_s);
+  nlohmann::json values = nlohmann::json::object();
+  for (const auto& o : map_.objects) {
+    const double a = attentionValue(o, t);
+    values[o.name] = a;
+    if (a > best_a) {
+      best_a = a;
+      best = &o;
+    }
+  }
+  if (best != nullptr) {
+    const int key = best->key;
+    for (auto& o : map_.objects) {
+      if (o.key == key) {
+        if (map_.focus_key != key) o.centre_since = t;
+        o.t_last_centre = t;
+        map_.focus = {o.azimuth_deg, o.elevation_deg};
+      } else {
+        o.centre_since = -1.0;
+      }
+    }
+    map_.focus_key = key;
+    d.focus = best->name;
+  }
+  std::sort(d.changed_keys.begin(), d.changed_keys.end());
+  d.changed_keys.erase(std::unique(d.changed_keys.begin(), d.changed_keys.end()),
+                       d.changed_keys.end());
+  nlohmann::json rows = nlohmann::json::array();
+  for (int k : d.changed_keys) rows.push_back(rowJson(*map_.byKey(k)));
+  d.log = {{"t", t},
+           {"trigger", trigger},
+           {"changed", rows},
+           {"attention", values},
+           {"focus", d.focus ? nlohmann::json({{"name", *d.focus},
+                                               {"key", *map_.focus_key},
+                                               {"h_deg", map_.focus.h_deg},
+                                               {"v_deg", map_.focus.v_deg}})
+                             : nlohmann::json(nullptr)},
+           {"recognitions", recognitions_}};
+  return d;
+}
+
+cv::Mat VisionEventDetector::reduce(const cv::Mat& rgb) const {
+  cv::Mat grey;
+  if (rgb.channels() == 3) {
+    cv::cvtColor(rgb, grey, cv::COLOR_RGB2GRAY);
+  } else {
+    grey = rgb;
+  }
+  cv::Mat small;
+  const double s = 160.0 / grey.cols;
+  cv::resize(grey, small, cv::Size(), s, s, cv::INTER_AREA);
+  cv::GaussianBlur(small, small, cv::Size(5, 5), 1.0);
+  return small;
+}
+
+double VisionEventDetector::difference(const cv::Mat& a, const cv::Mat& b) const {
+  cv::Mat d;
+  cv::absdiff(reduce(a), reduce(b), d);
+  cv::Mat changed = d > p_.pixel_threshold;
+  return static_cast<double>(cv::countNonZero(changed)) / static_cast<double>(changed.total());
+}
+
+std::optional<std::string> VisionEventDetector::update(const cv::Mat& rgb, bool moving) {
+  std::optional<std::string> event;
+  if (first_) {
+    event = "first frame";
+  } else if (was_moving_ && !moving) {
+    event = "robot stopped";
+  } else if (!moving && !reference_.empty()) {
+    cv::Mat d;
+    cv::absdiff(reduce(rgb), reference_, d);
+    cv::Mat changed = d > p_.pixel_threshold;
+    if (static_cast<double>(cv::countNonZero(changed)) / static_cast<double>(changed.total()) >
+        p_.changed_fraction) {
+      event = "scene changed";
+    }
+  }
+  if (event && !moving) reference_ = reduce(rgb);
+  first_ = false;
+  was_moving_ = moving;
+  return event;
+}
+
+}  // namespace avsa::attention

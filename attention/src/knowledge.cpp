@@ -1,0 +1,219 @@
+#include "avsa/attention/knowledge.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "avsa/robot/atomic_file.hpp"
+#include "avsa/robot/error.hpp"
+
+namespace avsa::attention {
+namespace {
+
+/// Errors name the file, the line and the field, as YAML users expect.
+[[noreturn]] void fail(const std::filesystem::path& file, const YAML::Node& node,
+                       const std::string& field, const std::string& expected) {
+  const auto m = node.Mark();
+  const std::string line = m.line >= 0 ? ":" + std::to_string(m.line + 1) : "";
+  throw Error(file.string() + line + ": " + field + ": expected " + expected);
+}
+
+void onlyKeys(const std::filesystem::path& file, const YAML::Node& node, const std::string& where,
+              const std::set<std::string>& keys) {
+  for (const auto& kv : node) {
+    const auto k = kv.first.as<std::string>();
+    if (keys.count(k) == 0)
+      fail(file, kv.first, where + "." + k, "one of the known keys (unknown key)");
+  }
+}
+
+std::string text(const std::filesystem::path& file, const YAML::Node& n, const std::string& field) {
+  if (!n || !n.IsScalar() || n.as<std::string>().empty())
+    fail(file, n, field, "a non-empty string");
+  return n.as<std::string>();
+}
+
+double number(const std::filesystem::path& file, const YAML::Node& n, const std::string& field) {
+  try {
+    if (n && n.IsScalar()) return n.as<double>();
+  } catch (const YAML::Exception&) {
+  }
+  fail(file, n, field, "a number");
+}
+
+}  // namespace
+
+KnowledgeBase KnowledgeBase::load(const std::filesystem::path& file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::BadFile&) {
+    throw Error(file.string() + ": cannot read the knowledge file");
+  } catch (const YAML::ParserException& e) {
+    throw Error(file.string() + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
+  }
+  KnowledgeBase kb;
+  if (root.IsNull()) return kb;
+  if (!root.IsMap()) fail(file, root, "(top level)", "a mapping with sounds, shapes and objects");
+  onlyKeys(file, root, "knowledge", {"sounds", "shapes", "objects"});
+  for (std::size_t i = 0; root["sounds"] && i < root["sounds"].size(); ++i) {
+    const YAML::Node s = root["sounds"][i];
+    const std::string where = "sounds[" + std::to_string(i) + "]";
+    if (!s.IsMap()) fail(file, s, where, "a mapping");
+    onlyKeys(file, s, where, {"name", "f0_hz", "tolerance", "harmonics"});
+    SoundParticle p;
+    p.name = text(file, s["name"], where + ".name");
+    p.f0_hz = number(file, s["f0_hz"], where + ".f0_hz");
+    if (!(p.f0_hz > 0.0)) fail(file, s["f0_hz"], where + ".f0_hz", "a frequency > 0 Hz");
+    if (s["tolerance"]) p.tolerance = number(file, s["tolerance"], where + ".tolerance");
+    if (!(p.tolerance > 0.0 && p.tolerance < 0.5))
+      fail(file, s["tolerance"], where + ".tolerance", "0 < tolerance < 0.5");
+    for (std::size_t h = 0; s["harmonics"] && h < s["harmonics"].size(); ++h) {
+      const double n = number(file, s["harmonics"][h], where + ".harmonics");
+      if (n < 1 || n != std::floor(n))
+        fail(file, s["harmonics"][h], where + ".harmonics", "whole numbers >= 1");
+      p.harmonics.push_back(static_cast<int>(n));
+    }
+    kb.sounds_.push_back(p);
+  }
+  for (std::size_t i = 0; root["shapes"] && i < root["shapes"].size(); ++i) {
+    const YAML::Node s = root["shapes"][i];
+    const std::string where = "shapes[" + std::to_string(i) + "]";
+    if (!s.IsMap()) fail(file, s, where, "a mapping");
+    onlyKeys(file, s, where, {"name", "vertices", "edges"});
+    ShapeModel m;
+    m.name = text(file, s["name"], where + ".name");
+    if (!s["vertices"] || !s["vertices"].IsSequence() || s["vertices"].size() < 2) {
+      fail(file, s["vertices"], where + ".vertices", "a list of at least two [x, y] points");
+    }
+    for (const auto& v : s["vertices"]) {
+      if (!v.IsSequence() || v.size() != 2) fail(file, v, where + ".vertices", "[x, y] points");
+      m.vertices.emplace_back(number(file, v[0], where + ".vertices"),
+                              number(file, v[1], where + ".vertices"));
+    }
+    for (const auto& e : s["edges"]) {
+      if (!e.IsSequence() || e.size() != 2)
+        fail(file, e, where + ".edges", "[a, b] vertex index pairs");
+      const int a = static_cast<int>(number(file, e[0], where + ".edges"));
+      const int b = static_cast<int>(number(file, e[1], where + ".edges"));
+      const int n = static_cast<int>(m.vertices.size());
+      if (a < 0 || b < 0 || a >= n || b >= n || a == b)
+        fail(file, e, where + ".edges", "indices of two different vertices");
+      m.edges.emplace_back(a, b);
+    }
+    kb.shapes_.push_back(m);
+  }
+  for (std::size_t i = 0; root["objects"] && i < root["objects"].size(); ++i) {
+    const YAML::Node o = root["objects"][i];
+    const std::string where = "objects[" + std::to_string(i) + "]";
+    if (!o.IsMap()) fail(file, o, where, "a mapping");
+    onlyKeys(file, o, where, {"name", "shape", "sound"});
+    KnownObject k;
+    k.name = text(file, o["name"], where + ".name");
+    if (o["shape"]) {
+      k.shape = text(file, o["shape"], where + ".shape");
+      if (kb.shape(k.shape) == nullptr)
+        fail(file, o["shape"], where + ".shape", "the name of a shape in shapes");
+    }
+    if (o["sound"]) {
+      k.sound = text(file, o["sound"], where + ".sound");
+      if (kb.sound(k.sound) == nullptr)
+        fail(file, o["sound"], where + ".sound", "the name of a sound in sounds");
+    }
+    kb.objects_.push_back(k);
+  }
+  return kb;
+}
+
+void KnowledgeBase::save(const std::filesystem::path& file) const {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "sounds" << YAML::Value << YAML::BeginSeq;
+  for (const auto& s : sounds_) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name << YAML::Key << "f0_hz"
+        << YAML::Value << s.f0_hz << YAML::Key << "tolerance" << YAML::Value << s.tolerance
+        << YAML::Key << "harmonics" << YAML::Value << YAML::Flow << s.harmonics << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::Key << "shapes" << YAML::Value << YAML::BeginSeq;
+  for (const auto& m : shapes_) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << m.name << YAML::Key << "vertices"
+        << YAML::Value << YAML::BeginSeq;
+    for (const auto& v : m.vertices) out << YAML::Flow << std::vector<double>{v.x, v.y};
+    out << YAML::EndSeq << YAML::Key << "edges" << YAML::Value << YAML::BeginSeq;
+    for (const auto& e : m.edges) out << YAML::Flow << std::vector<int>{e.first, e.second};
+    out << YAML::EndSeq << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::Key << "objects" << YAML::Value << YAML::BeginSeq;
+  for (const auto& o : objects_) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << o.name;
+    if (!o.shape.empty()) out << YAML::Key << "shape" << YAML::Value << o.shape;
+    if (!o.sound.empty()) out << YAML::Key << "sound" << YAML::Value << o.sound;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  // yaml-cpp writes doubles with full precision, so a saved file loads back identical.
+  writeFileAtomically(file, std::string(out.c_str()) + "\n");
+}
+
+const SoundParticle* KnowledgeBase::matchSound(double f0) const {
+  const SoundParticle* best = nullptr;
+  double best_d = 1e300;
+  for (const auto& s : sounds_) {
+    const double d = std::abs(f0 - s.f0_hz) / s.f0_hz;
+    if (d <= s.tolerance && d < best_d) {
+      best = &s;
+      best_d = d;
+    }
+  }
+  return best;
+}
+
+const ShapeModel* KnowledgeBase::shape(const std::string& name) const {
+  const auto it = std::find_if(shapes_.begin(), shapes_.end(),
+                               [&](const ShapeModel& m) { return m.name == name; });
+  return it == shapes_.end() ? nullptr : &*it;
+}
+const SoundParticle* KnowledgeBase::sound(const std::string& name) const {
+  const auto it = std::find_if(sounds_.begin(), sounds_.end(),
+                               [&](const SoundParticle& s) { return s.name == name; });
+  return it == sounds_.end() ? nullptr : &*it;
+}
+const KnownObject* KnowledgeBase::object(const std::string& name) const {
+  const auto it = std::find_if(objects_.begin(), objects_.end(),
+                               [&](const KnownObject& o) { return o.name == name; });
+  return it == objects_.end() ? nullptr : &*it;
+}
+const KnownObject* KnowledgeBase::objectWithSound(const std::string& sound) const {
+  const auto it = std::find_if(objects_.begin(), objects_.end(),
+                               [&](const KnownObject& o) { return o.sound == sound; });
+  return it == objects_.end() ? nullptr : &*it;
+}
+const KnownObject* KnowledgeBase::objectWithShape(const std::string& shape) const {
+  const auto it = std::find_if(objects_.begin(), objects_.end(),
+                               [&](const KnownObject& o) { return o.shape == shape; });
+  return it == objects_.end() ? nullptr : &*it;
+}
+
+KnownObject& KnowledgeBase::objectNamed(const std::string& name) {
+  auto it = std::find_if(objects_.begin(), objects_.end(),
+                         [&](const KnownObject& o) { return o.name == name; });
+  if (it != objects_.end()) return *it;
+  objects_.push_back({name, "", ""});
+  return objects_.back();
+}
+
+void KnowledgeBase::addSound(const std::string& object, SoundParticle particle) {
+  if (particle.name.empty()) particle.name = object + "_sound";
+  sounds_.push_back(particle);
+  objectNamed(object).sound = particle.name;
+}
+
+void KnowledgeBase::addShape(const std::string& object, ShapeModel shape) {
+  if (shape.name.empty()) shape.name = object + "_shape";
+  shapes_.push_back(shape);
+  objectNamed(object).shape = shape.name;
+}
+
+}  // namespace avsa::attention

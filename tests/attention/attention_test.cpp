@@ -1,0 +1,257 @@
+#include "avsa/attention/attention.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include <opencv2/imgproc.hpp>
+
+#include "avsa/robot/error.hpp"
+
+namespace avsa::attention {
+namespace {
+
+namespace fs = std::filesystem;
+
+KnowledgeBase paperKnowledge() {
+  // Sect. 8.1: a triangle and a rectangle, 525 and 262 Hz, associated as flute and violin.
+  const fs::path p = fs::temp_directory_path() / "avsa_kb_paper.yaml";
+  std::ofstream(p) << R"(sounds:
+  - {name: high, f0_hz: 525, harmonics: [1, 2, 3, 4, 5]}
+  - {name: low, f0_hz: 262, harmonics: [1, 2, 3, 4, 5, 6, 7, 8]}
+shapes:
+  - {name: triangle, vertices: [[0, 0], [10, 0], [5, 8.66]], edges: [[0, 1], [1, 2], [2, 0]]}
+  - {name: rectangle, vertices: [[0, 0], [14, 0], [14, 14], [0, 14]], edges: [[0, 1], [1, 2], [2, 3], [3, 0]]}
+objects:
+  - {name: flute, shape: triangle, sound: high}
+  - {name: violin, shape: rectangle, sound: low}
+)";
+  return KnowledgeBase::load(p);
+}
+
+/// A visual observation of a polygon at a report-frame position (cm), seen in the image at
+/// pixel offset `at`.
+VisualObservation seen(double t, const std::vector<cv::Point2d>& shape, cv::Point2d at,
+                       Eigen::Vector3d report_cm) {
+  VisualObservation v;
+  v.t = t;
+  for (const auto& p : shape) v.corners_left.push_back(at + 4.0 * p);
+  v.corners_right = v.corners_left;
+  const robot::ReportFrame frame(Eigen::Vector3d(0.1, 0, 1.2));
+  v.center_world = frame.toWorldFromCm(report_cm);
+  v.direction = robot::attentionAngles(report_cm);
+  return v;
+}
+
+const std::vector<cv::Point2d> kSquare = {{0, 0}, {14, 0}, {14, 14}, {0, 14}};
+const std::vector<cv::Point2d> kTriangle = {{0, 0}, {10, 0}, {5, 8.66}};
+
+AuditoryObservation heard(double t, double f0, double az, bool onset = true) {
+  return {t, onset, f0, {1, 2, 3}, az, 0.9};
+}
+
+TEST(SelectiveAttention, FollowsTheFluteViolinNarrativeOfFig10) {
+  DecliningTeacher teacher;
+  PolygonShapeRecognizer recognizer;
+  SelectiveAttention att(paperKnowledge(), teacher, recognizer);
+  std::vector<std::string> focus;
+  // t = 0: the violin visible on the right.
+  focus.push_back(
+      *att.process(0.0, {seen(0.0, kSquare, {400, 300}, {27, -38, 183})}, {}, "vision").focus);
+  // t = 1: the robot has turned to it; the violin plays.
+  focus.push_back(*att.process(2.0, {seen(2.0, kSquare, {320, 240}, {27, -38, 183})},
+                               {heard(2.0, 262, 9)}, "audio+vision")
+                       .focus);
+  // t = 2: the violin has moved 50 cm left (the last event of the move).
+  focus.push_back(*att.process(4.0, {seen(4.0, kSquare, {330, 240}, {-23, -38, 183})},
+                               {heard(4.0, 262, -7, false)}, "vision")
+                       .focus);
+  // t = 3: the invisible flute plays; after turning, it is seen.
+  focus.push_back(*att.process(6.0, {}, {heard(6.0, 525, -35)}, "audio").focus);
+  att.process(7.0, {seen(7.0, kTriangle, {320, 240}, {-123, -39, 183})}, {}, "vision");
+  // t = 4: the flute stops; the violin moves another 40 cm left into view.
+  focus.push_back(*att.process(9.0, {seen(9.0, kSquare, {420, 260}, {-63, -38, 183})},
+                               {heard(9.0, 525, -33, false)}, "vision")
+                       .focus);
+  // t = 5: attention is updated.
+  focus.push_back(*att.process(11.0, {}, {}, "update").focus);
+  // t = 6: the flute plays again.
+  focus.push_back(*att.process(13.0, {}, {heard(13.0, 525, -36)}, "audio").focus);
+  EXPECT_THAT(focus, ::testing::ElementsAre("violin", "violin", "violin", "flute", "flute",
+                                            "violin", "flute"));
+  EXPECT_EQ(att.map().objects.size(), 2u);
+}
+
+TEST(SelectiveAttention, EveryDecisionIsAStructuredLogLine) {
+  DecliningTeacher teacher;
+  PolygonShapeRecognizer recognizer;
+  SelectiveAttention att(paperKnowledge(), teacher, recognizer);
+  const auto d = att.process(0.0, {seen(0.0, kSquare, {400, 300}, {27, -38, 183})}, {}, "vision");
+  const auto line = nlohmann::json::parse(d.log.dump());  // one JSON line
+  EXPECT_EQ(line["t"], 0.0);
+  EXPECT_EQ(line["trigger"], "vision");
+  ASSERT_EQ(line["changed"].size(), 1u);
+  EXPECT_EQ(line["changed"][0]["name"], "violin");
+  EXPECT_EQ(line["focus"]["name"], "violin");
+  EXPECT_NEAR(line["focus"]["h_deg"].get<double>(), robot::attentionAngles({27, -38, 183}).h_deg,
+              1e-9);
+}
+
+TEST(SelectiveAttention, AudioEventsBecomeReportFrameObservations) {
+  audio::PitchTrack track;
+  track.harmonic_numbers = {1, 2, 3};
+  track.confidence = 0.8;
+  const audio::AudioEvent e{audio::AudioEvent::Type::kOnset, 3.0, 1, 525.0, -5.0};
+  // The head looks 30 degrees to the left: a sound 5 degrees left of the head is 35 left of ahead.
+  const auto o = fromAudioEvent(e, track, 30.0);
+  EXPECT_TRUE(o.onset);
+  EXPECT_DOUBLE_EQ(o.azimuth_deg, -35.0);
+  EXPECT_EQ(o.harmonics, track.harmonic_numbers);
+}
+
+TEST(SelectiveAttention, TheSameFeaturesTwiceChangeNothing) {
+  DecliningTeacher teacher;
+  PolygonShapeRecognizer recognizer;
+  SelectiveAttention att(paperKnowledge(), teacher, recognizer);
+  const auto v = seen(0.0, kSquare, {400, 300}, {27, -38, 183});
+  const auto first = att.process(0.0, {v}, {}, "vision");
+  EXPECT_EQ(first.changed_keys.size(), 1u);
+  EXPECT_EQ(recognizer.calls(), 1);
+  auto again = v;
+  again.t = 0.5;
+  const auto second = att.process(0.5, {again}, {}, "vision");
+  EXPECT_TRUE(second.changed_keys.empty());
+  EXPECT_EQ(recognizer.calls(), 1);  // no recognition call
+  EXPECT_EQ(att.recognitionCalls(), 1);
+}
+
+TEST(SelectiveAttention, AnInvisibleSoundEntersTheMapAndFusesWithItsShapeLater) {
+  DecliningTeacher teacher;
+  PolygonShapeRecognizer recognizer;
+  SelectiveAttention att(paperKnowledge(), teacher, recognizer);
+  att.process(0.0, {}, {heard(0.0, 525, -35)}, "audio");
+  ASSERT_EQ(att.map().objects.size(), 1u);
+  const MapObject flute = att.map().objects[0];
+  EXPECT_EQ(flute.name, "flute");
+  EXPECT_DOUBLE_EQ(flute.azimuth_deg, -35.0);
+  EXPECT_FALSE(flute.localised_by_vision);
+  att.process(1.0, {seen(1.0, kTriangle, {320, 240}, {-123, -39, 183})}, {}, "vision");
+  ASSERT_EQ(att.map().objects.size(), 1u);
+  const MapObject& fused = att.map().objects[0];
+  EXPECT_EQ(fused.key, flute.key);
+  EXPECT_TRUE(fused.localised_by_vision);
+  EXPECT_NEAR(fused.azimuth_deg, robot::attentionAngles({-123, -39, 183}).h_deg,
+              1e-9);  // vision replaces audio
+  EXPECT_NEAR((fused.center_world -
+               robot::ReportFrame(Eigen::Vector3d(0.1, 0, 1.2)).toWorldFromCm({-123, -39, 183}))
+                  .norm(),
+              0.0, 1e-9);
+}
+
+TEST(SelectiveAttention, LearnsFromATeacherAndPersistsTheKnowledge) {
+  ScriptedTeacher teacher(
+      {{Question::Kind::kShape, 0.0, 3, "flute"}, {Question::Kind::kSound, 525.0, 0, "flute"}});
+  PolygonShapeRecognizer recognizer;
+  const fs::path file = fs::temp_directory_path() / "avsa_kb_learned.yaml";
+  fs::remove(file);
+  SelectiveAttention att(KnowledgeBase{}, teacher, recognizer, {}, file);
+  att.process(0.0, {seen(0.0, kTriangle, {300, 200}, {-20, -30, 180})}, {}, "vision");
+  EXPECT_EQ(teacher.questionsAsked(), 1);
+  att.process(1.0, {}, {heard(1.0, 524.0, -6)}, "audio");
+  EXPECT_EQ(teacher.questionsAsked(), 2);
+  // Later occurrences are recognised without asking: a rotated, larger triangle elsewhere, the
+  // same pitch again.
+  std::vector<cv::Point2d> rotated;
+  for (const auto& p : kTriangle)
+    rotated.emplace_back(1.5 * (p.x * 0.6 - p.y * 0.8), 1.5 * (p.x * 0.8 + p.y * 0.6));
+  att.process(2.0, {seen(2.0, rotated, {100, 100}, {40, -30, 200})}, {heard(2.0, 526.0, 8)},
+              "audio+vision");
+  EXPECT_EQ(teacher.questionsAsked(), 2);
+  ASSERT_EQ(att.map().objects.size(), 1u);  // the sound and the shape are one object: the flute
+  EXPECT_EQ(att.map().objects[0].name, "flute");
+  ASSERT_TRUE(fs::exists(file));
+  const KnowledgeBase loaded = KnowledgeBase::load(file);
+  EXPECT_EQ(loaded, att.knowledge());
+  ASSERT_NE(loaded.object("flute"), nullptr);
+  EXPECT_FALSE(loaded.object("flute")->shape.empty());
+  EXPECT_FALSE(loaded.object("flute")->sound.empty());
+}
+
+TEST(SelectiveAttention, InteractiveTeacherAsksOnTheTerminalAndSavesTheCrop) {
+  std::istringstream in("violin\n");
+  std::ostringstream out;
+  const fs::path dir = fs::temp_directory_path() / "avsa_teacher_crops";
+  fs::remove_all(dir);
+  InteractiveTeacher teacher(in, out, dir);
+  Question q{Question::Kind::kShape,
+             1.5,
+             "an unknown shape with 4 corners",
+             0.0,
+             4,
+             cv::Mat(20, 30, CV_8UC3, cv::Scalar(10, 20, 30))};
+  EXPECT_EQ(teacher.ask(q), std::optional<std::string>("violin"));
+  EXPECT_THAT(out.str(), ::testing::HasSubstr("unknown shape with 4 corners"));
+  EXPECT_TRUE(fs::exists(dir / "question_1.png"));
+  EXPECT_EQ(teacher.ask(q), std::nullopt);  // end of input: declined
+}
+
+TEST(KnowledgeBase, MalformedFilesNameTheFileLineAndField) {
+  const auto write = [](const std::string& text) {
+    const fs::path p = fs::temp_directory_path() / "avsa_kb_bad.yaml";
+    std::ofstream(p) << text;
+    return p;
+  };
+  const auto p1 = write("sounds:\n  - {name: high, f0_hz: loud}\n");
+  EXPECT_THAT([&] { (void)KnowledgeBase::load(p1); },
+              ::testing::ThrowsMessage<Error>(
+                  ::testing::AllOf(::testing::HasSubstr(p1.string() + ":2"),
+                                   ::testing::HasSubstr("sounds[0].f0_hz: expected a number"))));
+  const auto p2 = write("objects:\n  - {name: violin, shape: hexagon}\n");
+  EXPECT_THAT([&] { (void)KnowledgeBase::load(p2); },
+              ::testing::ThrowsMessage<Error>(
+                  ::testing::HasSubstr("objects[0].shape: expected the name of a shape")));
+  const auto p3 = write("sounds: []\ncolours: [red]\n");
+  EXPECT_THAT([&] { (void)KnowledgeBase::load(p3); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("knowledge.colours")));
+  const auto p4 = write("sounds: [\n");
+  EXPECT_THAT([&] { (void)KnowledgeBase::load(p4); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("YAML syntax")));
+}
+
+cv::Mat sceneFrame(int square_x, std::mt19937& gen, double noise) {
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(200, 198, 190));
+  cv::rectangle(img, cv::Rect(square_x, 100, 24, 24), cv::Scalar(20, 20, 20), cv::FILLED);
+  std::normal_distribution<double> n(0.0, noise);
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      for (int k = 0; k < 3; ++k)
+        img.at<cv::Vec3b>(y, x)[k] =
+            cv::saturate_cast<unsigned char>(img.at<cv::Vec3b>(y, x)[k] + n(gen));
+    }
+  }
+  return img;
+}
+
+TEST(VisionEventDetector, FirstFrameMovingObjectsAndStopsButNotNoise) {
+  std::mt19937 gen(1);
+  VisionEventDetector det;
+  EXPECT_EQ(det.update(sceneFrame(100, gen, 3.0), false),
+            std::optional<std::string>("first frame"));
+  for (int i = 0; i < 20; ++i)
+    EXPECT_FALSE(det.update(sceneFrame(100, gen, 3.0), false).has_value()) << i;  // noise alone
+  EXPECT_EQ(det.update(sceneFrame(106, gen, 3.0), false),
+            std::optional<std::string>("scene changed"));  // the object moved 6 px
+  EXPECT_FALSE(det.update(sceneFrame(106, gen, 3.0), false).has_value());
+  EXPECT_FALSE(
+      det.update(sceneFrame(140, gen, 3.0), true).has_value());  // the robot moves: no event yet
+  EXPECT_EQ(det.update(sceneFrame(140, gen, 3.0), false),
+            std::optional<std::string>("robot stopped"));
+}
+
+}  // namespace
+}  // namespace avsa::attention
