@@ -376,6 +376,7 @@ std::optional<std::string> VisionEventDetector::update(const cv::Mat& rgb, bool 
       event = "scene changed";
     }
   }
+  if (!event && p_.every_frame) event = "frame";
   if (event && !moving) reference_ = reduce(rgb);
   first_ = false;
   was_moving_ = moving;

@@ -233,10 +233,12 @@ class VisionEventDetector {
   struct Parameters {
     double pixel_threshold = 20.0;
     double changed_fraction = 0.001;
+    bool every_frame = false;  ///< evaluation mode: every frame is an event ("frame")
   };
   VisionEventDetector() = default;
   explicit VisionEventDetector(Parameters p) : p_(p) {}
-  /// Returns the reason of an event ("first frame", "robot stopped", "scene changed") or nothing.
+  /// Returns the reason of an event ("first frame", "robot stopped", "scene changed", or "frame"
+  /// in every-frame mode) or nothing.
   std::optional<std::string> update(const cv::Mat& rgb, bool robot_moving);
   /// The difference measure between two frames.
   [[nodiscard]] double difference(const cv::Mat& a, const cv::Mat& b) const;
