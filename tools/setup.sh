@@ -19,7 +19,7 @@ packages=(
   # configuration, CLI, logging
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libboost-graph-dev
 )
 
 missing=()

@@ -1,0 +1,95 @@
+// Our inexact subgraph matcher against boost::vf2_subgraph_mono on the same exact problems
+// (random image graphs, a 4-cycle model, every mapping enumerated), and ours with one tolerated
+// missing edge. Goal: no slower than VF2 exact, no more than 10x slower with a missing edge.
+//
+//   build/release/bench/avsa_bench_matching
+#include <benchmark/benchmark.h>
+
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/vf2_sub_graph_iso.hpp>
+#include <random>
+
+#include "avsa/vision/graph_matching.hpp"
+#include "ratio_reporter.hpp"
+
+namespace {
+
+using avsa::vision::AttributedGraph;
+using BoostGraph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS>;
+
+struct Problem {
+  AttributedGraph image;
+  AttributedGraph model;
+  BoostGraph large;
+  BoostGraph small;
+};
+
+Problem problem(int n) {
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> coord(0.0, 640.0);
+  std::bernoulli_distribution edge(3.0 / n);
+  Problem p;
+  std::vector<cv::Point2d> pts;
+  std::vector<std::pair<int, int>> edges;
+  for (int i = 0; i < n; ++i) pts.emplace_back(coord(gen), coord(gen));
+  p.large = BoostGraph(static_cast<std::size_t>(n));
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      if (edge(gen)) {
+        edges.emplace_back(a, b);
+        boost::add_edge(static_cast<std::size_t>(a), static_cast<std::size_t>(b), p.large);
+      }
+    }
+  }
+  p.image = AttributedGraph::fromPolygonEdges(pts, edges);
+  const std::vector<std::pair<int, int>> cycle = {{0, 1}, {1, 2}, {2, 3}, {3, 0}};
+  p.model = AttributedGraph::fromPolygonEdges({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, cycle);
+  p.small = BoostGraph(4);
+  for (const auto& [a, b] : cycle)
+    boost::add_edge(static_cast<std::size_t>(a), static_cast<std::size_t>(b), p.small);
+  return p;
+}
+
+avsa::vision::MatchTolerances structural(double missing) {
+  avsa::vision::MatchTolerances t;
+  t.angle_deg = t.average_angle_deg = 360.0;
+  t.ratio = t.average_ratio = 1e12;
+  t.max_missing_cost = missing;
+  return t;
+}
+
+void BM_OurMatcherExact(benchmark::State& state) {
+  const Problem p = problem(static_cast<int>(state.range(0)));
+  const avsa::vision::GraphMatcher m(p.model, structural(0.0));
+  for (auto _ : state) benchmark::DoNotOptimize(m.findAll(p.image).size());
+}
+
+void BM_BoostVf2Exact(benchmark::State& state) {
+  const Problem p = problem(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    std::size_t count = 0;
+    boost::vf2_subgraph_mono(p.small, p.large, [&](const auto&, const auto&) {
+      ++count;
+      return true;
+    });
+    benchmark::DoNotOptimize(count);
+  }
+}
+
+void BM_OurMatcherOneMissingEdge(benchmark::State& state) {
+  const Problem p = problem(static_cast<int>(state.range(0)));
+  const avsa::vision::GraphMatcher m(p.model, structural(1.0));
+  for (auto _ : state) benchmark::DoNotOptimize(m.findAll(p.image).size());
+}
+
+BENCHMARK(BM_OurMatcherExact)->Arg(30)->Arg(60)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BoostVf2Exact)->Arg(30)->Arg(60)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_OurMatcherOneMissingEdge)->Arg(30)->Arg(60)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return avsa::bench::runWithRatios(argc, argv,
+                                    {{"BM_OurMatcherExact", "BM_BoostVf2Exact"},
+                                     {"BM_OurMatcherOneMissingEdge", "BM_BoostVf2Exact"}});
+}
