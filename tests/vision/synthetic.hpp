@@ -87,6 +87,39 @@ inline Shape pShape(double w = 16, double h = 100, double r = 25, double t = 14)
   return s;
 }
 
+/// A "P" whose bowl is a ring: a stalk w x h and a ring (outer radius big_r, inner small_r,
+/// centre (cx, big_r)) overlapping the stalk's right side. Corners: the stalk's four and the two
+/// junctions where the ring's outer circle meets the stalk's right edge; the ring's hole is a
+/// closed contour without corners.
+inline Shape pRing(double w = 20, double h = 150, double big_r = 40, double small_r = 22,
+                   double cx = 55) {
+  const double dy = std::sqrt(big_r * big_r - (w - cx) * (w - cx));
+  const double y1 = big_r - dy;
+  const double y2 = big_r + dy;
+  std::vector<cv::Point2d> outer = {{0, h}, {0, 0}, {w, 0}, {w, y1}};
+  const double a1 = std::atan2(y1 - big_r, w - cx);  // angle of the upper junction on the circle
+  double a2 = std::atan2(y2 - big_r, w - cx);
+  if (a2 > a1) a2 -= 2 * M_PI;
+  for (int k = 1; k < 160; ++k) {  // clockwise on screen from the upper to the lower junction
+    const double a = a1 + (a2 - a1) * k / 160.0;
+    outer.push_back({cx + big_r * std::cos(a), big_r + big_r * std::sin(a)});
+  }
+  outer.push_back({w, y2});
+  outer.push_back({w, h});
+  std::vector<cv::Point2d> hole;
+  for (int k = 0; k < 160; ++k) {
+    const double a = 2 * M_PI * k / 160.0;
+    hole.push_back({cx + small_r * std::cos(a), big_r + small_r * std::sin(a)});
+  }
+  Shape s{{outer, hole}, {{0, h}, {0, 0}, {w, 0}, {w, y1}, {w, y2}, {w, h}}};
+  const cv::Point2d c((cx + big_r) / 2, h / 2);
+  for (auto& contour : s.contours) {
+    for (auto& p : contour) p -= c;
+  }
+  for (auto& p : s.corners) p -= c;
+  return s;
+}
+
 /// Renders shapes in `fg` on `bg` (RGB), anti-aliased by 8 x 8 supersampling; pixel (x, y)
 /// covers [x - 0.5, x + 0.5) so that shape coordinates are pixel-centre coordinates.
 inline cv::Mat render(cv::Size size, const std::vector<Shape>& shapes, cv::Scalar fg,

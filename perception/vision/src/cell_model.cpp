@@ -600,7 +600,8 @@ std::vector<std::vector<cv::Mat>> CellModel::complexCells(const cv::Mat& rgb) {
   std::vector<std::vector<cv::Mat>> out;
   for (const auto& channel : cells) {
     std::vector<cv::Mat> maps;
-    for (const auto& c : channel) maps.push_back(c(cv::Rect(m.margin, m.margin, m.width, m.height)));
+    for (const auto& c : channel)
+      maps.push_back(c(cv::Rect(m.margin, m.margin, m.width, m.height)));
     out.push_back(std::move(maps));
   }
   return out;

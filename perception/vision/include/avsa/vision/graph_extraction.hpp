@@ -1,0 +1,43 @@
+#pragma once
+// Graph extraction (Sect. 5, Figs. 4 and 5): corners and local edge maxima are marked, contours
+// are followed between them on C_avg^all, corners are connected to contours passing within
+// d sigma_avg, and the result becomes an attributed graph.
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "avsa/vision/cell_model.hpp"
+#include "avsa/vision/graph_matching.hpp"
+
+namespace avsa::vision {
+
+struct GraphExtractionParameters {
+  double edge_threshold = 10.0;  ///< T_C: local edge maxima of C_avg^all above this (Sect. 5.1)
+  double stop_threshold = 1.0;   ///< T: contour following stops below this (Fig. 5)
+  int min_free_length = 15;      ///< L: a free-ending contour is kept only if longer (px)
+  int capture_radius = 1;        ///< a contour reaching within this of a vertex ends there (px)
+  /// Corners connect to contours closer than this many sigma_avg (the paper's d sigma_avg with
+  /// d = 1: the end-stopped cells' d = 0.6 is tuned for corner responses, not for this reach).
+  double connect_sigmas = 1.0;
+};
+
+struct Contour {
+  std::vector<cv::Point> pixels;  ///< from the first vertex to the second, 8-connected
+  std::string freeman;            ///< Freeman chain code (0 = +x, counter-clockwise, y down)
+  int a = -1;
+  int b = -1;
+  double length = 0.0;  ///< pixels (diagonal steps count sqrt 2)
+  double mean_c = 0.0;  ///< mean C_avg^all along the contour
+};
+
+struct ExtractedGraph {
+  AttributedGraph graph;  ///< edge i is contours[i]
+  std::vector<Contour> contours;
+};
+
+/// Extracts the graph of one image from the cell model's maps and corners.
+ExtractedGraph extractGraph(const CellModelResult& cells, const CellModelParameters& cell_params,
+                            const GraphExtractionParameters& params = {});
+
+}  // namespace avsa::vision

@@ -1,0 +1,388 @@
+#include "avsa/vision/graph_extraction.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+namespace avsa::vision {
+namespace {
+
+// The eight neighbours in Freeman order (0 = +x, counter-clockwise with y pointing down).
+const cv::Point kDirs[8] = {{1, 0}, {1, -1}, {0, -1}, {-1, -1}, {-1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+
+int dirIndex(cv::Point d) {
+  for (int i = 0; i < 8; ++i) {
+    if (kDirs[i] == d) return i;
+  }
+  return -1;
+}
+
+struct Vertex {
+  cv::Point2d position;
+  cv::Point pixel;
+  int type = 0;
+};
+
+class Extractor {
+ public:
+  Extractor(const CellModelResult& cells, const CellModelParameters& cp,
+            const GraphExtractionParameters& p)
+      : c_(cells.c_avg),
+        p_(p),
+        connect_(p.connect_sigmas * cp.sigmaAverage()),
+        near_(3.0 * cp.sigma(cp.scales - 1)),
+        owner_(cells.c_avg.size(), CV_32S, cv::Scalar(-1)) {
+    for (const auto& k : cells.corners) {
+      addVertex({k.x, k.y},
+                {static_cast<int>(std::lround(k.x)), static_cast<int>(std::lround(k.y))}, 0);
+    }
+    // Local edge maxima (Sect. 5.1): strict 8-neighbourhood maxima of C_avg^all above T_C,
+    // away from the corners (whose own neighbourhoods they would duplicate).
+    for (int y = 1; y < c_.rows - 1; ++y) {
+      for (int x = 1; x < c_.cols - 1; ++x) {
+        const float v = c_.at<float>(y, x);
+        if (v <= p_.edge_threshold || owner_.at<int>(y, x) >= 0) continue;
+        bool max = true;
+        for (const auto& d : kDirs) max = max && v > c_.at<float>(y + d.y, x + d.x);
+        if (!max || nearCorner({x, y}, 3.0)) continue;
+        addVertex({static_cast<double>(x), static_cast<double>(y)}, {x, y}, 1);
+      }
+    }
+  }
+
+  ExtractedGraph run() {
+    std::vector<Contour> contours;
+    // Fig. 4, lines 4-7: from every local edge maximum in its two opposite best directions.
+    for (int v = 0; v < static_cast<int>(vertices_.size()); ++v) {
+      if (vertices_[static_cast<std::size_t>(v)].type != 1) continue;
+      const cv::Point m = vertices_[static_cast<std::size_t>(v)].pixel;
+      int best = 0;
+      for (int i = 1; i < 8; ++i) {
+        if (at(m + kDirs[i]) > at(m + kDirs[best])) best = i;
+      }
+      for (int i : {best, (best + 4) % 8}) follow(v, i, contours);
+    }
+    // Lines 8-11: from every corner in all eight directions.
+    for (int v = 0; v < static_cast<int>(vertices_.size()); ++v) {
+      if (vertices_[static_cast<std::size_t>(v)].type != 0) continue;
+      for (int i = 0; i < 8; ++i) follow(v, i, contours);
+    }
+    contours = removeDoubles(std::move(contours));                  // line 12
+    contours = removeDoubles(connectCorners(std::move(contours)));  // lines 13-16
+    contours = contractNearMaxima(std::move(contours));
+    contours = dissolveEdgeMaxima(std::move(contours));
+    return build(std::move(contours));  // line 17
+  }
+
+ private:
+  float at(cv::Point p) const {
+    if (p.x < 0 || p.y < 0 || p.x >= c_.cols || p.y >= c_.rows) return -1.0f;
+    return c_.at<float>(p);
+  }
+
+  bool nearCorner(cv::Point p, double r) const {
+    for (const auto& v : vertices_) {
+      if (v.type == 0 && std::hypot(v.position.x - p.x, v.position.y - p.y) <= r) return true;
+    }
+    return false;
+  }
+
+  int addVertex(cv::Point2d pos, cv::Point px, int type) {
+    const int id = static_cast<int>(vertices_.size());
+    vertices_.push_back({pos, px, type});
+    const int r = p_.capture_radius;
+    for (int dy = -r; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx) {
+        const cv::Point q = px + cv::Point(dx, dy);
+        if (q.x >= 0 && q.y >= 0 && q.x < owner_.cols && q.y < owner_.rows && owner_.at<int>(q) < 0)
+          owner_.at<int>(q) = id;
+      }
+    }
+    return id;
+  }
+
+  /// Fig. 5: from vertex v, first step in direction d; each step takes the strongest of the
+  /// neighbours at 135, 180 and 225 degrees; stops at the border, on revisiting, below T, or on
+  /// reaching another vertex; a free end is kept only if longer than L.
+  void follow(int v, int d, std::vector<Contour>& out) const {
+    const cv::Point start = vertices_[static_cast<std::size_t>(v)].pixel;
+    std::vector<cv::Point> seg = {start};
+    std::set<std::pair<int, int>> visited = {{start.x, start.y}};
+    cv::Point pp = start;
+    cv::Point p = start + kDirs[d];
+    int end = -1;
+    while (true) {
+      if (at(p) < 0.0f) break;  // border
+      if (visited.count({p.x, p.y}) != 0) break;
+      if (at(p) < p_.stop_threshold) break;
+      const int o = owner_.at<int>(p);
+      seg.push_back(p);
+      visited.insert({p.x, p.y});
+      // Another vertex ends the contour; so does the start vertex once the contour has gone
+      // round: a closed chain (the bowl of a P) from an edge maximum back to itself.
+      if (o >= 0 && (o != v || seg.size() > static_cast<std::size_t>(4 * p_.capture_radius + 8))) {
+        end = o;
+        break;
+      }
+      const int dir = dirIndex(p - pp);
+      cv::Point best = p + kDirs[dir];
+      for (int turn : {1, 7}) {
+        const cv::Point q = p + kDirs[(dir + turn) % 8];
+        if (at(q) > at(best)) best = q;
+      }
+      pp = p;
+      p = best;
+    }
+    Contour c;
+    c.pixels = seg;
+    c.a = v;
+    c.b = end;
+    if (end >= 0) {
+      c.pixels.back() = vertices_[static_cast<std::size_t>(end)].pixel;
+    } else if (static_cast<int>(seg.size()) <= p_.min_free_length) {
+      return;
+    }
+    finish(c);
+    // A free end must follow an edge: below T_C on average it wandered through the background.
+    if (end < 0 && c.mean_c < p_.edge_threshold) return;
+    out.push_back(c);
+  }
+
+  void finish(Contour& c) const {
+    // Make the chain 8-connected after snapping its end onto the vertex pixel.
+    std::vector<cv::Point> px;
+    for (const auto& q : c.pixels) {
+      while (!px.empty() &&
+             std::max(std::abs(q.x - px.back().x), std::abs(q.y - px.back().y)) > 1) {
+        const cv::Point last = px.back();
+        px.push_back(last +
+                     cv::Point((q.x > last.x) - (q.x < last.x), (q.y > last.y) - (q.y < last.y)));
+      }
+      if (px.empty() || q != px.back()) px.push_back(q);
+    }
+    c.pixels = px;
+    c.freeman.clear();
+    c.length = 0.0;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      sum += at(px[i]);
+      if (i > 0) {
+        const int d = dirIndex(px[i] - px[i - 1]);
+        c.freeman.push_back(static_cast<char>('0' + d));
+        c.length += d % 2 == 0 ? 1.0 : std::sqrt(2.0);
+      }
+    }
+    c.mean_c = px.empty() ? 0.0 : sum / static_cast<double>(px.size());
+  }
+
+  /// Line 12: contours between the same vertices that share most of their pixels are one
+  /// contour detected twice (from each end, or with a detour): the strongest stays. Parallel
+  /// contours along different paths (the two halves of a loop) both stay.
+  static std::vector<Contour> removeDoubles(std::vector<Contour> in) {
+    std::sort(in.begin(), in.end(),
+              [](const Contour& x, const Contour& y) { return x.mean_c > y.mean_c; });
+    std::vector<Contour> out;
+    for (auto& c : in) {
+      bool twice = false;
+      for (const auto& k : out) {
+        if (c.b < 0 || k.b < 0 || std::minmax(c.a, c.b) != std::minmax(k.a, k.b)) continue;
+        std::set<std::pair<int, int>> mine;
+        for (const auto& q : k.pixels) mine.insert({q.x, q.y});
+        std::size_t shared = 0;
+        for (const auto& q : c.pixels) shared += mine.count({q.x, q.y});
+        twice = twice || 2 * shared >= std::min(c.pixels.size(), k.pixels.size());
+      }
+      if (!twice) out.push_back(c);
+    }
+    return out;
+  }
+
+  /// Lines 13-16: a contour passing within d sigma_avg of a corner (not at its ends) is split
+  /// there and the corner takes the split point: its connection vertex merged into it, so that
+  /// the graph's vertices are the corners the paper names.
+  std::vector<Contour> connectCorners(std::vector<Contour> in) const {
+    std::vector<Contour> out;
+    for (auto& c : in) {
+      std::vector<std::pair<std::size_t, int>> splits;  // (pixel index, corner)
+      for (int v = 0; v < static_cast<int>(vertices_.size()); ++v) {
+        if (vertices_[static_cast<std::size_t>(v)].type != 0) continue;
+        const auto& pos = vertices_[static_cast<std::size_t>(v)].position;
+        // Local minima of the distance along the contour, within reach, away from the ends
+        // that already are this corner.
+        for (std::size_t i = 1; i + 1 < c.pixels.size(); ++i) {
+          const auto dist = [&](std::size_t k) {
+            return std::hypot(c.pixels[k].x - pos.x, c.pixels[k].y - pos.y);
+          };
+          const double di = dist(i);
+          if (di > connect_ || di > dist(i - 1) || di >= dist(i + 1)) continue;
+          if ((c.a == v && i < 6) || (c.b == v && i + 6 > c.pixels.size())) continue;
+          splits.emplace_back(i, v);
+        }
+      }
+      if (splits.empty()) {
+        out.push_back(c);
+        continue;
+      }
+      std::sort(splits.begin(), splits.end());
+      std::size_t from = 0;
+      int from_v = c.a;
+      for (const auto& [i, v] : splits) {
+        Contour piece;
+        piece.a = from_v;
+        piece.b = v;
+        piece.pixels.assign(c.pixels.begin() + static_cast<std::ptrdiff_t>(from),
+                            c.pixels.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+        piece.pixels.front() = vertices_[static_cast<std::size_t>(from_v)].pixel;
+        piece.pixels.back() = vertices_[static_cast<std::size_t>(v)].pixel;
+        if (piece.a != piece.b || piece.pixels.size() > 3) {
+          finish(piece);
+          out.push_back(piece);
+        }
+        from = i;
+        from_v = v;
+      }
+      Contour last;
+      last.a = from_v;
+      last.b = c.b;
+      last.pixels.assign(c.pixels.begin() + static_cast<std::ptrdiff_t>(from), c.pixels.end());
+      last.pixels.front() = vertices_[static_cast<std::size_t>(from_v)].pixel;
+      if (last.b >= 0) last.pixels.back() = vertices_[static_cast<std::size_t>(last.b)].pixel;
+      if ((last.b >= 0 && (last.a != last.b || last.pixels.size() > 3)) ||
+          (last.b < 0 && static_cast<int>(last.pixels.size()) > p_.min_free_length)) {
+        finish(last);
+        out.push_back(last);
+      }
+    }
+    return out;
+  }
+
+  /// Edge maxima joined to a corner by a contour shorter than 3 sigma_max lie in the corner's
+  /// own response (acute corners have ridge maxima beside them): they merge into the corner.
+  std::vector<Contour> contractNearMaxima(std::vector<Contour> in) {
+    bool changed = true;
+    while (changed) {
+      changed = false;
+      for (const auto& c : in) {
+        if (c.b < 0 || c.length >= near_) continue;
+        int corner = -1;
+        int maximum = -1;
+        if (vertices_[static_cast<std::size_t>(c.a)].type == 0 &&
+            vertices_[static_cast<std::size_t>(c.b)].type == 1) {
+          corner = c.a;
+          maximum = c.b;
+        } else if (vertices_[static_cast<std::size_t>(c.b)].type == 0 &&
+                   vertices_[static_cast<std::size_t>(c.a)].type == 1) {
+          corner = c.b;
+          maximum = c.a;
+        }
+        if (corner < 0) continue;
+        std::vector<Contour> out;
+        for (auto x : in) {
+          if (x.a == maximum) x.a = corner;
+          if (x.b == maximum) x.b = corner;
+          if (x.a == corner && x.b == corner && x.length < 2.0 * near_)
+            continue;  // the contracted edge
+          x.pixels.front() = vertices_[static_cast<std::size_t>(x.a)].pixel;
+          if (x.b >= 0) x.pixels.back() = vertices_[static_cast<std::size_t>(x.b)].pixel;
+          finish(x);
+          out.push_back(x);
+        }
+        in = removeDoubles(std::move(out));
+        changed = true;
+        break;
+      }
+    }
+    return in;
+  }
+
+  /// An edge maximum with two contours is a point on one contour: merge them; an edge maximum
+  /// on a closed chain (one contour from it back to it) stays, closing the chain (Fig. 6).
+  std::vector<Contour> dissolveEdgeMaxima(std::vector<Contour> in) {
+    bool changed = true;
+    while (changed) {
+      changed = false;
+      for (int v = 0; v < static_cast<int>(vertices_.size()) && !changed; ++v) {
+        if (vertices_[static_cast<std::size_t>(v)].type != 1) continue;
+        std::vector<std::size_t> inc;
+        for (std::size_t i = 0; i < in.size(); ++i) {
+          if (in[i].a == v || in[i].b == v) inc.push_back(i);
+        }
+        if (inc.size() != 2 || in[inc[0]].a == in[inc[0]].b || in[inc[1]].a == in[inc[1]].b ||
+            in[inc[0]].b < 0 || in[inc[1]].b < 0) {
+          continue;
+        }
+        Contour x = in[inc[0]];
+        Contour y = in[inc[1]];
+        if (x.a == v) {
+          std::reverse(x.pixels.begin(), x.pixels.end());
+          std::swap(x.a, x.b);
+        }
+        if (y.b == v) {
+          std::reverse(y.pixels.begin(), y.pixels.end());
+          std::swap(y.a, y.b);
+        }
+        Contour m;
+        m.a = x.a;
+        m.b = y.b;
+        m.pixels = x.pixels;
+        m.pixels.insert(m.pixels.end(), y.pixels.begin() + 1, y.pixels.end());
+        finish(m);
+        in.erase(in.begin() + static_cast<std::ptrdiff_t>(std::max(inc[0], inc[1])));
+        in.erase(in.begin() + static_cast<std::ptrdiff_t>(std::min(inc[0], inc[1])));
+        in.push_back(m);
+        in = removeDoubles(std::move(in));
+        changed = true;
+      }
+    }
+    return in;
+  }
+
+  ExtractedGraph build(std::vector<Contour> contours) {
+    // Free ends get vertices of their own; unused vertices are dropped.
+    for (auto& c : contours) {
+      if (c.a < 0) c.a = addVertex(cv::Point2d(c.pixels.front()), c.pixels.front(), 3);
+      if (c.b < 0) c.b = addVertex(cv::Point2d(c.pixels.back()), c.pixels.back(), 3);
+    }
+    std::map<int, int> renumber;
+    ExtractedGraph g;
+    for (auto& c : contours) {
+      for (int* v : {&c.a, &c.b}) {
+        if (renumber.count(*v) == 0) {
+          renumber[*v] = static_cast<int>(g.graph.vertices.size());
+          const auto& vx = vertices_[static_cast<std::size_t>(*v)];
+          g.graph.vertices.push_back({vx.position, std::min(vx.type, 2)});
+        }
+        *v = renumber[*v];
+      }
+      // Starting directions (Sect. 6.1): toward the contour's pixel a third of the way along it
+      // (at most 15 px): near a corner the chain first climbs onto the ridge.
+      const std::size_t k =
+          std::min<std::size_t>(std::max<std::size_t>(c.pixels.size() / 3, 1), 15);
+      const cv::Point2d pa = g.graph.vertices[static_cast<std::size_t>(c.a)].position;
+      const cv::Point2d pb = g.graph.vertices[static_cast<std::size_t>(c.b)].position;
+      const cv::Point2d qa(c.pixels[k]);
+      const cv::Point2d qb(c.pixels[c.pixels.size() - 1 - k]);
+      g.graph.edges.push_back({c.a, c.b, c.length, std::atan2(qa.y - pa.y, qa.x - pa.x),
+                               std::atan2(qb.y - pb.y, qb.x - pb.x)});
+    }
+    g.contours = std::move(contours);
+    return g;
+  }
+
+  const cv::Mat& c_;
+  GraphExtractionParameters p_;
+  double connect_;
+  double near_;
+  cv::Mat owner_;
+  std::vector<Vertex> vertices_;
+};
+
+}  // namespace
+
+ExtractedGraph extractGraph(const CellModelResult& cells, const CellModelParameters& cell_params,
+                            const GraphExtractionParameters& params) {
+  return Extractor(cells, cell_params, params).run();
+}
+
+}  // namespace avsa::vision

@@ -1,0 +1,119 @@
+#include "avsa/vision/graph_extraction.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "synthetic.hpp"
+
+namespace avsa::vision {
+namespace {
+
+int nearestVertex(const AttributedGraph& g, const cv::Point2d& p, double* dist) {
+  int best = -1;
+  *dist = 1e300;
+  for (std::size_t i = 0; i < g.vertices.size(); ++i) {
+    const double d = std::hypot(g.vertices[i].position.x - p.x, g.vertices[i].position.y - p.y);
+    if (d < *dist) {
+      *dist = d;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+TEST(GraphExtraction, PolygonsGiveTheirCornersAndSidesAtAnyRotationAndScale) {
+  CellModel model;
+  int images = 0;
+  for (const auto& [name, shape] :
+       {std::pair<std::string, testing::Shape>{"triangle", testing::triangle(80)},
+        {"rectangle", testing::rectangle(80, 55)}}) {
+    for (const double scale : {0.5, 1.0, 2.0}) {
+      for (double angle = 10; angle < 360; angle += 45) {
+        const int side = static_cast<int>(std::ceil(120 * scale)) + 60;
+        const auto s =
+            testing::transformed(shape, angle, scale, {side / 2.0 + 0.3, side / 2.0 - 0.2});
+        cv::Mat img =
+            testing::render({side, side}, {s}, cv::Scalar(30, 30, 30), cv::Scalar(190, 190, 190));
+        testing::addNoise(img, 2.0, static_cast<unsigned>(images + 1));  // mild sensor noise
+        const auto cells = model.process(img);
+        const auto g = extractGraph(cells, model.parameters());
+        SCOPED_TRACE(name + " scale " + std::to_string(scale) + " angle " + std::to_string(angle));
+        ASSERT_EQ(g.graph.vertices.size(), s.corners.size());
+        ASSERT_EQ(g.graph.edges.size(), s.corners.size());
+        std::vector<int> id;
+        for (const auto& c : s.corners) {
+          double d = 0.0;
+          id.push_back(nearestVertex(g.graph, c, &d));
+          EXPECT_LE(d, 2.0);
+        }
+        for (std::size_t i = 0; i < id.size(); ++i) {
+          EXPECT_GE(g.graph.edgeBetween(id[i], id[(i + 1) % id.size()]), 0) << "side " << i;
+        }
+        // Contours without gaps: every chain is 8-connected from vertex to vertex.
+        for (const auto& c : g.contours) {
+          for (std::size_t k = 1; k < c.pixels.size(); ++k) {
+            EXPECT_LE(std::max(std::abs(c.pixels[k].x - c.pixels[k - 1].x),
+                               std::abs(c.pixels[k].y - c.pixels[k - 1].y)),
+                      1);
+          }
+          EXPECT_EQ(c.freeman.size() + 1, c.pixels.size());
+        }
+        ++images;
+      }
+    }
+  }
+  EXPECT_EQ(images, 2 * 3 * 8);
+}
+
+TEST(GraphExtraction, AnImageOfTwoTrianglesAndARectangleMatchesEachModelEveryTime) {
+  const auto t1 = testing::transformed(testing::triangle(60), 15, 1.0, {80.3, 90.1});
+  const auto t2 = testing::transformed(testing::triangle(60), 200, 1.4, {250.2, 110.4});
+  const auto r1 = testing::transformed(testing::rectangle(70, 70), 30, 1.0, {170.1, 230.3});
+  const auto pent =
+      testing::transformed(testing::polygon({{0, -40}, {38, -12}, {24, 32}, {-24, 32}, {-38, -12}}),
+                           5, 1.0, {320.0, 250.0});
+  cv::Mat img = testing::render({400, 320}, {t1, t2, r1, pent}, cv::Scalar(30, 30, 30),
+                                cv::Scalar(190, 190, 190));
+  testing::addNoise(img, 2.0, 9);
+  CellModel model;
+  const auto cells = model.process(img);
+  const auto g = extractGraph(cells, model.parameters());
+  const auto tri =
+      AttributedGraph::fromPolygonEdges({{0, 0}, {10, 0}, {5, 8.66}}, {{0, 1}, {1, 2}, {2, 0}});
+  const auto sq = AttributedGraph::fromPolygonEdges({{0, 0}, {10, 0}, {10, 10}, {0, 10}},
+                                                    {{0, 1}, {1, 2}, {2, 3}, {3, 0}});
+  EXPECT_EQ(GraphMatcher(tri, {}).findCopies(g.graph).size(), 2u);
+  EXPECT_EQ(GraphMatcher(sq, {}).findCopies(g.graph).size(), 1u);
+}
+
+TEST(GraphExtraction, ARoundHoleIsOneClosedChainWithOneEdgeMaximum) {
+  // A ring: two circles, no corners at all.
+  testing::Shape ring;
+  std::vector<cv::Point2d> outer;
+  std::vector<cv::Point2d> inner;
+  for (int k = 0; k < 200; ++k) {
+    const double a = 2 * M_PI * k / 200;
+    outer.push_back({60 * std::cos(a), 60 * std::sin(a)});
+    inner.push_back({32 * std::cos(a), 32 * std::sin(a)});
+  }
+  ring.contours = {outer, inner};
+  CellModel model;
+  const auto img = testing::render({200, 200}, {testing::transformed(ring, 0, 1, {100.2, 99.7})},
+                                   cv::Scalar(30, 30, 30), cv::Scalar(190, 190, 190));
+  const auto cells = model.process(img);
+  EXPECT_TRUE(cells.corners.empty());
+  const auto g = extractGraph(cells, model.parameters());
+  ASSERT_EQ(g.graph.vertices.size(), 2u);  // one edge maximum per circle
+  ASSERT_EQ(g.graph.edges.size(), 2u);
+  for (const auto& c : g.contours) {
+    EXPECT_EQ(c.a, c.b);  // closed
+    EXPECT_EQ(g.graph.vertices[static_cast<std::size_t>(c.a)].type, 1);
+    // The chain runs round its circle: length close to the circumference.
+    const double r = std::hypot(c.pixels[0].x - 100.2, c.pixels[0].y - 99.7);
+    EXPECT_NEAR(c.length, 2 * M_PI * r, 0.12 * 2 * M_PI * r);
+  }
+}
+
+}  // namespace
+}  // namespace avsa::vision
