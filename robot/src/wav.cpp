@@ -1,10 +1,13 @@
 #include "avsa/robot/wav.hpp"
 
 #include <sndfile.h>
-#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
 
 #include <memory>
 
+#include "avsa/robot/atomic_file.hpp"
 #include "avsa/robot/error.hpp"
 
 namespace avsa::robot {
@@ -47,26 +50,58 @@ AudioBlock readAudioWav(const std::filesystem::path& path) {
   return block;
 }
 
+namespace {
+
+/// libsndfile virtual I/O into memory, so that the finished file goes through
+/// writeFileAtomically like every other output.
+struct MemoryFile {
+  std::vector<unsigned char> bytes;
+  sf_count_t pos = 0;
+};
+
+sf_count_t memLength(void* user) {
+  return static_cast<sf_count_t>(static_cast<MemoryFile*>(user)->bytes.size());
+}
+sf_count_t memSeek(sf_count_t offset, int whence, void* user) {
+  auto* m = static_cast<MemoryFile*>(user);
+  const sf_count_t base = whence == SEEK_SET   ? 0
+                          : whence == SEEK_CUR ? m->pos
+                                               : static_cast<sf_count_t>(m->bytes.size());
+  m->pos = std::max<sf_count_t>(0, base + offset);
+  return m->pos;
+}
+sf_count_t memRead(void* ptr, sf_count_t count, void* user) {
+  auto* m = static_cast<MemoryFile*>(user);
+  const sf_count_t n =
+      std::clamp<sf_count_t>(static_cast<sf_count_t>(m->bytes.size()) - m->pos, 0, count);
+  std::copy_n(m->bytes.begin() + m->pos, n, static_cast<unsigned char*>(ptr));
+  m->pos += n;
+  return n;
+}
+sf_count_t memWrite(const void* ptr, sf_count_t count, void* user) {
+  auto* m = static_cast<MemoryFile*>(user);
+  if (m->pos + count > static_cast<sf_count_t>(m->bytes.size()))
+    m->bytes.resize(static_cast<std::size_t>(m->pos + count));
+  std::copy_n(static_cast<const unsigned char*>(ptr), count, m->bytes.begin() + m->pos);
+  m->pos += count;
+  return count;
+}
+sf_count_t memTell(void* user) {
+  return static_cast<MemoryFile*>(user)->pos;
+}
+
+}  // namespace
+
 void writeAudioWavAtomically(const std::filesystem::path& path, const AudioBlock& block) {
-  namespace fs = std::filesystem;
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  std::string name = path.filename().string();
-  name.insert(0, 1, '.');
-  name.append(".XXXXXX");
-  std::string tmpl = (dir / name).string();
-  const int fd = ::mkstemp(tmpl.data());
-  if (fd < 0) throw Error(path.string() + ": cannot create a temporary file beside it");
-  const fs::path tmp = tmpl;
   SF_INFO info{};
   info.samplerate = AudioBlock::kSampleRate;
   info.channels = AudioBlock::kChannels;
   info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
+  SF_VIRTUAL_IO io{memLength, memSeek, memRead, memWrite, memTell};
+  MemoryFile mem;
   {
-    SndFile f(sf_open_fd(fd, SFM_WRITE, &info, SF_TRUE), sf_close);
-    if (!f) {
-      fs::remove(tmp);
-      throw Error(path.string() + ": cannot write WAV: " + sf_strerror(nullptr));
-    }
+    SndFile f(sf_open_virtual(&io, SFM_WRITE, &info, &mem), sf_close);
+    if (!f) throw Error(path.string() + ": cannot encode WAV: " + sf_strerror(nullptr));
     const std::size_t n = block.frames();
     std::vector<float> interleaved(4 * n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -74,19 +109,10 @@ void writeAudioWavAtomically(const std::filesystem::path& path, const AudioBlock
     }
     if (sf_writef_float(f.get(), interleaved.data(), static_cast<sf_count_t>(n)) !=
         static_cast<sf_count_t>(n)) {
-      fs::remove(tmp);
-      throw Error(path.string() + ": WAV write failed: " + sf_strerror(f.get()));
+      throw Error(path.string() + ": WAV encoding failed: " + sf_strerror(f.get()));
     }
-    sf_write_sync(f.get());
-  }
-  fs::permissions(tmp, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
-                           fs::perms::others_read);
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp);
-    throw Error(path.string() + ": cannot replace the file: " + ec.message());
-  }
+  }  // sf_close finalises the header
+  writeFileAtomically(path, mem.bytes);
 }
 
 }  // namespace avsa::robot

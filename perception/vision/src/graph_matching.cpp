@@ -141,43 +141,22 @@ std::vector<GraphMatch> GraphMatcher::findAll(const AttributedGraph& image) cons
     State s = std::move(stack.back());
     stack.pop_back();
     if (s.depth == nm) {  // line 14: a match; line 15: maximum and average length differences
-      std::vector<int> image_edges;
-      double image_longest = 0.0;
-      for (std::size_t e = 0; e < model_.edges.size(); ++e) {
-        const int ie =
-            edge_index[static_cast<std::size_t>(s.map[static_cast<std::size_t>(model_.edges[e].a)])]
-                      [static_cast<std::size_t>(
-                          s.map[static_cast<std::size_t>(model_.edges[e].b)])];
-        image_edges.push_back(ie);
-        const cv::Point2d d = image
-                                  .vertices[static_cast<std::size_t>(
-                                      s.map[static_cast<std::size_t>(model_.edges[e].a)])]
-                                  .position -
-                              image
-                                  .vertices[static_cast<std::size_t>(
-                                      s.map[static_cast<std::size_t>(model_.edges[e].b)])]
-                                  .position;
-        image_longest =
-            std::max(image_longest, ie >= 0 ? image.edges[static_cast<std::size_t>(ie)].length
-                                            : std::hypot(d.x, d.y));
+      // Length of the image counterpart of each model edge; a missing edge counts with the
+      // distance of its end vertices.
+      std::vector<double> lengths;
+      for (const auto& me : model_.edges) {
+        const auto ia = static_cast<std::size_t>(s.map[static_cast<std::size_t>(me.a)]);
+        const auto ib = static_cast<std::size_t>(s.map[static_cast<std::size_t>(me.b)]);
+        const int ie = edge_index[ia][ib];
+        const cv::Point2d d = image.vertices[ia].position - image.vertices[ib].position;
+        lengths.push_back(ie >= 0 ? image.edges[static_cast<std::size_t>(ie)].length
+                                  : std::hypot(d.x, d.y));
       }
+      const double image_longest =
+          lengths.empty() ? 0.0 : *std::max_element(lengths.begin(), lengths.end());
       double diff = 0.0;
       for (std::size_t e = 0; e < model_.edges.size(); ++e) {
-        double len = 0.0;
-        if (image_edges[e] >= 0) {
-          len = image.edges[static_cast<std::size_t>(image_edges[e])].length;
-        } else {  // a missing edge counts with the distance of its end vertices
-          const cv::Point2d d = image
-                                    .vertices[static_cast<std::size_t>(
-                                        s.map[static_cast<std::size_t>(model_.edges[e].a)])]
-                                    .position -
-                                image
-                                    .vertices[static_cast<std::size_t>(
-                                        s.map[static_cast<std::size_t>(model_.edges[e].b)])]
-                                    .position;
-          len = std::hypot(d.x, d.y);
-        }
-        diff += std::abs(len / std::max(image_longest, 1e-12) -
+        diff += std::abs(lengths[e] / std::max(image_longest, 1e-12) -
                          model_.edges[e].length / std::max(model_longest, 1e-12));
       }
       const double avg_ratio =
