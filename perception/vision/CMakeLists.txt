@@ -2,6 +2,7 @@ add_library(avsa_vision
   src/cell_model.cpp
   src/graph_matching.cpp
   src/graph_extraction.cpp
+  src/stereo.cpp
 )
 add_library(avsa::vision ALIAS avsa_vision)
 target_include_directories(avsa_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 #include "avsa/robot/error.hpp"
@@ -32,6 +33,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const avsa::Error& e) {
+    std::fprintf(stderr, "avsa: error: %s\n", e.what());
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // Output paths the user gave (a directory that is a file, no permission): bad input.
     std::fprintf(stderr, "avsa: error: %s\n", e.what());
     return 1;
   } catch (const std::exception& e) {

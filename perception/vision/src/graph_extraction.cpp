@@ -146,6 +146,9 @@ class Extractor {
     finish(c);
     // A free end must follow an edge: below T_C on average it wandered through the background.
     if (end < 0 && c.mean_c < p_.edge_threshold) return;
+    // A free end back beside its own start is a loop that missed its vertex: no contour.
+    if (end < 0 && std::hypot(c.pixels.back().x - start.x, c.pixels.back().y - start.y) <= 3.0)
+      return;
     out.push_back(c);
   }
 
@@ -186,12 +189,20 @@ class Extractor {
     for (auto& c : in) {
       bool twice = false;
       for (const auto& k : out) {
-        if (c.b < 0 || k.b < 0 || std::minmax(c.a, c.b) != std::minmax(k.a, k.b)) continue;
-        std::set<std::pair<int, int>> mine;
-        for (const auto& q : k.pixels) mine.insert({q.x, q.y});
+        // Same end vertices, or a free end running along a kept contour: the same contour
+        // when half its pixels lie within a pixel of the other (the ridge is two pixels wide).
+        if (c.b >= 0 && (k.b < 0 || std::minmax(c.a, c.b) != std::minmax(k.a, k.b))) continue;
+        std::set<std::pair<int, int>> near;
+        for (const auto& q : k.pixels) {
+          for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) near.insert({q.x + dx, q.y + dy});
+          }
+        }
         std::size_t shared = 0;
-        for (const auto& q : c.pixels) shared += mine.count({q.x, q.y});
-        twice = twice || 2 * shared >= std::min(c.pixels.size(), k.pixels.size());
+        for (const auto& q : c.pixels) shared += near.count({q.x, q.y});
+        const std::size_t n =
+            c.b < 0 ? c.pixels.size() : std::min(c.pixels.size(), k.pixels.size());
+        twice = twice || 2 * shared >= n;
       }
       if (!twice) out.push_back(c);
     }
