@@ -124,6 +124,32 @@ std::optional<std::string> PolygonShapeRecognizer::recognise(const VisualObserva
   return best;
 }
 
+std::optional<std::string> GraphShapeRecognizer::recognise(const VisualObservation& o,
+                                                           const KnowledgeBase& kb) {
+  ++calls_;
+  if (o.corners_left.size() < 3) return std::nullopt;
+  const auto corners = ordered(o.corners_left);
+  std::vector<std::pair<int, int>> ring;
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    ring.emplace_back(static_cast<int>(i), static_cast<int>((i + 1) % corners.size()));
+  }
+  const auto image = vision::AttributedGraph::fromPolygonEdges(corners, ring);
+  std::optional<std::string> best;
+  double best_diff = 1e300;
+  for (const auto& m : kb.shapes()) {
+    const auto model = vision::AttributedGraph::fromPolygonEdges(m.vertices, m.edges);
+    for (const auto& match : vision::GraphMatcher(model, tol_).findCopies(image)) {
+      // A model must explain the whole cluster, not a part of it.
+      if (match.mapping.size() != corners.size()) continue;
+      if (match.avg_angle_diff_deg < best_diff) {
+        best_diff = match.avg_angle_diff_deg;
+        best = m.name;
+      }
+    }
+  }
+  return best;
+}
+
 const MapObject* AttentionMap::find(const std::string& name) const {
   const auto it = std::find_if(objects.begin(), objects.end(),
                                [&](const MapObject& o) { return o.name == name; });

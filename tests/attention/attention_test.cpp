@@ -57,7 +57,7 @@ AuditoryObservation heard(double t, double f0, double az, bool onset = true) {
 
 TEST(SelectiveAttention, FollowsTheFluteViolinNarrativeOfFig10) {
   DecliningTeacher teacher;
-  PolygonShapeRecognizer recognizer;
+  GraphShapeRecognizer recognizer;
   SelectiveAttention att(paperKnowledge(), teacher, recognizer);
   std::vector<std::string> focus;
   // t = 0: the violin visible on the right.
@@ -112,6 +112,32 @@ TEST(SelectiveAttention, AudioEventsBecomeReportFrameObservations) {
   EXPECT_TRUE(o.onset);
   EXPECT_DOUBLE_EQ(o.azimuth_deg, -35.0);
   EXPECT_EQ(o.harmonics, track.harmonic_numbers);
+}
+
+TEST(SelectiveAttention, GraphMatchingRecognisesTheShapesOfTheKnowledgeBase) {
+  const KnowledgeBase kb = paperKnowledge();
+  GraphShapeRecognizer graphs;
+  PolygonShapeRecognizer polygons;
+  // Rotated and scaled copies of the triangle and the square, and a pentagon.
+  std::vector<cv::Point2d> tri;
+  std::vector<cv::Point2d> sq;
+  for (const auto& p : kTriangle)
+    tri.emplace_back(100 + 3 * (p.x * 0.8 - p.y * 0.6), 50 + 3 * (p.x * 0.6 + p.y * 0.8));
+  for (const auto& p : kSquare)
+    sq.emplace_back(300 + 2 * (p.x * 0.96 - p.y * 0.28), 80 + 2 * (p.x * 0.28 + p.y * 0.96));
+  std::vector<cv::Point2d> pent;
+  for (int i = 0; i < 5; ++i)
+    pent.emplace_back(200 + 30 * std::cos(2 * M_PI * i / 5), 200 + 30 * std::sin(2 * M_PI * i / 5));
+  for (ShapeRecognizer* r : std::initializer_list<ShapeRecognizer*>{&graphs, &polygons}) {
+    VisualObservation v;
+    v.corners_left = tri;
+    EXPECT_EQ(r->recognise(v, kb), std::optional<std::string>("triangle"));
+    v.corners_left = sq;
+    EXPECT_EQ(r->recognise(v, kb), std::optional<std::string>("rectangle"));
+    v.corners_left = pent;
+    EXPECT_EQ(r->recognise(v, kb), std::nullopt);
+  }
+  EXPECT_EQ(graphs.calls(), 3);
 }
 
 TEST(SelectiveAttention, TheSameFeaturesTwiceChangeNothing) {

@@ -18,6 +18,7 @@
 #include "avsa/audio/audition.hpp"
 #include "avsa/robot/frames.hpp"
 #include "avsa/robot/types.hpp"
+#include "avsa/vision/graph_matching.hpp"
 
 namespace avsa::attention {
 
@@ -124,6 +125,20 @@ class PolygonShapeRecognizer final : public ShapeRecognizer {
 
  private:
   double tol_;
+  int calls_ = 0;
+};
+
+/// Recognition by inexact graph matching (Sect. 6, vision::GraphMatcher): the cluster's corners
+/// as a closed polygon graph against each shape model's graph, within the match tolerances.
+class GraphShapeRecognizer final : public ShapeRecognizer {
+ public:
+  explicit GraphShapeRecognizer(vision::MatchTolerances tolerances = {}) : tol_(tolerances) {}
+  std::optional<std::string> recognise(const VisualObservation& o,
+                                       const KnowledgeBase& kb) override;
+  [[nodiscard]] int calls() const { return calls_; }
+
+ private:
+  vision::MatchTolerances tol_;
   int calls_ = 0;
 };
 
