@@ -3,9 +3,10 @@ add_library(avsa_vision
   src/graph_matching.cpp
   src/graph_extraction.cpp
   src/stereo.cpp
+  src/object_model.cpp
 )
 add_library(avsa::vision ALIAS avsa_vision)
 target_include_directories(avsa_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_vision
   PUBLIC avsa_robot opencv_core
-  PRIVATE avsa_warnings opencv_imgproc PkgConfig::FFTW3 fftw3f_threads Threads::Threads)
+  PRIVATE avsa_warnings yaml-cpp opencv_imgproc PkgConfig::FFTW3 fftw3f_threads Threads::Threads)

@@ -143,6 +143,34 @@ TEST(Cli, AudioFindsTheViolinsPitchAndDirectionInAnAudioSimRecording) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, ShapeLearnThenVisionRecognisesTheLearnedShapeElsewhere) {
+  const fs::path dir = tempDir();
+  const auto draw = [](const std::vector<std::vector<cv::Point>>& polys) {
+    cv::Mat img(240, 320, CV_8UC3, cv::Scalar(190, 190, 190));
+    cv::fillPoly(img, polys, cv::Scalar(30, 30, 30), cv::LINE_AA);
+    return img;
+  };
+  cv::imwrite((dir / "clean.png").string(), draw({{{160, 60}, {215, 155}, {105, 155}}}));
+  fs::create_directories(dir / "models");
+  const auto learn = runAvsa("shape learn " + (dir / "clean.png").string() +
+                             " --name flute --out " + (dir / "models" / "flute.yaml").string());
+  ASSERT_EQ(learn.status, 0) << learn.output;
+  EXPECT_THAT(learn.output, HasSubstr("3 vertices, 3 edges"));
+  // Elsewhere, rotated and smaller, beside a square.
+  cv::imwrite((dir / "scene.png").string(), draw({{{60, 140}, {120, 110}, {118, 177}},
+                                                  {{200, 60}, {280, 60}, {280, 140}, {200, 140}}}));
+  const auto r = runAvsa("vision " + (dir / "scene.png").string() + " --models " +
+                         (dir / "models").string() + " --json " + (dir / "v.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir / "v.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["matches"].size(), 1u);
+  EXPECT_EQ(j["matches"][0]["model"], "flute");
+  for (const auto& c : j["matches"][0]["corners"])
+    EXPECT_LT(c[0].get<double>(), 150.0);  // the triangle, not the square
+  fs::remove_all(dir);
+}
+
 TEST(Cli, BadInputGivesOneClearLineAndANonZeroExit) {
   const fs::path dir = tempDir();
   const std::string out = " --out " + (dir / "x.png").string();
@@ -162,6 +190,8 @@ TEST(Cli, BadInputGivesOneClearLineAndANonZeroExit) {
       {"audio-sim " + kScene + " --source violin:violin --head cube" + out, "--head 'cube'"},
       {"vision /nonexistent.png", "/nonexistent.png: cannot read the image"},
       {"audio /nonexistent.wav", "/nonexistent.wav: cannot read the sound file"},
+      {"vision " + std::string(AVSA_MODELS_DIR) + "/../README.md --models /nonexistent",
+       "cannot read the image"},
   };
   // A silent four-channel file is valid input: no sounds, exit 0.
   {

@@ -9,5 +9,6 @@ void addRenderCommand(CLI::App& app);
 void addAudioSimCommand(CLI::App& app);
 void addVisionCommand(CLI::App& app);
 void addAudioCommand(CLI::App& app);
+void addShapeCommand(CLI::App& app);
 
 }  // namespace avsa::tools

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   avsa::tools::addAudioSimCommand(app);
   avsa::tools::addVisionCommand(app);
   avsa::tools::addAudioCommand(app);
+  avsa::tools::addShapeCommand(app);
   spdlog::set_pattern("%^[%l]%$ %v");
   try {
     app.parse(argc, argv);
