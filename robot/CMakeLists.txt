@@ -5,9 +5,10 @@ add_library(avsa_robot
   src/sphere_head.cpp
   src/wav.cpp
   src/kinematics.cpp
+  src/yaml_fields.cpp
 )
 add_library(avsa::robot ALIAS avsa_robot)
 target_include_directories(avsa_robot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_robot
-  PUBLIC Eigen3::Eigen opencv_core
+  PUBLIC Eigen3::Eigen opencv_core yaml-cpp
   PRIVATE avsa_warnings PkgConfig::SNDFILE)

@@ -1,59 +1,21 @@
 #include "avsa/attention/knowledge.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <set>
 
 #include "avsa/robot/atomic_file.hpp"
 #include "avsa/robot/error.hpp"
+#include "avsa/robot/yaml_fields.hpp"
 
 namespace avsa::attention {
-namespace {
-
-/// Errors name the file, the line and the field, as YAML users expect.
-[[noreturn]] void fail(const std::filesystem::path& file, const YAML::Node& node,
-                       const std::string& field, const std::string& expected) {
-  const auto m = node.Mark();
-  const std::string line = m.line >= 0 ? ":" + std::to_string(m.line + 1) : "";
-  throw Error(file.string() + line + ": " + field + ": expected " + expected);
-}
-
-void onlyKeys(const std::filesystem::path& file, const YAML::Node& node, const std::string& where,
-              const std::set<std::string>& keys) {
-  for (const auto& kv : node) {
-    const auto k = kv.first.as<std::string>();
-    if (keys.count(k) == 0)
-      fail(file, kv.first, where + "." + k, "one of the known keys (unknown key)");
-  }
-}
-
-std::string text(const std::filesystem::path& file, const YAML::Node& n, const std::string& field) {
-  if (!n || !n.IsScalar() || n.as<std::string>().empty())
-    fail(file, n, field, "a non-empty string");
-  return n.as<std::string>();
-}
-
-double number(const std::filesystem::path& file, const YAML::Node& n, const std::string& field) {
-  try {
-    if (n && n.IsScalar()) return n.as<double>();
-  } catch (const YAML::Exception&) {
-  }
-  fail(file, n, field, "a number");
-}
-
-}  // namespace
+using yaml::fail;
+using yaml::number;
+using yaml::onlyKeys;
+using yaml::text;
 
 KnowledgeBase KnowledgeBase::load(const std::filesystem::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw Error(file.string() + ": cannot read the knowledge file");
-  } catch (const YAML::ParserException& e) {
-    throw Error(file.string() + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
-  }
+  const YAML::Node root = yaml::load(file, "knowledge file");
   KnowledgeBase kb;
   if (root.IsNull()) return kb;
   if (!root.IsMap()) fail(file, root, "(top level)", "a mapping with sounds, shapes and objects");

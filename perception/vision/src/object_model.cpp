@@ -1,43 +1,19 @@
 #include "avsa/vision/object_model.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <numeric>
 #include <set>
 
 #include "avsa/robot/atomic_file.hpp"
 #include "avsa/robot/error.hpp"
+#include "avsa/robot/yaml_fields.hpp"
 
 namespace avsa::vision {
-namespace {
-
-[[noreturn]] void fail(const std::filesystem::path& file, const YAML::Node& node,
-                       const std::string& field, const std::string& expected) {
-  const auto m = node.Mark();
-  throw Error(file.string() + (m.line >= 0 ? ":" + std::to_string(m.line + 1) : "") + ": " + field +
-              ": expected " + expected);
-}
-
-double number(const std::filesystem::path& file, const YAML::Node& n, const std::string& field) {
-  try {
-    if (n && n.IsScalar()) return n.as<double>();
-  } catch (const YAML::Exception&) {
-  }
-  fail(file, n, field, "a number");
-}
-
-}  // namespace
+using yaml::fail;
+using yaml::number;
 
 ObjectModel loadObjectModel(const std::filesystem::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw Error(file.string() + ": cannot read the model file");
-  } catch (const YAML::ParserException& e) {
-    throw Error(file.string() + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
-  }
+  const YAML::Node root = yaml::load(file, "model file");
   if (!root.IsMap()) fail(file, root, "(top level)", "a mapping with name, vertices, edges");
   const std::set<std::string> keys = {"name", "vertices", "edges", "tolerances"};
   for (const auto& kv : root) {
