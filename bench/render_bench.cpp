@@ -39,6 +39,20 @@ void BM_SimRendererStereo(benchmark::State& state) {
   state.SetLabel(shadows ? "shadows" : "no shadows");
 }
 
+/// The cost of RenderQuality::best(): 4096 shadow map and 4x multisampling.
+void BM_SimRendererStereoBest(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0));
+  const int h = static_cast<int>(state.range(1));
+  avsa::sim::World world(kScene);
+  avsa::sim::Renderer renderer(world, avsa::sim::RenderQuality::best());
+  for (auto _ : state) {
+    auto frame = renderer.renderStereo(world, w, h);
+    benchmark::DoNotOptimize(frame.left.rgb.data);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel("shadows + 4x MSAA");
+}
+
 /// The baseline: what any MuJoCo program must do to get two RGB images off-screen.
 void BM_BareMujocoStereo(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0));
@@ -101,6 +115,13 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_BareMujocoStereo)->Apply(sizes);
 BENCHMARK(BM_SimRendererStereo)->Apply(sizes);
+BENCHMARK(BM_SimRendererStereoBest)
+    ->Args({320, 240})
+    ->Args({640, 480})
+    ->ArgNames({"w", "h"})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0)
+    ->UseRealTime();
 
 }  // namespace
 
