@@ -291,7 +291,7 @@ Decision SelectiveAttention::process(robot::Timestamp t,
   std::vector<Recognised> ro;
   for (const auto& v : vision) {
     if (unchanged(v)) continue;
-    if (const auto name = recogniseVisual(v)) ro.push_back({*name, true, &v, nullptr});
+    if (const auto name = recogniseVisual(v)) ro.push_back({*name, &v, nullptr});
   }
   for (const auto& a : audio) {
     if (!a.onset) {
@@ -318,7 +318,7 @@ Decision SelectiveAttention::process(robot::Timestamp t,
         angleDiff(same->v->direction.h_deg, a.azimuth_deg) <= params_.fuse_angle_deg) {
       same->a = &a;
     } else {
-      ro.push_back({*name, false, nullptr, &a});
+      ro.push_back({*name, nullptr, &a});
     }
   }
   for (const auto& r : ro) d.changed_keys.push_back(apply(t, r));

@@ -43,7 +43,9 @@ std::vector<float> loadWav(const SoundSource& src, const WavSignal& wav) {
   double energy = 0.0;
   for (std::size_t i = 0; i < mono.size(); ++i) {
     double sum = 0.0;
-    for (int c = 0; c < data.channels; ++c) sum += data.interleaved[i * static_cast<std::size_t>(data.channels) + static_cast<std::size_t>(c)];
+    for (int c = 0; c < data.channels; ++c)
+      sum += data.interleaved[i * static_cast<std::size_t>(data.channels) +
+                              static_cast<std::size_t>(c)];
     mono[i] = static_cast<float>(sum / data.channels);
     energy += static_cast<double>(mono[i]) * mono[i];
   }

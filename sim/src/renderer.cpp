@@ -91,6 +91,10 @@ struct Renderer::Impl {
     if (&world.model() != model) {
       throw Error("renderer: made for another World's model");
     }
+    checkSize(world, width, height);
+  }
+
+  void checkSize(const World& world, int width, int height) const {
     if (width < 1 || height < 1 || width > context.offWidth || height > context.offHeight) {
       throw Error("renderer: image size " + std::to_string(width) + "x" + std::to_string(height) +
                   " is outside 1x1.." + std::to_string(context.offWidth) + "x" +
@@ -118,6 +122,9 @@ Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
 int Renderer::maxWidth() const {
   return impl_->context.offWidth;
+}
+void Renderer::checkSize(const World& world, int width, int height) const {
+  impl_->checkSize(world, width, height);
 }
 int Renderer::maxHeight() const {
   return impl_->context.offHeight;

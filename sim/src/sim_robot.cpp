@@ -12,12 +12,8 @@ SimRobot::SimRobot(const std::filesystem::path& model_file, const SimRobotConfig
       renderer_(world_, config.quality),
       acoustics_(world_, config.acoustics, config.sounds) {
   acoustics_.capture(world_);
-  if (config.image_width > renderer_.maxWidth() || config.image_height > renderer_.maxHeight() ||
-      config.image_width < 1 || config.image_height < 1) {
-    throw Error(model_file.string() + ": camera resolution " + std::to_string(config.image_width) +
-                "x" + std::to_string(config.image_height) + " is outside 1x1.." +
-                std::to_string(renderer_.maxWidth()) + "x" + std::to_string(renderer_.maxHeight()));
-  }
+  renderer_.checkSize(world_, config.image_width,
+                      config.image_height);  // fail early, not at the first frame
 }
 
 void SimRobot::advance(double seconds) {
@@ -32,9 +28,10 @@ void SimRobot::advance(double seconds) {
 }
 
 robot::AudioBlock SimRobot::readAudio() {
-  const auto now = static_cast<std::int64_t>(
-      std::floor(world_.time() * robot::AudioBlock::kSampleRate + 1e-6));
-  return acoustics_.render(static_cast<std::size_t>(std::max<std::int64_t>(0, now - acoustics_.nextSample())));
+  const auto now =
+      static_cast<std::int64_t>(std::floor(world_.time() * robot::AudioBlock::kSampleRate + 1e-6));
+  return acoustics_.render(
+      static_cast<std::size_t>(std::max<std::int64_t>(0, now - acoustics_.nextSample())));
 }
 
 robot::StereoFrame SimRobot::captureStereo() {

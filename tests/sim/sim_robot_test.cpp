@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "avsa/robot/error.hpp"
+
 namespace avsa::sim {
 namespace {
 
@@ -70,6 +72,18 @@ TEST(SimRobot, CamerasAudioAndMotorsRunInLockstepOnSimulatedTime) {
   io.advance(1.0);
   EXPECT_FALSE(io.jointState().anyMoving());
   EXPECT_NEAR(io.jointState()[robot::Joint::kBodyYaw], robot::degToRad(20.0), 1e-3);
+}
+
+TEST(SimRobot, AnImpossibleCameraResolutionFailsAtConstruction) {
+  SimRobotConfig cfg;
+  cfg.image_width = 4000;
+  cfg.image_height = 3000;
+  try {
+    SimRobot robot(kScene, cfg);
+    FAIL() << "expected avsa::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("1280x960"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

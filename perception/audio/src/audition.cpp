@@ -625,7 +625,6 @@ struct Audition::Impl {
     }
     for (std::size_t c = 0; c < 4; ++c)
       buffer[c].insert(buffer[c].end(), block.channels[c].begin(), block.channels[c].end());
-    motor_recent = motors;
     std::vector<AnalysisFrame> frames;
     const auto n = static_cast<std::int64_t>(params.fft_size);
     while (next_frame + n <= buffer_start + static_cast<std::int64_t>(buffer[0].size())) {
@@ -665,7 +664,6 @@ struct Audition::Impl {
   std::array<std::vector<float>, 4> buffer;
   std::int64_t buffer_start = 0;
   std::int64_t next_frame = 0;
-  bool motor_recent = false;
   double nc_before = 0.0;
   double nc_after = 0.0;
   std::vector<TrackState> open;

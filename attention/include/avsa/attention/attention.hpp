@@ -218,7 +218,6 @@ class SelectiveAttention {
  private:
   struct Recognised {
     std::string name;
-    bool visual = false;
     const VisualObservation* v = nullptr;
     const AuditoryObservation* a = nullptr;
   };

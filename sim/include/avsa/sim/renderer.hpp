@@ -43,6 +43,8 @@ class Renderer {
   robot::StereoFrame renderStereo(const World& world, int width, int height,
                                   std::uint64_t sequence = 0);
 
+  /// Throws avsa::Error if width x height does not fit the off-screen buffer.
+  void checkSize(const World& world, int width, int height) const;
   [[nodiscard]] int maxWidth() const;
   [[nodiscard]] int maxHeight() const;
   [[nodiscard]] const RenderQuality& quality() const;
