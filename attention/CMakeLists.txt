@@ -2,6 +2,7 @@ add_library(avsa_attention
   src/gaze.cpp
   src/knowledge.cpp
   src/attention.cpp
+  src/loop.cpp
 )
 add_library(avsa::attention ALIAS avsa_attention)
 target_include_directories(avsa_attention PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,6 +4,7 @@ add_library(avsa_sim
   src/sim_robot.cpp
   src/acoustics.cpp
   src/head_filters.cpp
+  src/scenario.cpp
 )
 add_library(avsa::sim ALIAS avsa_sim)
 target_include_directories(avsa_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -7,12 +7,14 @@ add_library(avsa_tools
   src/audio_sim_command.cpp
   src/vision_command.cpp
   src/audio_command.cpp
+  src/run_command.cpp
+  src/run_report.cpp
 )
 target_include_directories(avsa_tools
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(avsa_tools
-  PUBLIC avsa_audio avsa_vision avsa_sim avsa_robot CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgcodecs
-         opencv_imgproc spdlog::spdlog
+  PUBLIC avsa_attention avsa_audio avsa_vision avsa_sim avsa_robot CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgcodecs
+         opencv_imgproc opencv_videoio spdlog::spdlog
   PRIVATE avsa_warnings)
 
 add_executable(avsa src/main.cpp)

@@ -174,9 +174,9 @@ SelectiveAttention::SelectiveAttention(KnowledgeBase kb, Teacher& teacher,
 double SelectiveAttention::attentionValue(const MapObject& o, robot::Timestamp t) const {
   // The evaluation function: salience of the last update, fading with the time since it, and
   // habituation with the time the object has been the centre of attention.
-  double a = o.salience * std::exp(-(t - o.t_updated) / params_.salience_decay_s);
-  if (o.centre_since >= 0.0) a *= std::exp(-(t - o.centre_since) / params_.habituation_s);
-  return a;
+  const double centre = o.habituation_s + (o.centre_since >= 0.0 ? t - o.centre_since : 0.0);
+  return o.salience * std::exp(-(t - o.t_updated) / params_.salience_decay_s) *
+         std::exp(-centre / params_.habituation_s);
 }
 
 bool SelectiveAttention::unchanged(const VisualObservation& o) const {
@@ -255,8 +255,9 @@ int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r) {
     const VisualObservation& v = *r.v;
     if (v.center_world) {
       const bool moved =
-          o.localised_by_vision && (*v.center_world - o.center_world).norm() > params_.moved_m;
+          o.localised_by_vision && (*v.center_world - o.anchor_world).norm() > params_.moved_m;
       draws = draws || moved;
+      if (moved || !o.localised_by_vision) o.anchor_world = *v.center_world;
       o.center_world = *v.center_world;
       o.localised_by_vision = true;
     }
@@ -272,6 +273,8 @@ int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r) {
   if (!is_new && draws) {  // Fig. 10, line 6: UpdateMap with medium attention
     o.salience = params_.medium;
     o.t_updated = t;
+    o.habituation_s = 0.0;  // a new stimulus: dishabituation
+    if (o.centre_since >= 0.0) o.centre_since = t;
   }
   return o.key;
 }
@@ -326,6 +329,8 @@ Decision SelectiveAttention::process(robot::Timestamp t,
   const MapObject* best = nullptr;
   double best_a = params_.weak * std::exp(-t / params_.salience_decay_s);
   nlohmann::json values = nlohmann::json::object();
+  const MapObject* current = map_.focus_key ? map_.byKey(*map_.focus_key) : nullptr;
+  const double current_a = current != nullptr ? attentionValue(*current, t) : 0.0;
   for (const auto& o : map_.objects) {
     const double a = attentionValue(o, t);
     values[o.name] = a;
@@ -334,6 +339,10 @@ Decision SelectiveAttention::process(robot::Timestamp t,
       best = &o;
     }
   }
+  if (current != nullptr && best != nullptr && best != current &&
+      best_a < current_a + params_.switch_margin) {
+    best = current;  // hysteresis
+  }
   if (best != nullptr) {
     const int key = best->key;
     for (auto& o : map_.objects) {
@@ -341,7 +350,8 @@ Decision SelectiveAttention::process(robot::Timestamp t,
         if (map_.focus_key != key) o.centre_since = t;
         o.t_last_centre = t;
         map_.focus = {o.azimuth_deg, o.elevation_deg};
-      } else {
+      } else if (o.centre_since >= 0.0) {  // loses the focus: its habituation stays
+        o.habituation_s += t - o.centre_since;
         o.centre_since = -1.0;
       }
     }

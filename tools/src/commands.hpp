@@ -10,5 +10,6 @@ void addAudioSimCommand(CLI::App& app);
 void addVisionCommand(CLI::App& app);
 void addAudioCommand(CLI::App& app);
 void addShapeCommand(CLI::App& app);
+void addRunCommand(CLI::App& app);
 
 }  // namespace avsa::tools

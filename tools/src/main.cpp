@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   avsa::tools::addVisionCommand(app);
   avsa::tools::addAudioCommand(app);
   avsa::tools::addShapeCommand(app);
+  avsa::tools::addRunCommand(app);
   spdlog::set_pattern("%^[%l]%$ %v");
   try {
     app.parse(argc, argv);

@@ -29,25 +29,6 @@ struct VisionOptions {
   bool grey_only = false;
 };
 
-/// The extracted graph over the image (Fig. 6a): contours dark grey, corners white squares with
-/// a black border, edge maxima black squares with a white border.
-cv::Mat drawGraph(const cv::Mat& rgb, const vision::ExtractedGraph& g) {
-  cv::Mat out = rgb.clone();
-  for (const auto& c : g.contours) {
-    for (const auto& p : c.pixels) out.at<cv::Vec3b>(p) = cv::Vec3b(90, 90, 90);
-  }
-  for (const auto& v : g.graph.vertices) {
-    const cv::Point p(static_cast<int>(std::lround(v.position.x)),
-                      static_cast<int>(std::lround(v.position.y)));
-    const bool corner = v.type == 0;
-    cv::rectangle(out, p - cv::Point(3, 3), p + cv::Point(3, 3),
-                  corner ? cv::Scalar(0, 0, 0) : cv::Scalar(255, 255, 255), cv::FILLED);
-    cv::rectangle(out, p - cv::Point(2, 2), p + cv::Point(2, 2),
-                  corner ? cv::Scalar(255, 255, 255) : cv::Scalar(0, 0, 0), cv::FILLED);
-  }
-  return out;
-}
-
 /// A float map as an 8-bit PNG: 0 black, `full` white (the paper's Fig. 3 style, inverted so
 /// that strong responses are dark, as printed).
 cv::Mat toGrey(const cv::Mat& map, double full) {
@@ -102,6 +83,11 @@ void run(const VisionOptions& o) {
     const auto& b = graph.graph.vertices[static_cast<std::size_t>(c.b)].position;
     std::printf("  %2d %2d (%4.0f, %4.0f) (%4.0f, %4.0f) %4.0f %7.2f\n", c.a, c.b, a.x, a.y, b.x,
                 b.y, c.length, c.mean_c);
+  }
+  for (const auto& poly : vision::cornerPolygons(graph.graph)) {
+    std::printf("polygon of %zu corners:", poly.size());
+    for (const auto& p : poly) std::printf(" (%.1f, %.1f)", p.x, p.y);
+    std::printf("\n");
   }
   nlohmann::json matches = nlohmann::json::array();
   if (!o.models.empty()) {

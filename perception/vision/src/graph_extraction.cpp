@@ -396,4 +396,107 @@ ExtractedGraph extractGraph(const CellModelResult& cells, const CellModelParamet
   return Extractor(cells, cell_params, params).run();
 }
 
+std::vector<std::vector<cv::Point2d>> cornerPolygons(const AttributedGraph& graph) {
+  const auto n = graph.vertices.size();
+  std::vector<std::vector<int>> adj(n);
+  for (const auto& e : graph.edges) {
+    if (e.a == e.b) continue;
+    adj[static_cast<std::size_t>(e.a)].push_back(e.b);
+    adj[static_cast<std::size_t>(e.b)].push_back(e.a);
+  }
+  const auto is_corner = [&](int v) { return graph.vertices[static_cast<std::size_t>(v)].type == 0; };
+  // Corner graph: from each corner through non-corner vertices to the corners they reach.
+  std::vector<std::set<int>> cadj(n);
+  for (int c = 0; c < static_cast<int>(n); ++c) {
+    if (!is_corner(c)) continue;
+    for (int first : adj[static_cast<std::size_t>(c)]) {
+      std::vector<int> stack = {first};
+      std::set<int> seen = {c};
+      while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        if (!seen.insert(v).second) continue;
+        if (is_corner(v)) {
+          cadj[static_cast<std::size_t>(c)].insert(v);
+          cadj[static_cast<std::size_t>(v)].insert(c);
+          continue;
+        }
+        for (int w : adj[static_cast<std::size_t>(v)]) stack.push_back(w);
+      }
+    }
+  }
+  // 2-core: peel corners with fewer than two neighbours.
+  std::vector<bool> alive(n, false);
+  for (int c = 0; c < static_cast<int>(n); ++c) alive[static_cast<std::size_t>(c)] = is_corner(c);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t c = 0; c < n; ++c) {
+      if (!alive[c]) continue;
+      int deg = 0;
+      for (int w : cadj[c]) deg += alive[static_cast<std::size_t>(w)] ? 1 : 0;
+      if (deg < 2) {
+        alive[c] = false;
+        changed = true;
+      }
+    }
+  }
+  std::vector<std::vector<cv::Point2d>> out;
+  std::vector<bool> done(n, false);
+  for (std::size_t s = 0; s < n; ++s) {
+    if (!alive[s] || done[s]) continue;
+    std::vector<int> part;
+    std::vector<int> stack = {static_cast<int>(s)};
+    done[s] = true;
+    bool simple = true;
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      part.push_back(v);
+      int deg = 0;
+      for (int w : cadj[static_cast<std::size_t>(v)]) {
+        if (!alive[static_cast<std::size_t>(w)]) continue;
+        ++deg;
+        if (!done[static_cast<std::size_t>(w)]) {
+          done[static_cast<std::size_t>(w)] = true;
+          stack.push_back(w);
+        }
+      }
+      simple = simple && deg == 2;
+    }
+    if (part.size() < 3) continue;
+    std::vector<int> order;
+    if (simple) {  // walk the cycle
+      int prev = -1;
+      int v = part.front();
+      do {
+        order.push_back(v);
+        int next = -1;
+        for (int w : cadj[static_cast<std::size_t>(v)]) {
+          if (alive[static_cast<std::size_t>(w)] && w != prev) {
+            next = w;
+            break;
+          }
+        }
+        prev = v;
+        v = next;
+      } while (v != part.front() && v >= 0 && order.size() <= part.size());
+    }
+    if (order.size() != part.size()) {  // not a simple cycle: around the centroid
+      order = part;
+      cv::Point2d m(0, 0);
+      for (int v : part) m += graph.vertices[static_cast<std::size_t>(v)].position;
+      m *= 1.0 / static_cast<double>(part.size());
+      std::sort(order.begin(), order.end(), [&](int a, int b) {
+        const auto& pa = graph.vertices[static_cast<std::size_t>(a)].position;
+        const auto& pb = graph.vertices[static_cast<std::size_t>(b)].position;
+        return std::atan2(pa.y - m.y, pa.x - m.x) < std::atan2(pb.y - m.y, pb.x - m.x);
+      });
+    }
+    std::vector<cv::Point2d> poly;
+    for (int v : order) poly.push_back(graph.vertices[static_cast<std::size_t>(v)].position);
+    out.push_back(std::move(poly));
+  }
+  return out;
+}
+
 }  // namespace avsa::vision

@@ -147,6 +147,7 @@ struct MapObject {
   std::string name;
   int key = 0;
   Eigen::Vector3d center_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d anchor_world = Eigen::Vector3d::Zero();  ///< centre when it last moved
   bool localised_by_vision = false;
   double azimuth_deg = 0.0;  ///< report-frame direction of the centre (or of the sound)
   double elevation_deg = 0.0;
@@ -155,6 +156,9 @@ struct MapObject {
   robot::Timestamp t_updated = 0.0;       ///< last update (salience reference)
   double salience = 0.0;                  ///< strong / medium at the last update
   robot::Timestamp centre_since = -1.0;   ///< centre of attention continuously since
+  /// Time as the centre accumulated before centre_since since the last update that drew
+  /// attention: habituation is kept when the focus moves away and reset by a new stimulus.
+  double habituation_s = 0.0;
   struct Vision {
     robot::Timestamp t = 0.0;
     robot::AttentionAngles local;
@@ -186,7 +190,12 @@ struct AttentionParameters {
   double habituation_s = 10.0;     ///< tau_h: attention fades while an object stays the centre
   double fuse_angle_deg = 15.0;    ///< audio and vision of one object agree within this
   double unchanged_px = 2.0;       ///< inhibition: corners within this of the map's are no change
-  double moved_m = 0.03;           ///< a centre moving more than this is a moving object
+  /// A centre this far from where the object was when it last drew attention (or was first
+  /// localised) is a moving object; above the stereo noise of a few centimetres at 2 m.
+  double moved_m = 0.08;
+  /// The focus moves to another object only when its attention exceeds the focused object's
+  /// by this much (hysteresis: two fading objects of equal value do not alternate).
+  double switch_margin = 0.02;
 };
 
 /// The outcome of one processing round.

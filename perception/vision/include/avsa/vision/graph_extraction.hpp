@@ -40,4 +40,12 @@ struct ExtractedGraph {
 ExtractedGraph extractGraph(const CellModelResult& cells, const CellModelParameters& cell_params,
                             const GraphExtractionParameters& params = {});
 
+/// The closed corner polygons of a graph (the visual clusters that attention evaluates): two
+/// corners are adjacent when a chain of contours joins them through vertices that are not
+/// corners (edge maxima and connection points, which split one side into pieces); of that
+/// corner graph the parts where every corner has at least two neighbours (its 2-core), one
+/// polygon per connected part of three or more corners. Corners are in order along the cycle
+/// (or around their centroid where the part is not a simple cycle).
+std::vector<std::vector<cv::Point2d>> cornerPolygons(const AttributedGraph& graph);
+
 }  // namespace avsa::vision

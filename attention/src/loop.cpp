@@ -1,0 +1,221 @@
+#include "avsa/attention/loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace avsa::attention {
+namespace {
+
+using robot::Joint;
+
+/// Adds the wall time of its scope to a counter.
+class StageTimer {
+ public:
+  explicit StageTimer(double& sink) : sink_(sink), start_(std::chrono::steady_clock::now()) {}
+  ~StageTimer() {
+    sink_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  double& sink_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+cv::Rect cropBox(const std::vector<cv::Point2d>& pts, const cv::Size& size) {
+  double x0 = 1e300;
+  double y0 = 1e300;
+  double x1 = -1e300;
+  double y1 = -1e300;
+  for (const auto& p : pts) {
+    x0 = std::min(x0, p.x);
+    y0 = std::min(y0, p.y);
+    x1 = std::max(x1, p.x);
+    y1 = std::max(y1, p.y);
+  }
+  const double m = 0.25 * std::max(x1 - x0, y1 - y0) + 4.0;  // some background around it
+  const cv::Rect r(cv::Point(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m))),
+                   cv::Point(static_cast<int>(std::ceil(x1 + m)), static_cast<int>(std::ceil(y1 + m))));
+  return r & cv::Rect(cv::Point(0, 0), size);
+}
+
+}  // namespace
+
+StereoClusterPerception::StereoClusterPerception(vision::CellModelParameters cells,
+                                                 vision::GraphExtractionParameters graph)
+    : cells_(cells), graph_(graph), border_px_(2.0 * cells.sigma(cells.scales - 1)) {}
+
+StereoPerception StereoClusterPerception::perceive(const robot::StereoFrame& f,
+                                                   const robot::ReportFrame& report) {
+  StereoPerception out;
+  const auto& cp = cells_.parameters();
+  out.left_graph = vision::extractGraph(cells_.process(f.left.rgb), cp, graph_);
+  out.right_graph = vision::extractGraph(cells_.process(f.right.rgb), cp, graph_);
+  // A cluster cut by the image border has false corners there: only whole ones count.
+  const auto whole = [&](const cv::Mat& img, std::vector<std::vector<cv::Point2d>> polys) {
+    const double m = border_px_;
+    std::erase_if(polys, [&](const std::vector<cv::Point2d>& poly) {
+      return std::any_of(poly.begin(), poly.end(), [&](const cv::Point2d& p) {
+        return p.x < m || p.y < m || p.x > img.cols - 1 - m || p.y > img.rows - 1 - m;
+      });
+    });
+    return polys;
+  };
+  out.left_polygons = whole(f.left.rgb, vision::cornerPolygons(out.left_graph.graph));
+  out.right_polygons = whole(f.right.rgb, vision::cornerPolygons(out.right_graph.graph));
+  // Stereo pairs clusters of one corner count ("model" polygon<n>) by graph matching.
+  const auto asObjects = [](const std::vector<std::vector<cv::Point2d>>& polys) {
+    std::vector<vision::RecognisedObject> objs;
+    for (const auto& p : polys) {
+      vision::RecognisedObject o;
+      o.model = "polygon" + std::to_string(p.size());
+      o.corners = p;
+      objs.push_back(o);
+    }
+    return objs;
+  };
+  out.stereo =
+      vision::matchStereo(asObjects(out.left_polygons), asObjects(out.right_polygons), f.left, f.right);
+  const Eigen::Matrix3d report_from_world = robot::ReportFrame::worldFromReportRotation().transpose();
+  for (const auto& s : out.stereo) {
+    VisualObservation o;
+    o.t = f.t;
+    o.corners_left = s.left;
+    o.corners_right = s.right;
+    if (s.has_depth) {
+      o.center_world = s.centre_world;
+      o.direction = robot::attentionAngles(report.fromWorld(s.centre_world));
+    } else {  // the direction of the ray through the cluster's centroid
+      cv::Point2d c(0, 0);
+      for (const auto& p : s.left) c += p;
+      c *= 1.0 / static_cast<double>(s.left.size());
+      const Eigen::Vector3d ray = f.left.world_from_camera.linear() *
+                                  f.left.intrinsics.backproject({c.x, c.y});
+      o.direction = robot::attentionAngles(report_from_world * ray);
+    }
+    o.crop = f.left.rgb(cropBox(s.left, f.left.rgb.size())).clone();
+    out.observations.push_back(std::move(o));
+  }
+  return out;
+}
+
+AttentionLoop::AttentionLoop(robot::RobotIO& robot, SelectiveAttention& attention,
+                             GazeController gaze, LoopParameters params, LoopObserver* observer)
+    : robot_(robot),
+      attention_(attention),
+      gaze_(gaze),
+      p_(params),
+      observer_(observer),
+      audition_(params.audition),
+      detector_(params.vision_events) {
+  next_frame_t_ = robot_.now();
+}
+
+double AttentionLoop::headYawDeg() const {
+  const auto q = robot_.jointState();
+  return robot::radToDeg(q[Joint::kBodyYaw] + q[Joint::kNeckPan]);
+}
+
+std::vector<AuditoryObservation> AttentionLoop::audioObservations(
+    const std::vector<audio::AudioEvent>& events) {
+  std::vector<AuditoryObservation> out;
+  const double yaw = headYawDeg();
+  for (const auto& e : events) {
+    const auto& tracks = audition_.tracks();
+    const auto it = std::find_if(tracks.begin(), tracks.end(),
+                                 [&](const audio::PitchTrack& k) { return k.id == e.track; });
+    if (it == tracks.end()) continue;
+    out.push_back(fromAudioEvent(e, *it, yaw));
+    ++audio_events_;
+    if (observer_ != nullptr) observer_->onAudioEvent(e, out.back());
+  }
+  return out;
+}
+
+void AttentionLoop::tick() {
+  {
+    StageTimer timer(timings_.physics_s);
+    robot_.advance(p_.audio_block_s);
+  }
+  const double t = robot_.now();
+  std::vector<AuditoryObservation> heard;
+  if (p_.audio) {
+    robot::AudioBlock block;
+    {
+      StageTimer timer(timings_.acoustics_s);
+      block = robot_.readAudio();
+    }
+    StageTimer timer(timings_.audition_s);
+    const bool moving = robot_.jointState().anyMoving();
+    const auto frames = audition_.feed(block, moving);
+    if (observer_ != nullptr && !frames.empty()) observer_->onAudioFrames(frames, headYawDeg());
+    heard = audioObservations(audition_.takeEvents());
+  }
+  std::vector<VisualObservation> seen;
+  std::optional<std::string> vision_event;
+  if (t + 1e-9 >= next_frame_t_) {
+    next_frame_t_ += p_.frame_period_s;
+    robot::StereoFrame frame;
+    {
+      StageTimer timer(timings_.rendering_s);
+      frame = robot_.captureStereo();
+    }
+    std::optional<StereoPerception> perception;
+    if (p_.vision) {
+      StageTimer timer(timings_.vision_s);
+      vision_event = detector_.update(frame.left.rgb, robot_.jointState().anyMoving());
+      if (vision_event) {
+        ++vision_events_;
+        perception = vision_.perceive(frame, p_.report_frame);
+        seen = perception->observations;
+      }
+    }
+    if (observer_ != nullptr)
+      observer_->onFrame(frame, vision_event, perception ? &*perception : nullptr);
+  }
+  if (vision_event || !heard.empty()) {
+    round(t, std::move(seen), std::move(heard),
+          vision_event ? "vision: " + *vision_event : std::string("audio"));
+  } else if (t - last_round_t_ >= p_.update_period_s - 1e-9) {
+    round(t, {}, {}, "update");
+  }
+}
+
+void AttentionLoop::finish() {
+  if (!p_.audio) return;
+  audition_.finish();
+  auto heard = audioObservations(audition_.takeEvents());
+  if (!heard.empty()) round(robot_.now(), {}, std::move(heard), "audio");
+}
+
+void AttentionLoop::round(double t, std::vector<VisualObservation> vision,
+                          std::vector<AuditoryObservation> audio, const std::string& trigger) {
+  last_round_t_ = t;
+  StageTimer timer(timings_.attention_s);
+  const Decision d = attention_.process(t, vision, audio, trigger);
+  if (observer_ != nullptr) observer_->onDecision(d, attention_.map());
+  gazeAtFocus(t);
+}
+
+void AttentionLoop::gazeAtFocus(double t) {
+  const auto& map = attention_.map();
+  if (!map.focus_key) return;
+  const MapObject* o = map.byKey(*map.focus_key);
+  Eigen::Vector3d target;
+  if (o->localised_by_vision) {
+    target = o->center_world;
+  } else {  // heard only: its azimuth at the elevation the robot looks at now
+    const auto dir = robot::directionFromAngles({o->azimuth_deg, gaze_elevation_deg_});
+    target = p_.report_frame.toWorld(p_.audio_gaze_distance_m * dir);
+  }
+  if (gaze_target_ && (target - *gaze_target_).norm() <= p_.regaze_m) return;
+  gaze_target_ = target;
+  gaze_elevation_deg_ = robot::attentionAngles(p_.report_frame.fromWorld(target)).v_deg;
+  const auto cmd = gaze_.lookAt(target, robot_.jointState());
+  robot_.command(cmd);
+  if (observer_ != nullptr) observer_->onGaze(t, target, cmd);
+}
+
+}  // namespace avsa::attention

@@ -1,0 +1,110 @@
+#pragma once
+// Scenario files (docs/scenario-format.md): the scene, its objects and sounds, the sensors, the
+// knowledge and the teacher's answers, a timeline of actions and the expectations that
+// `avsa run` checks; and the player that performs the timeline on a SimRobot in lockstep.
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "avsa/sim/sim_robot.hpp"
+
+namespace avsa::sim {
+
+/// An object of the scene: a mocap body of the model, its start position and its sound.
+struct ScenarioObject {
+  std::string name;
+  std::string body;
+  Eigen::Vector3d position_cm = Eigen::Vector3d::Zero();  ///< report frame (x right, y up, z fwd)
+  std::optional<SoundSource> sound;                       ///< silent until a `play` action
+};
+
+/// A teacher's answer given in advance: for a sound by its pitch, for a shape by corner count.
+struct TeacherAnswer {
+  enum class Kind { kSound, kShape };
+  Kind kind = Kind::kSound;
+  double f0_hz = 0.0;
+  int corners = 0;
+  std::string name;
+};
+
+struct ScenarioAction {
+  enum class Kind { kKey, kWait, kWaitSettled, kMove, kPlay, kStop };
+  Kind kind = Kind::kWait;
+  int line = 0;          ///< line in the scenario file (for messages)
+  std::string key;       ///< kKey: the key timestamp's label ("0" .. "6")
+  std::string object;    ///< kMove, kPlay, kStop
+  double seconds = 0.0;  ///< kWait: duration; kWaitSettled: timeout; kPlay: 0 = until stopped
+  double min_still_s = 0.5;  ///< kWaitSettled: the robot must stay still this long
+  Eigen::Vector3d target_cm = Eigen::Vector3d::Zero();  ///< kMove: report frame
+  bool relative = false;                               ///< kMove: `by_cm` instead of `to_cm`
+  double speed_cm_s = 20.0;                            ///< kMove
+};
+
+struct ScenarioExpectations {
+  std::vector<std::string> focus_sequence;   ///< focus at each key, in order
+  std::optional<double> audio_error_deg;     ///< every audio event's direction error at most
+  std::optional<double> vision_error_cm;     ///< every vision object centre's error at most
+};
+
+struct Scenario {
+  std::filesystem::path file;
+  std::string name;
+  std::filesystem::path model;      ///< MJCF scene, resolved against the scenario's folder
+  std::filesystem::path knowledge;  ///< knowledge base (YAML); empty: start with none
+  std::uint64_t seed = 1;
+  SimRobotConfig robot;  ///< sensors (image size, render quality) and acoustics
+  double frame_rate_hz = 10.0;
+  double audio_block_s = 0.01;
+  std::vector<ScenarioObject> objects;
+  std::vector<TeacherAnswer> teacher;
+  std::vector<ScenarioAction> timeline;
+  ScenarioExpectations expect;
+
+  /// Reads and checks a scenario file. Throws avsa::Error naming the file, the line and the
+  /// field for unknown keys, wrong types, out-of-range values and references to missing
+  /// objects; the model itself is checked when it is loaded.
+  static Scenario load(const std::filesystem::path& file);
+  [[nodiscard]] const ScenarioObject* object(const std::string& name) const;
+};
+
+/// Performs a scenario's timeline on a SimRobot: call update() at every tick of the loop (after
+/// the robot advanced); actions run in order, `wait` and `wait_settled` hold the timeline,
+/// moves run at their speed until they arrive.
+class ScenarioPlayer {
+ public:
+  /// Places the objects at their start positions and registers their sounds (silent).
+  ScenarioPlayer(const Scenario& scenario, SimRobot& robot);
+
+  /// Performs the actions due at the robot's current time.
+  void update();
+  [[nodiscard]] bool finished() const { return next_ >= scenario_.timeline.size(); }
+  /// The key timestamps reached so far: label and simulated time.
+  [[nodiscard]] const std::vector<std::pair<std::string, double>>& keys() const { return keys_; }
+  /// A key was reached in the last update().
+  [[nodiscard]] std::optional<std::string> takeKey();
+  /// Ground truth: an object's centre in the world frame now.
+  [[nodiscard]] Eigen::Vector3d objectWorld(const std::string& name) const;
+  /// Whether an object's sound plays now.
+  [[nodiscard]] bool playing(const std::string& name) const;
+  /// Sound sources for SimRobotConfig (one per object with a sound, silent until played).
+  static std::vector<SoundSource> sounds(const Scenario& scenario);
+
+ private:
+  bool step(const ScenarioAction& a, double t);  ///< true when the action is done
+
+  const Scenario& scenario_;
+  SimRobot& robot_;
+  std::size_t next_ = 0;
+  double action_start_ = -1.0;
+  double still_since_ = -1.0;
+  Eigen::Vector3d move_from_ = Eigen::Vector3d::Zero();
+  std::map<std::string, bool> playing_;
+  std::vector<std::pair<std::string, double>> keys_;
+  std::optional<std::string> new_key_;
+};
+
+}  // namespace avsa::sim

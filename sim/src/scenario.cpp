@@ -1,0 +1,398 @@
+#include "avsa/sim/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "avsa/robot/error.hpp"
+#include "avsa/robot/yaml_fields.hpp"
+
+namespace avsa::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Reader {
+  fs::path file;
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& field,
+                         const std::string& expected) const {
+    yaml::fail(file, n, field, expected);
+  }
+  double number(const YAML::Node& n, const std::string& field) const {
+    return yaml::number(file, n, field);
+  }
+  double positive(const YAML::Node& n, const std::string& field) const {
+    const double v = number(n, field);
+    if (!(v > 0.0)) fail(n, field, "a positive number");
+    return v;
+  }
+  std::string text(const YAML::Node& n, const std::string& field) const {
+    return yaml::text(file, n, field);
+  }
+  void keys(const YAML::Node& n, const std::string& where, const std::set<std::string>& k) const {
+    if (!n.IsMap()) fail(n, where, "a mapping");
+    yaml::onlyKeys(file, n, where, k);
+  }
+  Eigen::Vector3d vec3(const YAML::Node& n, const std::string& field) const {
+    if (!n || !n.IsSequence() || n.size() != 3) fail(n, field, "a list of three numbers [x, y, z]");
+    return {number(n[0], field + "[0]"), number(n[1], field + "[1]"), number(n[2], field + "[2]")};
+  }
+  bool boolean(const YAML::Node& n, const std::string& field) const {
+    try {
+      if (n && n.IsScalar()) return n.as<bool>();
+    } catch (const YAML::Exception&) {
+    }
+    fail(n, field, "true or false");
+  }
+};
+
+SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& where,
+                       const std::string& object, const std::string& body) {
+  SoundSource s;
+  s.name = object;
+  s.body = body;
+  s.start_s = 0.0;  // silent until a `play` action switches it on
+  s.stop_s = 0.0;
+  if (n.IsScalar()) {
+    const auto preset = n.as<std::string>();
+    if (preset == "flute") {
+      s.signal = HarmonicTone::flute();
+    } else if (preset == "violin") {
+      s.signal = HarmonicTone::violin();
+    } else {
+      r.fail(n, where, "flute, violin or a mapping {preset|f0_hz|wav|noise, level_db_spl}");
+    }
+    return s;
+  }
+  r.keys(n, where, {"preset", "f0_hz", "harmonics", "vibrato", "wav", "noise", "level_db_spl"});
+  int kinds = 0;
+  if (n["preset"]) {
+    ++kinds;
+    const auto p = r.text(n["preset"], where + ".preset");
+    if (p == "flute") {
+      s.signal = HarmonicTone::flute();
+    } else if (p == "violin") {
+      s.signal = HarmonicTone::violin();
+    } else {
+      r.fail(n["preset"], where + ".preset", "flute or violin");
+    }
+  }
+  if (n["f0_hz"]) {
+    ++kinds;
+    HarmonicTone t;
+    t.f0_hz = r.positive(n["f0_hz"], where + ".f0_hz");
+    if (n["harmonics"]) {
+      if (!n["harmonics"].IsSequence() || n["harmonics"].size() == 0)
+        r.fail(n["harmonics"], where + ".harmonics", "a list of relative amplitudes");
+      t.harmonic_amplitudes.clear();
+      for (std::size_t i = 0; i < n["harmonics"].size(); ++i)
+        t.harmonic_amplitudes.push_back(
+            r.number(n["harmonics"][i], where + ".harmonics[" + std::to_string(i) + "]"));
+    }
+    if (n["vibrato"]) t.vibrato_depth = r.number(n["vibrato"], where + ".vibrato");
+    s.signal = t;
+  }
+  if (n["wav"]) {
+    ++kinds;
+    fs::path p = r.text(n["wav"], where + ".wav");
+    if (p.is_relative()) p = r.file.parent_path() / p;
+    s.signal = WavSignal{p, true};
+  }
+  if (n["noise"]) {
+    ++kinds;
+    const auto c = r.text(n["noise"], where + ".noise");
+    if (c != "white" && c != "pink") r.fail(n["noise"], where + ".noise", "white or pink");
+    s.signal = NoiseSignal{c == "pink" ? NoiseSignal::Color::kPink : NoiseSignal::Color::kWhite};
+  }
+  if (kinds != 1) r.fail(n, where, "exactly one of preset, f0_hz, wav, noise");
+  if (n["level_db_spl"]) s.level_db_spl = r.number(n["level_db_spl"], where + ".level_db_spl");
+  return s;
+}
+
+int parseSize(const Reader& r, const YAML::Node& n, const std::string& field, int* h) {
+  const std::string v = n && n.IsScalar() ? n.as<std::string>() : "";
+  int w = 0;
+  char x = 0;
+  char extra = 0;
+  if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, h, &extra) != 3 || x != 'x' || w < 16 ||
+      *h < 16 || w > 4096 || *h > 4096)
+    r.fail(n, field, "WIDTHxHEIGHT, e.g. 640x480 (16 to 4096 each)");
+  return w;
+}
+
+}  // namespace
+
+Scenario Scenario::load(const fs::path& file) {
+  const Reader r{file};
+  const YAML::Node root = yaml::load(file, "scenario file");
+  r.keys(root, "scenario", {"name", "model", "seed", "sensors", "audio", "knowledge", "teacher",
+                            "objects", "timeline", "expect"});
+  Scenario s;
+  s.file = file;
+  s.name = root["name"] ? r.text(root["name"], "name") : file.stem().string();
+  s.model = r.text(root["model"], "model");
+  if (s.model.is_relative()) s.model = file.parent_path() / s.model;
+  if (!fs::exists(s.model)) r.fail(root["model"], "model", "an existing MJCF file: " + s.model.string());
+  if (root["seed"]) {
+    const double seed = r.number(root["seed"], "seed");
+    if (seed < 0 || seed != std::floor(seed)) r.fail(root["seed"], "seed", "a non-negative integer");
+    s.seed = static_cast<std::uint64_t>(seed);
+  }
+  s.robot.acoustics.seed = s.seed;
+  if (const auto n = root["sensors"]) {
+    r.keys(n, "sensors", {"image", "frame_rate_hz", "quality", "audio_block_s"});
+    if (n["image"]) s.robot.image_width = parseSize(r, n["image"], "sensors.image", &s.robot.image_height);
+    if (n["frame_rate_hz"]) s.frame_rate_hz = r.positive(n["frame_rate_hz"], "sensors.frame_rate_hz");
+    if (s.frame_rate_hz > 60.0) r.fail(n["frame_rate_hz"], "sensors.frame_rate_hz", "at most 60");
+    if (n["audio_block_s"]) {
+      s.audio_block_s = r.positive(n["audio_block_s"], "sensors.audio_block_s");
+      if (s.audio_block_s > 0.1) r.fail(n["audio_block_s"], "sensors.audio_block_s", "at most 0.1 s");
+    }
+    if (n["quality"]) {
+      const auto q = r.text(n["quality"], "sensors.quality");
+      if (q == "best") {
+        s.robot.quality = RenderQuality::best();
+      } else if (q != "fast") {
+        r.fail(n["quality"], "sensors.quality", "fast or best");
+      }
+    }
+  }
+  if (const auto n = root["audio"]) {
+    r.keys(n, "audio", {"self_noise_dbfs", "motor_noise", "head", "room_order", "speed_of_sound"});
+    auto& a = s.robot.acoustics;
+    if (n["self_noise_dbfs"]) a.self_noise_dbfs = r.number(n["self_noise_dbfs"], "audio.self_noise_dbfs");
+    if (n["motor_noise"]) a.motors.enabled = r.boolean(n["motor_noise"], "audio.motor_noise");
+    if (n["head"]) {
+      const auto h = r.text(n["head"], "audio.head");
+      if (h != "sphere" && h != "none") r.fail(n["head"], "audio.head", "sphere or none");
+      a.head = h == "sphere" ? HeadModel::kSphere : HeadModel::kNone;
+    }
+    if (n["room_order"]) {
+      const double o = r.number(n["room_order"], "audio.room_order");
+      if (o < 0 || o > 6 || o != std::floor(o)) r.fail(n["room_order"], "audio.room_order", "an integer 0 to 6");
+      a.room.enabled = o > 0;
+      a.room.max_order = static_cast<int>(o);
+    }
+    if (n["speed_of_sound"]) a.speed_of_sound = r.positive(n["speed_of_sound"], "audio.speed_of_sound");
+  }
+  if (root["knowledge"]) {
+    s.knowledge = r.text(root["knowledge"], "knowledge");
+    if (s.knowledge.is_relative()) s.knowledge = file.parent_path() / s.knowledge;
+    if (!fs::exists(s.knowledge))
+      r.fail(root["knowledge"], "knowledge", "an existing knowledge file: " + s.knowledge.string());
+  }
+  const auto objects = root["objects"];
+  if (!objects || !objects.IsMap() || objects.size() == 0)
+    r.fail(objects ? objects : root, "objects", "a mapping of object names to {body, position_cm, sound}");
+  for (const auto& kv : objects) {
+    ScenarioObject o;
+    o.name = kv.first.as<std::string>();
+    const std::string where = "objects." + o.name;
+    r.keys(kv.second, where, {"body", "position_cm", "sound"});
+    o.body = kv.second["body"] ? r.text(kv.second["body"], where + ".body") : o.name;
+    o.position_cm = r.vec3(kv.second["position_cm"], where + ".position_cm");
+    if (kv.second["sound"]) o.sound = parseSound(r, kv.second["sound"], where + ".sound", o.name, o.body);
+    s.objects.push_back(o);
+  }
+  if (const auto n = root["teacher"]) {
+    if (!n.IsSequence()) r.fail(n, "teacher", "a list of answers {sound_hz|corners, name}");
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string where = "teacher[" + std::to_string(i) + "]";
+      r.keys(n[i], where, {"sound_hz", "corners", "name"});
+      TeacherAnswer a;
+      a.name = r.text(n[i]["name"], where + ".name");
+      if (n[i]["sound_hz"] && !n[i]["corners"]) {
+        a.kind = TeacherAnswer::Kind::kSound;
+        a.f0_hz = r.positive(n[i]["sound_hz"], where + ".sound_hz");
+      } else if (n[i]["corners"] && !n[i]["sound_hz"]) {
+        a.kind = TeacherAnswer::Kind::kShape;
+        const double c = r.number(n[i]["corners"], where + ".corners");
+        if (c < 3 || c != std::floor(c)) r.fail(n[i]["corners"], where + ".corners", "an integer >= 3");
+        a.corners = static_cast<int>(c);
+      } else {
+        r.fail(n[i], where, "one of sound_hz or corners");
+      }
+      s.teacher.push_back(a);
+    }
+  }
+  const auto timeline = root["timeline"];
+  if (!timeline || !timeline.IsSequence() || timeline.size() == 0)
+    r.fail(timeline ? timeline : root, "timeline", "a list of actions");
+  for (std::size_t i = 0; i < timeline.size(); ++i) {
+    const auto& n = timeline[i];
+    const std::string where = "timeline[" + std::to_string(i) + "]";
+    if (!n.IsMap() || n.size() != 1)
+      r.fail(n, where, "one action: key, wait, wait_settled, move, play or stop");
+    const auto kind = n.begin()->first.as<std::string>();
+    const auto v = n.begin()->second;
+    const std::string w = where + "." + kind;
+    ScenarioAction a;
+    a.line = n.Mark().line + 1;
+    const auto need_object = [&](const YAML::Node& x, const std::string& field) {
+      const auto name = r.text(x, field);
+      if (s.object(name) == nullptr) r.fail(x, field, "the name of an object of `objects`");
+      return name;
+    };
+    if (kind == "key") {
+      a.kind = ScenarioAction::Kind::kKey;
+      a.key = r.text(v, w);
+    } else if (kind == "wait") {
+      a.kind = ScenarioAction::Kind::kWait;
+      a.seconds = r.positive(v, w);
+    } else if (kind == "wait_settled") {
+      a.kind = ScenarioAction::Kind::kWaitSettled;
+      a.seconds = 20.0;
+      if (v.IsMap()) {
+        r.keys(v, w, {"timeout_s", "still_s"});
+        if (v["timeout_s"]) a.seconds = r.positive(v["timeout_s"], w + ".timeout_s");
+        if (v["still_s"]) a.min_still_s = r.positive(v["still_s"], w + ".still_s");
+      } else if (!v.IsNull()) {
+        a.seconds = r.positive(v, w);
+      }
+    } else if (kind == "move") {
+      a.kind = ScenarioAction::Kind::kMove;
+      r.keys(v, w, {"object", "to_cm", "by_cm", "speed_cm_s"});
+      a.object = need_object(v["object"], w + ".object");
+      if (v["to_cm"] && !v["by_cm"]) {
+        a.target_cm = r.vec3(v["to_cm"], w + ".to_cm");
+      } else if (v["by_cm"] && !v["to_cm"]) {
+        a.target_cm = r.vec3(v["by_cm"], w + ".by_cm");
+        a.relative = true;
+      } else {
+        r.fail(v, w, "one of to_cm or by_cm");
+      }
+      if (v["speed_cm_s"]) a.speed_cm_s = r.positive(v["speed_cm_s"], w + ".speed_cm_s");
+    } else if (kind == "play" || kind == "stop") {
+      a.kind = kind == "play" ? ScenarioAction::Kind::kPlay : ScenarioAction::Kind::kStop;
+      a.object = need_object(v, w);
+      if (!s.object(a.object)->sound) r.fail(v, w, "an object with a sound");
+    } else {
+      r.fail(n, where, "one of the actions key, wait, wait_settled, move, play, stop (unknown '" +
+                           kind + "')");
+    }
+    s.timeline.push_back(a);
+  }
+  if (const auto n = root["expect"]) {
+    r.keys(n, "expect", {"focus_sequence", "audio_error_deg", "vision_error_cm"});
+    if (const auto f = n["focus_sequence"]) {
+      if (!f.IsSequence()) r.fail(f, "expect.focus_sequence", "a list of object names");
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        const std::string field = "expect.focus_sequence[" + std::to_string(i) + "]";
+        const auto name = r.text(f[i], field);
+        if (s.object(name) == nullptr) r.fail(f[i], field, "the name of an object of `objects`");
+        s.expect.focus_sequence.push_back(name);
+      }
+      const auto keys = std::count_if(s.timeline.begin(), s.timeline.end(), [](const auto& a) {
+        return a.kind == ScenarioAction::Kind::kKey;
+      });
+      if (static_cast<std::size_t>(keys) != s.expect.focus_sequence.size())
+        r.fail(f, "expect.focus_sequence",
+               "one name per `key` of the timeline (" + std::to_string(keys) + ")");
+    }
+    if (n["audio_error_deg"]) s.expect.audio_error_deg = r.positive(n["audio_error_deg"], "expect.audio_error_deg");
+    if (n["vision_error_cm"]) s.expect.vision_error_cm = r.positive(n["vision_error_cm"], "expect.vision_error_cm");
+  }
+  return s;
+}
+
+const ScenarioObject* Scenario::object(const std::string& name) const {
+  const auto it = std::find_if(objects.begin(), objects.end(),
+                               [&](const ScenarioObject& o) { return o.name == name; });
+  return it == objects.end() ? nullptr : &*it;
+}
+
+std::vector<SoundSource> ScenarioPlayer::sounds(const Scenario& scenario) {
+  std::vector<SoundSource> out;
+  for (const auto& o : scenario.objects) {
+    if (o.sound) out.push_back(*o.sound);
+  }
+  return out;
+}
+
+ScenarioPlayer::ScenarioPlayer(const Scenario& scenario, SimRobot& robot)
+    : scenario_(scenario), robot_(robot) {
+  auto& w = robot_.world();
+  for (const auto& o : scenario_.objects) {
+    try {
+      w.setMocapPose(o.body, w.reportFrame().toWorldFromCm(o.position_cm));
+    } catch (const Error& e) {
+      throw Error(scenario_.file.string() + ": objects." + o.name + ".body: " + e.what());
+    }
+    playing_[o.name] = false;
+  }
+  robot_.acoustics().capture(w);
+}
+
+std::optional<std::string> ScenarioPlayer::takeKey() {
+  auto k = std::move(new_key_);
+  new_key_.reset();
+  return k;
+}
+
+Eigen::Vector3d ScenarioPlayer::objectWorld(const std::string& name) const {
+  const auto* o = scenario_.object(name);
+  if (o == nullptr) throw Error("scenario: no object named '" + name + "'");
+  return robot_.world().bodyPose(o->body).translation();
+}
+
+bool ScenarioPlayer::playing(const std::string& name) const {
+  const auto it = playing_.find(name);
+  return it != playing_.end() && it->second;
+}
+
+void ScenarioPlayer::update() {
+  const double t = robot_.now();
+  while (!finished()) {
+    const auto& a = scenario_.timeline[next_];
+    if (action_start_ < 0.0) {
+      action_start_ = t;
+      if (a.kind == ScenarioAction::Kind::kMove) move_from_ = objectWorld(a.object);
+    }
+    if (!step(a, t)) return;
+    ++next_;
+    action_start_ = -1.0;
+    still_since_ = -1.0;
+  }
+}
+
+bool ScenarioPlayer::step(const ScenarioAction& a, double t) {
+  auto& w = robot_.world();
+  const double elapsed = t - action_start_;
+  switch (a.kind) {
+    case ScenarioAction::Kind::kKey:
+      keys_.emplace_back(a.key, t);
+      new_key_ = a.key;
+      return true;
+    case ScenarioAction::Kind::kWait:
+      return elapsed >= a.seconds - 1e-9;
+    case ScenarioAction::Kind::kWaitSettled:
+      if (w.isMoving()) {
+        still_since_ = -1.0;
+      } else if (still_since_ < 0.0) {
+        still_since_ = t;
+      }
+      if (elapsed >= a.seconds) return true;  // timeout: the timeline goes on
+      return still_since_ >= 0.0 && t - still_since_ >= a.min_still_s - 1e-9;
+    case ScenarioAction::Kind::kMove: {
+      const auto& rf = w.reportFrame();
+      const Eigen::Vector3d target =
+          a.relative ? Eigen::Vector3d(move_from_ + rf.worldFromReportRotation() * a.target_cm / 100.0)
+                     : rf.toWorldFromCm(a.target_cm);
+      const double dist = (target - move_from_).norm();
+      const double s = dist > 0.0 ? std::min(1.0, elapsed * a.speed_cm_s / 100.0 / dist) : 1.0;
+      w.setMocapPose(scenario_.object(a.object)->body, move_from_ + s * (target - move_from_));
+      return s >= 1.0;
+    }
+    case ScenarioAction::Kind::kPlay:
+    case ScenarioAction::Kind::kStop: {
+      const bool on = a.kind == ScenarioAction::Kind::kPlay;
+      robot_.acoustics().setSourceActive(a.object, on, t);
+      playing_[a.object] = on;
+      return true;
+    }
+  }
+  return true;
+}
+
+}  // namespace avsa::sim

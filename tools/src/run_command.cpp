@@ -1,0 +1,184 @@
+// avsa run SCENARIO --out DIR: the closed loop, headless, in simulation, with its report.
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "avsa/attention/loop.hpp"
+#include "avsa/robot/error.hpp"
+#include "avsa/sim/scenario.hpp"
+#include "commands.hpp"
+#include "run_report.hpp"
+
+namespace avsa::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunCliOptions {
+  std::string scenario;
+  std::string out;
+  std::optional<std::uint64_t> seed;
+  bool no_audio = false;
+  bool no_vision = false;
+  bool no_cancellation = false;
+  bool no_video = false;
+  std::string size;
+  double frame_rate = 0.0;
+};
+
+/// The scenario's teacher, with every question and answer logged.
+class LoggingTeacher final : public attention::Teacher {
+ public:
+  LoggingTeacher(attention::Teacher& inner, RunRecorder& rec) : inner_(inner), rec_(rec) {}
+  std::optional<std::string> ask(const attention::Question& q) override {
+    const auto a = inner_.ask(q);
+    rec_.log({{"type", "teacher"},
+              {"t", q.t},
+              {"question", q.text},
+              {"answer", a ? nlohmann::json(*a) : nlohmann::json(nullptr)}});
+    return a;
+  }
+
+ private:
+  attention::Teacher& inner_;
+  RunRecorder& rec_;
+};
+
+void progress(double sim, double total_hint, double wall, int events) {
+  std::fprintf(stderr, "\r[avsa run] simulated %6.1f s (of about %.0f)  wall %6.1f s  events %d ",
+               sim, total_hint, wall, events);
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+int runScenario(const RunCliOptions& o) {
+  auto scenario = sim::Scenario::load(o.scenario);
+  if (o.seed) {
+    scenario.seed = *o.seed;
+    scenario.robot.acoustics.seed = *o.seed;
+  }
+  if (!o.size.empty()) {
+    int w = 0;
+    int h = 0;
+    char x = 0;
+    if (std::sscanf(o.size.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 16 || h < 16)
+      throw Error("--size '" + o.size + "': expected WIDTHxHEIGHT, e.g. 320x240");
+    scenario.robot.image_width = w;
+    scenario.robot.image_height = h;
+  }
+  if (o.frame_rate > 0.0) scenario.frame_rate_hz = o.frame_rate;
+
+  // Everything goes to a staging directory beside the output; it replaces DIR when complete.
+  const fs::path out = fs::absolute(o.out);
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
+  fs::path staging = out;
+  staging += ".partial-" + std::to_string(::getpid());
+  fs::remove_all(staging);
+  fs::create_directories(staging);
+  try {
+    auto cfg = scenario.robot;
+    cfg.sounds = sim::ScenarioPlayer::sounds(scenario);
+    sim::SimRobot robot(scenario.model, cfg);
+    sim::ScenarioPlayer player(scenario, robot);
+    RunOptions ro;
+    ro.video = !o.no_video;
+    ro.progress = ::isatty(2) != 0;
+    RunRecorder rec(scenario, player, robot, staging, ro);
+
+    attention::KnowledgeBase kb;
+    if (!scenario.knowledge.empty()) kb = attention::KnowledgeBase::load(scenario.knowledge);
+    std::vector<attention::ScriptedTeacher::Answer> answers;
+    for (const auto& a : scenario.teacher) {
+      answers.push_back({a.kind == sim::TeacherAnswer::Kind::kSound
+                             ? attention::Question::Kind::kSound
+                             : attention::Question::Kind::kShape,
+                         a.f0_hz, a.corners, a.name});
+    }
+    attention::ScriptedTeacher scripted(answers);
+    LoggingTeacher teacher(scripted, rec);
+    attention::GraphShapeRecognizer recognizer;
+    attention::SelectiveAttention att(kb, teacher, recognizer, {}, staging / "knowledge.yaml");
+
+    attention::LoopParameters lp;
+    lp.frame_period_s = 1.0 / scenario.frame_rate_hz;
+    lp.audio_block_s = scenario.audio_block_s;
+    lp.report_frame = robot.world().reportFrame();
+    lp.audio = !o.no_audio;
+    lp.vision = !o.no_vision;
+    lp.audition.noise_cancellation = !o.no_cancellation;
+    lp.audition.speed_of_sound = scenario.robot.acoustics.speed_of_sound;
+    lp.audition.head = scenario.robot.acoustics.head == sim::HeadModel::kSphere
+                           ? audio::HeadGeometry::kSphere
+                           : audio::HeadGeometry::kNone;
+    attention::AttentionLoop loop(robot, att,
+                                  attention::GazeController(),
+                                  lp, &rec);
+    const auto start = std::chrono::steady_clock::now();
+    const auto wall = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    double next_progress = 0.0;
+    constexpr double kMaxSimS = 3600.0;
+    while (true) {
+      player.update();
+      if (const auto k = player.takeKey()) rec.onKey(*k, robot.now(), att.map());
+      if (player.finished()) break;
+      if (robot.now() > kMaxSimS)
+        throw Error(scenario.file.string() + ": the timeline did not end within an hour of simulated time");
+      loop.tick();
+      if (ro.progress && wall() >= next_progress) {
+        progress(robot.now(), 0.0, wall(), loop.visionEvents() + loop.audioEvents());
+        next_progress = wall() + 0.5;
+      }
+    }
+    loop.finish();
+    if (ro.progress) std::fprintf(stderr, "\n");
+    const auto summary = rec.finish(loop, wall());
+    att.knowledge().save(staging / "knowledge.yaml");
+    publishDirectory(staging, out);
+    spdlog::info("{}: simulated {:.1f} s in {:.1f} s (real-time factor {:.2f})", scenario.name,
+                 summary["sim_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
+                 summary["real_time_factor"].get<double>());
+    spdlog::info("focus sequence: {}", summary["focus_sequence"].dump());
+    for (const auto& c : summary["checks"]) {
+      spdlog::info("{} {}: {}", c["passed"].get<bool>() ? "passed" : "FAILED",
+                   c["name"].get<std::string>(), c["detail"].get<std::string>());
+    }
+    spdlog::info("report: {}", (out / "report.html").string());
+    return summary["passed"].get<bool>() ? 0 : 2;
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(staging, ec);
+    throw;
+  }
+}
+
+void addRunCommand(CLI::App& app) {
+  auto o = std::make_shared<RunCliOptions>();
+  auto* cmd = app.add_subcommand(
+      "run", "Run a scenario headless in simulation (the closed loop) and write its report");
+  cmd->add_option("SCENARIO", o->scenario, "Scenario file (e.g. scenarios/flute_violin.yaml)")
+      ->required();
+  cmd->add_option("--out", o->out, "Output directory (replaced atomically when the run completes)")
+      ->required();
+  cmd->add_option("--seed", o->seed, "Override the scenario's seed");
+  cmd->add_option("--size", o->size, "Override the camera image size, WIDTHxHEIGHT");
+  cmd->add_option("--frame-rate", o->frame_rate, "Override the camera frame rate (Hz)")
+      ->check(CLI::Range(0.5, 60.0));
+  cmd->add_flag("--no-audio", o->no_audio, "Ablation: the robot is deaf");
+  cmd->add_flag("--no-vision", o->no_vision, "Ablation: the robot is blind");
+  cmd->add_flag("--no-cancellation", o->no_cancellation,
+                "Ablation: no adaptive motor-noise cancellation");
+  cmd->add_flag("--no-video", o->no_video, "Do not write run.mp4");
+  cmd->callback([o] {
+    const int rc = runScenario(*o);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace avsa::tools

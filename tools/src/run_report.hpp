@@ -1,0 +1,108 @@
+#pragma once
+// What `avsa run` records while the loop runs and the report it writes afterwards
+// (events.jsonl, table1.md/csv, summary.json, PNGs, run.mp4, report.html).
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "avsa/attention/loop.hpp"
+#include "avsa/sim/scenario.hpp"
+
+namespace avsa::tools {
+
+struct RunOptions {
+  bool video = true;
+  bool progress = false;  ///< a progress line on the terminal
+};
+
+/// The loop's observer: logs every event to events.jsonl as it happens and keeps what the
+/// report needs. Ground truth comes from the scenario player.
+class RunRecorder final : public attention::LoopObserver {
+ public:
+  RunRecorder(const sim::Scenario& scenario, const sim::ScenarioPlayer& player,
+              const sim::SimRobot& robot, std::filesystem::path dir, RunOptions options);
+
+  void onFrame(const robot::StereoFrame& frame, const std::optional<std::string>& event,
+               const attention::StereoPerception* perception) override;
+  void onAudioFrames(const std::vector<audio::AnalysisFrame>& frames, double head_yaw_deg) override;
+  void onAudioEvent(const audio::AudioEvent& e, const attention::AuditoryObservation& o) override;
+  void onDecision(const attention::Decision& d, const attention::AttentionMap& map) override;
+  void onGaze(double t, const Eigen::Vector3d& target, const robot::GazeCommand& cmd) override;
+
+  /// A key timestamp of the timeline was reached now.
+  void onKey(const std::string& key, double t, const attention::AttentionMap& map);
+  /// A scenario action happened (logged).
+  void log(nlohmann::json line);
+  /// Writes the report files; returns the summary.
+  nlohmann::json finish(const attention::AttentionLoop& loop, double wall_s);
+
+ private:
+  struct KeyRow {
+    std::string key;
+    double t = 0.0;
+    std::optional<std::string> focus;
+    robot::AttentionAngles focus_angles;
+    attention::AttentionMap map;
+    std::map<std::string, Eigen::Vector3d> truth_world;
+    std::map<std::string, std::vector<Eigen::Vector3d>> corners_cm;  ///< local, per object
+    std::map<std::string, double> sound_h;                          ///< since the previous key
+  };
+  struct AudioErr {
+    double t = 0.0;
+    std::string object;
+    double measured = 0.0;
+    double truth = 0.0;
+    bool moving = false;
+  };
+  [[nodiscard]] double truthAzimuthDeg(const std::string& object) const;
+  [[nodiscard]] std::optional<std::string> soundingObject(double f0_hz) const;
+  [[nodiscard]] cv::Mat overlay(const cv::Mat& rgb, const attention::StereoPerception* p,
+                                const attention::AttentionMap* map) const;
+  [[nodiscard]] cv::Mat mapPlot(const attention::AttentionMap& map, int size) const;
+  [[nodiscard]] cv::Mat spectrogram() const;
+  [[nodiscard]] cv::Mat directionPlot() const;
+  void writeTable(const std::filesystem::path& md, const std::filesystem::path& csv) const;
+  void writeHtml(const nlohmann::json& summary) const;
+
+  const sim::Scenario& scenario_;
+  const sim::ScenarioPlayer& player_;
+  const sim::SimRobot& robot_;
+  std::filesystem::path dir_;
+  RunOptions options_;
+  std::ofstream events_;
+  cv::VideoWriter video_;
+  bool video_failed_ = false;
+  cv::Mat last_left_;
+  std::optional<attention::StereoPerception> last_perception_;
+  attention::AttentionMap last_map_;
+  std::map<std::string, std::vector<Eigen::Vector3d>> corners_cm_;  ///< latest, per object
+  std::map<std::string, double> sound_h_since_key_;
+  std::vector<KeyRow> keys_;
+  // spectrogram and directions
+  std::vector<std::vector<float>> spec_;
+  std::vector<double> spec_t_;
+  std::vector<std::pair<double, double>> pitch_points_;                 ///< (t, f0)
+  std::vector<std::tuple<double, double, double>> direction_points_;  ///< (t, measured, truth)
+  std::vector<AudioErr> frame_errors_;
+  std::vector<AudioErr> event_errors_;
+  std::vector<nlohmann::json> vision_errors_;
+  std::vector<nlohmann::json> first_localisation_;
+  std::vector<std::string> localised_;  ///< objects already reported in first_localisation_
+  int decisions_ = 0;
+  std::chrono::steady_clock::time_point wall_start_ = std::chrono::steady_clock::now();
+};
+
+/// Replaces `dir` by the completed `staging` directory in one rename (an older `dir` is moved
+/// aside first and removed after), so that a failed run never leaves a directory that looks
+/// complete.
+void publishDirectory(const std::filesystem::path& staging, const std::filesystem::path& dir);
+
+}  // namespace avsa::tools
