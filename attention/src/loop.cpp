@@ -50,6 +50,7 @@ StereoClusterPerception::StereoClusterPerception(vision::CellModelParameters cel
 StereoPerception StereoClusterPerception::perceive(const robot::StereoFrame& f,
                                                    const robot::ReportFrame& report) {
   StereoPerception out;
+  out.t = f.t;
   const auto& cp = cells_.parameters();
   out.left_graph = vision::extractGraph(cells_.process(f.left.rgb), cp, graph_);
   out.right_graph = vision::extractGraph(cells_.process(f.right.rgb), cp, graph_);

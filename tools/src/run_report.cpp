@@ -257,16 +257,15 @@ void RunRecorder::onDecision(const attention::Decision& d, const attention::Atte
     const auto* o = map.byKey(key);
     if (o == nullptr || scenario_.object(o->name) == nullptr) continue;
     const Eigen::Vector3d truth = player_.objectWorld(o->name);
-    if (o->vision && o->vision->t == d.t && o->localised_by_vision) {
-      const double err = 100.0 * (o->center_world - truth).norm();
-      vision_errors_.push_back({{"t", d.t}, {"object", o->name}, {"error_cm", err}});
-      if (last_perception_) {
-        for (const auto& s : last_perception_->stereo) {
-          if (!s.has_depth || s.left.empty() || s.left[0] != o->vision->corners_left[0]) continue;
-          std::vector<Eigen::Vector3d> cm;
-          for (const auto& c : s.corners_camera) cm.emplace_back(100 * c.x(), -100 * c.y(), 100 * c.z());
-          corners_cm_[o->name] = cm;
-        }
+    // A stereo measurement of this round: its centre against the ground truth.
+    if (o->vision && o->vision->t == d.t && last_perception_ && last_perception_->t == d.t) {
+      for (const auto& s : last_perception_->stereo) {
+        if (!s.has_depth || s.left.empty() || s.left[0] != o->vision->corners_left[0]) continue;
+        const double err = 100.0 * (s.centre_world - truth).norm();
+        vision_errors_.push_back({{"t", d.t}, {"object", o->name}, {"error_cm", err}});
+        std::vector<Eigen::Vector3d> cm;
+        for (const auto& c : s.corners_camera) cm.emplace_back(100 * c.x(), -100 * c.y(), 100 * c.z());
+        corners_cm_[o->name] = cm;
       }
     }
     // First localisation of each object by each sense, and whether it was in view.
@@ -515,6 +514,17 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
     const double err = angleDiff(e.measured, e.truth);
     (e.moving ? sum_m : sum_s) += err;
     (e.moving ? n_m : n_s) += 1;
+  }
+  {
+    std::ostringstream csv;
+    csv << "t,object,measured_deg,truth_deg,error_deg,robot_moving\n";
+    for (const auto& e : frame_errors_) {
+      char b[160];
+      std::snprintf(b, sizeof(b), "%.4f,%s,%.3f,%.3f,%.3f,%d\n", e.t, e.object.c_str(), e.measured,
+                    e.truth, angleDiff(e.measured, e.truth), e.moving ? 1 : 0);
+      csv << b;
+    }
+    writeFileAtomically(dir_ / "audio_directions.csv", csv.str());
   }
   s["audio"] = {{"events", ev},
                 {"max_event_error_deg", max_event},

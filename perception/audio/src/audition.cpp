@@ -297,7 +297,8 @@ struct Audition::Impl {
     }
     // Adaptive filter: per subband, the internal microphone is the noise reference of its
     // external twin (frequency-domain NLMS), applied while motors run. It adapts only where
-    // the internal channel is the louder one, i.e. where motor noise dominates the reference:
+    // the internal channel is the louder one, i.e. where motor noise dominates the reference,
+    // and only there is the estimate subtracted:
     // where the outside sound dominates it (it leaks in through the cover, 15 dB down) the
     // Wiener solution would turn toward the inverse cover loss and cancel the sound itself.
     if (params.noise_cancellation && motors) {
@@ -309,12 +310,13 @@ struct Audition::Impl {
           const auto kk = static_cast<std::size_t>(k);
           const C x_ext(s[side][kk].real(), s[side][kk].imag());
           const C x_int(s[side + 2][kk].real(), s[side + 2][kk].imag());
+          // Cancelled only where it adapts: elsewhere the reference carries mostly the outside
+          // sound's leak, and subtracting it would shift that sound's phase (its direction).
+          if (std::norm(x_int) <= std::norm(x_ext)) continue;
           const C e = x_ext - h[kk] * x_int;
-          if (std::norm(x_int) > std::norm(x_ext)) {
-            h[kk] += params.nlms_step * e * std::conj(x_int) / (std::norm(x_int) + 1e-12);
-            before += std::norm(x_ext);
-            after += std::norm(e);
-          }
+          h[kk] += params.nlms_step * e * std::conj(x_int) / (std::norm(x_int) + 1e-12);
+          before += std::norm(x_ext);
+          after += std::norm(e);
           s[static_cast<std::size_t>(side)][kk] = {static_cast<float>(e.real()),
                                                    static_cast<float>(e.imag())};
         }

@@ -22,6 +22,7 @@ namespace avsa::attention {
 /// (the visual clusters), the clusters paired by stereo graph matching, and one observation
 /// per left cluster.
 struct StereoPerception {
+  robot::Timestamp t = 0.0;  ///< the frame's time
   vision::ExtractedGraph left_graph;
   vision::ExtractedGraph right_graph;
   std::vector<std::vector<cv::Point2d>> left_polygons;

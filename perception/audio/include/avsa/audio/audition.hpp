@@ -32,7 +32,7 @@ struct AuditionParameters {
   double harmonic_tolerance = 0.03;  ///< relative frequency tolerance of a harmonic
   int min_harmonics = 2;
   bool noise_cancellation = true;  ///< adaptive filter (NLMS per subband) while motors run
-  double nlms_step = 0.3;
+  double nlms_step = 0.05;
   bool burst_heuristic = true;             ///< Sect. 7.1's three-condition rule
   double burst_internal_excess_db = 15.0;  ///< "much stronger": internal over external
   double burst_strong_db = 30.0;           ///< "strong power (30 dB)" above the quiet floor
