@@ -269,7 +269,9 @@ void RunRecorder::onDecision(const attention::Decision& d, const attention::Atte
       }
     }
     // First localisation of each object by each sense, and whether it was in view.
-    const std::string by = o->localised_by_vision ? "vision" : "audio";
+    const bool by_vision = o->vision && o->vision->t == d.t;
+    if (!by_vision && !(o->audio && o->audio->t == d.t)) continue;
+    const std::string by = by_vision ? "vision" : "audio";
     const std::string tag = o->name + "/" + by;
     if (std::find(localised_.begin(), localised_.end(), tag) == localised_.end()) {
       localised_.push_back(tag);

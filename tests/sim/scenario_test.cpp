@@ -1,0 +1,131 @@
+#include "avsa/sim/scenario.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "avsa/robot/error.hpp"
+
+namespace avsa::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+fs::path writeScenario(const std::string& name, const std::string& text) {
+  const fs::path d = fs::temp_directory_path() / ("avsa_scenario_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  const fs::path f = d / name;
+  std::ofstream(f) << "model: " << AVSA_MODELS_DIR << "/flute_violin.xml\n" << text;
+  return f;
+}
+
+const std::string kObjects =
+    "objects:\n"
+    "  violin: {body: violin, position_cm: [27, -38, 183], sound: violin}\n"
+    "  flute: {body: flute, position_cm: [-123, -39, 183], sound: {preset: flute, "
+    "level_db_spl: 70}}\n";
+
+std::string loadError(const std::string& name, const std::string& text) {
+  try {
+    (void)Scenario::load(writeScenario(name, text));
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scenario, TheShippedFluteViolinScenarioLoads) {
+  const auto s = Scenario::load(fs::path(AVSA_MODELS_DIR) / "../scenarios/flute_violin.yaml");
+  EXPECT_EQ(s.objects.size(), 2u);
+  EXPECT_EQ(s.expect.focus_sequence.size(), 7u);
+  EXPECT_EQ(s.robot.image_width, 640);
+  ASSERT_NE(s.object("flute"), nullptr);
+  EXPECT_DOUBLE_EQ(s.object("flute")->position_cm.x(), -123.0);
+}
+
+TEST(Scenario, MalformedFilesNameTheFileLineAndField) {
+  // Line numbers count the model line the helper writes first.
+  EXPECT_THAT(loadError("unknown.yaml", kObjects + "timeline:\n  - wait: 1\ncolour: red\n"),
+              HasSubstr("unknown.yaml:7: scenario.colour"));
+  EXPECT_THAT(loadError("type.yaml", kObjects + "seed: one\ntimeline:\n  - wait: 1\n"),
+              HasSubstr("type.yaml:5: seed: expected a number"));
+  EXPECT_THAT(loadError("seed.yaml", kObjects + "seed: -2\ntimeline:\n  - wait: 1\n"),
+              HasSubstr("seed.yaml:5: seed: expected a non-negative integer"));
+  EXPECT_THAT(loadError("missing.yaml", kObjects + "timeline:\n  - play: cello\n"),
+              HasSubstr("missing.yaml:6: timeline[0].play: expected the name of an object"));
+  EXPECT_THAT(loadError("action.yaml", kObjects + "timeline:\n  - dance: 3\n"),
+              HasSubstr("timeline[0]: expected one of the actions"));
+  EXPECT_THAT(loadError("vec.yaml",
+                        "objects:\n  violin: {position_cm: [1, 2]}\ntimeline:\n  - wait: 1\n"),
+              HasSubstr("vec.yaml:3: objects.violin.position_cm: expected a list of three"));
+  EXPECT_THAT(loadError("keys.yaml", kObjects +
+                                         "timeline:\n  - key: '0'\nexpect:\n  focus_sequence: "
+                                         "[violin, flute]\n"),
+              HasSubstr("expect.focus_sequence: expected one name per `key` of the timeline (1)"));
+  EXPECT_THAT(loadError("size.yaml", kObjects + "sensors: {image: 640*480}\ntimeline:\n  - wait: 1\n"),
+              HasSubstr("sensors.image: expected WIDTHxHEIGHT"));
+  EXPECT_THAT(loadError("speed.yaml", kObjects +
+                                          "timeline:\n  - move: {object: violin, by_cm: [1, 0, 0], "
+                                          "speed_cm_s: -2}\n"),
+              HasSubstr("timeline[0].move.speed_cm_s: expected a positive number"));
+  const fs::path missing = fs::temp_directory_path() / "avsa_no_such_scenario.yaml";
+  try {
+    (void)Scenario::load(missing);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cannot read the scenario file"));
+  }
+}
+
+TEST(ScenarioPlayer, MovesObjectsAtTheirSpeedAndPlaysSoundsOnTheTimeline) {
+  const auto s = Scenario::load(writeScenario(
+      "player.yaml", kObjects +
+                         "timeline:\n"
+                         "  - key: start\n"
+                         "  - play: violin\n"
+                         "  - move: {object: violin, by_cm: [-50, 0, 0], speed_cm_s: 25}\n"
+                         "  - key: moved\n"
+                         "  - stop: violin\n"
+                         "  - wait: 0.5\n"
+                         "  - key: end\n"));
+  auto cfg = s.robot;
+  cfg.image_width = 64;
+  cfg.image_height = 48;
+  cfg.sounds = ScenarioPlayer::sounds(s);
+  SimRobot robot(s.model, cfg);
+  ScenarioPlayer player(s, robot);
+  const auto& rf = robot.world().reportFrame();
+  // Start positions are the scenario's, in the report frame.
+  EXPECT_LT((rf.fromWorldCm(player.objectWorld("violin")) - Eigen::Vector3d(27, -38, 183)).norm(),
+            1e-6);
+  std::vector<std::pair<double, double>> x_of_t;  // (t, report x cm) while it moves
+  while (!player.finished()) {
+    player.update();
+    if (player.playing("violin")) x_of_t.emplace_back(robot.now(), rf.fromWorldCm(player.objectWorld("violin")).x());
+    robot.advance(0.01);
+    (void)robot.readAudio();
+  }
+  ASSERT_EQ(player.keys().size(), 3u);
+  // 50 cm at 25 cm/s: 2 s, to the tick.
+  EXPECT_NEAR(player.keys()[1].second - player.keys()[0].second, 2.0, 0.011);
+  EXPECT_NEAR(player.keys()[2].second - player.keys()[1].second, 0.5, 0.011);
+  EXPECT_NEAR(rf.fromWorldCm(player.objectWorld("violin")).x(), -23.0, 1e-6);
+  // At the speed all the way: x = 27 - 25 t while it moves.
+  int checked = 0;
+  for (const auto& [t, x] : x_of_t) {
+    if (t > 2.0) break;
+    EXPECT_NEAR(x, 27.0 - 25.0 * t, 0.01) << t;
+    ++checked;
+  }
+  EXPECT_GE(checked, 190);
+  EXPECT_FALSE(player.playing("violin"));
+}
+
+}  // namespace
+}  // namespace avsa::sim
