@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The main job: sets up (packages, configure, build), then renders the SIG robot's stereo view of
-# the flute/violin scene to out/stereo.png (left | right), with the cameras' intrinsics and poses
-# in out/stereo.json.
+# The main job: sets up (packages, configure, build), then runs the flute/violin scenario of
+# Sect. 8.5 headless (the closed loop in simulation) and writes its report to out/flute_violin/
+# (report.html, Table 1, summary, images, video); also the stereo view at t = 0 to out/stereo.png.
 #
 #   bash tools/demo.sh
 set -euo pipefail
@@ -11,4 +11,7 @@ cd "$root"
 mkdir -p out
 build/release/tools/avsa render models/flute_violin.xml --stereo --size 640x480 --quality best \
   --out out/stereo.png --info out/stereo.json
-echo "demo: the stereo view is in $root/out/stereo.png"
+status=0
+build/release/tools/avsa run scenarios/flute_violin.yaml --out out/flute_violin || status=$?
+echo "demo: the report is $root/out/flute_violin/report.html (Table 1: out/flute_violin/table1.md)"
+exit "$status"

@@ -36,8 +36,9 @@ cv::Rect cropBox(const std::vector<cv::Point2d>& pts, const cv::Size& size) {
     y1 = std::max(y1, p.y);
   }
   const double m = 0.25 * std::max(x1 - x0, y1 - y0) + 4.0;  // some background around it
-  const cv::Rect r(cv::Point(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m))),
-                   cv::Point(static_cast<int>(std::ceil(x1 + m)), static_cast<int>(std::ceil(y1 + m))));
+  const cv::Rect r(
+      cv::Point(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m))),
+      cv::Point(static_cast<int>(std::ceil(x1 + m)), static_cast<int>(std::ceil(y1 + m))));
   return r & cv::Rect(cv::Point(0, 0), size);
 }
 
@@ -77,9 +78,10 @@ StereoPerception StereoClusterPerception::perceive(const robot::StereoFrame& f,
     }
     return objs;
   };
-  out.stereo =
-      vision::matchStereo(asObjects(out.left_polygons), asObjects(out.right_polygons), f.left, f.right);
-  const Eigen::Matrix3d report_from_world = robot::ReportFrame::worldFromReportRotation().transpose();
+  out.stereo = vision::matchStereo(asObjects(out.left_polygons), asObjects(out.right_polygons),
+                                   f.left, f.right);
+  const Eigen::Matrix3d report_from_world =
+      robot::ReportFrame::worldFromReportRotation().transpose();
   for (const auto& s : out.stereo) {
     VisualObservation o;
     o.t = f.t;
@@ -92,8 +94,8 @@ StereoPerception StereoClusterPerception::perceive(const robot::StereoFrame& f,
       cv::Point2d c(0, 0);
       for (const auto& p : s.left) c += p;
       c *= 1.0 / static_cast<double>(s.left.size());
-      const Eigen::Vector3d ray = f.left.world_from_camera.linear() *
-                                  f.left.intrinsics.backproject({c.x, c.y});
+      const Eigen::Vector3d ray =
+          f.left.world_from_camera.linear() * f.left.intrinsics.backproject({c.x, c.y});
       o.direction = robot::attentionAngles(report_from_world * ray);
     }
     o.crop = f.left.rgb(cropBox(s.left, f.left.rgb.size())).clone();

@@ -181,7 +181,8 @@ inline double lagrange3(const float* x, double f) {
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))
 #endif
-inline float dot(const float* a, const float* b, int n) {
+inline float
+dot(const float* a, const float* b, int n) {
   float s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   int j = 0;
   for (; j + 8 <= n; j += 8) {

@@ -115,8 +115,8 @@ int parseSize(const Reader& r, const YAML::Node& n, const std::string& field, in
   int w = 0;
   char x = 0;
   char extra = 0;
-  if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, h, &extra) != 3 || x != 'x' || w < 16 ||
-      *h < 16 || w > 4096 || *h > 4096)
+  if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, h, &extra) != 3 || x != 'x' || w < 16 || *h < 16 ||
+      w > 4096 || *h > 4096)
     r.fail(n, field, "WIDTHxHEIGHT, e.g. 640x480 (16 to 4096 each)");
   return w;
 }
@@ -126,28 +126,34 @@ int parseSize(const Reader& r, const YAML::Node& n, const std::string& field, in
 Scenario Scenario::load(const fs::path& file) {
   const Reader r{file};
   const YAML::Node root = yaml::load(file, "scenario file");
-  r.keys(root, "scenario", {"name", "model", "seed", "sensors", "audio", "knowledge", "teacher",
-                            "objects", "timeline", "expect"});
+  r.keys(root, "scenario",
+         {"name", "model", "seed", "sensors", "audio", "knowledge", "teacher", "objects",
+          "timeline", "expect"});
   Scenario s;
   s.file = file;
   s.name = root["name"] ? r.text(root["name"], "name") : file.stem().string();
   s.model = r.text(root["model"], "model");
   if (s.model.is_relative()) s.model = file.parent_path() / s.model;
-  if (!fs::exists(s.model)) r.fail(root["model"], "model", "an existing MJCF file: " + s.model.string());
+  if (!fs::exists(s.model))
+    r.fail(root["model"], "model", "an existing MJCF file: " + s.model.string());
   if (root["seed"]) {
     const double seed = r.number(root["seed"], "seed");
-    if (seed < 0 || seed != std::floor(seed)) r.fail(root["seed"], "seed", "a non-negative integer");
+    if (seed < 0 || seed != std::floor(seed))
+      r.fail(root["seed"], "seed", "a non-negative integer");
     s.seed = static_cast<std::uint64_t>(seed);
   }
   s.robot.acoustics.seed = s.seed;
   if (const auto n = root["sensors"]) {
     r.keys(n, "sensors", {"image", "frame_rate_hz", "quality", "audio_block_s"});
-    if (n["image"]) s.robot.image_width = parseSize(r, n["image"], "sensors.image", &s.robot.image_height);
-    if (n["frame_rate_hz"]) s.frame_rate_hz = r.positive(n["frame_rate_hz"], "sensors.frame_rate_hz");
+    if (n["image"])
+      s.robot.image_width = parseSize(r, n["image"], "sensors.image", &s.robot.image_height);
+    if (n["frame_rate_hz"])
+      s.frame_rate_hz = r.positive(n["frame_rate_hz"], "sensors.frame_rate_hz");
     if (s.frame_rate_hz > 60.0) r.fail(n["frame_rate_hz"], "sensors.frame_rate_hz", "at most 60");
     if (n["audio_block_s"]) {
       s.audio_block_s = r.positive(n["audio_block_s"], "sensors.audio_block_s");
-      if (s.audio_block_s > 0.1) r.fail(n["audio_block_s"], "sensors.audio_block_s", "at most 0.1 s");
+      if (s.audio_block_s > 0.1)
+        r.fail(n["audio_block_s"], "sensors.audio_block_s", "at most 0.1 s");
     }
     if (n["quality"]) {
       const auto q = r.text(n["quality"], "sensors.quality");
@@ -161,7 +167,8 @@ Scenario Scenario::load(const fs::path& file) {
   if (const auto n = root["audio"]) {
     r.keys(n, "audio", {"self_noise_dbfs", "motor_noise", "head", "room_order", "speed_of_sound"});
     auto& a = s.robot.acoustics;
-    if (n["self_noise_dbfs"]) a.self_noise_dbfs = r.number(n["self_noise_dbfs"], "audio.self_noise_dbfs");
+    if (n["self_noise_dbfs"])
+      a.self_noise_dbfs = r.number(n["self_noise_dbfs"], "audio.self_noise_dbfs");
     if (n["motor_noise"]) a.motors.enabled = r.boolean(n["motor_noise"], "audio.motor_noise");
     if (n["head"]) {
       const auto h = r.text(n["head"], "audio.head");
@@ -170,11 +177,13 @@ Scenario Scenario::load(const fs::path& file) {
     }
     if (n["room_order"]) {
       const double o = r.number(n["room_order"], "audio.room_order");
-      if (o < 0 || o > 6 || o != std::floor(o)) r.fail(n["room_order"], "audio.room_order", "an integer 0 to 6");
+      if (o < 0 || o > 6 || o != std::floor(o))
+        r.fail(n["room_order"], "audio.room_order", "an integer 0 to 6");
       a.room.enabled = o > 0;
       a.room.max_order = static_cast<int>(o);
     }
-    if (n["speed_of_sound"]) a.speed_of_sound = r.positive(n["speed_of_sound"], "audio.speed_of_sound");
+    if (n["speed_of_sound"])
+      a.speed_of_sound = r.positive(n["speed_of_sound"], "audio.speed_of_sound");
   }
   if (root["knowledge"]) {
     s.knowledge = r.text(root["knowledge"], "knowledge");
@@ -184,7 +193,8 @@ Scenario Scenario::load(const fs::path& file) {
   }
   const auto objects = root["objects"];
   if (!objects || !objects.IsMap() || objects.size() == 0)
-    r.fail(objects ? objects : root, "objects", "a mapping of object names to {body, position_cm, sound}");
+    r.fail(objects ? objects : root, "objects",
+           "a mapping of object names to {body, position_cm, sound}");
   for (const auto& kv : objects) {
     ScenarioObject o;
     o.name = kv.first.as<std::string>();
@@ -192,7 +202,8 @@ Scenario Scenario::load(const fs::path& file) {
     r.keys(kv.second, where, {"body", "position_cm", "sound"});
     o.body = kv.second["body"] ? r.text(kv.second["body"], where + ".body") : o.name;
     o.position_cm = r.vec3(kv.second["position_cm"], where + ".position_cm");
-    if (kv.second["sound"]) o.sound = parseSound(r, kv.second["sound"], where + ".sound", o.name, o.body);
+    if (kv.second["sound"])
+      o.sound = parseSound(r, kv.second["sound"], where + ".sound", o.name, o.body);
     s.objects.push_back(o);
   }
   if (const auto n = root["teacher"]) {
@@ -208,7 +219,8 @@ Scenario Scenario::load(const fs::path& file) {
       } else if (n[i]["corners"] && !n[i]["sound_hz"]) {
         a.kind = TeacherAnswer::Kind::kShape;
         const double c = r.number(n[i]["corners"], where + ".corners");
-        if (c < 3 || c != std::floor(c)) r.fail(n[i]["corners"], where + ".corners", "an integer >= 3");
+        if (c < 3 || c != std::floor(c))
+          r.fail(n[i]["corners"], where + ".corners", "an integer >= 3");
         a.corners = static_cast<int>(c);
       } else {
         r.fail(n[i], where, "one of sound_hz or corners");
@@ -268,8 +280,9 @@ Scenario Scenario::load(const fs::path& file) {
       a.object = need_object(v, w);
       if (!s.object(a.object)->sound) r.fail(v, w, "an object with a sound");
     } else {
-      r.fail(n, where, "one of the actions key, wait, wait_settled, move, play, stop (unknown '" +
-                           kind + "')");
+      r.fail(
+          n, where,
+          "one of the actions key, wait, wait_settled, move, play, stop (unknown '" + kind + "')");
     }
     s.timeline.push_back(a);
   }
@@ -290,8 +303,10 @@ Scenario Scenario::load(const fs::path& file) {
         r.fail(f, "expect.focus_sequence",
                "one name per `key` of the timeline (" + std::to_string(keys) + ")");
     }
-    if (n["audio_error_deg"]) s.expect.audio_error_deg = r.positive(n["audio_error_deg"], "expect.audio_error_deg");
-    if (n["vision_error_cm"]) s.expect.vision_error_cm = r.positive(n["vision_error_cm"], "expect.vision_error_cm");
+    if (n["audio_error_deg"])
+      s.expect.audio_error_deg = r.positive(n["audio_error_deg"], "expect.audio_error_deg");
+    if (n["vision_error_cm"])
+      s.expect.vision_error_cm = r.positive(n["vision_error_cm"], "expect.vision_error_cm");
   }
   return s;
 }
@@ -377,8 +392,9 @@ bool ScenarioPlayer::step(const ScenarioAction& a, double t) {
     case ScenarioAction::Kind::kMove: {
       const auto& rf = w.reportFrame();
       const Eigen::Vector3d target =
-          a.relative ? Eigen::Vector3d(move_from_ + rf.worldFromReportRotation() * a.target_cm / 100.0)
-                     : rf.toWorldFromCm(a.target_cm);
+          a.relative
+              ? Eigen::Vector3d(move_from_ + rf.worldFromReportRotation() * a.target_cm / 100.0)
+              : rf.toWorldFromCm(a.target_cm);
       const double dist = (target - move_from_).norm();
       const double s = dist > 0.0 ? std::min(1.0, elapsed * a.speed_cm_s / 100.0 / dist) : 1.0;
       w.setMocapPose(scenario_.object(a.object)->body, move_from_ + s * (target - move_from_));

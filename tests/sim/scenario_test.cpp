@@ -3,11 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include "avsa/robot/error.hpp"
 
@@ -61,19 +61,20 @@ TEST(Scenario, MalformedFilesNameTheFileLineAndField) {
               HasSubstr("missing.yaml:6: timeline[0].play: expected the name of an object"));
   EXPECT_THAT(loadError("action.yaml", kObjects + "timeline:\n  - dance: 3\n"),
               HasSubstr("timeline[0]: expected one of the actions"));
-  EXPECT_THAT(loadError("vec.yaml",
-                        "objects:\n  violin: {position_cm: [1, 2]}\ntimeline:\n  - wait: 1\n"),
-              HasSubstr("vec.yaml:3: objects.violin.position_cm: expected a list of three"));
-  EXPECT_THAT(loadError("keys.yaml", kObjects +
-                                         "timeline:\n  - key: '0'\nexpect:\n  focus_sequence: "
-                                         "[violin, flute]\n"),
-              HasSubstr("expect.focus_sequence: expected one name per `key` of the timeline (1)"));
-  EXPECT_THAT(loadError("size.yaml", kObjects + "sensors: {image: 640*480}\ntimeline:\n  - wait: 1\n"),
-              HasSubstr("sensors.image: expected WIDTHxHEIGHT"));
-  EXPECT_THAT(loadError("speed.yaml", kObjects +
-                                          "timeline:\n  - move: {object: violin, by_cm: [1, 0, 0], "
-                                          "speed_cm_s: -2}\n"),
-              HasSubstr("timeline[0].move.speed_cm_s: expected a positive number"));
+  EXPECT_THAT(
+      loadError("vec.yaml", "objects:\n  violin: {position_cm: [1, 2]}\ntimeline:\n  - wait: 1\n"),
+      HasSubstr("vec.yaml:3: objects.violin.position_cm: expected a list of three"));
+  EXPECT_THAT(
+      loadError("keys.yaml", kObjects + "timeline:\n  - key: '0'\nexpect:\n  focus_sequence: "
+                                        "[violin, flute]\n"),
+      HasSubstr("expect.focus_sequence: expected one name per `key` of the timeline (1)"));
+  EXPECT_THAT(
+      loadError("size.yaml", kObjects + "sensors: {image: 640*480}\ntimeline:\n  - wait: 1\n"),
+      HasSubstr("sensors.image: expected WIDTHxHEIGHT"));
+  EXPECT_THAT(
+      loadError("speed.yaml", kObjects + "timeline:\n  - move: {object: violin, by_cm: [1, 0, 0], "
+                                         "speed_cm_s: -2}\n"),
+      HasSubstr("timeline[0].move.speed_cm_s: expected a positive number"));
   const fs::path missing = fs::temp_directory_path() / "avsa_no_such_scenario.yaml";
   try {
     (void)Scenario::load(missing);
@@ -85,15 +86,14 @@ TEST(Scenario, MalformedFilesNameTheFileLineAndField) {
 
 TEST(ScenarioPlayer, MovesObjectsAtTheirSpeedAndPlaysSoundsOnTheTimeline) {
   const auto s = Scenario::load(writeScenario(
-      "player.yaml", kObjects +
-                         "timeline:\n"
-                         "  - key: start\n"
-                         "  - play: violin\n"
-                         "  - move: {object: violin, by_cm: [-50, 0, 0], speed_cm_s: 25}\n"
-                         "  - key: moved\n"
-                         "  - stop: violin\n"
-                         "  - wait: 0.5\n"
-                         "  - key: end\n"));
+      "player.yaml", kObjects + "timeline:\n"
+                                "  - key: start\n"
+                                "  - play: violin\n"
+                                "  - move: {object: violin, by_cm: [-50, 0, 0], speed_cm_s: 25}\n"
+                                "  - key: moved\n"
+                                "  - stop: violin\n"
+                                "  - wait: 0.5\n"
+                                "  - key: end\n"));
   auto cfg = s.robot;
   cfg.image_width = 64;
   cfg.image_height = 48;
@@ -107,7 +107,8 @@ TEST(ScenarioPlayer, MovesObjectsAtTheirSpeedAndPlaysSoundsOnTheTimeline) {
   std::vector<std::pair<double, double>> x_of_t;  // (t, report x cm) while it moves
   while (!player.finished()) {
     player.update();
-    if (player.playing("violin")) x_of_t.emplace_back(robot.now(), rf.fromWorldCm(player.objectWorld("violin")).x());
+    if (player.playing("violin"))
+      x_of_t.emplace_back(robot.now(), rf.fromWorldCm(player.objectWorld("violin")).x());
     robot.advance(0.01);
     (void)robot.readAudio();
   }

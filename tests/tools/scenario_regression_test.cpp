@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -12,7 +13,6 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 
 namespace {
 
@@ -148,10 +148,11 @@ TEST(FluteViolinScenario, NoiseCancellationLowersTheDirectionErrorWhileTheRobotT
   ASSERT_NE(without.summary, nullptr) << without.output;
   const auto& a = with.summary["audio"];
   const auto& b = without.summary["audio"];
-  std::printf("direction error while moving: %.2f deg over %d frames with cancellation, %.2f deg "
-              "over %d frames without\n",
-              a["mean_frame_error_moving_deg"].get<double>(), a["frames_moving"].get<int>(),
-              b["mean_frame_error_moving_deg"].get<double>(), b["frames_moving"].get<int>());
+  std::printf(
+      "direction error while moving: %.2f deg over %d frames with cancellation, %.2f deg "
+      "over %d frames without\n",
+      a["mean_frame_error_moving_deg"].get<double>(), a["frames_moving"].get<int>(),
+      b["mean_frame_error_moving_deg"].get<double>(), b["frames_moving"].get<int>());
   EXPECT_GT(a["frames_moving"].get<int>(), 50);
   EXPECT_LT(a["mean_frame_error_moving_deg"].get<double>(),
             b["mean_frame_error_moving_deg"].get<double>());
@@ -162,7 +163,8 @@ TEST(FluteViolinScenario, NoiseCancellationLowersTheDirectionErrorWhileTheRobotT
 
 TEST(FluteViolinScenario, OtherSeedsGiveTheSameFocusSequenceAndTheSameSeedTheSameRun) {
   for (const char* seed : {"2", "3"}) {
-    const auto r = runScenario(std::string("seed") + seed, std::string("--no-video --seed ") + seed);
+    const auto r =
+        runScenario(std::string("seed") + seed, std::string("--no-video --seed ") + seed);
     ASSERT_NE(r.summary, nullptr) << r.output;
     EXPECT_THAT(focusSequence(r), ::testing::ElementsAreArray(kPaperFocus)) << seed;
   }

@@ -11,5 +11,6 @@ void addVisionCommand(CLI::App& app);
 void addAudioCommand(CLI::App& app);
 void addShapeCommand(CLI::App& app);
 void addRunCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
 
 }  // namespace avsa::tools

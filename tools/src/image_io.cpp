@@ -1,7 +1,7 @@
 #include "image_io.hpp"
 
-#include <opencv2/imgcodecs.hpp>
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 

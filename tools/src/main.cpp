@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   avsa::tools::addAudioCommand(app);
   avsa::tools::addShapeCommand(app);
   avsa::tools::addRunCommand(app);
+  avsa::tools::addBenchCommand(app);
   spdlog::set_pattern("%^[%l]%$ %v");
   try {
     app.parse(argc, argv);

@@ -26,6 +26,7 @@ struct RunCliOptions {
   bool no_vision = false;
   bool no_cancellation = false;
   bool no_video = false;
+  bool every_frame = false;
   std::string size;
   double frame_rate = 0.0;
 };
@@ -56,7 +57,7 @@ void progress(double sim, double total_hint, double wall, int events) {
 
 }  // namespace
 
-int runScenario(const RunCliOptions& o) {
+nlohmann::json runScenario(const RunCliOptions& o) {
   auto scenario = sim::Scenario::load(o.scenario);
   if (o.seed) {
     scenario.seed = *o.seed;
@@ -110,14 +111,13 @@ int runScenario(const RunCliOptions& o) {
     lp.report_frame = robot.world().reportFrame();
     lp.audio = !o.no_audio;
     lp.vision = !o.no_vision;
+    lp.vision_events.every_frame = o.every_frame;
     lp.audition.noise_cancellation = !o.no_cancellation;
     lp.audition.speed_of_sound = scenario.robot.acoustics.speed_of_sound;
     lp.audition.head = scenario.robot.acoustics.head == sim::HeadModel::kSphere
                            ? audio::HeadGeometry::kSphere
                            : audio::HeadGeometry::kNone;
-    attention::AttentionLoop loop(robot, att,
-                                  attention::GazeController(),
-                                  lp, &rec);
+    attention::AttentionLoop loop(robot, att, attention::GazeController(), lp, &rec);
     const auto start = std::chrono::steady_clock::now();
     const auto wall = [&] {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -129,7 +129,8 @@ int runScenario(const RunCliOptions& o) {
       if (const auto k = player.takeKey()) rec.onKey(*k, robot.now(), att.map());
       if (player.finished()) break;
       if (robot.now() > kMaxSimS)
-        throw Error(scenario.file.string() + ": the timeline did not end within an hour of simulated time");
+        throw Error(scenario.file.string() +
+                    ": the timeline did not end within an hour of simulated time");
       loop.tick();
       if (ro.progress && wall() >= next_progress) {
         progress(robot.now(), 0.0, wall(), loop.visionEvents() + loop.audioEvents());
@@ -150,7 +151,7 @@ int runScenario(const RunCliOptions& o) {
                    c["name"].get<std::string>(), c["detail"].get<std::string>());
     }
     spdlog::info("report: {}", (out / "report.html").string());
-    return summary["passed"].get<bool>() ? 0 : 2;
+    return summary;
   } catch (...) {
     std::error_code ec;
     fs::remove_all(staging, ec);
@@ -175,9 +176,43 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--no-cancellation", o->no_cancellation,
                 "Ablation: no adaptive motor-noise cancellation");
   cmd->add_flag("--no-video", o->no_video, "Do not write run.mp4");
+  cmd->add_flag("--every-frame", o->every_frame,
+                "Process every camera frame (evaluation mode), not only vision events");
   cmd->callback([o] {
-    const int rc = runScenario(*o);
-    if (rc != 0) throw CLI::RuntimeError(rc);
+    if (!runScenario(*o)["passed"].get<bool>()) throw CLI::RuntimeError(2);
+  });
+}
+
+void addBenchCommand(CLI::App& app) {
+  auto o = std::make_shared<RunCliOptions>();
+  o->scenario = "scenarios/flute_violin.yaml";
+  o->size = "320x240";
+  o->frame_rate = 15.0;
+  auto* cmd = app.add_subcommand(
+      "bench",
+      "Closed-loop real-time factor of a scenario with every frame processed, and the "
+      "share of each stage");
+  cmd->add_option("SCENARIO", o->scenario, "Scenario file")->capture_default_str();
+  cmd->add_option("--size", o->size, "Camera image size")->capture_default_str();
+  cmd->add_option("--frame-rate", o->frame_rate, "Camera frame rate (Hz)")
+      ->check(CLI::Range(0.5, 60.0))
+      ->capture_default_str();
+  cmd->callback([o] {
+    auto opt = *o;
+    opt.every_frame = true;
+    opt.no_video = true;
+    const fs::path dir = fs::temp_directory_path() / ("avsa_bench_" + std::to_string(::getpid()));
+    opt.out = dir.string();
+    const auto s = runScenario(opt);
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    std::printf(
+        "closed loop, %s at %.0f Hz, every frame processed: simulated %.1f s in %.1f s, "
+        "real-time factor %.2f\n",
+        opt.size.c_str(), opt.frame_rate, s["sim_time_s"].get<double>(),
+        s["wall_time_s"].get<double>(), s["real_time_factor"].get<double>());
+    for (const auto& [stage, share] : s["time_share"].items())
+      std::printf("  %-10s %5.1f %%\n", stage.c_str(), 100.0 * share.get<double>());
   });
 }
 

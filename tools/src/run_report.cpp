@@ -2,11 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
-#include <unistd.h>
 
 #include <opencv2/imgproc.hpp>
 
@@ -101,12 +101,11 @@ cv::Mat RunRecorder::overlay(const cv::Mat& rgb, const attention::StereoPercepti
       if (!o.vision) continue;
       // Label the clusters of this perception that became map objects.
       for (const auto& poly : p->left_polygons) {
-        if (poly.empty() || o.vision->corners_left.empty() || poly[0] != o.vision->corners_left[0])
-          continue;
+        const cv::Point2d d = centroid(poly) - centroid(o.vision->corners_left);
+        if (poly.size() != o.vision->corners_left.size() || std::hypot(d.x, d.y) > 6.0) continue;
         const bool focus = map->focus_key && *map->focus_key == o.key;
-        cv::putText(out, o.name, px(centroid(poly)) + cv::Point(-20, -40),
-                    cv::FONT_HERSHEY_SIMPLEX, 0.5,
-                    focus ? cv::Scalar(255, 0, 0) : cv::Scalar(0, 120, 0), focus ? 2 : 1);
+        cv::putText(out, o.name, px(centroid(poly)) + cv::Point(-20, -40), cv::FONT_HERSHEY_SIMPLEX,
+                    0.5, focus ? cv::Scalar(255, 0, 0) : cv::Scalar(0, 120, 0), focus ? 2 : 1);
       }
     }
   }
@@ -132,8 +131,8 @@ cv::Mat RunRecorder::mapPlot(const attention::AttentionMap& map, int size) const
   cv::circle(img, origin, 8, cv::Scalar(80, 80, 80), cv::FILLED);
   // Camera direction and field of view now.
   const auto cam = robot_.world().cameraPose("left");
-  const Eigen::Vector3d fwd = robot::ReportFrame::worldFromReportRotation().transpose() *
-                              cam.linear().col(2);
+  const Eigen::Vector3d fwd =
+      robot::ReportFrame::worldFromReportRotation().transpose() * cam.linear().col(2);
   const double heading = std::atan2(fwd.x(), fwd.z());
   const double half_h = std::atan(std::tan(robot_.world().cameraFovy("left") / 2) *
                                   robot_.config().image_width / robot_.config().image_height);
@@ -196,8 +195,8 @@ void RunRecorder::onFrame(const robot::StereoFrame& frame, const std::optional<s
   cv::hconcat(left, m, both);
   if (!video_.isOpened()) {
     const auto path = dir_ / "run.mp4";
-    video_.open(path.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
-                scenario_.frame_rate_hz, both.size());
+    video_.open(path.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), scenario_.frame_rate_hz,
+                both.size());
     if (!video_.isOpened()) {
       spdlog::warn("{}: OpenCV cannot write MPEG-4 video here; no video", path.string());
       video_failed_ = true;
@@ -229,7 +228,8 @@ void RunRecorder::onAudioFrames(const std::vector<audio::AnalysisFrame>& frames,
   }
 }
 
-void RunRecorder::onAudioEvent(const audio::AudioEvent& e, const attention::AuditoryObservation& o) {
+void RunRecorder::onAudioEvent(const audio::AudioEvent& e,
+                               const attention::AuditoryObservation& o) {
   nlohmann::json line = {{"type", "audio_event"},
                          {"t", e.t},
                          {"kind", o.onset ? "onset" : "offset"},
@@ -264,7 +264,8 @@ void RunRecorder::onDecision(const attention::Decision& d, const attention::Atte
         const double err = 100.0 * (s.centre_world - truth).norm();
         vision_errors_.push_back({{"t", d.t}, {"object", o->name}, {"error_cm", err}});
         std::vector<Eigen::Vector3d> cm;
-        for (const auto& c : s.corners_camera) cm.emplace_back(100 * c.x(), -100 * c.y(), 100 * c.z());
+        for (const auto& c : s.corners_camera)
+          cm.emplace_back(100 * c.x(), -100 * c.y(), 100 * c.z());
         corners_cm_[o->name] = cm;
       }
     }
@@ -281,7 +282,8 @@ void RunRecorder::onDecision(const attention::Decision& d, const attention::Atte
       const Eigen::Vector3d pc = cam.inverse() * truth;
       const double ty = std::tan(robot_.world().cameraFovy("left") / 2);
       const double tx = ty * robot_.config().image_width / robot_.config().image_height;
-      const bool in_view = pc.z() > 0 && std::abs(pc.x() / pc.z()) < tx && std::abs(pc.y() / pc.z()) < ty;
+      const bool in_view =
+          pc.z() > 0 && std::abs(pc.x() / pc.z()) < tx && std::abs(pc.y() / pc.z()) < ty;
       first_localisation_.push_back({{"object", o->name},
                                      {"by", by},
                                      {"t", d.t},
@@ -332,7 +334,8 @@ cv::Mat RunRecorder::spectrogram() const {
   for (std::size_t i = 0; i < spec_.size(); ++i) {
     const int x = static_cast<int>(i * static_cast<std::size_t>(w) / spec_.size());
     for (int b = 0; b < bins && b < static_cast<int>(spec_[i].size()); ++b)
-      db.at<float>(bins - 1 - b, x) = std::max(db.at<float>(bins - 1 - b, x), spec_[i][static_cast<std::size_t>(b)]);
+      db.at<float>(bins - 1 - b, x) =
+          std::max(db.at<float>(bins - 1 - b, x), spec_[i][static_cast<std::size_t>(b)]);
   }
   cv::Mat u8;
   db.convertTo(u8, CV_8U, 255.0 / 80.0, 255.0 * 100.0 / 80.0);  // -100 .. -20 dBFS
@@ -348,10 +351,11 @@ cv::Mat RunRecorder::spectrogram() const {
     for (const auto& [t, f] : pitch_points_) {
       const int x = static_cast<int>((t - t0) / (t1 - t0) * (w - 1));
       const int y = static_cast<int>(bins * scale - f / hz_per_bin * scale);
-      if (y >= 0 && y < colour.rows) cv::circle(colour, {x, y}, 1, cv::Scalar(255, 60, 60), cv::FILLED);
+      if (y >= 0 && y < colour.rows)
+        cv::circle(colour, {x, y}, 1, cv::Scalar(255, 60, 60), cv::FILLED);
     }
-    cv::putText(colour, "0 - 3 kHz, " + fmt1(t0) + " - " + fmt1(t1) + " s; red: pitches",
-                {6, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255));
+    cv::putText(colour, "0 - 3 kHz, " + fmt1(t0) + " - " + fmt1(t1) + " s; red: pitches", {6, 16},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255));
   }
   return colour;
 }
@@ -362,7 +366,8 @@ cv::Mat RunRecorder::directionPlot() const {
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   const double t1 = std::max(1.0, robot_.now());
   const auto P = [&](double t, double az) {
-    return cv::Point(static_cast<int>(40 + t / t1 * (w - 50)), static_cast<int>(h / 2 - az * (h / 2 - 10) / 90.0));
+    return cv::Point(static_cast<int>(40 + t / t1 * (w - 50)),
+                     static_cast<int>(h / 2 - az * (h / 2 - 10) / 90.0));
   };
   for (double a = -90; a <= 90; a += 30) {
     cv::line(img, P(0, a), P(t1, a), cv::Scalar(225, 225, 225));
@@ -373,7 +378,8 @@ cv::Mat RunRecorder::directionPlot() const {
     cv::circle(img, P(t, tr), 1, cv::Scalar(0, 0, 0), cv::FILLED);
     cv::circle(img, P(t, m), 2, cv::Scalar(220, 40, 40), cv::FILLED);
   }
-  cv::putText(img, "sound direction (deg, report frame, + right) vs time; red measured, black truth",
+  cv::putText(img,
+              "sound direction (deg, report frame, + right) vs time; red measured, black truth",
               {40, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0));
   return img;
 }
@@ -400,15 +406,16 @@ void RunRecorder::writeTable(const fs::path& md, const fs::path& csv) const {
       const std::string v = focus ? fmt1(k.focus_angles.v_deg) : "";
       std::string sound;
       if (const auto it = k.sound_h.find(o.name); it != k.sound_h.end()) sound = fmt1(it->second);
-      const std::string centre = o.localised_by_vision ? triple(rf.fromWorldCm(o.center_world)) : "";
+      const std::string centre =
+          o.localised_by_vision ? triple(rf.fromWorldCm(o.center_world)) : "";
       std::string truth;
       if (const auto it = k.truth_world.find(o.name); it != k.truth_world.end())
         truth = triple(rf.fromWorldCm(it->second));
       m << "| " << k.key << " | " << fmt1(k.t) << " | " << o.name << (focus ? " **(focus)**" : "")
         << " | " << corners << " | " << h << " | " << v << " | " << sound << " | " << centre
         << " | " << truth << " |\n";
-      c << k.key << ',' << fmt1(k.t) << ',' << o.name << ",\"" << corners << "\"," << h << ','
-        << v << ',' << sound << ",\"" << centre << "\",\"" << truth << "\"\n";
+      c << k.key << ',' << fmt1(k.t) << ',' << o.name << ",\"" << corners << "\"," << h << ',' << v
+        << ',' << sound << ",\"" << centre << "\",\"" << truth << "\"\n";
     }
   }
   writeFileAtomically(md, m.str());
@@ -453,7 +460,8 @@ void RunRecorder::writeHtml(const nlohmann::json& s) const {
         << "</td><td>" << triple(rf.fromWorldCm(k.truth_world.at(o.name))) << "</td></tr>";
     }
   }
-  h << "</table><p><a href=\"table1.csv\">table1.csv</a> &middot; <a href=\"table1.md\">table1.md</a>"
+  h << "</table><p><a href=\"table1.csv\">table1.csv</a> &middot; <a "
+       "href=\"table1.md\">table1.md</a>"
        " &middot; <a href=\"summary.json\">summary.json</a> &middot; <a href=\"events.jsonl\">"
        "events.jsonl</a></p><h2>Left camera at the key timestamps</h2>";
   for (const auto& k : keys_)
@@ -482,7 +490,8 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
     focus.push_back(k.focus ? *k.focus : "");
     nlohmann::json objs = nlohmann::json::array();
     for (const auto& o : k.map.objects) {
-      nlohmann::json j = {{"name", o.name}, {"azimuth_deg", o.azimuth_deg},
+      nlohmann::json j = {{"name", o.name},
+                          {"azimuth_deg", o.azimuth_deg},
                           {"truth_cm", vec(rf.fromWorldCm(k.truth_world.at(o.name)))}};
       if (o.localised_by_vision) {
         j["center_cm"] = vec(rf.fromWorldCm(o.center_world));
@@ -505,8 +514,12 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
   for (const auto& e : event_errors_) {
     const double err = angleDiff(e.measured, e.truth);
     max_event = std::max(max_event, err);
-    ev.push_back({{"t", e.t}, {"object", e.object}, {"azimuth_deg", e.measured},
-                  {"truth_deg", e.truth}, {"error_deg", err}, {"robot_moving", e.moving}});
+    ev.push_back({{"t", e.t},
+                  {"object", e.object},
+                  {"azimuth_deg", e.measured},
+                  {"truth_deg", e.truth},
+                  {"error_deg", err},
+                  {"robot_moving", e.moving}});
   }
   double sum_m = 0.0;
   double sum_s = 0.0;
@@ -563,11 +576,13 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
     check("focus sequence", focus == want, "got " + focus.dump() + ", expected " + want.dump());
   }
   if (scenario_.expect.audio_error_deg)
-    check("audio direction error at the sound events", !ev.empty() && max_event <= *scenario_.expect.audio_error_deg,
+    check("audio direction error at the sound events",
+          !ev.empty() && max_event <= *scenario_.expect.audio_error_deg,
           "max " + fmt1(max_event) + " deg over " + std::to_string(ev.size()) + " onsets, bound " +
               fmt1(*scenario_.expect.audio_error_deg));
   if (scenario_.expect.vision_error_cm)
-    check("vision object centres", !vision_errors_.empty() && max_vis <= *scenario_.expect.vision_error_cm,
+    check("vision object centres",
+          !vision_errors_.empty() && max_vis <= *scenario_.expect.vision_error_cm,
           "max " + fmt1(max_vis) + " cm over " + std::to_string(vision_errors_.size()) +
               " localisations, bound " + fmt1(*scenario_.expect.vision_error_cm));
   s["checks"] = checks;

@@ -53,7 +53,7 @@ class RunRecorder final : public attention::LoopObserver {
     attention::AttentionMap map;
     std::map<std::string, Eigen::Vector3d> truth_world;
     std::map<std::string, std::vector<Eigen::Vector3d>> corners_cm;  ///< local, per object
-    std::map<std::string, double> sound_h;                          ///< since the previous key
+    std::map<std::string, double> sound_h;                           ///< since the previous key
   };
   struct AudioErr {
     double t = 0.0;
@@ -89,7 +89,7 @@ class RunRecorder final : public attention::LoopObserver {
   // spectrogram and directions
   std::vector<std::vector<float>> spec_;
   std::vector<double> spec_t_;
-  std::vector<std::pair<double, double>> pitch_points_;                 ///< (t, f0)
+  std::vector<std::pair<double, double>> pitch_points_;               ///< (t, f0)
   std::vector<std::tuple<double, double, double>> direction_points_;  ///< (t, measured, truth)
   std::vector<AudioErr> frame_errors_;
   std::vector<AudioErr> event_errors_;

@@ -404,7 +404,9 @@ std::vector<std::vector<cv::Point2d>> cornerPolygons(const AttributedGraph& grap
     adj[static_cast<std::size_t>(e.a)].push_back(e.b);
     adj[static_cast<std::size_t>(e.b)].push_back(e.a);
   }
-  const auto is_corner = [&](int v) { return graph.vertices[static_cast<std::size_t>(v)].type == 0; };
+  const auto is_corner = [&](int v) {
+    return graph.vertices[static_cast<std::size_t>(v)].type == 0;
+  };
   // Corner graph: from each corner through non-corner vertices to the corners they reach.
   std::vector<std::set<int>> cadj(n);
   for (int c = 0; c < static_cast<int>(n); ++c) {

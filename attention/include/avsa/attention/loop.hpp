@@ -48,13 +48,13 @@ class StereoClusterPerception {
 };
 
 struct LoopParameters {
-  double frame_period_s = 0.1;    ///< camera frames (vision events are checked on each)
-  double audio_block_s = 0.01;    ///< the loop's tick: audio is read and analysed this often
-  double update_period_s = 1.0;   ///< attention is re-evaluated at least this often ("update")
-  bool vision = true;             ///< false: the robot is blind (ablation)
-  bool audio = true;              ///< false: the robot is deaf (ablation)
+  double frame_period_s = 0.1;         ///< camera frames (vision events are checked on each)
+  double audio_block_s = 0.01;         ///< the loop's tick: audio is read and analysed this often
+  double update_period_s = 1.0;        ///< attention is re-evaluated at least this often ("update")
+  bool vision = true;                  ///< false: the robot is blind (ablation)
+  bool audio = true;                   ///< false: the robot is deaf (ablation)
   double audio_gaze_distance_m = 2.0;  ///< an audio-only target is looked at at this distance
-  double regaze_m = 0.01;         ///< a new gaze command when the target moved more than this
+  double regaze_m = 0.01;              ///< a new gaze command when the target moved more than this
   robot::ReportFrame report_frame;
   audio::AuditionParameters audition;
   VisionEventDetector::Parameters vision_events;
@@ -65,7 +65,8 @@ class LoopObserver {
  public:
   virtual ~LoopObserver() = default;
   /// Every frame; `event` and `perception` are set when it was a vision event.
-  virtual void onFrame(const robot::StereoFrame& /*frame*/, const std::optional<std::string>& /*event*/,
+  virtual void onFrame(const robot::StereoFrame& /*frame*/,
+                       const std::optional<std::string>& /*event*/,
                        const StereoPerception* /*perception*/) {}
   virtual void onAudioFrames(const std::vector<audio::AnalysisFrame>& /*frames*/,
                              double /*head_yaw_deg*/) {}

@@ -34,20 +34,20 @@ struct TeacherAnswer {
 struct ScenarioAction {
   enum class Kind { kKey, kWait, kWaitSettled, kMove, kPlay, kStop };
   Kind kind = Kind::kWait;
-  int line = 0;          ///< line in the scenario file (for messages)
-  std::string key;       ///< kKey: the key timestamp's label ("0" .. "6")
-  std::string object;    ///< kMove, kPlay, kStop
-  double seconds = 0.0;  ///< kWait: duration; kWaitSettled: timeout; kPlay: 0 = until stopped
+  int line = 0;              ///< line in the scenario file (for messages)
+  std::string key;           ///< kKey: the key timestamp's label ("0" .. "6")
+  std::string object;        ///< kMove, kPlay, kStop
+  double seconds = 0.0;      ///< kWait: duration; kWaitSettled: timeout; kPlay: 0 = until stopped
   double min_still_s = 0.5;  ///< kWaitSettled: the robot must stay still this long
   Eigen::Vector3d target_cm = Eigen::Vector3d::Zero();  ///< kMove: report frame
-  bool relative = false;                               ///< kMove: `by_cm` instead of `to_cm`
-  double speed_cm_s = 20.0;                            ///< kMove
+  bool relative = false;                                ///< kMove: `by_cm` instead of `to_cm`
+  double speed_cm_s = 20.0;                             ///< kMove
 };
 
 struct ScenarioExpectations {
-  std::vector<std::string> focus_sequence;   ///< focus at each key, in order
-  std::optional<double> audio_error_deg;     ///< every audio event's direction error at most
-  std::optional<double> vision_error_cm;     ///< every vision object centre's error at most
+  std::vector<std::string> focus_sequence;  ///< focus at each key, in order
+  std::optional<double> audio_error_deg;    ///< every audio event's direction error at most
+  std::optional<double> vision_error_cm;    ///< every vision object centre's error at most
 };
 
 struct Scenario {
