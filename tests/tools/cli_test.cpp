@@ -212,4 +212,40 @@ TEST(Cli, BadInputGivesOneClearLineAndANonZeroExit) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, VisionStereoTriangulatesTheRenderedViolinAtItsTruePosition) {
+  const fs::path dir = tempDir();
+  const std::string pose = " --size 640x480 --joint body_yaw=-8 --joint neck_tilt=-11";
+  ASSERT_EQ(runAvsa("render " + kScene + " --stereo" + pose + " --out " +
+                    (dir / "st.png").string() + " --info " + (dir / "st.json").string())
+                .status,
+            0);
+  for (const std::string cam : {"left", "right"}) {
+    ASSERT_EQ(runAvsa("render " + kScene + " --camera " + cam + pose + " --out " +
+                      (dir / (cam + ".png")).string())
+                  .status,
+              0);
+  }
+  const auto r = runAvsa("vision --stereo " + (dir / "left.png").string() + " " +
+                         (dir / "right.png").string() + " --cameras " + (dir / "st.json").string() +
+                         " --json " + (dir / "stereo.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream f(dir / "stereo.json");
+  const auto j = nlohmann::json::parse(f);
+  ASSERT_EQ(j["objects"].size(), 1u);
+  const auto& o = j["objects"][0];
+  ASSERT_TRUE(o["has_depth"].get<bool>());
+  // The plate's front face: the violin's centre (27, -38, 183) cm in the report frame, 0.5 cm
+  // nearer. Depth within 2 % and lateral within 1 cm (1.9 m away).
+  const auto c = o["centre_report_cm"];
+  EXPECT_NEAR(c[2].get<double>(), 182.5, 0.02 * 182.5);
+  EXPECT_NEAR(c[0].get<double>(), 27.0, 1.0);
+  EXPECT_NEAR(c[1].get<double>(), -38.0, 1.0);
+  // Without the cameras' file: a clear error.
+  const auto bad = runAvsa("vision --stereo " + (dir / "left.png").string() + " " +
+                           (dir / "right.png").string());
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_THAT(bad.output, HasSubstr("--cameras FILE.json"));
+  fs::remove_all(dir);
+}
+
 }  // namespace

@@ -115,5 +115,31 @@ TEST(GraphExtraction, ARoundHoleIsOneClosedChainWithOneEdgeMaximum) {
   }
 }
 
+TEST(CornerPolygons, SidesSplitByEdgeMaximaCloseAndDanglingContoursArePeeled) {
+  // A square 0-1-2-3 whose first side is split by an edge maximum (4), with a self-loop on it
+  // and a contour dangling from corner 2 to a lone corner (5); a separate triangle 6-7-8; an
+  // open chain of corners 9-10 joins nothing.
+  AttributedGraph g;
+  const std::vector<std::pair<cv::Point2d, int>> v = {
+      {{0, 0}, 0},   {{40, 0}, 0},  {{40, 40}, 0},  {{0, 40}, 0},  {{20, 0}, 1}, {{70, 70}, 0},
+      {{100, 0}, 0}, {{130, 0}, 0}, {{115, 26}, 0}, {{200, 0}, 0}, {{220, 0}, 0}};
+  for (const auto& [p, type] : v) g.vertices.push_back({p, type});
+  for (const auto& [a, b] : std::vector<std::pair<int, int>>{
+           {0, 4}, {4, 1}, {4, 4}, {1, 2}, {2, 3}, {3, 0}, {2, 5}, {6, 7}, {7, 8}, {8, 6}, {9, 10}})
+    g.edges.push_back({a, b, 1.0, 0.0, 0.0});
+  const auto polys = cornerPolygons(g);
+  ASSERT_EQ(polys.size(), 2u);
+  const auto& sq = polys[0].size() == 4 ? polys[0] : polys[1];
+  const auto& tri = polys[0].size() == 4 ? polys[1] : polys[0];
+  ASSERT_EQ(sq.size(), 4u);
+  ASSERT_EQ(tri.size(), 3u);
+  // In order along the cycle: consecutive corners are 40 px apart (sides), never the diagonal.
+  for (std::size_t i = 0; i < 4; ++i) {
+    const cv::Point2d d = sq[i] - sq[(i + 1) % 4];
+    EXPECT_NEAR(std::hypot(d.x, d.y), 40.0, 1e-9) << i;
+  }
+  for (const auto& p : tri) EXPECT_GE(p.x, 100.0);
+}
+
 }  // namespace
 }  // namespace avsa::vision

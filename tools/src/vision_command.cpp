@@ -3,12 +3,14 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "avsa/attention/loop.hpp"
 #include "avsa/robot/atomic_file.hpp"
 #include "avsa/robot/error.hpp"
 #include "avsa/vision/cell_model.hpp"
@@ -26,6 +28,8 @@ struct VisionOptions {
   std::string dump;
   std::string json;
   std::string models;
+  std::vector<std::string> stereo;  ///< LEFT RIGHT
+  std::string cameras;              ///< intrinsics and poses (avsa render --info)
   bool grey_only = false;
 };
 
@@ -139,19 +143,164 @@ void run(const VisionOptions& o) {
   }
 }
 
+cv::Mat readRgb(const std::string& path) {
+  cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
+  if (bgr.empty())
+    throw Error(path + ": cannot read the image (missing, or not an image OpenCV reads)");
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  return rgb;
+}
+
+/// A camera of an `avsa render --info` file.
+robot::CameraImage cameraFromInfo(const std::string& file, const nlohmann::json& info,
+                                  const std::string& name, const cv::Mat& rgb,
+                                  Eigen::Vector3d* report_origin) {
+  const auto cams = info.find("cameras");
+  if (cams == info.end() || !cams->is_array())
+    throw Error(file + ": cameras: expected a list (the --info file of avsa render --stereo)");
+  for (const auto& c : *cams) {
+    if (c.value("camera", "") != name) continue;
+    try {
+      robot::CameraImage img;
+      img.camera = name;
+      img.rgb = rgb;
+      img.intrinsics = {c.at("width").get<int>(), c.at("height").get<int>(),
+                        c.at("fx").get<double>(), c.at("fy").get<double>(),
+                        c.at("cx").get<double>(), c.at("cy").get<double>()};
+      if (img.intrinsics.width != rgb.cols || img.intrinsics.height != rgb.rows)
+        throw Error(file + ": cameras." + name + ": " + std::to_string(img.intrinsics.width) + "x" +
+                    std::to_string(img.intrinsics.height) + ", but the image is " +
+                    std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows));
+      const auto& p = c.at("position_world_m");
+      const auto& q = c.at("orientation_world_wxyz");
+      const Eigen::Vector3d pw(p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>());
+      img.world_from_camera = Eigen::Isometry3d::Identity();
+      img.world_from_camera.linear() =
+          Eigen::Quaterniond(q.at(0).get<double>(), q.at(1).get<double>(), q.at(2).get<double>(),
+                             q.at(3).get<double>())
+              .normalized()
+              .toRotationMatrix();
+      img.world_from_camera.translation() = pw;
+      const auto& pr = c.at("position_report_cm");
+      const Eigen::Vector3d p_report(pr.at(0).get<double>() / 100, pr.at(1).get<double>() / 100,
+                                     pr.at(2).get<double>() / 100);
+      *report_origin = pw - robot::ReportFrame::worldFromReportRotation() * p_report;
+      return img;
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(file + ": cameras." + name +
+                  ": expected width, height, fx, fy, cx, cy, "
+                  "position_world_m, orientation_world_wxyz and position_report_cm (" +
+                  e.what() + ")");
+    }
+  }
+  throw Error(file + ": cameras: no camera named '" + name + "'");
+}
+
+/// --stereo LEFT RIGHT: Sect. 6.5 on a stereo pair: clusters in both images, paired by graph
+/// matching, triangulated, named by the models.
+void runStereo(const VisionOptions& o) {
+  if (o.cameras.empty())
+    throw Error(
+        "--stereo needs the cameras' intrinsics and poses: --cameras FILE.json (as "
+        "avsa render --stereo --info FILE.json writes it)");
+  std::ifstream in(o.cameras);
+  if (!in) throw Error(o.cameras + ": cannot read the camera file");
+  nlohmann::json info;
+  try {
+    info = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(o.cameras + ": not JSON (" + e.what() + ")");
+  }
+  robot::StereoFrame f;
+  f.t = info.value("time_s", 0.0);
+  Eigen::Vector3d origin;
+  f.left = cameraFromInfo(o.cameras, info, "left", readRgb(o.stereo[0]), &origin);
+  f.right = cameraFromInfo(o.cameras, info, "right", readRgb(o.stereo[1]), &origin);
+  const robot::ReportFrame rf(origin);
+  vision::CellModelParameters params;
+  params.colour = !o.grey_only;
+  attention::StereoClusterPerception perception(params);
+  const auto p = perception.perceive(f, rf);
+  const auto models =
+      o.models.empty() ? std::vector<vision::ObjectModel>{} : vision::loadObjectModels(o.models);
+  std::printf("%zu clusters in the left image, %zu in the right\n", p.left_polygons.size(),
+              p.right_polygons.size());
+  nlohmann::json objects = nlohmann::json::array();
+  for (std::size_t i = 0; i < p.stereo.size(); ++i) {
+    const auto& s = p.stereo[i];
+    std::vector<std::pair<int, int>> ring;
+    for (std::size_t k = 0; k < s.left.size(); ++k)
+      ring.emplace_back(static_cast<int>(k), static_cast<int>((k + 1) % s.left.size()));
+    std::string name = "?";
+    for (const auto& r : vision::recogniseObjects(
+             vision::AttributedGraph::fromPolygonEdges(s.left, ring), models)) {
+      if (r.corners.size() == s.left.size()) name = r.model;
+    }
+    const auto& v = p.observations[i];
+    nlohmann::json j = {{"model", name},
+                        {"corners_left", nlohmann::json::array()},
+                        {"corners_right", nlohmann::json::array()},
+                        {"has_depth", s.has_depth},
+                        {"h_deg", v.direction.h_deg},
+                        {"v_deg", v.direction.v_deg}};
+    for (const auto& c : s.left) j["corners_left"].push_back({c.x, c.y});
+    for (const auto& c : s.right) j["corners_right"].push_back({c.x, c.y});
+    std::printf("cluster %zu (%s): %zu corners, H %.1f V %.1f deg", i, name.c_str(), s.left.size(),
+                v.direction.h_deg, v.direction.v_deg);
+    if (s.has_depth) {
+      const Eigen::Vector3d rc = rf.fromWorldCm(s.centre_world);
+      std::printf(", disparity %.2f px, depth %.3f m, centre (%.1f, %.1f, %.1f) cm (report)\n",
+                  s.mean_disparity, s.centre_camera.z(), rc.x(), rc.y(), rc.z());
+      j["disparity_px"] = s.mean_disparity;
+      j["centre_camera_m"] = {s.centre_camera.x(), s.centre_camera.y(), s.centre_camera.z()};
+      j["centre_world_m"] = {s.centre_world.x(), s.centre_world.y(), s.centre_world.z()};
+      j["centre_report_cm"] = {rc.x(), rc.y(), rc.z()};
+    } else {
+      std::printf(", seen by the left camera only: no depth\n");
+    }
+    objects.push_back(j);
+  }
+  if (!o.dump.empty()) {
+    std::filesystem::create_directories(o.dump);
+    writePngAtomically(std::filesystem::path(o.dump) / "graph_left.png",
+                       drawGraph(f.left.rgb, p.left_graph));
+    writePngAtomically(std::filesystem::path(o.dump) / "graph_right.png",
+                       drawGraph(f.right.rgb, p.right_graph));
+  }
+  if (!o.json.empty())
+    writeFileAtomically(o.json, nlohmann::json({{"objects", objects}}).dump(2) + "\n");
+}
+
 }  // namespace
 
 void addVisionCommand(CLI::App& app) {
   auto o = std::make_shared<VisionOptions>();
   CLI::App* cmd =
       app.add_subcommand("vision", "Run the cortical cell model on an image: edges, corners");
-  cmd->add_option("IMAGE", o->image, "Input image (PNG, JPEG, ...)")->required();
+  auto* image = cmd->add_option("IMAGE", o->image, "Input image (PNG, JPEG, ...)");
   cmd->add_option("--dump", o->dump,
                   "Write C_avg, E_avg, per-scale maps and the corner overlay here");
   cmd->add_option("--json", o->json, "Write the corners as JSON");
   cmd->add_flag("--grey", o->grey_only, "Grey channel only (no colour opponency)");
   cmd->add_option("--models", o->models, "Directory of object model files (*.yaml) to match");
-  cmd->callback([o] { run(*o); });
+  auto* stereo = cmd->add_option("--stereo", o->stereo,
+                                 "A stereo pair LEFT RIGHT instead of IMAGE: clusters, stereo "
+                                 "pairing, depth (Sect. 6.5)")
+                     ->expected(2)
+                     ->excludes(image);
+  cmd->add_option("--cameras", o->cameras,
+                  "With --stereo: the cameras' intrinsics and poses (avsa render --info FILE)")
+      ->needs(stereo);
+  cmd->callback([o] {
+    if (!o->stereo.empty()) {
+      runStereo(*o);
+    } else if (o->image.empty()) {
+      throw Error("avsa vision: give an IMAGE or --stereo LEFT RIGHT");
+    } else {
+      run(*o);
+    }
+  });
 }
 
 void addShapeCommand(CLI::App& app) {
