@@ -49,9 +49,9 @@ class LoggingTeacher final : public attention::Teacher {
   RunRecorder& rec_;
 };
 
-void progress(double sim, double total_hint, double wall, int events) {
-  std::fprintf(stderr, "\r[avsa run] simulated %6.1f s (of about %.0f)  wall %6.1f s  events %d ",
-               sim, total_hint, wall, events);
+void progress(double sim, double wall, int events) {
+  std::fprintf(stderr, "\r[avsa run] simulated %6.1f s  wall %6.1f s  events %d ", sim, wall,
+               events);
   std::fflush(stderr);
 }
 
@@ -88,7 +88,7 @@ nlohmann::json runScenario(const RunCliOptions& o) {
     sim::ScenarioPlayer player(scenario, robot);
     RunOptions ro;
     ro.video = !o.no_video;
-    ro.progress = ::isatty(2) != 0;
+    const bool terminal = ::isatty(2) != 0;
     RunRecorder rec(scenario, player, robot, staging, ro);
 
     attention::KnowledgeBase kb;
@@ -132,13 +132,13 @@ nlohmann::json runScenario(const RunCliOptions& o) {
         throw Error(scenario.file.string() +
                     ": the timeline did not end within an hour of simulated time");
       loop.tick();
-      if (ro.progress && wall() >= next_progress) {
-        progress(robot.now(), 0.0, wall(), loop.visionEvents() + loop.audioEvents());
+      if (terminal && wall() >= next_progress) {
+        progress(robot.now(), wall(), loop.visionEvents() + loop.audioEvents());
         next_progress = wall() + 0.5;
       }
     }
     loop.finish();
-    if (ro.progress) std::fprintf(stderr, "\n");
+    if (terminal) std::fprintf(stderr, "\n");
     const auto summary = rec.finish(loop, wall());
     att.knowledge().save(staging / "knowledge.yaml");
     publishDirectory(staging, out);

@@ -1,7 +1,6 @@
 #pragma once
 // What `avsa run` records while the loop runs and the report it writes afterwards
 // (events.jsonl, table1.md/csv, summary.json, PNGs, run.mp4, report.html).
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -19,8 +18,7 @@
 namespace avsa::tools {
 
 struct RunOptions {
-  bool video = true;
-  bool progress = false;  ///< a progress line on the terminal
+  bool video = true;  ///< write run.mp4
 };
 
 /// The loop's observer: logs every event to events.jsonl as it happens and keeps what the
@@ -97,7 +95,6 @@ class RunRecorder final : public attention::LoopObserver {
   std::vector<nlohmann::json> first_localisation_;
   std::vector<std::string> localised_;  ///< objects already reported in first_localisation_
   int decisions_ = 0;
-  std::chrono::steady_clock::time_point wall_start_ = std::chrono::steady_clock::now();
 };
 
 /// Replaces `dir` by the completed `staging` directory in one rename (an older `dir` is moved
