@@ -173,7 +173,7 @@ SelectiveAttention::SelectiveAttention(KnowledgeBase kb, Teacher& teacher,
 
 double SelectiveAttention::attentionValue(const MapObject& o, robot::Timestamp t) const {
   // The evaluation function: salience of the last update, fading with the time since it, and
-  // habituation with the time the object has been the centre of attention.
+  // habituation with the time the object has been the centre since its last stimulus.
   const double centre = o.habituation_s + (o.centre_since >= 0.0 ? t - o.centre_since : 0.0);
   return o.salience * std::exp(-(t - o.t_updated) / params_.salience_decay_s) *
          std::exp(-centre / params_.habituation_s);

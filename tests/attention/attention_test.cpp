@@ -87,6 +87,35 @@ TEST(SelectiveAttention, FollowsTheFluteViolinNarrativeOfFig10) {
   EXPECT_EQ(att.map().objects.size(), 2u);
 }
 
+TEST(SelectiveAttention, HabituationOutlastsTheFocusAndSlowMotionStillDrawsAttention) {
+  DecliningTeacher teacher;
+  GraphShapeRecognizer recognizer;
+  SelectiveAttention att(paperKnowledge(), teacher, recognizer);
+  // The violin is seen and attended for 8 s: exp(-8/30) exp(-8/10) = 0.34 left.
+  att.process(0.0, {seen(0.0, kSquare, {400, 300}, {27, -38, 183})}, {}, "vision");
+  // The flute sounds: new, strong, it takes the focus.
+  EXPECT_EQ(*att.process(8.0, {}, {heard(8.0, 525, -35)}, "audio").focus, "flute");
+  const double violin_at_8 = att.attentionValue(*att.map().find("violin"), 8.0);
+  EXPECT_NEAR(violin_at_8, std::exp(-8.0 / 30) * std::exp(-8.0 / 10), 1e-9);
+  // Out of the focus the violin keeps its habituation: its value only fades on.
+  const double violin_at_9 = att.attentionValue(*att.map().find("violin"), 9.0);
+  EXPECT_NEAR(violin_at_9, violin_at_8 * std::exp(-1.0 / 30), 1e-9);
+  // The violin moves 1.9 cm per round: below the 8 cm threshold each time, but from where it
+  // last drew attention it passes 8 cm at the fifth step, which is a moving object (medium,
+  // dishabituated: 0.6).
+  double value = 0.0;
+  for (int k = 1; k <= 5; ++k) {
+    const double t = 9.0 + 0.1 * k;
+    att.process(t, {seen(t, kSquare, {400.0 - 3 * k, 300}, {27.0 - 1.9 * k, -38, 183})}, {},
+                "vision");
+    value = att.attentionValue(*att.map().find("violin"), t);
+    if (k < 5) {
+      EXPECT_LT(value, 0.4) << k;
+    }
+  }
+  EXPECT_NEAR(value, 0.6, 1e-9);
+}
+
 TEST(SelectiveAttention, EveryDecisionIsAStructuredLogLine) {
   DecliningTeacher teacher;
   PolygonShapeRecognizer recognizer;
