@@ -1,7 +1,12 @@
 #include "avsa/sim/scenario.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <set>
 
 #include "avsa/robot/error.hpp"
@@ -110,6 +115,48 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
   return s;
 }
 
+ObjectShape parseShape(const Reader& r, const YAML::Node& n, const std::string& where) {
+  ObjectShape sh;
+  const auto kind = r.text(n["shape"], where + ".shape");
+  if (kind == "rectangle") {
+    sh.kind = ObjectShape::Kind::kRectangle;
+  } else if (kind == "triangle") {
+    sh.kind = ObjectShape::Kind::kTriangle;
+  } else if (kind == "disc") {
+    sh.kind = ObjectShape::Kind::kDisc;
+  } else {
+    r.fail(n["shape"], where + ".shape", "rectangle, triangle or disc");
+  }
+  const auto size = n["size_cm"];
+  const std::string sf = where + ".size_cm";
+  if (!size) r.fail(n, sf, "a size (rectangle: [width, height]; triangle: side; disc: diameter)");
+  if (sh.kind == ObjectShape::Kind::kRectangle) {
+    if (!size.IsSequence() || size.size() != 2) r.fail(size, sf, "[width, height] in cm");
+    sh.width_cm = r.positive(size[0], sf + "[0]");
+    sh.height_cm = r.positive(size[1], sf + "[1]");
+  } else {
+    sh.width_cm = sh.height_cm = r.positive(size, sf);
+  }
+  if (sh.width_cm > 500 || sh.height_cm > 500) r.fail(size, sf, "at most 500 cm");
+  if (const auto c = n["colour"]) {
+    const std::string cf = where + ".colour";
+    static const std::map<std::string, Eigen::Vector3d> kNamed = {
+        {"black", {0.04, 0.04, 0.04}}, {"white", {0.95, 0.95, 0.95}}, {"grey", {0.5, 0.5, 0.5}},
+        {"red", {0.8, 0.1, 0.1}},      {"green", {0.1, 0.6, 0.15}},   {"blue", {0.1, 0.2, 0.8}},
+        {"yellow", {0.9, 0.8, 0.1}}};
+    if (c.IsScalar()) {
+      const auto it = kNamed.find(c.as<std::string>());
+      if (it == kNamed.end())
+        r.fail(c, cf, "[r, g, b] in 0..1 or black, white, grey, red, green, blue, yellow");
+      sh.rgb = it->second;
+    } else {
+      sh.rgb = r.vec3(c, cf);
+      if (sh.rgb.minCoeff() < 0 || sh.rgb.maxCoeff() > 1) r.fail(c, cf, "[r, g, b] in 0..1");
+    }
+  }
+  return sh;
+}
+
 int parseSize(const Reader& r, const YAML::Node& n, const std::string& field, int* h) {
   const std::string v = n && n.IsScalar() ? n.as<std::string>() : "";
   int w = 0;
@@ -199,8 +246,17 @@ Scenario Scenario::load(const fs::path& file) {
     ScenarioObject o;
     o.name = kv.first.as<std::string>();
     const std::string where = "objects." + o.name;
-    r.keys(kv.second, where, {"body", "position_cm", "sound"});
+    r.keys(kv.second, where, {"body", "position_cm", "sound", "shape", "size_cm", "colour"});
     o.body = kv.second["body"] ? r.text(kv.second["body"], where + ".body") : o.name;
+    if (kv.second["shape"]) {
+      if (kv.second["body"])
+        r.fail(kv.second["body"], where + ".body",
+               "no body with a shape (the scenario adds the body)");
+      o.shape = parseShape(r, kv.second, where);
+    } else if (kv.second["size_cm"] || kv.second["colour"]) {
+      r.fail(kv.second["size_cm"] ? kv.second["size_cm"] : kv.second["colour"], where,
+             "a shape for size_cm and colour");
+    }
     o.position_cm = r.vec3(kv.second["position_cm"], where + ".position_cm");
     if (kv.second["sound"])
       o.sound = parseSound(r, kv.second["sound"], where + ".sound", o.name, o.body);
@@ -315,6 +371,79 @@ const ScenarioObject* Scenario::object(const std::string& name) const {
   const auto it = std::find_if(objects.begin(), objects.end(),
                                [&](const ScenarioObject& o) { return o.name == name; });
   return it == objects.end() ? nullptr : &*it;
+}
+
+std::string SceneModel::generatedBodies(const Scenario& scenario) {
+  std::string assets;
+  std::string bodies;
+  char b[512];
+  for (const auto& o : scenario.objects) {
+    if (!o.shape) continue;
+    const auto& sh = *o.shape;
+    const double w = sh.width_cm / 100.0;
+    const double h = sh.height_cm / 100.0;
+    std::snprintf(b, sizeof(b), "rgba=\"%.4f %.4f %.4f 1\"", sh.rgb.x(), sh.rgb.y(), sh.rgb.z());
+    const std::string rgba = b;
+    std::string geom;
+    switch (sh.kind) {
+      case ObjectShape::Kind::kRectangle:
+        std::snprintf(b, sizeof(b), "<geom type=\"box\" size=\"0.005 %.6f %.6f\"", w / 2, h / 2);
+        geom = b;
+        break;
+      case ObjectShape::Kind::kTriangle: {
+        // Equilateral, apex up, centroid at the body's origin, in the plate's y-z plane.
+        const double top = w / std::sqrt(3.0);
+        const double bottom = -w / (2.0 * std::sqrt(3.0));
+        std::string v;
+        for (const double x : {-0.005, 0.005}) {
+          std::snprintf(b, sizeof(b), "%.6f 0 %.6f  %.6f %.6f %.6f  %.6f %.6f %.6f  ", x, top, x,
+                        -w / 2, bottom, x, w / 2, bottom);
+          v += b;
+        }
+        assets += "    <mesh name=\"avsa_shape_" + o.name + "\" vertex=\"" + v + "\"/>\n";
+        geom = "<geom type=\"mesh\" mesh=\"avsa_shape_" + o.name + "\"";
+        break;
+      }
+      case ObjectShape::Kind::kDisc:
+        // A cylinder's axis is its z: turned onto world x, the disc faces the robot.
+        std::snprintf(
+            b, sizeof(b),
+            "<geom type=\"cylinder\" size=\"%.6f 0.005\" quat=\"0.70710678 0 0.70710678 0\"",
+            w / 2);
+        geom = b;
+        break;
+    }
+    bodies += "    <body name=\"" + o.body + "\" mocap=\"true\">\n      " + geom + " " + rgba +
+              " contype=\"0\" conaffinity=\"0\"/>\n    </body>\n";
+  }
+  if (bodies.empty()) return "";
+  std::string out = "  <!-- added by the scenario " + scenario.file.filename().string() + " -->\n";
+  if (!assets.empty()) out += "  <asset>\n" + assets + "  </asset>\n";
+  return out + "  <worldbody>\n" + bodies + "  </worldbody>\n";
+}
+
+SceneModel::SceneModel(const Scenario& scenario) : path_(scenario.model) {
+  const std::string added = generatedBodies(scenario);
+  if (added.empty()) return;
+  std::ifstream in(scenario.model);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto end = text.rfind("</mujoco>");
+  if (!in || end == std::string::npos)
+    throw Error(scenario.model.string() +
+                ": not an MJCF file (no </mujoco>) to add the objects to");
+  static std::atomic<int> counter{0};
+  dir_ = fs::temp_directory_path() /
+         ("avsa_scene_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  fs::remove_all(dir_);
+  fs::copy(scenario.model.parent_path(), dir_, fs::copy_options::recursive);
+  path_ = dir_ / ("avsa_scene_" + scenario.model.filename().string());
+  std::ofstream(path_) << text.substr(0, end) << added << text.substr(end);
+}
+
+SceneModel::~SceneModel() {
+  if (dir_.empty()) return;
+  std::error_code ec;
+  fs::remove_all(dir_, ec);
 }
 
 std::vector<SoundSource> ScenarioPlayer::sounds(const Scenario& scenario) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 
 #include "avsa/robot/error.hpp"
@@ -126,6 +127,70 @@ TEST(ScenarioPlayer, MovesObjectsAtTheirSpeedAndPlaysSoundsOnTheTimeline) {
   }
   EXPECT_GE(checked, 190);
   EXPECT_FALSE(player.playing("violin"));
+}
+
+TEST(SceneModel, ObjectsWithAShapeAreAddedWithTheirSizeAndColour) {
+  const auto s = Scenario::load(writeScenario(
+      "shapes.yaml",
+      "objects:\n"
+      "  cello: {shape: rectangle, size_cm: [20, 10], colour: red, position_cm: [0, 0, 150]}\n"
+      "  bell: {shape: disc, size_cm: 12, colour: [0.1, 0.2, 0.8], position_cm: [-40, 0, 150]}\n"
+      "timeline:\n  - wait: 0.1\n"));
+  auto cfg = s.robot;
+  cfg.image_width = 640;
+  cfg.image_height = 480;
+  std::filesystem::path generated;
+  std::optional<SimRobot> robot;
+  {
+    const SceneModel scene(s);
+    generated = scene.path();
+    EXPECT_TRUE(fs::exists(generated));
+    robot.emplace(scene.path(), cfg);
+  }
+  EXPECT_FALSE(fs::exists(generated));  // the generated copy is gone once loaded
+  ScenarioPlayer player(s, *robot);
+  const auto frame = robot->captureStereo();
+  const cv::Mat& img = frame.left.rgb;
+  // The cello's centre projects to its pixel; count its red pixels along that row and column.
+  const auto& cam = frame.left;
+  const Eigen::Vector3d p = cam.world_from_camera.inverse() * player.objectWorld("cello");
+  const Eigen::Vector2d uv = cam.intrinsics.project(p);
+  const int u = static_cast<int>(std::lround(uv.x()));
+  const int v = static_cast<int>(std::lround(uv.y()));
+  const auto red = [&](int x, int y) {
+    const auto c = img.at<cv::Vec3b>(y, x);
+    return c[0] > 120 && c[1] < 60 && c[2] < 60;
+  };
+  ASSERT_TRUE(red(u, v));
+  int w = 0;
+  int h = 0;
+  for (int x = 0; x < img.cols; ++x) w += red(x, v) ? 1 : 0;
+  for (int y = 0; y < img.rows; ++y) h += red(u, y) ? 1 : 0;
+  const double z = p.z() - 0.005;  // the plate's front face
+  EXPECT_NEAR(w, cam.intrinsics.fx * 0.20 / z, 2.0);
+  EXPECT_NEAR(h, cam.intrinsics.fy * 0.10 / z, 2.0);
+  // The blue disc: 12 cm across.
+  const Eigen::Vector3d q = cam.world_from_camera.inverse() * player.objectWorld("bell");
+  const Eigen::Vector2d uq = cam.intrinsics.project(q);
+  int d = 0;
+  for (int x = 0; x < img.cols; ++x) {
+    const auto c = img.at<cv::Vec3b>(static_cast<int>(std::lround(uq.y())), x);
+    d += c[2] > 120 && c[0] < 60 ? 1 : 0;
+  }
+  EXPECT_NEAR(d, cam.intrinsics.fx * 0.12 / (q.z() - 0.005), 2.0);
+  // A shape needs a size, and a body of the model cannot be given one.
+  EXPECT_THAT(loadError("nosize.yaml",
+                        "objects:\n  x: {shape: triangle, position_cm: [0, 0, 100]}\n"
+                        "timeline:\n  - wait: 1\n"),
+              HasSubstr("objects.x.size_cm: expected a size"));
+  EXPECT_THAT(loadError("both.yaml",
+                        "objects:\n  x: {shape: disc, size_cm: 5, body: violin, "
+                        "position_cm: [0, 0, 100]}\ntimeline:\n  - wait: 1\n"),
+              HasSubstr("objects.x.body: expected no body with a shape"));
+  EXPECT_THAT(loadError("colour.yaml",
+                        "objects:\n  x: {shape: disc, size_cm: 5, colour: mauve, "
+                        "position_cm: [0, 0, 100]}\ntimeline:\n  - wait: 1\n"),
+              HasSubstr("objects.x.colour: expected [r, g, b]"));
 }
 
 }  // namespace

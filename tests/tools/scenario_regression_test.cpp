@@ -129,16 +129,24 @@ TEST(FluteViolinScenario, FollowsTable1WithinTheErrorBoundsAndWritesTheReport) {
   EXPECT_EQ(rows, 3 * 1 + 4 * 2);  // violin alone at t = 0..2, both from t = 3
 }
 
-TEST(FluteViolinScenario, WithoutAudioTheFluteIsNotFoundWhileItPlays) {
-  const auto r = runScenario("deaf", "--no-audio --no-video");
+TEST(FluteViolinScenario, WithoutAudioTheFluteIsNeverFoundUpToT3) {
+  // The deaf robot, through t = 3 (the flute plays outside the field of view): it never finds
+  // the flute and keeps looking at the violin. (After t = 3 the scenario itself brings the
+  // flute into view: at t = 4 the violin leads the robot to H = -19 degrees, 15 degrees from the
+  // flute, inside the 44-degree field of view.)
+  const auto r = runScenario("deaf", "--no-audio --no-video --until-key 3");
   ASSERT_NE(r.summary, nullptr) << r.output;
   EXPECT_EQ(r.summary["audio"]["events_total"], 0);
-  // Through t = 3, when the flute plays outside the field of view, the deaf robot never finds
-  // it and keeps looking at the violin. (It sees the flute later, at t = 4, when it follows
-  // the violin far enough left.)
+  ASSERT_EQ(r.summary["keys"].size(), 4u);
   for (int key = 0; key <= 3; ++key) EXPECT_FALSE(inMapAtKey(r, key, "flute")) << key;
-  EXPECT_EQ(focusSequence(r)[3], "violin");
+  EXPECT_THAT(focusSequence(r), ::testing::ElementsAre("violin", "violin", "violin", "violin"));
   EXPECT_EQ(firstLocalisation(r, "flute", "audio"), nullptr);
+  EXPECT_EQ(firstLocalisation(r, "flute", "vision"), nullptr);
+  // The same run with audio finds it by t = 3.
+  const auto heard = runScenario("hearing", "--no-video --until-key 3");
+  ASSERT_NE(heard.summary, nullptr) << heard.output;
+  EXPECT_TRUE(inMapAtKey(heard, 3, "flute"));
+  EXPECT_EQ(heard.status, 0) << heard.output;  // the expected foci up to t = 3 hold
 }
 
 TEST(FluteViolinScenario, NoiseCancellationLowersTheDirectionErrorWhileTheRobotTurns) {

@@ -27,6 +27,7 @@ struct RunCliOptions {
   bool no_cancellation = false;
   bool no_video = false;
   bool every_frame = false;
+  std::string until_key;
   std::string size;
   double frame_rate = 0.0;
 };
@@ -73,6 +74,22 @@ nlohmann::json runScenario(const RunCliOptions& o) {
     scenario.robot.image_height = h;
   }
   if (o.frame_rate > 0.0) scenario.frame_rate_hz = o.frame_rate;
+  if (!o.until_key.empty()) {  // the timeline ends at that key; so do the expected foci
+    std::size_t keys = 0;
+    bool found = false;
+    for (std::size_t i = 0; i < scenario.timeline.size() && !found; ++i) {
+      if (scenario.timeline[i].kind != sim::ScenarioAction::Kind::kKey) continue;
+      ++keys;
+      if (scenario.timeline[i].key == o.until_key) {
+        scenario.timeline.resize(i + 1);
+        found = true;
+      }
+    }
+    if (!found)
+      throw Error("--until-key " + o.until_key + ": " + scenario.file.string() +
+                  " has no key of that label in its timeline");
+    if (scenario.expect.focus_sequence.size() > keys) scenario.expect.focus_sequence.resize(keys);
+  }
 
   // Everything goes to a staging directory beside the output; it replaces DIR when complete.
   const fs::path out = fs::absolute(o.out);
@@ -84,7 +101,12 @@ nlohmann::json runScenario(const RunCliOptions& o) {
   try {
     auto cfg = scenario.robot;
     cfg.sounds = sim::ScenarioPlayer::sounds(scenario);
-    sim::SimRobot robot(scenario.model, cfg);
+    std::optional<sim::SimRobot> robot_holder;
+    {
+      const sim::SceneModel scene(scenario);  // a generated copy lives only while it loads
+      robot_holder.emplace(scene.path(), cfg);
+    }
+    sim::SimRobot& robot = *robot_holder;
     sim::ScenarioPlayer player(scenario, robot);
     RunOptions ro;
     ro.video = !o.no_video;
@@ -176,6 +198,8 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--no-cancellation", o->no_cancellation,
                 "Ablation: no adaptive motor-noise cancellation");
   cmd->add_flag("--no-video", o->no_video, "Do not write run.mp4");
+  cmd->add_option("--until-key", o->until_key,
+                  "End the run at this key of the timeline (its expectations up to there)");
   cmd->add_flag("--every-frame", o->every_frame,
                 "Process every camera frame (evaluation mode), not only vision events");
   cmd->callback([o] {

@@ -14,10 +14,22 @@
 
 namespace avsa::sim {
 
-/// An object of the scene: a mocap body of the model, its start position and its sound.
+/// The form of an object that the scenario adds to the scene (a flat plate facing the robot at
+/// the zero pose, 1 cm thick, or a disc), instead of a body of the model.
+struct ObjectShape {
+  enum class Kind { kRectangle, kTriangle, kDisc };
+  Kind kind = Kind::kRectangle;
+  double width_cm = 10.0;                 ///< rectangle width; triangle side; disc diameter
+  double height_cm = 10.0;                ///< rectangle height
+  Eigen::Vector3d rgb{0.04, 0.04, 0.04};  ///< 0..1
+};
+
+/// An object of the scene: a mocap body of the model (or one the scenario adds, `shape`), its
+/// start position and its sound.
 struct ScenarioObject {
   std::string name;
   std::string body;
+  std::optional<ObjectShape> shape;
   Eigen::Vector3d position_cm = Eigen::Vector3d::Zero();  ///< report frame (x right, y up, z fwd)
   std::optional<SoundSource> sound;                       ///< silent until a `play` action
 };
@@ -69,6 +81,24 @@ struct Scenario {
   /// objects; the model itself is checked when it is loaded.
   static Scenario load(const std::filesystem::path& file);
   [[nodiscard]] const ScenarioObject* object(const std::string& name) const;
+};
+
+/// The scene a scenario runs in: its model file, or, when objects have shapes, a generated copy
+/// (the model's folder copied to a temporary folder, so that its includes resolve, and the
+/// objects' bodies appended) that is removed with this object. Load the World while it lives.
+class SceneModel {
+ public:
+  explicit SceneModel(const Scenario& scenario);
+  ~SceneModel();
+  SceneModel(const SceneModel&) = delete;
+  SceneModel& operator=(const SceneModel&) = delete;
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+  /// The MJCF text added for the objects with shapes (empty when there are none).
+  static std::string generatedBodies(const Scenario& scenario);
+
+ private:
+  std::filesystem::path dir_;  ///< temporary folder, empty when the model is used as it is
+  std::filesystem::path path_;
 };
 
 /// Performs a scenario's timeline on a SimRobot: call update() at every tick of the loop (after
