@@ -87,6 +87,56 @@ TEST(GraphExtraction, AnImageOfTwoTrianglesAndARectangleMatchesEachModelEveryTim
   EXPECT_EQ(GraphMatcher(sq, {}).findCopies(g.graph).size(), 1u);
 }
 
+TEST(GraphExtraction, APGivesItsCornersOneBowlContourAndAClosedCounterAsInFig6) {
+  // Fig. 3a / 6: the P's line-end and junction corners, the bowl's contour from the stalk's top
+  // round to the junction, and the round counter as one closed chain on one edge maximum.
+  CellModel model;
+  int images = 0;
+  for (const double scale : {1.0, 1.1}) {
+    for (double angle = 5; angle < 360; angle += 30) {
+      const auto s = testing::transformed(testing::pRound(), angle, scale, {210.3, 210.2});
+      cv::Mat img =
+          testing::render({420, 420}, {s}, cv::Scalar(30, 30, 30), cv::Scalar(190, 190, 190));
+      testing::addNoise(img, 2.0, static_cast<unsigned>(images + 11));
+      const auto g = extractGraph(model.process(img), model.parameters());
+      SCOPED_TRACE("scale " + std::to_string(scale) + " angle " + std::to_string(angle));
+      ASSERT_EQ(g.graph.vertices.size(), 5u);  // four corners and the counter's edge maximum
+      ASSERT_EQ(g.graph.edges.size(), 5u);
+      std::vector<int> id;
+      for (const auto& c : s.corners) {
+        double d = 0.0;
+        id.push_back(nearestVertex(g.graph, c, &d));
+        EXPECT_LE(d, 2.0);
+        EXPECT_EQ(g.graph.vertices[static_cast<std::size_t>(id.back())].type, 0);
+      }
+      for (std::size_t i = 0; i < id.size(); ++i)
+        EXPECT_GE(g.graph.edgeBetween(id[i], id[(i + 1) % id.size()]), 0) << "side " << i;
+      // The bowl: top run, half circle, bottom run (d + pi r + d, scaled).
+      const int bowl = g.graph.edgeBetween(id[3], id[0]);
+      ASSERT_GE(bowl, 0);
+      const double bowl_length = scale * (28 + M_PI * 60 + 28 + 36);
+      EXPECT_NEAR(g.contours[static_cast<std::size_t>(bowl)].length, bowl_length,
+                  0.1 * bowl_length);
+      // The counter: one contour from an edge maximum back to itself, round its circle.
+      int closed = 0;
+      for (const auto& c : g.contours) {
+        for (std::size_t k = 1; k < c.pixels.size(); ++k) {
+          EXPECT_LE(std::max(std::abs(c.pixels[k].x - c.pixels[k - 1].x),
+                             std::abs(c.pixels[k].y - c.pixels[k - 1].y)),
+                    1);
+        }
+        if (c.a != c.b) continue;
+        ++closed;
+        EXPECT_EQ(g.graph.vertices[static_cast<std::size_t>(c.a)].type, 1);
+        EXPECT_NEAR(c.length, 2 * M_PI * 24 * scale, 0.12 * 2 * M_PI * 24 * scale);
+      }
+      EXPECT_EQ(closed, 1);
+      ++images;
+    }
+  }
+  EXPECT_EQ(images, 24);
+}
+
 TEST(GraphExtraction, ARoundHoleIsOneClosedChainWithOneEdgeMaximum) {
   // A ring: two circles, no corners at all.
   testing::Shape ring;

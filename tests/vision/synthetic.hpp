@@ -120,6 +120,35 @@ inline Shape pRing(double w = 20, double h = 150, double big_r = 40, double smal
   return s;
 }
 
+/// The "P" of Fig. 3a: a stalk of width w and height h with a D-shaped bowl (outer radius r,
+/// straight top and bottom runs joining the stalk) whose counter is a round hole of radius ri
+/// (centre (w + d, r)). Corners: the stalk's three outer ones and the junction of the bowl's
+/// bottom with the stalk, in that order: (0, 0), (0, h), (w, h), (w, 2 r). The counter is a
+/// closed contour without corners.
+inline Shape pRound(double w = 36, double h = 220, double r = 60, double d = 28, double ri = 24) {
+  const double bx = w + d;
+  std::vector<cv::Point2d> outer = {{0, h}, {0, 0}, {bx, 0}};
+  for (int k = 1; k < 96; ++k) {
+    const double a = -M_PI / 2 + M_PI * k / 96;
+    outer.push_back({bx + r * std::cos(a), r + r * std::sin(a)});
+  }
+  outer.push_back({bx, 2 * r});
+  outer.push_back({w, 2 * r});
+  outer.push_back({w, h});
+  std::vector<cv::Point2d> hole;
+  for (int k = 0; k < 160; ++k) {
+    const double a = 2 * M_PI * k / 160.0;
+    hole.push_back({bx + ri * std::cos(a), r + ri * std::sin(a)});
+  }
+  Shape s{{outer, hole}, {{0, 0}, {0, h}, {w, h}, {w, 2 * r}}};
+  const cv::Point2d c((bx + r) / 2, h / 2);
+  for (auto& contour : s.contours) {
+    for (auto& p : contour) p -= c;
+  }
+  for (auto& p : s.corners) p -= c;
+  return s;
+}
+
 /// Renders shapes in `fg` on `bg` (RGB), anti-aliased by 8 x 8 supersampling; pixel (x, y)
 /// covers [x - 0.5, x + 0.5) so that shape coordinates are pixel-centre coordinates.
 inline cv::Mat render(cv::Size size, const std::vector<Shape>& shapes, cv::Scalar fg,
