@@ -7,6 +7,7 @@ sensors:
   image: 640x480                          # per camera
   frame_rate_hz: 10
   quality: fast                           # fast | best
+  multisamples: 4                         # anti-aliasing: edges blurred as by a lens
 audio:
   self_noise_dbfs: -60
   motor_noise: true

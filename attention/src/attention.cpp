@@ -254,10 +254,13 @@ int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r) {
   if (r.v != nullptr) {
     const VisualObservation& v = *r.v;
     if (v.center_world) {
-      const bool moved =
-          o.localised_by_vision && (*v.center_world - o.anchor_world).norm() > params_.moved_m;
+      const bool at_rest = o.localised_by_vision && o.vision &&
+                           t - o.vision->t >= params_.rest_interval_s &&
+                           (*v.center_world - o.center_world).norm() < params_.rest_m;
+      const bool moved = o.localised_by_vision && !at_rest &&
+                         (*v.center_world - o.anchor_world).norm() > params_.moved_m;
       draws = draws || moved;
-      if (moved || !o.localised_by_vision) o.anchor_world = *v.center_world;
+      if (moved || at_rest || !o.localised_by_vision) o.anchor_world = *v.center_world;
       o.center_world = *v.center_world;
       o.localised_by_vision = true;
     }

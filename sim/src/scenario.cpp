@@ -191,7 +191,7 @@ Scenario Scenario::load(const fs::path& file) {
   }
   s.robot.acoustics.seed = s.seed;
   if (const auto n = root["sensors"]) {
-    r.keys(n, "sensors", {"image", "frame_rate_hz", "quality", "audio_block_s"});
+    r.keys(n, "sensors", {"image", "frame_rate_hz", "quality", "multisamples", "audio_block_s"});
     if (n["image"])
       s.robot.image_width = parseSize(r, n["image"], "sensors.image", &s.robot.image_height);
     if (n["frame_rate_hz"])
@@ -209,6 +209,12 @@ Scenario Scenario::load(const fs::path& file) {
       } else if (q != "fast") {
         r.fail(n["quality"], "sensors.quality", "fast or best");
       }
+    }
+    if (n["multisamples"]) {  // anti-aliasing, as a camera's optics blur a hard edge
+      const double m = r.number(n["multisamples"], "sensors.multisamples");
+      if (m < 0 || m > 16 || m != std::floor(m))
+        r.fail(n["multisamples"], "sensors.multisamples", "an integer 0 to 16");
+      s.robot.quality.multisamples = static_cast<int>(m);
     }
   }
   if (const auto n = root["audio"]) {

@@ -103,6 +103,9 @@ TEST(SelectiveAttention, HabituationOutlastsTheFocusAndSlowMotionStillDrawsAtten
   // The violin moves 1.9 cm per round: below the 8 cm threshold each time, but from where it
   // last drew attention it passes 8 cm at the fifth step, which is a moving object (medium,
   // dishabituated: 0.6).
+  // Seen again in place (the robot turned: other pixels): at rest, nothing drawn.
+  att.process(9.0, {seen(9.0, kSquare, {380, 300}, {27, -38, 183})}, {}, "vision");
+  EXPECT_NEAR(att.attentionValue(*att.map().find("violin"), 9.0), violin_at_9, 1e-9);
   double value = 0.0;
   for (int k = 1; k <= 5; ++k) {
     const double t = 9.0 + 0.1 * k;

@@ -193,6 +193,11 @@ struct AttentionParameters {
   /// A centre this far from where the object was when it last drew attention (or was first
   /// localised) is a moving object; above the stereo noise of a few centimetres at 2 m.
   double moved_m = 0.08;
+  /// Seen again within this distance of its last sighting, at least rest_interval_s later, an
+  /// object is at rest: not moving now, and its anchor moves there (so that where a motion
+  /// ended does not count as motion later, when noise adds a few centimetres).
+  double rest_m = 0.03;
+  double rest_interval_s = 0.3;
   /// The focus moves to another object only when its attention exceeds the focused object's
   /// by this much (hysteresis: two fading objects of equal value do not alternate).
   double switch_margin = 0.02;

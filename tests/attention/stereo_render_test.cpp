@@ -1,0 +1,115 @@
+// Stereo and motion on rendered images (Sect. 6.5, 3.3): the violin's square plate placed and
+// moved in the simulated scene, seen by the SIG's canonical stereo pair at 640 x 480.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "avsa/attention/loop.hpp"
+#include "avsa/sim/sim_robot.hpp"
+#include "avsa/vision/stereo.hpp"
+
+namespace avsa::attention {
+namespace {
+
+const char* kScene = AVSA_MODELS_DIR "/flute_violin.xml";
+
+/// 640 x 480 with 4x multisampling: without it an edge that falls on a pixel boundary renders
+/// as a hard two-pixel step whose flat ridge can break a contour (a real camera's optics blur
+/// it; docs/vision.md).
+sim::SimRobotConfig config() {
+  sim::SimRobotConfig c;
+  c.image_width = 640;
+  c.image_height = 480;
+  c.quality.multisamples = 4;
+  return c;
+}
+
+/// The square's observation (four corners), or nullptr.
+const VisualObservation* square(const StereoPerception& p) {
+  for (const auto& o : p.observations) {
+    if (o.corners_left.size() == 4) return &o;
+  }
+  return nullptr;
+}
+
+TEST(StereoOnRenders, DepthWithinTwoPercentToTwoMetresFivePercentAtThreeLateralWithinOneCm) {
+  sim::SimRobot robot(kScene, config());
+  StereoClusterPerception perception;
+  const auto& rf = robot.world().reportFrame();
+  for (const double z : {1.0, 1.5, 2.0, 3.0}) {
+    for (const double lateral : {-0.15, 0.0, 0.15}) {
+      // The plate's front face at depth z from the cameras (report origin), 5 mm in front of
+      // its centre.
+      const Eigen::Vector3d centre = rf.toWorld({lateral, -0.05, z + 0.005});
+      robot.world().setMocapPose("violin", centre);
+      robot.advance(0.01);
+      const auto p = perception.perceive(robot.captureStereo(), rf);
+      SCOPED_TRACE("z " + std::to_string(z) + " lateral " + std::to_string(lateral) + ": " +
+                   std::to_string(p.left_polygons.size()) + " left polygons, " +
+                   std::to_string(p.right_polygons.size()) + " right, graph " +
+                   std::to_string(p.right_graph.graph.vertices.size()) + " V " +
+                   std::to_string(p.right_graph.graph.edges.size()) + " E");
+      const auto* o = square(p);
+      ASSERT_NE(o, nullptr);
+      ASSERT_TRUE(o->center_world.has_value());
+      const Eigen::Vector3d got = rf.fromWorld(*o->center_world);
+      const Eigen::Vector3d want = rf.fromWorld(centre) - Eigen::Vector3d(0, 0, 0.005);
+      EXPECT_LE(std::abs(got.z() - want.z()), (z <= 2.0 ? 0.02 : 0.05) * want.z());
+      std::printf("z %.1f m, lateral %+.2f m: depth error %+.2f %%, lateral error %.2f cm\n", z,
+                  lateral, 100.0 * (got.z() - want.z()) / want.z(),
+                  100.0 * std::hypot(got.x() - want.x(), got.y() - want.y()));
+      EXPECT_LE(std::hypot(got.x() - want.x(), got.y() - want.y()), 0.01);
+    }
+  }
+}
+
+TEST(StereoOnRenders, AnObjectSeenByTheLeftCameraOnlyHasNoDepth) {
+  sim::SimRobot robot(kScene, config());
+  StereoClusterPerception perception;
+  const auto& rf = robot.world().reportFrame();
+  // At 2 m, 74.5 cm left: wholly inside the left image, cut by the right image's border.
+  robot.world().setMocapPose("violin", rf.toWorld({-0.745, 0.0, 2.005}));
+  robot.advance(0.01);
+  const auto p = perception.perceive(robot.captureStereo(), rf);
+  ASSERT_EQ(p.left_polygons.size(), 1u);
+  EXPECT_TRUE(p.right_polygons.empty());
+  const auto* o = square(p);
+  ASSERT_NE(o, nullptr);
+  EXPECT_FALSE(o->center_world.has_value());
+  EXPECT_TRUE(o->corners_right.empty());
+  // Its direction still comes from the left camera's ray (the camera 3.25 cm left of the
+  // report origin, depth unknown).
+  EXPECT_NEAR(o->direction.h_deg, -robot::radToDeg(std::atan2(0.745 - 0.0325, 2.0)), 0.5);
+}
+
+TEST(MotionOnRenders, TwentyCmPerSecondWithinTenPercentAndFiveDegrees) {
+  sim::SimRobot robot(kScene, config());
+  StereoClusterPerception perception;
+  const auto& rf = robot.world().reportFrame();
+  // Left and away from the robot at 20 cm/s (report frame: -x and +z), from 1.5 m.
+  const Eigen::Vector3d dir = Eigen::Vector3d(-0.8, 0.0, 0.6).normalized();
+  const Eigen::Vector3d start(0.2, -0.05, 1.505);
+  std::vector<std::pair<double, Eigen::Vector3d>> track;
+  for (int k = 0; k <= 10; ++k) {
+    const double t = 0.1 * k;
+    robot.world().setMocapPose("violin", rf.toWorld(start + 0.2 * t * dir));
+    robot.advance(0.01);
+    const auto p = perception.perceive(robot.captureStereo(), rf);
+    const auto* o = square(p);
+    ASSERT_NE(o, nullptr) << k;
+    ASSERT_TRUE(o->center_world.has_value()) << k;
+    track.emplace_back(t, rf.fromWorld(*o->center_world));
+  }
+  const auto m = vision::estimateMotion(track);
+  ASSERT_TRUE(m.has_value());
+  std::printf("motion: %.3f m/s, %.2f deg off\n", m->speed,
+              robot::radToDeg(std::acos(std::clamp(m->direction.dot(dir), -1.0, 1.0))));
+  EXPECT_NEAR(m->speed, 0.2, 0.02);
+  EXPECT_LE(robot::radToDeg(std::acos(std::clamp(m->direction.dot(dir), -1.0, 1.0))), 5.0);
+}
+
+}  // namespace
+}  // namespace avsa::attention
