@@ -70,7 +70,6 @@ class GraphMatcher {
   AttributedGraph model_;
   MatchTolerances tol_;
   std::vector<double> edge_cost_;
-  std::vector<int> order_;  ///< model vertices in search order (each adjacent to an earlier one)
 };
 
 }  // namespace avsa::vision
