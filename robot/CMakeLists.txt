@@ -6,9 +6,11 @@ add_library(avsa_robot
   src/wav.cpp
   src/kinematics.cpp
   src/yaml_fields.cpp
+  src/session.cpp
 )
 add_library(avsa::robot ALIAS avsa_robot)
 target_include_directories(avsa_robot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_robot
   PUBLIC Eigen3::Eigen opencv_core yaml-cpp
-  PRIVATE avsa_warnings PkgConfig::SNDFILE)
+  PRIVATE avsa_warnings PkgConfig::SNDFILE nlohmann_json::nlohmann_json opencv_imgcodecs
+          opencv_imgproc)

@@ -17,3 +17,7 @@ add_subdirectory(tools)
 add_subdirectory(vision)
 add_subdirectory(audio)
 add_subdirectory(attention)
+
+# Layering: perception and attention include no backend header (sim, drivers, MuJoCo, GL).
+add_test(NAME Layering.PerceptionAndAttentionIncludeOnlyRobotHeaders
+         COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)

@@ -8,6 +8,7 @@
 #include <unistd.h>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -185,6 +186,37 @@ TEST(FluteViolinScenario, OtherSeedsGiveTheSameFocusSequenceAndTheSameSeedTheSam
   const std::string sb((std::istreambuf_iterator<char>(fb)), std::istreambuf_iterator<char>());
   EXPECT_FALSE(sa.empty());
   EXPECT_TRUE(sa == sb) << "events.jsonl differs between two runs of seed 2";
+}
+
+TEST(FluteViolinScenario, AReplayOfTheRecordedSessionMakesTheSameDecisions) {
+  const fs::path base = fs::temp_directory_path() / ("avsa_scenario_" + std::to_string(::getpid()));
+  const fs::path session = base / "session";
+  fs::remove_all(session);
+  const auto live =
+      runScenario("recorded", "--no-video --until-key 3 --record " + session.string());
+  ASSERT_EQ(live.status, 0) << live.output;
+  const fs::path out = base / "replayed";
+  const std::string cmd = std::string(AVSA_CLI) + " replay " + session.string() + " --scenario " +
+                          AVSA_SCENARIOS_DIR + "/flute_violin.yaml --out " + out.string() +
+                          " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream f(out / "summary.json");
+  const auto replayed = nlohmann::json::parse(f);
+  EXPECT_EQ(replayed["focus_sequence"], live.summary["focus_sequence"]);
+  // Every attention round, value for value: the same map and the same focus.
+  const auto rounds = [](const fs::path& file) {
+    std::vector<nlohmann::json> out;
+    std::ifstream in(file);
+    for (std::string line; std::getline(in, line);) {
+      auto j = nlohmann::json::parse(line);
+      if (j["type"] == "attention") out.push_back(j);
+    }
+    return out;
+  };
+  const auto a = rounds(live.dir / "events.jsonl");
+  const auto b = rounds(out / "events.jsonl");
+  EXPECT_GT(a.size(), 10u);
+  EXPECT_TRUE(a == b) << a.size() << " live rounds, " << b.size() << " replayed";
 }
 
 }  // namespace

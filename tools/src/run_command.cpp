@@ -5,10 +5,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "avsa/attention/loop.hpp"
+#include "avsa/robot/atomic_file.hpp"
 #include "avsa/robot/error.hpp"
+#include "avsa/robot/session.hpp"
 #include "avsa/sim/scenario.hpp"
 #include "commands.hpp"
 #include "run_report.hpp"
@@ -28,6 +31,7 @@ struct RunCliOptions {
   bool no_video = false;
   bool every_frame = false;
   std::string until_key;
+  std::string record;
   std::string size;
   double frame_rate = 0.0;
 };
@@ -49,6 +53,32 @@ class LoggingTeacher final : public attention::Teacher {
   attention::Teacher& inner_;
   RunRecorder& rec_;
 };
+
+/// The teacher's answers of a scenario.
+std::vector<attention::ScriptedTeacher::Answer> teacherAnswers(const sim::Scenario& scenario) {
+  std::vector<attention::ScriptedTeacher::Answer> answers;
+  for (const auto& a : scenario.teacher) {
+    answers.push_back({a.kind == sim::TeacherAnswer::Kind::kSound
+                           ? attention::Question::Kind::kSound
+                           : attention::Question::Kind::kShape,
+                       a.f0_hz, a.corners, a.name});
+  }
+  return answers;
+}
+
+/// The loop's settings for a scenario (the same for a live run and its replay).
+attention::LoopParameters loopParameters(const sim::Scenario& scenario,
+                                         const robot::ReportFrame& report) {
+  attention::LoopParameters lp;
+  lp.frame_period_s = 1.0 / scenario.frame_rate_hz;
+  lp.audio_block_s = scenario.audio_block_s;
+  lp.report_frame = report;
+  lp.audition.speed_of_sound = scenario.robot.acoustics.speed_of_sound;
+  lp.audition.head = scenario.robot.acoustics.head == sim::HeadModel::kSphere
+                         ? audio::HeadGeometry::kSphere
+                         : audio::HeadGeometry::kNone;
+  return lp;
+}
 
 void progress(double sim, double wall, int events) {
   std::fprintf(stderr, "\r[avsa run] simulated %6.1f s  wall %6.1f s  events %d ", sim, wall,
@@ -115,31 +145,26 @@ nlohmann::json runScenario(const RunCliOptions& o) {
 
     attention::KnowledgeBase kb;
     if (!scenario.knowledge.empty()) kb = attention::KnowledgeBase::load(scenario.knowledge);
-    std::vector<attention::ScriptedTeacher::Answer> answers;
-    for (const auto& a : scenario.teacher) {
-      answers.push_back({a.kind == sim::TeacherAnswer::Kind::kSound
-                             ? attention::Question::Kind::kSound
-                             : attention::Question::Kind::kShape,
-                         a.f0_hz, a.corners, a.name});
-    }
-    attention::ScriptedTeacher scripted(answers);
+    attention::ScriptedTeacher scripted(teacherAnswers(scenario));
     LoggingTeacher teacher(scripted, rec);
     attention::GraphShapeRecognizer recognizer;
     attention::SelectiveAttention att(kb, teacher, recognizer, {}, staging / "knowledge.yaml");
 
-    attention::LoopParameters lp;
-    lp.frame_period_s = 1.0 / scenario.frame_rate_hz;
-    lp.audio_block_s = scenario.audio_block_s;
-    lp.report_frame = robot.world().reportFrame();
+    auto lp = loopParameters(scenario, robot.world().reportFrame());
     lp.audio = !o.no_audio;
     lp.vision = !o.no_vision;
     lp.vision_events.every_frame = o.every_frame;
     lp.audition.noise_cancellation = !o.no_cancellation;
-    lp.audition.speed_of_sound = scenario.robot.acoustics.speed_of_sound;
-    lp.audition.head = scenario.robot.acoustics.head == sim::HeadModel::kSphere
-                           ? audio::HeadGeometry::kSphere
-                           : audio::HeadGeometry::kNone;
-    attention::AttentionLoop loop(robot, att, attention::GazeController(), lp, &rec);
+    // --record: the loop talks to the robot through a recorder (the scenario still drives the
+    // simulation itself); the key times go beside it for a replay.
+    std::optional<robot::RecordingRobot> recording;
+    std::optional<std::ofstream> recorded_keys;
+    if (!o.record.empty()) {
+      recording.emplace(robot, o.record, robot.world().reportFrame().originWorld(), "sim");
+      recorded_keys.emplace(fs::path(o.record) / "keys.jsonl");
+    }
+    robot::RobotIO& io = recording ? static_cast<robot::RobotIO&>(*recording) : robot;
+    attention::AttentionLoop loop(io, att, attention::GazeController(), lp, &rec);
     const auto start = std::chrono::steady_clock::now();
     const auto wall = [&] {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -148,7 +173,11 @@ nlohmann::json runScenario(const RunCliOptions& o) {
     constexpr double kMaxSimS = 3600.0;
     while (true) {
       player.update();
-      if (const auto k = player.takeKey()) rec.onKey(*k, robot.now(), att.map());
+      if (const auto k = player.takeKey()) {
+        rec.onKey(*k, robot.now(), att.map());
+        if (recorded_keys)
+          *recorded_keys << nlohmann::json({{"key", *k}, {"t", robot.now()}}).dump() << '\n';
+      }
       if (player.finished()) break;
       if (robot.now() > kMaxSimS)
         throw Error(scenario.file.string() +
@@ -160,6 +189,7 @@ nlohmann::json runScenario(const RunCliOptions& o) {
       }
     }
     loop.finish();
+    if (recording) recording->close();
     if (terminal) std::fprintf(stderr, "\n");
     const auto summary = rec.finish(loop, wall());
     att.knowledge().save(staging / "knowledge.yaml");
@@ -198,6 +228,9 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--no-cancellation", o->no_cancellation,
                 "Ablation: no adaptive motor-noise cancellation");
   cmd->add_flag("--no-video", o->no_video, "Do not write run.mp4");
+  cmd->add_option("--record", o->record,
+                  "Also record the session the loop sees (frames, audio, joints, commands) here, "
+                  "for avsa replay");
   cmd->add_option("--until-key", o->until_key,
                   "End the run at this key of the timeline (its expectations up to there)");
   cmd->add_flag("--every-frame", o->every_frame,
@@ -237,6 +270,89 @@ void addBenchCommand(CLI::App& app) {
         s["wall_time_s"].get<double>(), s["real_time_factor"].get<double>());
     for (const auto& [stage, share] : s["time_share"].items())
       std::printf("  %-10s %5.1f %%\n", stage.c_str(), 100.0 * share.get<double>());
+  });
+}
+
+void addReplayCommand(CLI::App& app) {
+  struct ReplayOptions {
+    std::string session;
+    std::string scenario;
+    std::string out;
+  };
+  auto o = std::make_shared<ReplayOptions>();
+  auto* cmd = app.add_subcommand(
+      "replay", "Run the loop on a recorded session (avsa run --record) instead of a robot");
+  cmd->add_option("SESSION", o->session, "Recorded session folder")->required();
+  cmd->add_option("--scenario", o->scenario,
+                  "The scenario it was recorded with (knowledge, teacher, loop settings)")
+      ->required();
+  cmd->add_option("--out", o->out, "Output directory: events.jsonl, summary.json")->required();
+  cmd->callback([o] {
+    const auto scenario = sim::Scenario::load(o->scenario);
+    robot::ReplayRobot replay(o->session);
+    const fs::path out = fs::absolute(o->out);
+    fs::path staging = out;
+    staging += ".partial-" + std::to_string(::getpid());
+    fs::remove_all(staging);
+    fs::create_directories(staging);
+    try {
+      std::ofstream events(staging / "events.jsonl");
+      struct Log final : attention::LoopObserver {
+        std::ofstream& f;
+        explicit Log(std::ofstream& s) : f(s) {}
+        void onDecision(const attention::Decision& d, const attention::AttentionMap&) override {
+          nlohmann::json line = d.log;
+          line["type"] = "attention";
+          f << line.dump() << '\n';
+        }
+      } log(events);
+      attention::KnowledgeBase kb;
+      if (!scenario.knowledge.empty()) kb = attention::KnowledgeBase::load(scenario.knowledge);
+      attention::ScriptedTeacher teacher(teacherAnswers(scenario));
+      attention::GraphShapeRecognizer recognizer;
+      attention::SelectiveAttention att(kb, teacher, recognizer);
+      attention::AttentionLoop loop(
+          replay, att, attention::GazeController(),
+          loopParameters(scenario, robot::ReportFrame(replay.reportOrigin())), &log);
+      std::vector<std::pair<std::string, double>> keys;
+      std::ifstream kf(fs::path(o->session) / "keys.jsonl");
+      for (std::string line; std::getline(kf, line);) {
+        const auto j = nlohmann::json::parse(line);
+        keys.emplace_back(j.at("key").get<std::string>(), j.at("t").get<double>());
+      }
+      nlohmann::json focus = nlohmann::json::array();
+      std::size_t next_key = 0;
+      const auto start = std::chrono::steady_clock::now();
+      const auto takeKeys = [&] {
+        while (next_key < keys.size() && replay.now() >= keys[next_key].second - 1e-9) {
+          const auto& m = att.map();
+          focus.push_back(m.focus_key ? m.byKey(*m.focus_key)->name : "");
+          ++next_key;
+        }
+      };
+      while (!replay.finished()) {
+        takeKeys();
+        loop.tick();
+      }
+      takeKeys();
+      loop.finish();
+      events.close();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const nlohmann::json summary = {{"session", o->session},
+                                      {"focus_sequence", focus},
+                                      {"sim_time_s", replay.now()},
+                                      {"wall_time_s", wall},
+                                      {"gaze_commands", replay.commands().size()}};
+      writeFileAtomically(staging / "summary.json", summary.dump(2) + "\n");
+      publishDirectory(staging, out);
+      spdlog::info("replayed {:.1f} s of {} in {:.1f} s; focus sequence {}", replay.now(),
+                   o->session, wall, focus.dump());
+    } catch (...) {
+      std::error_code ec;
+      fs::remove_all(staging, ec);
+      throw;
+    }
   });
 }
 
