@@ -47,6 +47,7 @@ add_subdirectory(sim)
 add_subdirectory(perception/vision)
 add_subdirectory(perception/audio)
 add_subdirectory(attention)
+add_subdirectory(drivers)
 add_subdirectory(tools)
 
 if(AVSA_BUILD_TESTS)

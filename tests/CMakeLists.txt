@@ -17,6 +17,9 @@ add_subdirectory(tools)
 add_subdirectory(vision)
 add_subdirectory(audio)
 add_subdirectory(attention)
+if(AVSA_HAVE_DRIVERS)
+  add_subdirectory(drivers)
+endif()
 
 # Layering: perception and attention include no backend header (sim, drivers, MuJoCo, GL).
 add_test(NAME Layering.PerceptionAndAttentionIncludeOnlyRobotHeaders

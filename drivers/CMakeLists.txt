@@ -1,0 +1,16 @@
+# Hardware drivers: built only where their libraries are (tools/setup.sh installs them).
+pkg_check_modules(SERIALPORT IMPORTED_TARGET libserialport)
+if(NOT SERIALPORT_FOUND)
+  message(STATUS "libserialport not found: no hardware drivers (apt install libserialport-dev)")
+  return()
+endif()
+add_library(avsa_drivers
+  src/visca.cpp
+  src/visca_camera.cpp
+)
+add_library(avsa::drivers ALIAS avsa_drivers)
+target_include_directories(avsa_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(avsa_drivers
+  PUBLIC avsa_robot
+  PRIVATE avsa_warnings PkgConfig::SERIALPORT Threads::Threads)
+set(AVSA_HAVE_DRIVERS ON PARENT_SCOPE)

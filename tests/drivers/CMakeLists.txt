@@ -1,0 +1,3 @@
+avsa_add_test(avsa_drivers_tests
+  SOURCES visca_test.cpp
+  LIBS avsa_drivers)
