@@ -4,13 +4,15 @@ if(NOT SERIALPORT_FOUND)
   message(STATUS "libserialport not found: no hardware drivers (apt install libserialport-dev)")
   return()
 endif()
+pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
 add_library(avsa_drivers
   src/visca.cpp
   src/visca_camera.cpp
+  src/modbus_motors.cpp
 )
 add_library(avsa::drivers ALIAS avsa_drivers)
 target_include_directories(avsa_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_drivers
   PUBLIC avsa_robot
-  PRIVATE avsa_warnings PkgConfig::SERIALPORT Threads::Threads)
+  PRIVATE avsa_warnings PkgConfig::SERIALPORT PkgConfig::MODBUS Threads::Threads)
 set(AVSA_HAVE_DRIVERS ON PARENT_SCOPE)
