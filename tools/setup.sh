@@ -18,8 +18,8 @@ packages=(
   libeigen3-dev libopencv-dev libfftw3-dev libsndfile1-dev
   # configuration, CLI, logging
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
-  # hardware drivers (VISCA PTZ on a serial port, the motor controller over Modbus)
-  libserialport-dev libmodbus-dev
+  # hardware drivers (VISCA PTZ on a serial port, the motor controller over Modbus, ALSA)
+  libserialport-dev libmodbus-dev libasound2-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libboost-graph-dev
 )
