@@ -12,6 +12,7 @@ add_library(avsa_drivers
   src/modbus_motors.cpp
   src/video_cameras.cpp
   src/alsa_microphones.cpp
+  src/hardware_robot.cpp
 )
 add_library(avsa::drivers ALIAS avsa_drivers)
 target_include_directories(avsa_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
