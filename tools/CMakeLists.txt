@@ -19,3 +19,7 @@ target_link_libraries(avsa_tools
 
 add_executable(avsa src/main.cpp)
 target_link_libraries(avsa PRIVATE avsa_tools avsa_warnings mujoco::mujoco)
+if(AVSA_HAVE_DRIVERS)
+  target_link_libraries(avsa_tools PUBLIC avsa_drivers)
+  target_compile_definitions(avsa_tools PUBLIC AVSA_HAVE_DRIVERS)
+endif()

@@ -196,9 +196,9 @@ TEST(FluteViolinScenario, AReplayOfTheRecordedSessionMakesTheSameDecisions) {
       runScenario("recorded", "--no-video --until-key 3 --record " + session.string());
   ASSERT_EQ(live.status, 0) << live.output;
   const fs::path out = base / "replayed";
-  const std::string cmd = std::string(AVSA_CLI) + " replay " + session.string() + " --scenario " +
-                          AVSA_SCENARIOS_DIR + "/flute_violin.yaml --out " + out.string() +
-                          " > /dev/null 2>&1";
+  const std::string cmd = std::string(AVSA_CLI) + " run " + AVSA_SCENARIOS_DIR +
+                          "/flute_violin.yaml --backend replay --session " + session.string() +
+                          " --out " + out.string() + " > /dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::ifstream f(out / "summary.json");
   const auto replayed = nlohmann::json::parse(f);

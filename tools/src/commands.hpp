@@ -12,6 +12,5 @@ void addAudioCommand(CLI::App& app);
 void addShapeCommand(CLI::App& app);
 void addRunCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
-void addReplayCommand(CLI::App& app);
 
 }  // namespace avsa::tools

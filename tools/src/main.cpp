@@ -30,7 +30,6 @@ int main(int argc, char** argv) {
   avsa::tools::addShapeCommand(app);
   avsa::tools::addRunCommand(app);
   avsa::tools::addBenchCommand(app);
-  avsa::tools::addReplayCommand(app);
   spdlog::set_pattern("%^[%l]%$ %v");
   try {
     app.parse(argc, argv);

@@ -6,12 +6,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 
 #include "avsa/attention/loop.hpp"
 #include "avsa/robot/atomic_file.hpp"
 #include "avsa/robot/error.hpp"
 #include "avsa/robot/session.hpp"
+#ifdef AVSA_HAVE_DRIVERS
+#include "avsa/drivers/hardware_robot.hpp"
+#endif
 #include "avsa/sim/scenario.hpp"
 #include "commands.hpp"
 #include "run_report.hpp"
@@ -32,6 +36,10 @@ struct RunCliOptions {
   bool every_frame = false;
   std::string until_key;
   std::string record;
+  std::string backend = "sim";
+  std::string backend_config;  ///< hw: the backend config file
+  std::string session;         ///< replay: the recorded session
+  double seconds = 10.0;       ///< hw: how long to run
   std::string size;
   double frame_rate = 0.0;
 };
@@ -88,6 +96,9 @@ void progress(double sim, double wall, int events) {
 
 }  // namespace
 
+nlohmann::json runReplay(const RunCliOptions& o, const sim::Scenario& scenario);
+nlohmann::json runHardware(const RunCliOptions& o, const sim::Scenario& scenario);
+
 nlohmann::json runScenario(const RunCliOptions& o) {
   auto scenario = sim::Scenario::load(o.scenario);
   if (o.seed) {
@@ -121,6 +132,9 @@ nlohmann::json runScenario(const RunCliOptions& o) {
     if (scenario.expect.focus_sequence.size() > keys) scenario.expect.focus_sequence.resize(keys);
   }
 
+  if (o.backend == "replay") return runReplay(o, scenario);
+  if (o.backend == "hw") return runHardware(o, scenario);
+  if (o.backend != "sim") throw Error("--backend " + o.backend + ": expected sim, hw or replay");
   // Everything goes to a staging directory beside the output; it replaces DIR when complete.
   const fs::path out = fs::absolute(o.out);
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
@@ -228,15 +242,24 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--no-cancellation", o->no_cancellation,
                 "Ablation: no adaptive motor-noise cancellation");
   cmd->add_flag("--no-video", o->no_video, "Do not write run.mp4");
+  cmd->add_option("--backend", o->backend,
+                  "sim (the scenario in simulation), hw (the robot: --backend-config) or replay "
+                  "(a recorded session: --session)")
+      ->capture_default_str();
+  cmd->add_option("--backend-config", o->backend_config,
+                  "--backend hw: the devices (YAML, docs/hardware.md)");
+  cmd->add_option("--session", o->session, "--backend replay: the recorded session folder");
+  cmd->add_option("--seconds", o->seconds, "--backend hw: how long to run")->capture_default_str();
   cmd->add_option("--record", o->record,
                   "Also record the session the loop sees (frames, audio, joints, commands) here, "
-                  "for avsa replay");
+                  "for --backend replay");
   cmd->add_option("--until-key", o->until_key,
                   "End the run at this key of the timeline (its expectations up to there)");
   cmd->add_flag("--every-frame", o->every_frame,
                 "Process every camera frame (evaluation mode), not only vision events");
   cmd->callback([o] {
-    if (!runScenario(*o)["passed"].get<bool>()) throw CLI::RuntimeError(2);
+    const auto summary = runScenario(*o);
+    if (!summary.value("passed", true)) throw CLI::RuntimeError(2);
   });
 }
 
@@ -273,87 +296,134 @@ void addBenchCommand(CLI::App& app) {
   });
 }
 
-void addReplayCommand(CLI::App& app) {
-  struct ReplayOptions {
-    std::string session;
-    std::string scenario;
-    std::string out;
-  };
-  auto o = std::make_shared<ReplayOptions>();
-  auto* cmd = app.add_subcommand(
-      "replay", "Run the loop on a recorded session (avsa run --record) instead of a robot");
-  cmd->add_option("SESSION", o->session, "Recorded session folder")->required();
-  cmd->add_option("--scenario", o->scenario,
-                  "The scenario it was recorded with (knowledge, teacher, loop settings)")
-      ->required();
-  cmd->add_option("--out", o->out, "Output directory: events.jsonl, summary.json")->required();
-  cmd->callback([o] {
-    const auto scenario = sim::Scenario::load(o->scenario);
-    robot::ReplayRobot replay(o->session);
-    const fs::path out = fs::absolute(o->out);
-    fs::path staging = out;
-    staging += ".partial-" + std::to_string(::getpid());
-    fs::remove_all(staging);
-    fs::create_directories(staging);
-    try {
-      std::ofstream events(staging / "events.jsonl");
-      struct Log final : attention::LoopObserver {
-        std::ofstream& f;
-        explicit Log(std::ofstream& s) : f(s) {}
-        void onDecision(const attention::Decision& d, const attention::AttentionMap&) override {
-          nlohmann::json line = d.log;
-          line["type"] = "attention";
-          f << line.dump() << '\n';
-        }
-      } log(events);
-      attention::KnowledgeBase kb;
-      if (!scenario.knowledge.empty()) kb = attention::KnowledgeBase::load(scenario.knowledge);
-      attention::ScriptedTeacher teacher(teacherAnswers(scenario));
-      attention::GraphShapeRecognizer recognizer;
-      attention::SelectiveAttention att(kb, teacher, recognizer);
-      attention::AttentionLoop loop(
-          replay, att, attention::GazeController(),
-          loopParameters(scenario, robot::ReportFrame(replay.reportOrigin())), &log);
-      std::vector<std::pair<std::string, double>> keys;
-      std::ifstream kf(fs::path(o->session) / "keys.jsonl");
-      for (std::string line; std::getline(kf, line);) {
-        const auto j = nlohmann::json::parse(line);
-        keys.emplace_back(j.at("key").get<std::string>(), j.at("t").get<double>());
+/// The loop on a robot other than the simulator (a replay or the hardware): no scenario
+/// timeline and no ground truth; events.jsonl and summary.json (the focus at the recorded key
+/// times of a replay, or at the end).
+nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
+                          const robot::ReportFrame& report, const RunCliOptions& o,
+                          const std::vector<std::pair<std::string, double>>& keys,
+                          const std::function<bool()>& done) {
+  const fs::path out = fs::absolute(o.out);
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
+  fs::path staging = out;
+  staging += ".partial-" + std::to_string(::getpid());
+  fs::remove_all(staging);
+  fs::create_directories(staging);
+  try {
+    std::ofstream events(staging / "events.jsonl");
+    struct Log final : attention::LoopObserver {
+      std::ofstream& f;
+      explicit Log(std::ofstream& s) : f(s) {}
+      void onAudioEvent(const audio::AudioEvent& e,
+                        const attention::AuditoryObservation& a) override {
+        f << nlohmann::json({{"type", "audio_event"},
+                             {"t", e.t},
+                             {"kind", a.onset ? "onset" : "offset"},
+                             {"f0_hz", e.f0_hz},
+                             {"azimuth_deg", a.azimuth_deg}})
+                 .dump()
+          << '\n';
       }
-      nlohmann::json focus = nlohmann::json::array();
-      std::size_t next_key = 0;
-      const auto start = std::chrono::steady_clock::now();
-      const auto takeKeys = [&] {
-        while (next_key < keys.size() && replay.now() >= keys[next_key].second - 1e-9) {
-          const auto& m = att.map();
-          focus.push_back(m.focus_key ? m.byKey(*m.focus_key)->name : "");
-          ++next_key;
-        }
-      };
-      while (!replay.finished()) {
-        takeKeys();
-        loop.tick();
+      void onDecision(const attention::Decision& d, const attention::AttentionMap&) override {
+        nlohmann::json line = d.log;
+        line["type"] = "attention";
+        f << line.dump() << '\n';
       }
+    } log(events);
+    attention::KnowledgeBase kb;
+    if (!scenario.knowledge.empty()) kb = attention::KnowledgeBase::load(scenario.knowledge);
+    attention::ScriptedTeacher teacher(teacherAnswers(scenario));
+    attention::GraphShapeRecognizer recognizer;
+    attention::SelectiveAttention att(kb, teacher, recognizer);
+    auto lp = loopParameters(scenario, report);
+    lp.audio = !o.no_audio;
+    lp.vision = !o.no_vision;
+    lp.vision_events.every_frame = o.every_frame;
+    lp.audition.noise_cancellation = !o.no_cancellation;
+    std::optional<robot::RecordingRobot> recording;
+    if (!o.record.empty()) recording.emplace(io, o.record, report.originWorld(), o.backend);
+    robot::RobotIO& loop_io = recording ? static_cast<robot::RobotIO&>(*recording) : io;
+    attention::AttentionLoop loop(loop_io, att, attention::GazeController(), lp, &log);
+    nlohmann::json focus = nlohmann::json::array();
+    std::size_t next_key = 0;
+    const auto start = std::chrono::steady_clock::now();
+    const auto focusName = [&] {
+      const auto& m = att.map();
+      return m.focus_key ? m.byKey(*m.focus_key)->name : std::string();
+    };
+    const auto takeKeys = [&] {
+      while (next_key < keys.size() && io.now() >= keys[next_key].second - 1e-9) {
+        focus.push_back(focusName());
+        ++next_key;
+      }
+    };
+    while (!done()) {
       takeKeys();
-      loop.finish();
-      events.close();
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const nlohmann::json summary = {{"session", o->session},
-                                      {"focus_sequence", focus},
-                                      {"sim_time_s", replay.now()},
-                                      {"wall_time_s", wall},
-                                      {"gaze_commands", replay.commands().size()}};
-      writeFileAtomically(staging / "summary.json", summary.dump(2) + "\n");
-      publishDirectory(staging, out);
-      spdlog::info("replayed {:.1f} s of {} in {:.1f} s; focus sequence {}", replay.now(),
-                   o->session, wall, focus.dump());
-    } catch (...) {
-      std::error_code ec;
-      fs::remove_all(staging, ec);
-      throw;
+      loop.tick();
     }
-  });
+    takeKeys();
+    loop.finish();
+    if (recording) recording->close();
+    events.close();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    nlohmann::json objects = nlohmann::json::array();
+    for (const auto& m : att.map().objects) {
+      nlohmann::json j = {{"name", m.name}, {"azimuth_deg", m.azimuth_deg}};
+      if (m.localised_by_vision)
+        j["center_cm"] = {100 * report.fromWorld(m.center_world).x(),
+                          100 * report.fromWorld(m.center_world).y(),
+                          100 * report.fromWorld(m.center_world).z()};
+      objects.push_back(j);
+    }
+    const nlohmann::json summary = {{"backend", o.backend},
+                                    {"focus_sequence", focus},
+                                    {"final_focus", focusName()},
+                                    {"map", objects},
+                                    {"session_time_s", io.now()},
+                                    {"wall_time_s", wall},
+                                    {"vision_events", loop.visionEvents()},
+                                    {"audio_events", loop.audioEvents()}};
+    writeFileAtomically(staging / "summary.json", summary.dump(2) + "\n");
+    publishDirectory(staging, out);
+    spdlog::info("{} backend: {:.1f} s in {:.1f} s; focus sequence {}, final focus '{}'", o.backend,
+                 io.now(), wall, focus.dump(), focusName());
+    return summary;
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(staging, ec);
+    throw;
+  }
+}
+
+nlohmann::json runReplay(const RunCliOptions& o, const sim::Scenario& scenario) {
+  if (o.session.empty()) throw Error("--backend replay needs --session DIR (a recorded session)");
+  robot::ReplayRobot replay(o.session);
+  std::vector<std::pair<std::string, double>> keys;
+  std::ifstream kf(fs::path(o.session) / "keys.jsonl");
+  for (std::string line; std::getline(kf, line);) {
+    const auto j = nlohmann::json::parse(line);
+    keys.emplace_back(j.at("key").get<std::string>(), j.at("t").get<double>());
+  }
+  return runOnRobot(replay, scenario, robot::ReportFrame(replay.reportOrigin()), o, keys,
+                    [&] { return replay.finished(); });
+}
+
+nlohmann::json runHardware(const RunCliOptions& o, const sim::Scenario& scenario) {
+#ifdef AVSA_HAVE_DRIVERS
+  if (o.backend_config.empty())
+    throw Error("--backend hw needs --backend-config FILE.yaml (docs/hardware.md)");
+  drivers::HardwareRobot hw(drivers::HardwareConfig::load(o.backend_config));
+  // The report frame of the robot at its zero pose (models/sig.xml's camera midpoint).
+  const robot::ReportFrame report(Eigen::Vector3d(0.10, 0.0, 1.20));
+  return runOnRobot(hw, scenario, report, o, {}, [&] { return hw.now() >= o.seconds; });
+#else
+  (void)o;
+  (void)scenario;
+  throw Error(
+      "--backend hw: this build has no hardware drivers (install libserialport-dev, "
+      "libmodbus-dev and libasound2-dev and rebuild)");
+#endif
 }
 
 }  // namespace avsa::tools
