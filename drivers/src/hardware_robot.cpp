@@ -176,7 +176,21 @@ robot::StereoFrame HardwareRobot::captureStereo() {
 }
 
 robot::AudioBlock HardwareRobot::readAudio() {
-  return mics_->read();
+  // Every sample up to now on the session's clock (RobotIO's contract), in whole periods.
+  robot::AudioBlock out;
+  out.first_sample = mics_->nextSample();
+  const auto due = static_cast<std::int64_t>(std::floor(now() * robot::AudioBlock::kSampleRate));
+  while (mics_->nextSample() + mics_->periodFrames() <= due) {
+    const auto b = mics_->read();
+    if (out.frames() == 0) out.first_sample = b.first_sample;
+    for (int c = 0; c < robot::AudioBlock::kChannels; ++c) {
+      auto& dst = out.channels[static_cast<std::size_t>(c)];
+      const auto& src = b.channels[static_cast<std::size_t>(c)];
+      dst.insert(dst.end(), src.begin(), src.end());
+    }
+    out.clipped = out.clipped || b.clipped;
+  }
+  return out;
 }
 
 }  // namespace avsa::drivers

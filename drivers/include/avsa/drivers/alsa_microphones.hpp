@@ -39,6 +39,9 @@ class AlsaMicrophones {
   /// One period, blocking. After an overrun the lost span (its length from the steady clock)
   /// is recorded in gaps() and the sample clock jumps over it: first_sample stays true.
   robot::AudioBlock read();
+  /// The sample clock: the index of the next sample read() returns.
+  [[nodiscard]] std::int64_t nextSample() const { return next_sample_; }
+  [[nodiscard]] int periodFrames() const { return c_.period_frames; }
   /// (first sample, length) of every span lost to an overrun.
   [[nodiscard]] const std::vector<std::pair<std::int64_t, std::int64_t>>& gaps() const {
     return gaps_;
