@@ -136,7 +136,21 @@ robot::JointState HardwareRobot::jointState() const {
   return q;
 }
 
-void HardwareRobot::command(const robot::GazeCommand& c) {
+template <class F>
+auto HardwareRobot::safely(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (...) {
+    motors_->hold();  // any device failing: a safe stop before the error goes up
+    throw;
+  }
+}
+
+void HardwareRobot::command(const robot::GazeCommand& command) {
+  safely([&] { commandNow(command); });
+}
+
+void HardwareRobot::commandNow(const robot::GazeCommand& c) {
   std::array<std::optional<double>, robot::kJointCount> t{};
   t[robot::index(Joint::kBodyYaw)] = c.body_yaw;
   t[robot::index(Joint::kNeckPan)] = c.neck_pan;
@@ -158,6 +172,10 @@ void HardwareRobot::command(const robot::GazeCommand& c) {
 }
 
 robot::StereoFrame HardwareRobot::captureStereo() {
+  return safely([&] { return captureNow(); });
+}
+
+robot::StereoFrame HardwareRobot::captureNow() {
   auto f = cameras_->next();
   if (!f)
     throw Error("cameras: the sources " + c_.left.source + " and " + c_.right.source +
@@ -176,6 +194,10 @@ robot::StereoFrame HardwareRobot::captureStereo() {
 }
 
 robot::AudioBlock HardwareRobot::readAudio() {
+  return safely([&] { return readAudioNow(); });
+}
+
+robot::AudioBlock HardwareRobot::readAudioNow() {
   // Every sample up to now on the session's clock (RobotIO's contract), in whole periods.
   robot::AudioBlock out;
   out.first_sample = mics_->nextSample();

@@ -139,5 +139,32 @@ TEST(HardwareBackend, AMalformedConfigOrAMissingDeviceIsAClearError) {
   EXPECT_GE(motors.holdsReceived(), 1);  // the motors were held on the way out
 }
 
+TEST(HardwareBackend, ADeviceFailingDuringTheSessionHoldsTheMotors) {
+  ViscaEmulator ptz_l;
+  ViscaEmulator ptz_r;
+  ModbusMotorEmulator motors;
+  HardwareConfig c;
+  c.left.source = squareVideo("l3.avi", 0).string();
+  c.right.source = squareVideo("r3.avi", 14).string();
+  c.ptz_left.port = ptz_l.port();
+  c.ptz_right.port = ptz_r.port();
+  c.ptz_left.reply_timeout_ms = c.ptz_right.reply_timeout_ms = 50;
+  c.microphones.pcm = "avsa_test";
+  c.microphones.config_text =
+      "pcm.avsa_test { type file slave.pcm { type null } file \"/dev/null\" infile \"" +
+      toneRaw().string() + "\" format \"raw\" }";
+  c.motors.tcp_host = "127.0.0.1";
+  c.motors.tcp_port = motors.port();
+  c.motors.watchdog_ms = 0;
+  HardwareRobot robot(c);
+  const int before = motors.holdsReceived();
+  ptz_l.setMode(ViscaEmulator::Mode::kSilent);  // the left head stops answering
+  robot::GazeCommand g;
+  g.camera_pan = 0.1;
+  EXPECT_THAT([&] { robot.command(g); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("no reply within 50 ms")));
+  EXPECT_GT(motors.holdsReceived(), before);
+}
+
 }  // namespace
 }  // namespace avsa::drivers

@@ -12,5 +12,6 @@ void addAudioCommand(CLI::App& app);
 void addShapeCommand(CLI::App& app);
 void addRunCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addRecordCommand(CLI::App& app);
 
 }  // namespace avsa::tools

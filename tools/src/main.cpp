@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   avsa::tools::addShapeCommand(app);
   avsa::tools::addRunCommand(app);
   avsa::tools::addBenchCommand(app);
+  avsa::tools::addRecordCommand(app);
   spdlog::set_pattern("%^[%l]%$ %v");
   try {
     app.parse(argc, argv);

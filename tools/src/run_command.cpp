@@ -426,4 +426,31 @@ nlohmann::json runHardware(const RunCliOptions& o, const sim::Scenario& scenario
 #endif
 }
 
+void addRecordCommand(CLI::App& app) {
+  auto o = std::make_shared<RunCliOptions>();
+  auto* cmd = app.add_subcommand(
+      "record",
+      "Record a session (frames, audio, joint states, commands) while the loop runs, "
+      "for --backend replay");
+  cmd->add_option("SCENARIO", o->scenario, "Scenario file (its knowledge, teacher, settings)")
+      ->required();
+  cmd->add_option("--out", o->record, "Session folder to write (must not exist)")->required();
+  cmd->add_option("--backend", o->backend, "sim or hw")->capture_default_str();
+  cmd->add_option("--backend-config", o->backend_config, "--backend hw: the devices (YAML)");
+  cmd->add_option("--seconds", o->seconds, "--backend hw: how long to record")
+      ->capture_default_str();
+  cmd->add_flag("--no-video", o->no_video, "Do not write the run's run.mp4");
+  cmd->callback([o] {
+    if (o->backend != "sim" && o->backend != "hw")
+      throw Error("avsa record --backend " + o->backend + ": expected sim or hw");
+    if (fs::exists(o->record)) throw Error(o->record + ": exists (a session folder must be new)");
+    auto opt = *o;
+    opt.out = (fs::path(o->record).string() + ".run");  // the run's own report beside it
+    (void)runScenario(opt);
+    spdlog::info(
+        "session recorded in {} (replay: avsa run {} --backend replay --session {} --out DIR)",
+        o->record, o->scenario, o->record);
+  });
+}
+
 }  // namespace avsa::tools

@@ -44,6 +44,14 @@ class HardwareRobot final : public robot::RobotIO {
   robot::AudioBlock readAudio() override;
 
  private:
+  /// Runs f; if it throws (a device missing, timing out, answering garbage or an exception),
+  /// the motors are commanded to hold before the error goes up.
+  template <class F>
+  auto safely(F&& f) -> decltype(f());
+  void commandNow(const robot::GazeCommand& command);
+  robot::StereoFrame captureNow();
+  robot::AudioBlock readAudioNow();
+
   HardwareConfig c_;
   std::unique_ptr<StereoCapture> cameras_;
   std::unique_ptr<ViscaCamera> ptz_left_;
