@@ -1,9 +1,12 @@
 #include "avsa/drivers/modbus_motors.hpp"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <modbus/modbus.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -166,13 +169,42 @@ bool ModbusMotors::hold() {
 
 // --- the emulator ---
 
-ModbusMotorEmulator::ModbusMotorEmulator() : port_(freeLoopbackPort()) {
-  ctx_ = modbus_new_tcp("127.0.0.1", port_);
-  if (ctx_ == nullptr) throw Error("Modbus emulator: cannot create the context");
-  listen_socket_ = modbus_tcp_listen(ctx_, 1);
-  if (listen_socket_ < 0) {
-    modbus_free(ctx_);
-    throw Error("Modbus emulator: cannot listen on port " + std::to_string(port_));
+namespace {
+
+/// A pseudo-terminal in raw mode: its master fd and its slave's path.
+std::pair<int, std::string> rawPty() {
+  const int m = ::posix_openpt(O_RDWR | O_NOCTTY);
+  if (m < 0 || ::grantpt(m) != 0 || ::unlockpt(m) != 0)
+    throw Error("Modbus emulator: cannot create a pseudo-terminal");
+  termios t{};
+  ::tcgetattr(m, &t);
+  ::cfmakeraw(&t);
+  ::tcsetattr(m, TCSANOW, &t);
+  return {m, ::ptsname(m)};
+}
+
+}  // namespace
+
+ModbusMotorEmulator::ModbusMotorEmulator(Transport transport) : transport_(transport) {
+  if (transport_ == Transport::kTcp) {
+    port_ = freeLoopbackPort();
+    ctx_ = modbus_new_tcp("127.0.0.1", port_);
+    if (ctx_ == nullptr) throw Error("Modbus emulator: cannot create the context");
+    listen_socket_ = modbus_tcp_listen(ctx_, 1);
+    if (listen_socket_ < 0) {
+      modbus_free(ctx_);
+      throw Error("Modbus emulator: cannot listen on port " + std::to_string(port_));
+    }
+  } else {
+    const auto [server_master, server_slave] = rawPty();
+    const auto [client_master, client_slave] = rawPty();
+    pty_masters_ = {server_master, client_master};
+    client_device_ = client_slave;
+    ctx_ = modbus_new_rtu(server_slave.c_str(), 115200, 'N', 8, 1);
+    if (ctx_ == nullptr || modbus_set_slave(ctx_, 1) != 0 || modbus_connect(ctx_) != 0)
+      throw Error("Modbus emulator: cannot serve RTU on " + server_slave);
+    modbus_set_indication_timeout(ctx_, 0, 50000);  // wake up to notice the end
+    bridge_ = std::thread([this] { bridge(); });
   }
   for (int j = 0; j < robot::kJointCount; ++j)
     regs_[static_cast<std::size_t>(j * motor_registers::kStride + motor_registers::kSpeedLimit)] =
@@ -180,15 +212,38 @@ ModbusMotorEmulator::ModbusMotorEmulator() : port_(freeLoopbackPort()) {
   thread_ = std::thread([this] { run(); });
 }
 
+void ModbusMotorEmulator::bridge() {
+  // The wire between the two pseudo-terminals.
+  std::uint8_t buf[256];
+  while (!stop_) {
+    pollfd fds[2] = {{pty_masters_[0], POLLIN, 0}, {pty_masters_[1], POLLIN, 0}};
+    if (::poll(fds, 2, 20) <= 0) continue;
+    for (int i = 0; i < 2; ++i) {
+      if ((fds[i].revents & POLLIN) == 0) continue;
+      const auto n = ::read(pty_masters_[static_cast<std::size_t>(i)], buf, sizeof(buf));
+      if (n > 0 && ::write(pty_masters_[static_cast<std::size_t>(1 - i)], buf,
+                           static_cast<std::size_t>(n)) < 0) {
+        // The other side is closed: the bytes are lost, as on a cut line.
+      }
+    }
+  }
+}
+
 ModbusMotorEmulator::~ModbusMotorEmulator() {
   stop_ = true;
-  ::shutdown(listen_socket_, SHUT_RDWR);
-  const int s = modbus_get_socket(ctx_);
-  if (s >= 0) ::shutdown(s, SHUT_RDWR);
+  if (transport_ == Transport::kTcp) {
+    ::shutdown(listen_socket_, SHUT_RDWR);
+    const int s = modbus_get_socket(ctx_);
+    if (s >= 0) ::shutdown(s, SHUT_RDWR);
+  }
   if (thread_.joinable()) thread_.join();
-  ::close(listen_socket_);
+  if (bridge_.joinable()) bridge_.join();
+  if (listen_socket_ >= 0) ::close(listen_socket_);
   modbus_close(ctx_);
   modbus_free(ctx_);
+  for (int m : pty_masters_) {
+    if (m >= 0) ::close(m);
+  }
 }
 
 void ModbusMotorEmulator::failNext(int n, Mode m) {
@@ -223,42 +278,51 @@ void ModbusMotorEmulator::step() {
   }
 }
 
+void ModbusMotorEmulator::serve(const std::uint8_t* query, int n, modbus_mapping_t* map) {
+  if (fail_n_ > 0) {
+    --fail_n_;
+    if (fail_mode_ == Mode::kException)
+      modbus_reply_exception(ctx_, query, MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
+    return;  // kSilent: no answer
+  }
+  std::lock_guard<std::mutex> lock(m_);
+  step();
+  std::copy(regs_.begin(), regs_.end(), map->tab_registers);
+  modbus_reply(ctx_, query, n, map);
+  for (int j = 0; j < robot::kJointCount; ++j) {
+    const auto b = static_cast<std::size_t>(j * motor_registers::kStride);
+    // Writable: target, speed limit, hold; the rest is the controller's.
+    regs_[b + motor_registers::kTarget] = map->tab_registers[b + motor_registers::kTarget];
+    regs_[b + motor_registers::kSpeedLimit] = map->tab_registers[b + motor_registers::kSpeedLimit];
+    if (map->tab_registers[b + motor_registers::kHold] != 0) {
+      regs_[b + motor_registers::kHold] = 1;
+      if (j == 0) ++holds_;
+    }
+  }
+  step();
+}
+
 void ModbusMotorEmulator::run() {
   modbus_mapping_t* map = modbus_mapping_new(0, 0, motor_registers::kCount, 0);
   std::uint8_t query[MODBUS_TCP_MAX_ADU_LENGTH];
-  while (!stop_) {
-    int listen = listen_socket_;
-    if (modbus_tcp_accept(ctx_, &listen) < 0) break;
+  if (transport_ == Transport::kRtu) {
     while (!stop_) {
       const int n = modbus_receive(ctx_, query);
-      if (n < 0) break;  // the client went away
-      if (n == 0) continue;
-      if (fail_n_ > 0) {
-        --fail_n_;
-        if (fail_mode_ == Mode::kSilent) continue;
-        modbus_reply_exception(ctx_, query, MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
-        continue;
-      }
-      std::lock_guard<std::mutex> lock(m_);
-      step();
-      std::copy(regs_.begin(), regs_.end(), map->tab_registers);
-      modbus_reply(ctx_, query, n, map);
-      for (int j = 0; j < robot::kJointCount; ++j) {
-        const auto b = static_cast<std::size_t>(j * motor_registers::kStride);
-        // Writable: target, speed limit, hold; the rest is the controller's.
-        regs_[b + motor_registers::kTarget] = map->tab_registers[b + motor_registers::kTarget];
-        regs_[b + motor_registers::kSpeedLimit] =
-            map->tab_registers[b + motor_registers::kSpeedLimit];
-        if (map->tab_registers[b + motor_registers::kHold] != 0) {
-          regs_[b + motor_registers::kHold] = 1;
-          if (j == 0) ++holds_;
-        }
-      }
-      step();
+      if (n > 0) serve(query, n, map);
     }
-    const int s = modbus_get_socket(ctx_);
-    if (s >= 0) ::close(s);
-    modbus_set_socket(ctx_, -1);
+  } else {
+    while (!stop_) {
+      int listen = listen_socket_;
+      if (modbus_tcp_accept(ctx_, &listen) < 0) break;
+      while (!stop_) {
+        const int n = modbus_receive(ctx_, query);
+        if (n < 0) break;  // the client went away
+        if (n > 0) serve(query, n, map);
+      }
+      const int s = modbus_get_socket(ctx_);
+      if (s >= 0) ::close(s);
+      modbus_set_socket(ctx_, -1);
+    }
   }
   modbus_mapping_free(map);
 }

@@ -93,5 +93,22 @@ TEST(ModbusMotors, TheWatchdogHoldsWhenTheLoopStallsAndAMissingControllerIsAnErr
               ::testing::ThrowsMessage<Error>(HasSubstr("cannot connect to the motor controller")));
 }
 
+TEST(ModbusMotors, RtuOnAPseudoTerminalReachesTheTargetToo) {
+  ModbusMotorEmulator emu(ModbusMotorEmulator::Transport::kRtu);
+  ModbusMotorConfig c;
+  c.rtu_device = emu.rtuDevice();
+  c.timeout_ms = 300;
+  c.watchdog_ms = 0;
+  ModbusMotors m(c);
+  std::array<std::optional<double>, robot::kJointCount> t{};
+  t[robot::index(Joint::kNeckPan)] = -0.2;
+  m.setTargets(t);
+  const auto q = settle(m);
+  EXPECT_NEAR(q[Joint::kNeckPan], -0.2, M_PI / 18000.0);
+  emu.failNext(1, ModbusMotorEmulator::Mode::kSilent);
+  EXPECT_THAT([&] { (void)m.read(); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("motors commanded to hold")));
+}
+
 }  // namespace
 }  // namespace avsa::drivers

@@ -13,6 +13,7 @@
 #include "avsa/robot/types.hpp"
 
 struct _modbus;
+struct _modbus_mapping_t;
 
 namespace avsa::drivers {
 
@@ -76,16 +77,21 @@ class ModbusMotors {
   std::thread watchdog_;
 };
 
-/// A motor controller on loopback TCP: joints move toward their targets at their speed limits;
-/// it can be told to ignore requests (timeouts) or to answer with an exception.
+/// A motor controller on loopback TCP, or on RTU over a pair of pseudo-terminals: joints move
+/// toward their targets at their speed limits; it can be told to ignore requests (timeouts) or
+/// to answer with an exception.
 class ModbusMotorEmulator {
  public:
   enum class Mode { kNormal, kSilent, kException };
-  ModbusMotorEmulator();  ///< listens on 127.0.0.1 at a free port
+  enum class Transport { kTcp, kRtu };
+  /// kTcp: listens on 127.0.0.1 at a free port. kRtu: serves slave 1 on one pseudo-terminal,
+  /// bridged to another whose path rtuDevice() gives to the client.
+  explicit ModbusMotorEmulator(Transport transport = Transport::kTcp);
   ~ModbusMotorEmulator();
   ModbusMotorEmulator(const ModbusMotorEmulator&) = delete;
   ModbusMotorEmulator& operator=(const ModbusMotorEmulator&) = delete;
   [[nodiscard]] int port() const { return port_; }
+  [[nodiscard]] const std::string& rtuDevice() const { return client_device_; }
   /// The next `n` requests get `m` (then it is normal again).
   void failNext(int n, Mode m);
   [[nodiscard]] int holdsReceived() const { return holds_; }
@@ -94,9 +100,15 @@ class ModbusMotorEmulator {
 
  private:
   void run();
+  void serve(const std::uint8_t* query, int n, _modbus_mapping_t* map);
+  void bridge();
   void step();
 
+  Transport transport_;
   int port_ = 0;
+  std::array<int, 2> pty_masters_{-1, -1};  ///< RTU: the server's and the client's
+  std::string client_device_;
+  std::thread bridge_;
   _modbus* ctx_ = nullptr;
   int listen_socket_ = -1;
   std::atomic<bool> stop_{false};
