@@ -111,5 +111,49 @@ TEST(MotionOnRenders, TwentyCmPerSecondWithinTenPercentAndFiveDegrees) {
   EXPECT_LE(robot::radToDeg(std::acos(std::clamp(m->direction.dot(dir), -1.0, 1.0))), 5.0);
 }
 
+TEST(GraphsOnRenders, RenderedSquaresAndTrianglesAtAnyRotationGiveTheirCornersWithinTwoPixels) {
+  sim::SimRobot robot(kScene, config());
+  StereoClusterPerception perception;
+  const auto& rf = robot.world().reportFrame();
+  // The plates' front-face corners in their body frames (models/flute_violin.xml).
+  const std::vector<Eigen::Vector3d> square = {
+      {-0.005, 0.07, 0.07}, {-0.005, -0.07, 0.07}, {-0.005, -0.07, -0.07}, {-0.005, 0.07, -0.07}};
+  const std::vector<Eigen::Vector3d> triangle = {
+      {-0.005, 0.0, 0.057735}, {-0.005, -0.05, -0.028868}, {-0.005, 0.05, -0.028868}};
+  int images = 0;
+  for (const auto& [body, corners] : {std::pair{"violin", square}, std::pair{"flute", triangle}}) {
+    for (const double z : {1.2, 2.0}) {
+      for (const double angle : {0.0, 30.0, 75.0, 140.0, 210.0, 300.0}) {
+        // Both plates out of view but the one under test, turned about its normal.
+        robot.world().setMocapPose("violin", rf.toWorld({3.0, 0.0, 2.0}));
+        robot.world().setMocapPose("flute", rf.toWorld({-3.0, 0.0, 2.0}));
+        const Eigen::Quaterniond q(
+            Eigen::AngleAxisd(angle * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+        const Eigen::Vector3d centre = rf.toWorld({0.05, -0.04, z + 0.005});
+        robot.world().setMocapPose(body, centre, q);
+        robot.advance(0.01);
+        const auto frame = robot.captureStereo();
+        const auto p = perception.perceive(frame, rf);
+        SCOPED_TRACE(std::string(body) + " z " + std::to_string(z) + " angle " +
+                     std::to_string(angle));
+        const auto& g = p.left_graph.graph;
+        ASSERT_EQ(g.vertices.size(), corners.size());
+        ASSERT_EQ(g.edges.size(), corners.size());
+        for (const auto& c : corners) {
+          const Eigen::Vector3d w = centre + q * c;
+          const Eigen::Vector2d uv =
+              frame.left.intrinsics.project(frame.left.world_from_camera.inverse() * w);
+          double best = 1e300;
+          for (const auto& v : g.vertices)
+            best = std::min(best, std::hypot(v.position.x - uv.x(), v.position.y - uv.y()));
+          EXPECT_LE(best, 2.0);
+        }
+        ++images;
+      }
+    }
+  }
+  EXPECT_EQ(images, 24);
+}
+
 }  // namespace
 }  // namespace avsa::attention

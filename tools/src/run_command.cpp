@@ -447,6 +447,12 @@ void addRecordCommand(CLI::App& app) {
     auto opt = *o;
     opt.out = (fs::path(o->record).string() + ".run");  // the run's own report beside it
     (void)runScenario(opt);
+    // What the session was recorded with, beside it: the scenario and the backend config.
+    fs::copy_file(o->scenario, fs::path(o->record) / "scenario.yaml",
+                  fs::copy_options::overwrite_existing);
+    if (!o->backend_config.empty())
+      fs::copy_file(o->backend_config, fs::path(o->record) / "backend_config.yaml",
+                    fs::copy_options::overwrite_existing);
     spdlog::info(
         "session recorded in {} (replay: avsa run {} --backend replay --session {} --out DIR)",
         o->record, o->scenario, o->record);
