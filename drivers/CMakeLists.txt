@@ -1,11 +1,12 @@
 # Hardware drivers: built only where their libraries are (tools/setup.sh installs them).
 pkg_check_modules(SERIALPORT IMPORTED_TARGET libserialport)
-if(NOT SERIALPORT_FOUND)
-  message(STATUS "libserialport not found: no hardware drivers (apt install libserialport-dev)")
+pkg_check_modules(MODBUS IMPORTED_TARGET libmodbus)
+pkg_check_modules(ALSA IMPORTED_TARGET alsa)
+if(NOT SERIALPORT_FOUND OR NOT MODBUS_FOUND OR NOT ALSA_FOUND)
+  message(STATUS "libserialport, libmodbus or ALSA missing: no hardware drivers "
+                 "(apt install libserialport-dev libmodbus-dev libasound2-dev)")
   return()
 endif()
-pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
-pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
 add_library(avsa_drivers
   src/visca.cpp
   src/visca_camera.cpp
