@@ -74,9 +74,10 @@ std::vector<attention::ScriptedTeacher::Answer> teacherAnswers(const sim::Scenar
   return answers;
 }
 
-/// The loop's settings for a scenario (the same for a live run and its replay).
+/// The loop's settings for a scenario and the command line's ablations (the same for every
+/// backend).
 attention::LoopParameters loopParameters(const sim::Scenario& scenario,
-                                         const robot::ReportFrame& report) {
+                                         const robot::ReportFrame& report, const RunCliOptions& o) {
   attention::LoopParameters lp;
   lp.frame_period_s = 1.0 / scenario.frame_rate_hz;
   lp.audio_block_s = scenario.audio_block_s;
@@ -85,7 +86,21 @@ attention::LoopParameters loopParameters(const sim::Scenario& scenario,
   lp.audition.head = scenario.robot.acoustics.head == sim::HeadModel::kSphere
                          ? audio::HeadGeometry::kSphere
                          : audio::HeadGeometry::kNone;
+  lp.audio = !o.no_audio;
+  lp.vision = !o.no_vision;
+  lp.vision_events.every_frame = o.every_frame;
+  lp.audition.noise_cancellation = !o.no_cancellation;
   return lp;
+}
+
+/// A fresh staging directory beside `out` (the output replaces `out` only when complete).
+fs::path stagingFor(const fs::path& out) {
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
+  fs::path staging = out;
+  staging += ".partial-" + std::to_string(::getpid());
+  fs::remove_all(staging);
+  fs::create_directories(staging);
+  return staging;
 }
 
 void progress(double sim, double wall, int events) {
@@ -137,11 +152,7 @@ nlohmann::json runScenario(const RunCliOptions& o) {
   if (o.backend != "sim") throw Error("--backend " + o.backend + ": expected sim, hw or replay");
   // Everything goes to a staging directory beside the output; it replaces DIR when complete.
   const fs::path out = fs::absolute(o.out);
-  if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  fs::path staging = out;
-  staging += ".partial-" + std::to_string(::getpid());
-  fs::remove_all(staging);
-  fs::create_directories(staging);
+  const fs::path staging = stagingFor(out);
   try {
     auto cfg = scenario.robot;
     cfg.sounds = sim::ScenarioPlayer::sounds(scenario);
@@ -164,11 +175,7 @@ nlohmann::json runScenario(const RunCliOptions& o) {
     attention::GraphShapeRecognizer recognizer;
     attention::SelectiveAttention att(kb, teacher, recognizer, {}, staging / "knowledge.yaml");
 
-    auto lp = loopParameters(scenario, robot.world().reportFrame());
-    lp.audio = !o.no_audio;
-    lp.vision = !o.no_vision;
-    lp.vision_events.every_frame = o.every_frame;
-    lp.audition.noise_cancellation = !o.no_cancellation;
+    const auto lp = loopParameters(scenario, robot.world().reportFrame(), o);
     // --record: the loop talks to the robot through a recorder (the scenario still drives the
     // simulation itself); the key times go beside it for a replay.
     std::optional<robot::RecordingRobot> recording;
@@ -304,11 +311,7 @@ nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
                           const std::vector<std::pair<std::string, double>>& keys,
                           const std::function<bool()>& done) {
   const fs::path out = fs::absolute(o.out);
-  if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  fs::path staging = out;
-  staging += ".partial-" + std::to_string(::getpid());
-  fs::remove_all(staging);
-  fs::create_directories(staging);
+  const fs::path staging = stagingFor(out);
   try {
     std::ofstream events(staging / "events.jsonl");
     struct Log final : attention::LoopObserver {
@@ -335,11 +338,7 @@ nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
     attention::ScriptedTeacher teacher(teacherAnswers(scenario));
     attention::GraphShapeRecognizer recognizer;
     attention::SelectiveAttention att(kb, teacher, recognizer);
-    auto lp = loopParameters(scenario, report);
-    lp.audio = !o.no_audio;
-    lp.vision = !o.no_vision;
-    lp.vision_events.every_frame = o.every_frame;
-    lp.audition.noise_cancellation = !o.no_cancellation;
+    const auto lp = loopParameters(scenario, report, o);
     std::optional<robot::RecordingRobot> recording;
     if (!o.record.empty()) recording.emplace(io, o.record, report.originWorld(), o.backend);
     robot::RobotIO& loop_io = recording ? static_cast<robot::RobotIO&>(*recording) : io;
