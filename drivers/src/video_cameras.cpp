@@ -22,6 +22,10 @@ VideoCamera::VideoCamera(VideoCameraConfig config) : c_(std::move(config)) {
   if (c_.source.empty()) throw Error("camera " + c_.name + ": no source configured");
   const bool index =
       !c_.source.empty() && c_.source.find_first_not_of("0123456789") == std::string::npos;
+  // A path (not an index, not a URL such as rtsp://) must exist: said plainly, before OpenCV
+  // probes every capture backend for it.
+  if (!index && c_.source.find("://") == std::string::npos && !std::filesystem::exists(c_.source))
+    throw Error("camera " + c_.name + ": '" + c_.source + "': no such file or device");
   is_file_ = !index && std::filesystem::is_regular_file(c_.source);
   const bool opened = index ? cap_.open(std::stoi(c_.source)) : cap_.open(c_.source);
   if (!opened || !cap_.isOpened())

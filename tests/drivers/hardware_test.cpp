@@ -133,9 +133,8 @@ TEST(HardwareBackend, AMalformedConfigOrAMissingDeviceIsAClearError) {
   c.motors.watchdog_ms = 0;
   c.left.source = "/nonexistent/left.avi";
   c.right.source = "/nonexistent/right.avi";
-  EXPECT_THAT(
-      [&] { HardwareRobot r(c); },
-      ::testing::ThrowsMessage<Error>(HasSubstr("OpenCV cannot open '/nonexistent/left.avi'")));
+  EXPECT_THAT([&] { HardwareRobot r(c); }, ::testing::ThrowsMessage<Error>(HasSubstr(
+                                               "'/nonexistent/left.avi': no such file or device")));
   EXPECT_GE(motors.holdsReceived(), 1);  // the motors were held on the way out
 }
 

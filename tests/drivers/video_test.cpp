@@ -74,7 +74,8 @@ TEST(StereoCapture, NoPairWithinTheToleranceAndAMissingSourceAreErrors) {
       [] {
         VideoCamera c({"left", "/nonexistent/video.avi", 34.0});
       },
-      ::testing::ThrowsMessage<Error>(HasSubstr("OpenCV cannot open '/nonexistent/video.avi'")));
+      ::testing::ThrowsMessage<Error>(
+          HasSubstr("'/nonexistent/video.avi': no such file or device")));
 }
 
 }  // namespace
