@@ -6,16 +6,9 @@
 #include <cmath>
 
 #include "avsa/robot/error.hpp"
+#include "clock.hpp"
 
 namespace avsa::drivers {
-namespace {
-
-double steadySeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
-
 AlsaMicrophones::AlsaMicrophones(AlsaMicrophoneConfig config) : c_(std::move(config)) {
   for (int ch : c_.channel_map) {
     if (ch < 0 || ch >= c_.device_channels)

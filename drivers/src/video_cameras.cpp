@@ -8,16 +8,9 @@
 
 #include "avsa/robot/error.hpp"
 #include "avsa/robot/frames.hpp"
+#include "clock.hpp"
 
 namespace avsa::drivers {
-namespace {
-
-double steadySeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
-
 VideoCamera::VideoCamera(VideoCameraConfig config) : c_(std::move(config)) {
   if (c_.source.empty()) throw Error("camera " + c_.name + ": no source configured");
   const bool index =

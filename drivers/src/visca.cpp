@@ -14,12 +14,6 @@ void checkAddress(int address) {
     throw Error("VISCA: address " + std::to_string(address) + ": expected 1 to 7");
 }
 
-/// A 16-bit value as four nibbles 0p 0q 0r 0s (two's complement for negative values).
-void nibbles(Packet& p, int value) {
-  const auto v = static_cast<std::uint16_t>(static_cast<std::int16_t>(value));
-  for (int shift : {12, 8, 4, 0}) p.push_back(static_cast<std::uint8_t>((v >> shift) & 0x0F));
-}
-
 int fromNibbles(std::span<const std::uint8_t> b, bool is_signed) {
   int v = 0;
   for (std::uint8_t x : b) {
@@ -30,6 +24,11 @@ int fromNibbles(std::span<const std::uint8_t> b, bool is_signed) {
 }
 
 }  // namespace
+
+void appendNibbles(Packet& p, int value) {
+  const auto v = static_cast<std::uint16_t>(static_cast<std::int16_t>(value));
+  for (int shift : {12, 8, 4, 0}) p.push_back(static_cast<std::uint8_t>((v >> shift) & 0x0F));
+}
 
 int degreesToUnits(double degrees) {
   return static_cast<int>(std::lround(degrees * kUnitsPerDegree));
@@ -58,8 +57,8 @@ Packet panTiltAbsolute(int address, int pan_speed, int tilt_speed, int pan_units
               0x02,
               static_cast<std::uint8_t>(pan_speed),
               static_cast<std::uint8_t>(tilt_speed)};
-  nibbles(p, pan_units);
-  nibbles(p, tilt_units);
+  appendNibbles(p, pan_units);
+  appendNibbles(p, tilt_units);
   p.push_back(0xFF);
   return p;
 }
@@ -69,7 +68,7 @@ Packet zoomDirect(int address, int zoom_units) {
   if (zoom_units < 0 || zoom_units > 0xFFFF)
     throw Error("VISCA: zoom position: expected 0..0xFFFF");
   Packet p = {static_cast<std::uint8_t>(0x80 | address), 0x01, 0x04, 0x47};
-  nibbles(p, zoom_units);
+  appendNibbles(p, zoom_units);
   p.push_back(0xFF);
   return p;
 }

@@ -325,16 +325,13 @@ void ViscaEmulator::handle(const visca::Packet& p) {
     completion_due_ = true;
   } else if (p[1] == 0x09 && p.size() == 5 && p[2] == 0x06 && p[3] == 0x12) {
     visca::Packet r = {y, 0x50};
-    for (double v : {pan_.now(), tilt_.now()}) {
-      const auto u = static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(v)));
-      for (int s : {12, 8, 4, 0}) r.push_back(static_cast<std::uint8_t>((u >> s) & 0x0F));
-    }
+    for (double v : {pan_.now(), tilt_.now()})
+      visca::appendNibbles(r, static_cast<int>(std::lround(v)));
     r.push_back(0xFF);
     reply(r);
   } else if (p[1] == 0x09 && p.size() == 5 && p[2] == 0x04 && p[3] == 0x47) {
-    const auto u = static_cast<std::uint16_t>(std::lround(zoom_.now()));
     visca::Packet r = {y, 0x50};
-    for (int s : {12, 8, 4, 0}) r.push_back(static_cast<std::uint8_t>((u >> s) & 0x0F));
+    visca::appendNibbles(r, static_cast<int>(std::lround(zoom_.now())));
     r.push_back(0xFF);
     reply(r);
   } else {

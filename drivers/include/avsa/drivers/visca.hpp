@@ -34,6 +34,9 @@ Packet panTiltPositionInquiry(int address);
 /// 8x 09 04 47 FF
 Packet zoomPositionInquiry(int address);
 
+/// Appends a 16-bit value as the four nibbles 0p 0q 0r 0s (two's complement when negative).
+void appendNibbles(Packet& p, int value);
+
 // --- replies ---
 struct Reply {
   enum class Kind { kAck, kCompletion, kError, kInquiry };
