@@ -66,20 +66,24 @@ void BM_OurMatcherExact(benchmark::State& state) {
 
 void BM_BoostVf2Exact(benchmark::State& state) {
   const Problem p = problem(static_cast<int>(state.range(0)));
+  std::size_t count = 0;
   for (auto _ : state) {
-    std::size_t count = 0;
+    count = 0;
     boost::vf2_subgraph_mono(p.small, p.large, [&](const auto&, const auto&) {
       ++count;
       return true;
     });
     benchmark::DoNotOptimize(count);
   }
+  state.counters["matches"] = static_cast<double>(count);
 }
 
 void BM_OurMatcherOneMissingEdge(benchmark::State& state) {
   const Problem p = problem(static_cast<int>(state.range(0)));
   const avsa::vision::GraphMatcher m(p.model, structural(1.0));
-  for (auto _ : state) benchmark::DoNotOptimize(m.findAll(p.image).size());
+  std::size_t matches = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(matches = m.findAll(p.image).size());
+  state.counters["matches"] = static_cast<double>(matches);  // VF2's exact problem has far fewer
 }
 
 BENCHMARK(BM_OurMatcherExact)->Arg(30)->Arg(60)->Unit(benchmark::kMicrosecond);

@@ -102,6 +102,7 @@ HardwareRobot::HardwareRobot(HardwareConfig config) : c_(std::move(config)) {
     ptz_left_ = std::make_unique<ViscaCamera>(c_.ptz_left);
     ptz_right_ = std::make_unique<ViscaCamera>(c_.ptz_right);
     mics_ = std::make_unique<AlsaMicrophones>(c_.microphones);
+    state_ = readState();
   } catch (...) {
     motors_->hold();
     throw;
@@ -121,9 +122,14 @@ void HardwareRobot::advance(double seconds) {
   std::this_thread::sleep_until(start_ +
                                 std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                     std::chrono::duration<double>(clock_)));
+  state_ = safely([&] { return readState(); });
 }
 
 robot::JointState HardwareRobot::jointState() const {
+  return state_;
+}
+
+robot::JointState HardwareRobot::readState() const {
   auto q = motors_->read();
   q.t = now();
   const auto [pan, tilt] = ptz_left_->panTiltPosition();

@@ -215,6 +215,7 @@ TEST(FluteViolinScenario, AReplayOfTheRecordedSessionMakesTheSameDecisions) {
   };
   const auto a = rounds(live.dir / "events.jsonl");
   const auto b = rounds(out / "events.jsonl");
+  std::printf("replay: %zu attention rounds live, %zu replayed\n", a.size(), b.size());
   EXPECT_GT(a.size(), 10u);
   EXPECT_TRUE(a == b) << a.size() << " live rounds, " << b.size() << " replayed";
 }

@@ -37,6 +37,8 @@ class HardwareRobot final : public robot::RobotIO {
 
   robot::StereoFrame captureStereo() override;
   void command(const robot::GazeCommand& command) override;
+  /// The state read at the last advance of the clock (one controller request and one PTZ
+  /// inquiry per step, however often the loop asks), as the simulator's changes only by steps.
   [[nodiscard]] robot::JointState jointState() const override;
   [[nodiscard]] robot::Timestamp now() const override;
   /// Waits until the session clock has run on by `seconds` (wall time).
@@ -49,6 +51,7 @@ class HardwareRobot final : public robot::RobotIO {
   template <class F>
   auto safely(F&& f) -> decltype(f());
   void commandNow(const robot::GazeCommand& command);
+  [[nodiscard]] robot::JointState readState() const;
   robot::StereoFrame captureNow();
   robot::AudioBlock readAudioNow();
 
@@ -62,6 +65,7 @@ class HardwareRobot final : public robot::RobotIO {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   double clock_ = 0.0;  ///< the session time advance() has reached
   double zoom_ = 1.0;
+  robot::JointState state_;
 };
 
 }  // namespace avsa::drivers
