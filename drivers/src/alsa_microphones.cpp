@@ -9,12 +9,18 @@
 #include "clock.hpp"
 
 namespace avsa::drivers {
-AlsaMicrophones::AlsaMicrophones(AlsaMicrophoneConfig config) : c_(std::move(config)) {
-  for (int ch : c_.channel_map) {
-    if (ch < 0 || ch >= c_.device_channels)
-      throw Error("microphones " + c_.pcm + ": channel_map: expected device channels 0.." +
-                  std::to_string(c_.device_channels - 1));
+namespace {
+void checkChannelMap(const AlsaMicrophoneConfig& c) {
+  for (int ch : c.channel_map) {
+    if (ch < 0 || ch >= c.device_channels)
+      throw Error("microphones " + c.pcm + ": channel_map: expected device channels 0.." +
+                  std::to_string(c.device_channels - 1));
   }
+}
+}  // namespace
+
+AlsaMicrophones::AlsaMicrophones(AlsaMicrophoneConfig config) : c_(std::move(config)) {
+  checkChannelMap(c_);
   int e = 0;
   if (c_.config_text.empty()) {
     e = snd_pcm_open(&pcm_, c_.pcm.c_str(), SND_PCM_STREAM_CAPTURE, 0);
@@ -38,7 +44,25 @@ AlsaMicrophones::AlsaMicrophones(AlsaMicrophoneConfig config) : c_(std::move(con
     pcm_ = nullptr;
     throw Error("microphones: ALSA PCM '" + c_.pcm + "': cannot open: " + snd_strerror(e));
   }
-  e = snd_pcm_set_params(pcm_,
+  configure();
+}
+
+AlsaMicrophones::AlsaMicrophones(AlsaMicrophoneConfig config, _snd_pcm* open_pcm)
+    : c_(std::move(config)), pcm_(open_pcm) {
+  if (pcm_ == nullptr) throw Error("microphones " + c_.pcm + ": no ALSA PCM handle");
+  try {
+    checkChannelMap(c_);
+  } catch (...) {
+    snd_pcm_close(pcm_);
+    pcm_ = nullptr;
+    throw;
+  }
+  configure();
+}
+
+void AlsaMicrophones::configure() {
+  const int e =
+      snd_pcm_set_params(pcm_,
                          c_.format == AlsaMicrophoneConfig::Format::kS16 ? SND_PCM_FORMAT_S16_LE
                                                                          : SND_PCM_FORMAT_S32_LE,
                          SND_PCM_ACCESS_RW_INTERLEAVED, static_cast<unsigned>(c_.device_channels),
@@ -66,18 +90,23 @@ robot::AudioBlock AlsaMicrophones::read() {
   for (int attempt = 0; attempt < 3; ++attempt) {
     got = s16 ? snd_pcm_readi(pcm_, b16.data(), n) : snd_pcm_readi(pcm_, b32.data(), n);
     if (got >= 0) break;
-    if (got == -EPIPE) {  // overrun: samples were lost; how many, the clock says
+    if (snd_pcm_recover(pcm_, static_cast<int>(got), 1) < 0)
+      throw Error("microphones: ALSA PCM '" + c_.pcm + "': " + snd_strerror(static_cast<int>(got)));
+    if (got == -EPIPE) {
+      // Overrun: the device dropped what it held unread (the backlog after the last read) and
+      // everything it captured since; it restarts with the retry below, so the clock says how
+      // many samples are gone.
       const double now = steadySeconds();
-      const auto lost = std::max<std::int64_t>(
-          0, std::llround((now - last_read_) * robot::AudioBlock::kSampleRate) - c_.period_frames);
+      const auto lost =
+          backlog_ + std::llround((now - last_read_) * robot::AudioBlock::kSampleRate);
       gaps_.emplace_back(next_sample_, lost);
       next_sample_ += lost;
     }
-    if (snd_pcm_recover(pcm_, static_cast<int>(got), 1) < 0)
-      throw Error("microphones: ALSA PCM '" + c_.pcm + "': " + snd_strerror(static_cast<int>(got)));
   }
   if (got < 0) throw Error("microphones: ALSA PCM '" + c_.pcm + "': capture keeps failing");
   last_read_ = steadySeconds();
+  const snd_pcm_sframes_t unread = snd_pcm_avail(pcm_);
+  backlog_ = unread > 0 ? unread : 0;
   robot::AudioBlock block;
   block.first_sample = next_sample_;
   const double full = s16 ? 32768.0 : 2147483648.0;

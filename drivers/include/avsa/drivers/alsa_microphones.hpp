@@ -32,12 +32,16 @@ class AlsaMicrophones {
  public:
   /// Opens and configures the PCM (exactly 48 kHz). Throws avsa::Error naming the PCM.
   explicit AlsaMicrophones(AlsaMicrophoneConfig config);
+  /// Takes ownership of a capture PCM opened elsewhere (for example an application-defined
+  /// `snd_pcm_ioplug` device) and configures it as above; `config.pcm` only names it in errors.
+  AlsaMicrophones(AlsaMicrophoneConfig config, _snd_pcm* open_pcm);
   ~AlsaMicrophones();
   AlsaMicrophones(const AlsaMicrophones&) = delete;
   AlsaMicrophones& operator=(const AlsaMicrophones&) = delete;
 
-  /// One period, blocking. After an overrun the lost span (its length from the steady clock)
-  /// is recorded in gaps() and the sample clock jumps over it: first_sample stays true.
+  /// One period, blocking. After an overrun the lost span (the backlog left after the last read
+  /// plus the steady-clock time until the restart) is recorded in gaps() and the sample clock
+  /// jumps over it: first_sample stays true.
   robot::AudioBlock read();
   /// The sample clock: the index of the next sample read() returns.
   [[nodiscard]] std::int64_t nextSample() const { return next_sample_; }
@@ -48,10 +52,13 @@ class AlsaMicrophones {
   }
 
  private:
+  void configure();
+
   AlsaMicrophoneConfig c_;
   _snd_pcm* pcm_ = nullptr;
   std::int64_t next_sample_ = 0;
   double last_read_ = 0.0;
+  std::int64_t backlog_ = 0;  ///< frames captured but unread after the last read
   std::vector<std::pair<std::int64_t, std::int64_t>> gaps_;
 };
 
