@@ -1,12 +1,16 @@
 // Real-time factor of the acoustic propagator: 2 harmonic sources (the flute and violin
 // presets) moving at 0.5 m/s, 4 microphones, sphere head, motor noise of a turning body, in free
 // field and in a shoebox room of order 3. Each iteration simulates 1 s of audio; the physics
-// steps are excluded from the timing (PauseTiming), the geometry captures and the rendering are
-// included. Counter x_realtime = audio seconds per second of computation (goal: >= 100 in free
-// field, >= 20 with the room, one core).
+// steps are excluded from the timing (manual timing of the captures and the rendering only:
+// PauseTiming/ResumeTiming around every 1 ms step would cost CPU-clock system calls that land in
+// the measurement), the geometry captures and the rendering are included. Counter x_realtime =
+// audio seconds per second of computation (goal: >= 100 in free field, >= 20 with the room, one
+// core).
 //
 //   build/release/bench/avsa_bench_acoustics
 #include <benchmark/benchmark.h>
+
+#include <chrono>
 
 #include "avsa/sim/acoustics.hpp"
 #include "avsa/sim/world.hpp"
@@ -33,23 +37,28 @@ void runAcoustics(benchmark::State& state, int room_order) {
   const Eigen::Vector3d f0 = world.bodyPose("flute").translation();
   const double dt = world.timestep();
   double sign = 1.0;
+  using Clock = std::chrono::steady_clock;
   for (auto _ : state) {
     avsa::robot::GazeCommand turn;
     turn.body_yaw = sign * 0.5;
     sign = -sign;
     world.command(turn);
+    Clock::duration spent{};
     for (int i = 0; i < 1000; ++i) {
-      state.PauseTiming();
       const double s = 0.5 * std::sin(world.time());
       world.setMocapPose("violin", v0 + Eigen::Vector3d(0.0, s, 0.0));
       world.setMocapPose("flute", f0 + Eigen::Vector3d(0.0, -s, 0.0));
       world.step(dt);
       const auto hits = world.takeStopperHits();
-      state.ResumeTiming();
+      const auto t0 = Clock::now();
       prop.capture(world, hits);
+      spent += Clock::now() - t0;
     }
+    const auto t0 = Clock::now();
     auto block = prop.render(48000);
+    spent += Clock::now() - t0;
     benchmark::DoNotOptimize(block.channels[0].data());
+    state.SetIterationTime(std::chrono::duration<double>(spent).count());
   }
   state.counters["x_realtime"] =
       benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
@@ -62,8 +71,8 @@ void BM_AcousticsRoomOrder3(benchmark::State& state) {
   runAcoustics(state, 3);
 }
 
-BENCHMARK(BM_AcousticsFreeField)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_AcousticsRoomOrder3)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_AcousticsFreeField)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseManualTime();
+BENCHMARK(BM_AcousticsRoomOrder3)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseManualTime();
 
 }  // namespace
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <map>
 
 #include "avsa/robot/error.hpp"
@@ -58,6 +59,87 @@ double lerp(double a, double b, double w) {
   return a + w * (b - a);
 }
 
+/// Complex product without the C99 Annex G NaN recovery that operator* calls out of line for.
+std::complex<double> mul(std::complex<double> a, std::complex<double> b) {
+  return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
+}
+
+/// One propagation path's state for accumulatePath().
+struct PathRun {
+  const float* ring;  // the source's doubled history ring
+  const dsp::FractionalDelayKernel* kernel;
+  double delay0, delay1;  // samples, at the segment's two control points
+  double gain0, gain1;
+  bool lagrange;     // cubic Lagrange instead of the sinc (reflections)
+  const float* fir;  // reversed head FIR, or null for a path without one
+  float* hist;       // doubled ring of the FIR input
+  int hist_pos;
+};
+
+/// Adds one path's sound over [n0, n0 + len) to out: fractional delay and gain interpolated
+/// linearly over the control segment (sample i is at i_seg + i of it), then the head FIR.
+/// Direct paths read the history through the sinc, reflections through cubic Lagrange.
+/// Multiversioned with its dot products inlined: the innermost loop of the propagator.
+AVSA_SIM_MULTIVERSIONED
+void accumulatePath(PathRun& p, std::int64_t i_seg, std::int64_t n0, std::size_t len, double* out) {
+  // len <= kControl: render() never lets a range cross a control segment.
+  // Read positions in ring coordinates from the segment's start (fits an int, and a sample's
+  // position does not depend on where a block starts); independent per sample, so this and
+  // the Lagrange pass below vectorise, and only the history reads are scalar.
+  double frac[kControl];
+  int index[kControl];
+  double gain[kControl];
+  const double origin = static_cast<double>(((n0 - i_seg) & kRingMask) + kRing);
+  const double d0 = p.delay0;
+  const double d1 = p.delay1;
+  const double g0 = p.gain0;
+  const double g1 = p.gain1;
+  const auto j0 = static_cast<double>(i_seg);
+  const auto count = static_cast<int>(len);
+  for (int i = 0; i < count; ++i) {  // an int counter: it converts to double in vector lanes
+    const double j = j0 + static_cast<double>(i);
+    const double w = j / kControl;
+    frac[i] = origin + j - lerp(d0, d1, w);  // the position, for now
+    gain[i] = lerp(g0, g1, w);
+  }
+  for (std::size_t i = 0; i < len; ++i) {
+    // floor() by truncation of a positive position: std::floor is a library call on baseline
+    // x86-64.
+    index[i] = static_cast<int>(frac[i]);
+    frac[i] -= static_cast<double>(index[i]);
+  }
+  if (p.lagrange) {
+    std::array<std::array<float, kControl>, 4> x;
+    for (std::size_t i = 0; i < len; ++i) {
+      const float* h = &p.ring[static_cast<std::size_t>((index[i] - 1) & kRingMask)];
+      for (std::size_t k = 0; k < 4; ++k) x[k][i] = h[k];
+    }
+    for (std::size_t i = 0; i < len; ++i) {
+      // Single precision: a reflection's fraction to 6e-8 of a sample is plenty, and it
+      // doubles the vector width.
+      const float v =
+          static_cast<float>(gain[i]) *
+          dsp::lagrange3({x[0][i], x[1][i], x[2][i], x[3][i]}, static_cast<float>(frac[i]));
+      out[i] += v;
+    }
+    return;
+  }
+  for (std::size_t i = 0; i < len; ++i) {
+    const auto base = index[i] - kSincTaps / 2 + 1;
+    const float v = static_cast<float>(gain[i]) *
+                    dsp::dot(p.kernel->taps(frac[i]),
+                             &p.ring[static_cast<std::size_t>(base & kRingMask)], kSincTaps);
+    if (p.fir != nullptr) {
+      p.hist_pos = (p.hist_pos + 1) % kFirTaps;
+      p.hist[static_cast<std::size_t>(p.hist_pos)] = v;
+      p.hist[static_cast<std::size_t>(p.hist_pos + kFirTaps)] = v;
+      out[i] += dsp::dot(p.fir, &p.hist[static_cast<std::size_t>(p.hist_pos + 1)], kFirTaps);
+    } else {
+      out[i] += v;
+    }
+  }
+}
+
 }  // namespace
 
 HarmonicTone HarmonicTone::flute() {
@@ -100,6 +182,11 @@ struct AcousticPropagator::Impl {
     std::vector<float> wav;
     std::size_t wav_pos = 0;
     double phase = 0.0;  // cycles of the fundamental
+    // Constant-pitch tones: each partial's phasor e^{i 2 pi h phase} (re, im), advanced by its
+    // step e^{i 2 pi h f0 / fs}, valid for sample osc_n and resynchronised from `phase` on the
+    // control grid (independent of the block size).
+    std::vector<double> osc_re, osc_im, step_re, step_im;
+    std::int64_t osc_n = -1;
     std::vector<Event> events;
     std::size_t next_event = 0;
     bool gate = false;
@@ -110,10 +197,11 @@ struct AcousticPropagator::Impl {
   };
 
   struct Image {
-    std::array<int, 3> p{};  // mirror parity per axis
-    std::array<int, 3> q{};  // shift per axis
-    double beta = 1.0;       // product of the walls' pressure reflection coefficients
+    double beta = 1.0;  // product of the walls' pressure reflection coefficients
     bool direct = true;
+    // The mirror as an affine map x -> offset + scale .* x (scale is +-1 per axis).
+    Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   };
 
   struct Ctrl {
@@ -148,6 +236,10 @@ struct AcousticPropagator::Impl {
     dsp::Biquad band;
     double band_scale = 1.0;
     double tone_phase = 0.0;
+    // The tone as a phasor z = exp(i 2 pi tone_phase), advanced by a rotation r that itself
+    // turns by e each sample (the speed, hence the frequency, is linear over a segment).
+    std::complex<double> z{1.0, 0.0}, r{1.0, 0.0}, e{1.0, 0.0};
+    std::int64_t osc_n = -1;  // the sample z is valid for
     std::vector<Burst> bursts;
     double s0 = 0.0, s1 = 0.0;         // |speed| at the segment's ends
     std::array<double, 4> g0{}, g1{};  // gains to the four microphones (0.1 m / distance)
@@ -172,6 +264,13 @@ struct AcousticPropagator::Impl {
           power += 0.5 * tone->harmonic_amplitudes[h] * tone->harmonic_amplitudes[h];
         }
         unit_rms = std::sqrt(power);
+        for (std::size_t h = 1; h <= s.partials.size(); ++h) {
+          const double w = 2.0 * M_PI * static_cast<double>(h) * tone->f0_hz / kFs;
+          s.step_re.push_back(std::cos(w));
+          s.step_im.push_back(std::sin(w));
+        }
+        s.osc_re.assign(s.partials.size(), 0.0);
+        s.osc_im.assign(s.partials.size(), 0.0);
       } else if (const auto* wav = std::get_if<WavSignal>(&s.spec.signal)) {
         s.wav = loadWav(s.spec, *wav);
         double e = 0.0;
@@ -303,31 +402,52 @@ struct AcousticPropagator::Impl {
                        std::pow(beta[static_cast<std::size_t>(2 * a + 1)], high);
                 }
                 if (order == 0 || order > n) continue;
-                images.push_back(Image{p, q, g, false});
+                Image im{g, false};
+                for (int a = 0; a < 3; ++a) {
+                  // Allen & Berkley's image: lo + 2 q len + (1 - 2 p)(x - lo).
+                  const auto ua = static_cast<std::size_t>(a);
+                  const double lo = cfg.room.min_corner[a];
+                  const double len = cfg.room.max_corner[a] - lo;
+                  im.scale[a] = 1 - 2 * p[ua];
+                  im.offset[a] = lo + 2.0 * q[ua] * len - im.scale[a] * lo;
+                }
+                images.push_back(im);
               }
   }
 
   Eigen::Vector3d imagePosition(const Eigen::Vector3d& x, const Image& im) const {
-    if (im.direct) return x;
-    Eigen::Vector3d out;
-    for (int a = 0; a < 3; ++a) {
-      const double lo = cfg.room.min_corner[a];
-      const double len = cfg.room.max_corner[a] - lo;
-      const double u = x[a] - lo;
-      out[a] = lo + 2.0 * im.q[static_cast<std::size_t>(a)] * len +
-               (1 - 2 * im.p[static_cast<std::size_t>(a)]) * u;
+    return im.offset + im.scale.cwiseProduct(x);
+  }
+
+  /// The i with snaps[i].t <= t < snaps[i + 1].t, for front().t < t < back().t. Captures are
+  /// usually evenly spaced (one per physics step), so the interpolated guess is within a step or
+  /// two; a binary search takes over when it is not.
+  std::size_t bracket(double t) const {
+    const std::size_t last = snaps.size() - 1;
+    const double span = snaps.back().t - snaps.front().t;
+    auto i = static_cast<std::size_t>((t - snaps.front().t) / span * static_cast<double>(last));
+    i = std::min(i, last - 1);
+    for (int step = 0; step < 4; ++step) {
+      if (snaps[i].t > t) {
+        --i;
+      } else if (snaps[i + 1].t <= t) {
+        ++i;
+      } else {
+        return i;
+      }
     }
-    return out;
+    const auto it = std::upper_bound(snaps.begin(), snaps.end(), t,
+                                     [](double v, const Snapshot& x) { return v < x.t; });
+    return static_cast<std::size_t>(it - snaps.begin()) - 1;
   }
 
   Snapshot geometryAt(double t) const {
     if (snaps.empty()) throw Error("acoustics: render() before the first capture()");
     if (t <= snaps.front().t) return snaps.front();
     if (t >= snaps.back().t) return snaps.back();
-    const auto it = std::upper_bound(snaps.begin(), snaps.end(), t,
-                                     [](double v, const Snapshot& x) { return v < x.t; });
-    const Snapshot& b = *it;
-    const Snapshot& a = *(it - 1);
+    const std::size_t i = bracket(t);
+    const Snapshot& a = snaps[i];
+    const Snapshot& b = snaps[i + 1];
     const double w = (t - a.t) / (b.t - a.t);
     Snapshot s = a;
     s.t = t;
@@ -344,13 +464,14 @@ struct AcousticPropagator::Impl {
 
   /// Source position at the emission time of the sound that reaches `receiver` at g.t: the
   /// retarded time t - tau with tau = |x_src(t - tau) - receiver| / c, by fixed-point iteration
-  /// (it contracts by v / c per step).
+  /// (it contracts by v / c per step: after two steps the error is (v / c)^2 of the source's
+  /// displacement during tau, below 1e-5 samples at 1 m/s and 30 m).
   Eigen::Vector3d emittedFrom(const Path& p, const Snapshot& g,
                               const Eigen::Vector3d& receiver) const {
     const Image& im = images[static_cast<std::size_t>(p.image)];
     const auto s = static_cast<std::size_t>(p.source);
     Eigen::Vector3d src = imagePosition(g.sources[s], im);
-    for (int it = 0; it < 3; ++it) {
+    for (int it = 0; it < 2; ++it) {
       const double tau = (src - receiver).norm() / cfg.speed_of_sound;
       src = imagePosition(sourcePositionAt(s, g.t - tau), im);
     }
@@ -360,10 +481,9 @@ struct AcousticPropagator::Impl {
   Eigen::Vector3d sourcePositionAt(std::size_t s, double t) const {
     if (t <= snaps.front().t) return snaps.front().sources[s];
     if (t >= snaps.back().t) return snaps.back().sources[s];
-    const auto it = std::upper_bound(snaps.begin(), snaps.end(), t,
-                                     [](double v, const Snapshot& x) { return v < x.t; });
-    const Snapshot& b = *it;
-    const Snapshot& a = *(it - 1);
+    const std::size_t i = bracket(t);
+    const Snapshot& a = snaps[i];
+    const Snapshot& b = snaps[i + 1];
     const double w = (t - a.t) / (b.t - a.t);
     return a.sources[s] + w * (b.sources[s] - a.sources[s]);
   }
@@ -381,7 +501,7 @@ struct AcousticPropagator::Impl {
       const Eigen::Vector3d normal =
           (g.mics[static_cast<std::size_t>(p.side)] - g.head).normalized();
       const double cos_theta = std::clamp(v.dot(normal) / r, -1.0, 1.0);
-      out.theta = std::acos(cos_theta);
+      if (p.fir) out.theta = std::acos(cos_theta);  // the head filter's angle
       // Direct path: bulk delay + residual FIR. Reflections: the sphere's low-frequency
       // arrival time only (no head shadow), which keeps a room of order 3 affordable.
       const double head_delay =
@@ -457,26 +577,33 @@ struct AcousticPropagator::Impl {
     const double attack = std::max(s.spec.attack_s * kFs, 1.0);
     const double release = std::max(s.spec.release_s * kFs, 1.0);
     s.env = s.gate ? std::min(1.0, s.env + 1.0 / attack) : std::max(0.0, s.env - 1.0 / release);
-    const double gain = 0.5 - 0.5 * std::cos(M_PI * s.env);  // raised-cosine ramps
+    // Raised-cosine ramps; no cosine while the source is steadily on or off.
+    const double gain =
+        s.env >= 1.0 ? 1.0 : (s.env <= 0.0 ? 0.0 : 0.5 - 0.5 * std::cos(M_PI * s.env));
     double x = 0.0;
     if (const auto* tone = std::get_if<HarmonicTone>(&s.spec.signal)) {
-      if (gain > 0.0) {
-        const double w = 2.0 * M_PI * s.phase;
-        const double s1 = std::sin(w);
-        const double c2 = 2.0 * std::cos(w);
-        double prev = 0.0;  // sin(0 w)
-        double cur = s1;    // sin(1 w)
-        for (double a : s.partials) {
-          x += a * cur;
-          const double nxt = c2 * cur - prev;
-          prev = cur;
-          cur = nxt;
+      if (tone->vibrato_depth == 0.0) {
+        x = steadyToneSample(s, n, gain > 0.0);
+        s.phase += tone->f0_hz / kFs;
+      } else {
+        if (gain > 0.0) {
+          const double w = 2.0 * M_PI * s.phase;
+          const double s1 = std::sin(w);
+          const double c2 = 2.0 * std::cos(w);
+          double prev = 0.0;  // sin(0 w)
+          double cur = s1;    // sin(1 w)
+          for (double a : s.partials) {
+            x += a * cur;
+            const double nxt = c2 * cur - prev;
+            prev = cur;
+            cur = nxt;
+          }
         }
+        const double t = static_cast<double>(n) / kFs;
+        s.phase += tone->f0_hz *
+                   (1.0 + tone->vibrato_depth * std::sin(2.0 * M_PI * tone->vibrato_rate_hz * t)) /
+                   kFs;
       }
-      const double t = static_cast<double>(n) / kFs;
-      const double f = tone->f0_hz * (1.0 + tone->vibrato_depth *
-                                                std::sin(2.0 * M_PI * tone->vibrato_rate_hz * t));
-      s.phase += f / kFs;
       s.phase -= std::floor(s.phase);
     } else if (const auto* wav = std::get_if<WavSignal>(&s.spec.signal)) {
       if (gain > 0.0 && s.wav_pos < s.wav.size()) {
@@ -491,16 +618,63 @@ struct AcousticPropagator::Impl {
     return s.amplitude * gain * x;
   }
 
+  /// sum_h a_h sin(2 pi h phase) of a constant-pitch tone by per-partial phasors: no sines per
+  /// sample, and the partials are independent (vectorisable) where a Chebyshev recurrence is a
+  /// serial chain.
+  static double steadyToneSample(Source& s, std::int64_t n, bool audible) {
+    const std::size_t np = s.partials.size();
+    if (s.osc_n != n || n % kControl == 0) {  // resynchronise from the exact phase
+      const double w = 2.0 * M_PI * s.phase;
+      const double c1 = std::cos(w);
+      const double s1 = std::sin(w);
+      double re = 1.0;
+      double im = 0.0;
+      for (std::size_t h = 0; h < np; ++h) {
+        const double r = re * c1 - im * s1;
+        im = re * s1 + im * c1;
+        re = r;
+        s.osc_re[h] = re;
+        s.osc_im[h] = im;
+      }
+    }
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    if (audible) {
+      for (std::size_t h = 0; h < np; ++h) acc[h % 4] += s.partials[h] * s.osc_im[h];
+    }
+    double* re = s.osc_re.data();
+    double* im = s.osc_im.data();
+    const double* sr = s.step_re.data();
+    const double* si = s.step_im.data();
+    for (std::size_t h = 0; h < np; ++h) {
+      const double r = re[h] * sr[h] - im[h] * si[h];
+      im[h] = re[h] * si[h] + im[h] * sr[h];
+      re[h] = r;
+    }
+    s.osc_n = n + 1;
+    return (acc[0] + acc[2]) + (acc[1] + acc[3]);
+  }
+
   double motorSample(Motor& m, std::int64_t n, double speed) {
     double x = 0.0;
     if (speed > m.threshold) {
       const double a = m.amplitude_full * std::min(speed / m.speed_limit, 2.0);
       const double tone_frac = cfg.motors.tone_power_fraction;
       x += a * std::sqrt(1.0 - tone_frac) * m.band_scale * m.band(m.rng.gaussian());
-      const double w = 2.0 * M_PI * m.tone_phase;
-      // Three harmonics 1, 1/2, 1/4: unit RMS after the sqrt(2 / 1.3125) normalisation.
+      const double k = 2.0 * M_PI * cfg.motors.tone_hz_per_rad_s / kFs;  // rad/sample per rad/s
+      if (m.osc_n != n || n % kControl == 0) {  // resynchronise from the exact phase
+        m.z = std::polar(1.0, 2.0 * M_PI * m.tone_phase);
+        m.r = std::polar(1.0, k * speed);
+        m.e = std::polar(1.0, k * (m.s1 - m.s0) / kControl);
+      }
+      const double sw = m.z.imag();
+      const double cw = m.z.real();
+      // Three harmonics 1, 1/2, 1/4: unit RMS after the sqrt(2 / 1.3125) normalisation;
+      // sin 2w = 2 sin w cos w and sin 3w = sin w (4 cos^2 w - 1).
       x += a * std::sqrt(tone_frac) * 1.2344 *
-           (std::sin(w) + 0.5 * std::sin(2 * w) + 0.25 * std::sin(3 * w));
+           (sw + 0.5 * (2.0 * sw * cw) + 0.25 * (sw * (4.0 * cw * cw - 1.0)));
+      m.z = mul(m.z, m.r);
+      m.r = mul(m.r, m.e);
+      m.osc_n = n + 1;
       m.tone_phase += cfg.motors.tone_hz_per_rad_s * speed / kFs;
       m.tone_phase -= std::floor(m.tone_phase);
     }
@@ -526,32 +700,19 @@ struct AcousticPropagator::Impl {
     }
     for (auto& o : outside) o.assign(len, 0.0);
     for (Path& p : paths) {
-      const std::vector<float>& ring = sources[static_cast<std::size_t>(p.source)].ring;
-      std::vector<double>& out = outside[static_cast<std::size_t>(p.side)];
-      for (std::size_t i = 0; i < len; ++i) {
-        const std::int64_t n = n0 + static_cast<std::int64_t>(i);
-        const double w = static_cast<double>(n - seg_start) / kControl;
-        const double delay = lerp(p.c0.delay, p.c1.delay, w);
-        const double gain = lerp(p.c0.gain, p.c1.gain, w);
-        // floor() by integer truncation of a shifted, positive position: std::floor is a
-        // library call on baseline x86-64, and this is the innermost loop.
-        const double pos = static_cast<double>(n) - delay + static_cast<double>(kRing);
-        const auto ip = static_cast<std::int64_t>(pos);
-        const auto base = ip - kRing - kSincTaps / 2 + 1;
-        const float* taps = kernel.taps(pos - static_cast<double>(ip));
-        const float v =
-            static_cast<float>(gain) *
-            dsp::dot(taps, &ring[static_cast<std::size_t>(base & kRingMask)], kSincTaps);
-        if (p.fir) {
-          p.hist_pos = (p.hist_pos + 1) % kFirTaps;
-          p.hist[static_cast<std::size_t>(p.hist_pos)] = v;
-          p.hist[static_cast<std::size_t>(p.hist_pos + kFirTaps)] = v;
-          out[i] += dsp::dot(p.coeffs.data(), &p.hist[static_cast<std::size_t>(p.hist_pos + 1)],
-                             kFirTaps);
-        } else {
-          out[i] += v;
-        }
-      }
+      PathRun run{sources[static_cast<std::size_t>(p.source)].ring.data(),
+                  &kernel,
+                  p.c0.delay,
+                  p.c1.delay,
+                  p.c0.gain,
+                  p.c1.gain,
+                  !p.direct,
+                  p.fir ? p.coeffs.data() : nullptr,
+                  p.hist.data(),
+                  p.hist_pos};
+      accumulatePath(run, n0 - seg_start, n0, len,
+                     outside[static_cast<std::size_t>(p.side)].data());
+      p.hist_pos = run.hist_pos;
     }
     const bool motors_on = cfg.motors.enabled;
     for (std::size_t i = 0; i < len; ++i) {

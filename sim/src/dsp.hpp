@@ -3,50 +3,121 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <random>
+#include <cstring>
 #include <vector>
 
 namespace avsa::sim::dsp {
 
-/// Seeded random numbers whose sequence is fixed by the standard (mt19937_64) and by our own
-/// transforms, so that a seed gives the same samples with any standard library.
+/// Tables of the ziggurat method for the standard normal (Marsaglia & Tsang 2000), 256 layers
+/// of equal area kV under f(x) = exp(-x^2 / 2), x >= 0: layer i spans heights f(x[i])..f(x[i+1])
+/// and width x[i]; layer 0 is the base strip, a rectangle of width kR plus the tail beyond it
+/// (x[0] = kV / f(kR) is its equal-area width).
+struct NormalZiggurat {
+  static constexpr int kLayers = 256;
+  static constexpr double kR = 3.6541528853610088;  ///< where the tail starts
+  static constexpr double kV = 0.00492867323399;    ///< area of each layer
+  std::array<double, kLayers + 1> x{};
+  std::array<double, kLayers + 1> f{};
+
+  NormalZiggurat() {
+    x[0] = kV / std::exp(-0.5 * kR * kR);
+    x[1] = kR;
+    for (int i = 1; i < kLayers - 1; ++i) {  // f(x[i+1]) = f(x[i]) + kV / x[i]
+      const auto k = static_cast<std::size_t>(i);
+      x[k + 1] = std::sqrt(-2.0 * std::log(kV / x[k] + std::exp(-0.5 * x[k] * x[k])));
+    }
+    x[kLayers] = 0.0;
+    for (std::size_t i = 0; i <= kLayers; ++i) f[i] = std::exp(-0.5 * x[i] * x[i]);
+  }
+  /// The tables, computed once (immutable).
+  static const NormalZiggurat& tables() {
+    static const NormalZiggurat z;
+    return z;
+  }
+};
+
+/// xoshiro256++ (Blackman and Vigna 2019): a 256-bit state, four words of arithmetic per draw,
+/// several times cheaper than mt19937_64 and of equal statistical quality for simulation. Its
+/// state is seeded from one 64-bit value through the SplitMix64 sequence, as the authors advise.
+class Xoshiro256pp {
+ public:
+  explicit Xoshiro256pp(std::uint64_t seed) {
+    for (auto& w : s_) {
+      seed += 0x9e3779b97f4a7c15ULL;
+      std::uint64_t z = seed;
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      w = z ^ (z >> 31);
+    }
+  }
+  /// A generator in the given state (known-answer tests).
+  static Xoshiro256pp fromState(const std::array<std::uint64_t, 4>& state) {
+    Xoshiro256pp g(0);
+    g.s_ = state;
+    return g;
+  }
+  std::uint64_t operator()() {
+    const std::uint64_t out = rotl(s_[0] + s_[3], 23) + s_[0];
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return out;
+  }
+
+ private:
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::array<std::uint64_t, 4> s_{};
+};
+
+/// Seeded random numbers whose sequence is fixed by our own generator and transforms, so that a
+/// seed gives the same samples with any standard library.
 class Rng {
  public:
   Rng() : Rng(0, 0) {}
   Rng(std::uint64_t seed, std::uint64_t stream)
-      : gen_(mix(seed ^ mix(stream + 0x632be59bd9b4e019ULL))) {}
+      : gen_(mix(seed ^ mix(stream + 0x632be59bd9b4e019ULL))), zig_(&NormalZiggurat::tables()) {}
   /// Uniform in [0, 1).
   double uniform() { return static_cast<double>(gen_() >> 11) * 0x1.0p-53; }
-  /// Standard normal (Marsaglia's polar method, both values used).
+  /// Standard normal by the ziggurat method: one 64-bit draw, a multiply and a compare in 99 %
+  /// of the calls (the bits for the layer and for the value are disjoint).
   double gaussian() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
+    const NormalZiggurat& z = *zig_;
+    for (;;) {
+      const std::uint64_t bits = gen_();
+      const auto i = static_cast<std::size_t>(bits & 0xffU);
+      // The top 53 bits as a signed uniform in [-1, 1).
+      const double u = static_cast<double>(static_cast<std::int64_t>(bits) >> 11) * 0x1.0p-52;
+      const double v = u * z.x[i];
+      if (std::abs(v) < z.x[i + 1]) return v;
+      if (i == 0) return u < 0.0 ? -tail() : tail();
+      if (z.f[i] + uniform() * (z.f[i + 1] - z.f[i]) < std::exp(-0.5 * v * v)) return v;
     }
-    double u = 0.0;
-    double v = 0.0;
-    double s = 0.0;
-    do {
-      u = 2.0 * uniform() - 1.0;
-      v = 2.0 * uniform() - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double k = std::sqrt(-2.0 * std::log(s) / s);
-    spare_ = v * k;
-    has_spare_ = true;
-    return u * k;
   }
 
  private:
+  /// |x| beyond kR (Marsaglia 1964).
+  double tail() {
+    constexpr double r = NormalZiggurat::kR;
+    double t = 0.0;
+    double y = 0.0;
+    do {
+      t = -std::log(1.0 - uniform()) / r;
+      y = -std::log(1.0 - uniform());
+    } while (2.0 * y < t * t);
+    return r + t;
+  }
   static std::uint64_t mix(std::uint64_t z) {  // SplitMix64 finaliser
     z += 0x9e3779b97f4a7c15ULL;
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
     return z ^ (z >> 31);
   }
-  std::mt19937_64 gen_;
-  bool has_spare_ = false;
-  double spare_ = 0.0;
+  Xoshiro256pp gen_;
+  const NormalZiggurat* zig_;
 };
 
 /// Direct-form-I biquad in double precision.
@@ -167,27 +238,45 @@ class FractionalDelayKernel {
 
 /// Cubic (4-point) Lagrange interpolation between x[1] and x[2] at fraction f in [0, 1):
 /// exact for cubics; for a sine at 0.1 fs its amplitude error is below 0.03 dB, at 0.2 fs 0.4 dB.
-inline double lagrange3(const float* x, double f) {
-  const double fm1 = f - 1.0;
-  const double fm2 = f - 2.0;
-  const double fp1 = f + 1.0;
-  return -f * fm1 * fm2 / 6.0 * x[0] + fp1 * fm1 * fm2 / 2.0 * x[1] - fp1 * f * fm2 / 2.0 * x[2] +
-         fp1 * f * fm1 / 6.0 * x[3];
+inline float lagrange3(const std::array<float, 4>& x, float f) {
+  const float fm1 = f - 1.0f;
+  const float fm2 = f - 2.0f;
+  const float fp1 = f + 1.0f;
+  return -f * fm1 * fm2 / 6.0f * x[0] + fp1 * fm1 * fm2 / 2.0f * x[1] -
+         fp1 * f * fm2 / 2.0f * x[2] + fp1 * f * fm1 / 6.0f * x[3];
 }
 
-/// Sum of a[j] * b[j] for j < n with eight independent partial sums, which compilers vectorise.
-/// The association of the sums is fixed by the code, so SSE and AVX builds give the same bits
-/// (no FMA contraction: -ffp-contract is off for x86 targets without FMA).
+/// Marks a hot loop to be compiled for AVX2 and for the x86-64 baseline, chosen at load time
+/// (GCC function multiversioning); the inline helpers it calls are compiled into each version.
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
+#define AVSA_SIM_MULTIVERSIONED __attribute__((target_clones("avx2", "default")))
+#else
+#define AVSA_SIM_MULTIVERSIONED
 #endif
-inline float
-dot(const float* a, const float* b, int n) {
-  float s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+
+/// Sum of a[j] * b[j] for j < n with eight independent partial sums (one eight-lane vector where
+/// the compiler has vector extensions: with a constant n the autovectoriser would rather unroll
+/// into scalars). The association of the sums is fixed by the code, so SSE and AVX builds give
+/// the same bits (no FMA contraction: -ffp-contract is off for x86 targets without FMA).
+/// Inline, so that a multiversioned loop that calls it pays no call per dot product.
+inline float dot(const float* a, const float* b, int n) {
   int j = 0;
+#if defined(__GNUC__)
+  using Lanes = float __attribute__((vector_size(32)));
+  Lanes s = {};
+  for (; j + 8 <= n; j += 8) {
+    Lanes x;
+    Lanes y;
+    std::memcpy(&x, a + j, sizeof x);
+    std::memcpy(&y, b + j, sizeof y);
+    s += x * y;
+  }
+#else
+  float s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   for (; j + 8 <= n; j += 8) {
     for (int k = 0; k < 8; ++k) s[k] += a[j + k] * b[j + k];
   }
+#endif
   float tail = 0.0f;
   for (; j < n; ++j) tail += a[j] * b[j];
   return ((s[0] + s[4]) + (s[1] + s[5])) + ((s[2] + s[6]) + (s[3] + s[7])) + tail;

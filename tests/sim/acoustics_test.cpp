@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <numeric>
 
 #include "avsa/robot/error.hpp"
@@ -362,8 +363,12 @@ TEST(AcousticPropagator, FloorReflectionArrivesAtTheImageSourceDelay) {
     const double r = std::log(x[best + 1]);
     return static_cast<double>(best) + 0.5 * (l - r) / (l - 2.0 * c + r);
   };
-  EXPECT_NEAR(peakNear(direct), direct, 0.1);
-  EXPECT_NEAR(peakNear(reflected), reflected, 0.1);
+  const double direct_error = peakNear(direct) - direct;
+  const double reflected_error = peakNear(reflected) - reflected;
+  std::printf("arrival error: direct %+.4f, floor reflection %+.4f samples\n", direct_error,
+              reflected_error);
+  EXPECT_NEAR(direct_error, 0.0, 0.1);
+  EXPECT_NEAR(reflected_error, 0.0, 0.1);
 }
 
 TEST(AcousticPropagator, SameSeedSameSamplesOtherSeedOtherNoise) {
