@@ -1,6 +1,11 @@
 // Our inexact subgraph matcher against boost::vf2_subgraph_mono on the same exact problems
 // (random image graphs, a 4-cycle model, every mapping enumerated), and ours with one tolerated
 // missing edge. Goal: no slower than VF2 exact, no more than 10x slower with a missing edge.
+// Like VF2's, our streaming search (forEachMatch) hands each mapping to a callback that counts
+// it; findAll also stores every match (one allocation per match), reported alongside.
+// Before them, on a 320x240 scene (bench/scene_image.hpp): graph extraction from the cell
+// model's maps (Sect. 5), and recognition of the scenario's violin (square) and flute
+// (triangle) models in it as the attention system does it (corner polygons, then findCopies).
 //
 //   build/release/bench/avsa_bench_matching
 #include <benchmark/benchmark.h>
@@ -9,8 +14,11 @@
 #include <boost/graph/vf2_sub_graph_iso.hpp>
 #include <random>
 
+#include "avsa/vision/cell_model.hpp"
+#include "avsa/vision/graph_extraction.hpp"
 #include "avsa/vision/graph_matching.hpp"
 #include "ratio_reporter.hpp"
+#include "scene_image.hpp"
 
 namespace {
 
@@ -58,6 +66,54 @@ avsa::vision::MatchTolerances structural(double missing) {
   return t;
 }
 
+void BM_GraphExtraction(benchmark::State& state) {
+  avsa::vision::CellModel cells;
+  const auto maps = cells.process(avsa::bench::sceneImage(320, 240));
+  std::size_t vertices = 0;
+  std::size_t edges = 0;
+  for (auto _ : state) {
+    const auto g = avsa::vision::extractGraph(maps, cells.parameters());
+    vertices = g.graph.vertices.size();
+    edges = g.graph.edges.size();
+    benchmark::DoNotOptimize(vertices);
+  }
+  state.counters["vertices"] = static_cast<double>(vertices);
+  state.counters["edges"] = static_cast<double>(edges);
+}
+
+/// The scenario's shape models (scenarios/flute_violin.knowledge.yaml).
+const AttributedGraph kViolinSquare = AttributedGraph::fromPolygonEdges(
+    {{0, 0}, {14, 0}, {14, 14}, {0, 14}}, {{0, 1}, {1, 2}, {2, 3}, {3, 0}});
+const AttributedGraph kFluteTriangle =
+    AttributedGraph::fromPolygonEdges({{0, 0}, {10, 0}, {5, 8.66}}, {{0, 1}, {1, 2}, {2, 0}});
+
+void BM_FluteViolinModelsInScene(benchmark::State& state) {
+  avsa::vision::CellModel cells;
+  const auto maps = cells.process(avsa::bench::sceneImage(320, 240));
+  const auto scene = avsa::vision::extractGraph(maps, cells.parameters());
+  const avsa::vision::GraphMatcher violin(kViolinSquare, {});
+  const avsa::vision::GraphMatcher flute(kFluteTriangle, {});
+  std::size_t squares = 0;
+  std::size_t triangles = 0;
+  for (auto _ : state) {
+    squares = triangles = 0;
+    for (const auto& corners : avsa::vision::cornerPolygons(scene.graph)) {
+      std::vector<std::pair<int, int>> ring;
+      for (std::size_t i = 0; i < corners.size(); ++i)
+        ring.emplace_back(static_cast<int>(i), static_cast<int>((i + 1) % corners.size()));
+      const auto polygon = AttributedGraph::fromPolygonEdges(corners, ring);
+      squares += violin.findCopies(polygon).size();
+      triangles += flute.findCopies(polygon).size();
+    }
+    benchmark::DoNotOptimize(squares + triangles);
+  }
+  state.counters["violins"] = static_cast<double>(squares);
+  state.counters["flutes"] = static_cast<double>(triangles);
+}
+
+BENCHMARK(BM_GraphExtraction)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FluteViolinModelsInScene)->Unit(benchmark::kMicrosecond);
+
 void BM_OurMatcherExact(benchmark::State& state) {
   const Problem p = problem(static_cast<int>(state.range(0)));
   const avsa::vision::GraphMatcher m(p.model, structural(0.0));
@@ -86,6 +142,30 @@ void BM_OurMatcherOneMissingEdge(benchmark::State& state) {
   state.counters["matches"] = static_cast<double>(matches);  // VF2's exact problem has far fewer
 }
 
+void BM_OurStreamingExact(benchmark::State& state) {
+  const Problem p = problem(static_cast<int>(state.range(0)));
+  const avsa::vision::GraphMatcher m(p.model, structural(0.0));
+  std::size_t count = 0;
+  for (auto _ : state) {
+    count = 0;
+    m.forEachMatch(p.image, [&](const avsa::vision::GraphMatch&) { return ++count, true; });
+    benchmark::DoNotOptimize(count);
+  }
+  state.counters["matches"] = static_cast<double>(count);
+}
+void BM_OurStreamingOneMissingEdge(benchmark::State& state) {
+  const Problem p = problem(static_cast<int>(state.range(0)));
+  const avsa::vision::GraphMatcher m(p.model, structural(1.0));
+  std::size_t count = 0;
+  for (auto _ : state) {
+    count = 0;
+    m.forEachMatch(p.image, [&](const avsa::vision::GraphMatch&) { return ++count, true; });
+    benchmark::DoNotOptimize(count);
+  }
+  state.counters["matches"] = static_cast<double>(count);
+}
+BENCHMARK(BM_OurStreamingExact)->Arg(30)->Arg(60)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_OurStreamingOneMissingEdge)->Arg(30)->Arg(60)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OurMatcherExact)->Arg(30)->Arg(60)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BoostVf2Exact)->Arg(30)->Arg(60)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OurMatcherOneMissingEdge)->Arg(30)->Arg(60)->Unit(benchmark::kMicrosecond);
@@ -94,6 +174,8 @@ BENCHMARK(BM_OurMatcherOneMissingEdge)->Arg(30)->Arg(60)->Unit(benchmark::kMicro
 
 int main(int argc, char** argv) {
   return avsa::bench::runWithRatios(argc, argv,
-                                    {{"BM_OurMatcherExact", "BM_BoostVf2Exact"},
+                                    {{"BM_OurStreamingExact", "BM_BoostVf2Exact"},
+                                     {"BM_OurStreamingOneMissingEdge", "BM_BoostVf2Exact"},
+                                     {"BM_OurMatcherExact", "BM_BoostVf2Exact"},
                                      {"BM_OurMatcherOneMissingEdge", "BM_BoostVf2Exact"}});
 }

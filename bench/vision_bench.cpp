@@ -10,29 +10,13 @@
 
 #include "avsa/vision/cell_model.hpp"
 #include "ratio_reporter.hpp"
+#include "scene_image.hpp"
 
 namespace {
 
-/// A light scene with dark polygons and a round shape, as the cameras see the scenario.
-cv::Mat sceneImage(int w, int h) {
-  cv::Mat img(h, w, CV_8UC3, cv::Scalar(200, 198, 190));
-  const double s = w / 320.0;
-  const std::vector<cv::Point> square = {{int(60 * s), int(60 * s)},
-                                         {int(110 * s), int(62 * s)},
-                                         {int(108 * s), int(112 * s)},
-                                         {int(58 * s), int(110 * s)}};
-  const std::vector<cv::Point> tri = {
-      {int(200 * s), int(50 * s)}, {int(250 * s), int(130 * s)}, {int(160 * s), int(125 * s)}};
-  cv::fillPoly(img, std::vector<std::vector<cv::Point>>{square, tri}, cv::Scalar(20, 20, 20),
-               cv::LINE_AA);
-  cv::circle(img, {int(120 * s), int(180 * s)}, int(30 * s), cv::Scalar(180, 40, 40), cv::FILLED,
-             cv::LINE_AA);
-  return img;
-}
-
 void BM_CellModelFull(benchmark::State& state) {
   const cv::Mat img =
-      sceneImage(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+      avsa::bench::sceneImage(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   avsa::vision::CellModel model;
   model.process(img);  // plans and kernel spectra for this size
   for (auto _ : state) benchmark::DoNotOptimize(model.process(img).corners.data());
@@ -40,7 +24,7 @@ void BM_CellModelFull(benchmark::State& state) {
 
 void BM_GaborBankFft(benchmark::State& state) {
   const cv::Mat img =
-      sceneImage(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+      avsa::bench::sceneImage(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   avsa::vision::CellModel model;
   (void)model.complexCells(img);
   for (auto _ : state) benchmark::DoNotOptimize(model.complexCells(img).size());
@@ -49,7 +33,7 @@ void BM_GaborBankFft(benchmark::State& state) {
 /// The same bank: for every channel and kernel, two real filter2D calls and a magnitude.
 void BM_GaborBankFilter2D(benchmark::State& state) {
   const cv::Mat img =
-      sceneImage(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+      avsa::bench::sceneImage(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   const avsa::vision::CellModelParameters p;
   std::vector<avsa::vision::GaborKernel> kernels;
   for (int j = 0; j < p.scales; ++j) {
@@ -74,7 +58,7 @@ void BM_GaborBankFilter2D(benchmark::State& state) {
 
 void BM_CornerHarris(benchmark::State& state) {
   const cv::Mat img =
-      sceneImage(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+      avsa::bench::sceneImage(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   cv::Mat grey;
   cv::cvtColor(img, grey, cv::COLOR_RGB2GRAY);
   cv::Mat out;

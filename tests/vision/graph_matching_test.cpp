@@ -5,6 +5,7 @@
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/vf2_sub_graph_iso.hpp>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <set>
 
@@ -145,6 +146,66 @@ TEST(GraphMatcher, ExactProblemsGiveTheSameMatchesAsBoostVf2) {
     compared += static_cast<int>(theirs.size());
   }
   EXPECT_GT(compared, 100);  // the comparison compared many matches
+}
+
+TEST(GraphMatcher, StreamingVisitsWhatFindAllReturnsAgreesWithBruteForceAndStops) {
+  // A random graph of 9 vertices and a square with one tolerated missing side: a mapping
+  // matches when the model edges it lacks cost at most the budget. Brute force over all
+  // 9 * 8 * 7 * 6 injective maps is the independent count.
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> coord(0.0, 500.0);
+  std::bernoulli_distribution edge(0.4);
+  std::vector<cv::Point2d> pts;
+  const int n = 9;
+  for (int i = 0; i < n; ++i) pts.emplace_back(coord(gen), coord(gen));
+  std::vector<std::pair<int, int>> edges;
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      if (edge(gen)) edges.emplace_back(a, b);
+    }
+  }
+  const auto image = AttributedGraph::fromPolygonEdges(pts, edges);
+  MatchTolerances open;
+  open.angle_deg = open.average_angle_deg = 360.0;
+  open.ratio = open.average_ratio = 1e12;
+  open.max_missing_cost = 1.0;
+  const GraphMatcher matcher(kSquare, open);
+  std::set<std::vector<int>> brute;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int c = 0; c < n; ++c)
+        for (int d = 0; d < n; ++d) {
+          const std::vector<int> m = {a, b, c, d};
+          if (std::set<int>(m.begin(), m.end()).size() < 4) continue;
+          int absent = 0;
+          for (const auto& e : kSquare.edges) {
+            absent += image.edgeBetween(m[static_cast<std::size_t>(e.a)],
+                                        m[static_cast<std::size_t>(e.b)]) < 0;
+          }
+          if (absent <= 1) brute.insert(m);
+        }
+  std::vector<GraphMatch> streamed;
+  matcher.forEachMatch(image, [&](const GraphMatch& m) {
+    streamed.push_back(m);
+    return true;
+  });
+  const auto all = matcher.findAll(image);
+  ASSERT_EQ(streamed.size(), all.size());
+  std::set<std::vector<int>> found;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    EXPECT_EQ(streamed[i].mapping, all[i].mapping);
+    EXPECT_EQ(streamed[i].cost, all[i].cost);
+    found.insert(all[i].mapping);
+  }
+  std::printf("square, one side tolerated: %zu matches, brute force %zu\n", all.size(),
+              brute.size());
+  EXPECT_EQ(found.size(), all.size());  // each mapping once
+  EXPECT_EQ(found, brute);
+  ASSERT_GT(all.size(), 20u);
+  // Stopping: the search ends at the visit that returns false.
+  int visits = 0;
+  matcher.forEachMatch(image, [&](const GraphMatch&) { return ++visits < 7; });
+  EXPECT_EQ(visits, 7);
 }
 
 }  // namespace

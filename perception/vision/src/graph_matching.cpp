@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <functional>
 #include <map>
 #include <set>
@@ -113,12 +112,14 @@ struct ImageIndex {
 
 /// The tree search of Fig. 7 with backtracking for one set of missing model edges (EC): those
 /// must be absent from the image, every other present. In place: one mapping array, extended
-/// and undone, the running differences passed down by value (no allocation per node).
+/// and undone, the running differences passed down by value, each match reported through one
+/// reused GraphMatch (no allocation per node or per match).
 class MatchSearch {
  public:
   MatchSearch(const AttributedGraph& model, const AttributedGraph& image, const ImageIndex& index,
               const MatchTolerances& tol, const std::vector<double>& edge_cost,
-              std::vector<char> missing, std::deque<GraphMatch>& out)
+              std::vector<char> missing, const std::function<bool(const GraphMatch&)>& visit,
+              GraphMatch& scratch)
       : model_(model),
         image_(image),
         index_(index),
@@ -135,7 +136,8 @@ class MatchSearch {
         map_(static_cast<std::size_t>(nm_), -1),
         used_(static_cast<std::size_t>(ni_), 0),
         model_longest_(model.longestEdge()),
-        out_(out) {
+        visit_(visit),
+        scratch_(scratch) {
     for (int k = 0; k < nm_; ++k)
       pos_[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])] = k;
     // For each search position, the model edges to earlier vertices and their total EC.
@@ -152,18 +154,20 @@ class MatchSearch {
     }
   }
 
-  void run() {
-    if (ni_ < nm_) return;
+  /// Runs the search; false when the visitor stopped it.
+  bool run() {
+    if (ni_ < nm_) return true;
     for (std::size_t e = 0; e < model_.edges.size(); ++e) {
       if (missing_[e]) cost_ += edge_cost_[e];
     }
     // Fig. 7, lines 2-11: every image vertex can be the first model vertex.
-    for (int v = 0; v < ni_; ++v) {
+    for (int v = 0; v < ni_ && !stopped_; ++v) {
       map_[static_cast<std::size_t>(order_[0])] = v;
       used_[static_cast<std::size_t>(v)] = 1;
       place(1, Acc{});
       used_[static_cast<std::size_t>(v)] = 0;
     }
+    return !stopped_;
   }
 
  private:
@@ -191,10 +195,12 @@ class MatchSearch {
     // any vertex where it starts a part of the model that the missing edges cut off.
     const int link = present_link_[static_cast<std::size_t>(depth)];
     if (link >= 0) {
-      for (int iv : index_.neighbours[static_cast<std::size_t>(mapped(link))])
+      for (int iv : index_.neighbours[static_cast<std::size_t>(mapped(link))]) {
+        if (stopped_) return;
         tryVertex(depth, mv, iv, acc);
+      }
     } else {
-      for (int iv = 0; iv < ni_; ++iv) tryVertex(depth, mv, iv, acc);
+      for (int iv = 0; iv < ni_ && !stopped_; ++iv) tryVertex(depth, mv, iv, acc);
     }
   }
 
@@ -279,8 +285,14 @@ class MatchSearch {
     const double avg_ratio =
         model_.edges.empty() ? 0.0 : diff / static_cast<double>(model_.edges.size());
     const double avg_angle = acc.angle_count > 0 ? acc.angle_sum / acc.angle_count : 0.0;
-    if (avg_ratio <= tol_.average_ratio && avg_angle <= tol_.average_angle_deg)
-      out_.push_back({map_, cost_, acc.angle_max, avg_angle, acc.ratio_max, avg_ratio});
+    if (avg_ratio > tol_.average_ratio || avg_angle > tol_.average_angle_deg) return;
+    scratch_.mapping.assign(map_.begin(), map_.end());  // keeps its capacity: no allocation
+    scratch_.cost = cost_;
+    scratch_.max_angle_diff_deg = acc.angle_max;
+    scratch_.avg_angle_diff_deg = avg_angle;
+    scratch_.max_ratio_diff = acc.ratio_max;
+    scratch_.avg_ratio_diff = avg_ratio;
+    if (!visit_(scratch_)) stopped_ = true;
   }
 
   const AttributedGraph& model_;
@@ -300,44 +312,65 @@ class MatchSearch {
   std::vector<char> used_;
   std::vector<double> lengths_;
   double model_longest_;
-  double cost_ = 0.0;            ///< EC of the missing edges
-  std::deque<GraphMatch>& out_;  ///< a deque: no copies of what was found as it grows
+  double cost_ = 0.0;  ///< EC of the missing edges
+  const std::function<bool(const GraphMatch&)>& visit_;
+  GraphMatch& scratch_;
+  bool stopped_ = false;
 };
 
 }  // namespace
 
-std::vector<GraphMatch> GraphMatcher::findAll(const AttributedGraph& image) const {
+void GraphMatcher::forEachMatch(const AttributedGraph& image,
+                                const std::function<bool(const GraphMatch&)>& visit) const {
   // One search per set of missing model edges within the EC bound (the empty set first): each
   // mapping is found once, by the set of edges it lacks, and every search prunes with the edges
   // it must find.
-  std::deque<GraphMatch> found;
   const ImageIndex index(image);
+  GraphMatch scratch;
   std::vector<char> missing(model_.edges.size(), 0);
-  const std::function<void(std::size_t, double)> subsets = [&](std::size_t from, double cost) {
-    MatchSearch(model_, image, index, tol_, edge_cost_, missing, found).run();
+  const std::function<bool(std::size_t, double)> subsets = [&](std::size_t from, double cost) {
+    if (!MatchSearch(model_, image, index, tol_, edge_cost_, missing, visit, scratch).run())
+      return false;
     for (std::size_t e = from; e < model_.edges.size(); ++e) {
       if (cost + edge_cost_[e] > tol_.max_missing_cost) continue;
       missing[e] = 1;
-      subsets(e + 1, cost + edge_cost_[e]);
+      const bool go_on = subsets(e + 1, cost + edge_cost_[e]);
       missing[e] = 0;
+      if (!go_on) return false;
     }
+    return true;
   };
   subsets(0, 0.0);
-  return {std::make_move_iterator(found.begin()), std::make_move_iterator(found.end())};
+}
+
+std::vector<GraphMatch> GraphMatcher::findAll(const AttributedGraph& image) const {
+  std::vector<GraphMatch> found;
+  forEachMatch(image, [&](const GraphMatch& m) {
+    found.push_back(m);
+    return true;
+  });
+  return found;
 }
 
 std::vector<GraphMatch> GraphMatcher::findCopies(const AttributedGraph& image) const {
+  // Streamed: only the best mapping of each vertex set is kept.
   std::map<std::set<int>, GraphMatch> best;
-  for (auto& m : findAll(image)) {
+  const auto score = [](const GraphMatch& g) {
+    return g.cost * 1e3 + g.avg_angle_diff_deg + 100.0 * g.avg_ratio_diff;
+  };
+  forEachMatch(image, [&](const GraphMatch& m) {
     std::set<int> key(m.mapping.begin(), m.mapping.end());
     const auto it = best.find(key);
-    const auto score = [](const GraphMatch& g) {
-      return g.cost * 1e3 + g.avg_angle_diff_deg + 100.0 * g.avg_ratio_diff;
-    };
-    if (it == best.end() || score(m) < score(it->second)) best[key] = m;
-  }
+    if (it == best.end()) {
+      best.emplace(std::move(key), m);
+    } else if (score(m) < score(it->second)) {
+      it->second = m;
+    }
+    return true;
+  });
   std::vector<GraphMatch> out;
-  for (auto& [k, m] : best) out.push_back(m);
+  out.reserve(best.size());
+  for (auto& [k, m] : best) out.push_back(std::move(m));
   return out;
 }
 

@@ -2,6 +2,7 @@
 // Attributed graphs and inexact subgraph matching (Sect. 6 of the paper, Fig. 7): find all
 // copies of a model graph in an image graph by tree search with backtracking, tolerating
 // missing image edges at a real-valued cost (EC) and pruning with four similarity tolerances.
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +60,11 @@ class GraphMatcher {
   GraphMatcher(AttributedGraph model, MatchTolerances tolerances,
                std::vector<double> edge_cost = {});
 
+  /// Calls `visit` with every mapping of the model into `image` within the tolerances as the
+  /// search finds it (the same set as findAll(), in the same order), storing nothing: the match
+  /// is valid during the call only. `visit` returns false to stop the search.
+  void forEachMatch(const AttributedGraph& image,
+                    const std::function<bool(const GraphMatch&)>& visit) const;
   /// Every mapping of the model into `image` within the tolerances (automorphic copies
   /// included: a square maps in 8 ways).
   [[nodiscard]] std::vector<GraphMatch> findAll(const AttributedGraph& image) const;
