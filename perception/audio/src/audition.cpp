@@ -3,12 +3,16 @@
 #include <fftw3.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <numeric>
 
 #include "avsa/robot/error.hpp"
 #include "avsa/robot/sphere_head.hpp"
+#include "fast_cosine.hpp"
+#include "hann_kernel.hpp"
 
 namespace avsa::audio {
 namespace {
@@ -20,18 +24,6 @@ constexpr double kFs = AudioBlock::kSampleRate;
 void makePlannerThreadSafe() {
   static std::once_flag once;
   std::call_once(once, [] { fftwf_make_planner_thread_safe(); });
-}
-
-/// Dirichlet kernel sum_{n<N} exp(-i 2 pi x n / N).
-C dirichlet(double x, int n) {
-  const double r = x - std::round(x / n) * n;
-  if (std::abs(r) < 1e-9) return {static_cast<double>(n), 0.0};
-  return std::exp(C(0.0, -M_PI * x * (n - 1) / n)) * (std::sin(M_PI * x) / std::sin(M_PI * x / n));
-}
-
-/// DFT of the periodic Hann window at (fractional) bin offset x.
-C hannKernel(double x, int n) {
-  return 0.5 * dirichlet(x, n) - 0.25 * dirichlet(x - 1.0, n) - 0.25 * dirichlet(x + 1.0, n);
 }
 
 /// Eq. (14) with the sign that moves toward the larger neighbour: the two-bin ratio of the
@@ -68,7 +60,8 @@ InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int 
   if (k > 16) {
     // The mirror at -k0 is 2 k0 > 32 bins away, where the Hann window's leakage is below
     // -100 dB: the exponential alone fits; c = X(k) / W(k - k0) is Eq. (15) and (16) exactly.
-    const C c = x2 / hannKernel(k - k0, n);
+    const C w = hannKernel(k - k0, n);
+    const C c = x2 * std::conj(w) / std::norm(w);  // x2 / w without the Annex G library call
     return {k0, 2.0 * std::abs(c), std::arg(c)};
   }
   C c = 0.0;
@@ -179,12 +172,22 @@ struct Audition::Impl {
     double total = 0.0;
     for (const auto& p : harmonics) total += p.amplitude;
     if (total <= 0.0) return std::nullopt;
+    // Per harmonic: the IPD (Eq. 17; the cosine needs no wrapping), 2 pi f and the weight.
+    const std::size_t nh = harmonics.size();
+    std::vector<double> ipd(nh);
+    std::vector<double> omega(nh);
+    std::vector<double> weight(nh);
+    for (std::size_t i = 0; i < nh; ++i) {
+      ipd[i] = harmonics[i].phase_right - harmonics[i].phase_left;
+      omega[i] = 2.0 * M_PI * harmonics[i].f_hz;
+      weight[i] = harmonics[i].amplitude;
+    }
+    std::vector<double> residual(nh);
     const auto score = [&](double h) {
+      for (std::size_t i = 0; i < nh; ++i)
+        residual[i] = ipd[i] - omega[i] * itd(harmonics[i].f_hz, h);
       double s = 0.0;
-      for (const auto& p : harmonics) {
-        const double ipd = p.phase_right - p.phase_left;  // Eq. (17); cos needs no wrapping
-        s += p.amplitude * std::cos(ipd - 2.0 * M_PI * p.f_hz * itd(p.f_hz, h));
-      }
+      for (std::size_t i = 0; i < nh; ++i) s += weight[i] * fastCosine(residual[i]);
       return s;
     };
     // Every direction hypothesis is tested on all harmonics together: phase wraps above
@@ -237,15 +240,27 @@ struct Audition::Impl {
     // The noise floor from the 10th percentile over +-16 bins: the main lobes of a dense
     // harmonic series (every 5.6 bins at 262 Hz) cover most bins, so a median would sit on
     // them. For noise alone |X|^2 is exponential, whose 10th percentile is 0.105 x its mean.
+    constexpr int kHalf = 16;
+    constexpr int kKept = (2 * kHalf + 1) / 10 + 1;  // the order statistic is among these
     const int n = static_cast<int>(power.size());
     std::vector<double> floor(power.size(), 1e-20);
-    std::vector<double> tmp;
     for (int k = 0; k < std::min(n, up_to); ++k) {
-      tmp.assign(power.begin() + std::max(0, k - 16), power.begin() + std::min(n, k + 17));
-      const auto q = static_cast<std::ptrdiff_t>(tmp.size() / 10);
-      std::nth_element(tmp.begin(), tmp.begin() + q, tmp.end());
+      const int lo = std::max(0, k - kHalf);
+      const int hi = std::min(n, k + kHalf + 1);
+      const int q = (hi - lo) / 10;  // the value of rank q (0-based) in the window
+      // The q + 1 smallest by insertion: one pass over the window, no copy, no sort.
+      std::array<double, kKept> least;
+      least.fill(std::numeric_limits<double>::infinity());
+      for (int j = lo; j < hi; ++j) {
+        const double v = power[static_cast<std::size_t>(j)];
+        if (!(v < least[static_cast<std::size_t>(q)])) continue;
+        int i = q;
+        for (; i > 0 && least[static_cast<std::size_t>(i - 1)] > v; --i)
+          least[static_cast<std::size_t>(i)] = least[static_cast<std::size_t>(i - 1)];
+        least[static_cast<std::size_t>(i)] = v;
+      }
       floor[static_cast<std::size_t>(k)] =
-          std::max(tmp[static_cast<std::size_t>(q)] / 0.105, 1e-20);
+          std::max(least[static_cast<std::size_t>(q)] / 0.105, 1e-20);
     }
     return floor;
   }
@@ -382,9 +397,14 @@ struct Audition::Impl {
       const double tol = std::min(params.harmonic_tolerance * target, 0.25 * f0);
       int best = -1;
       double best_d = tol;
-      for (std::size_t i = 0; i < peaks.size(); ++i) {
+      // Peaks come in ascending frequency (one per local maximum, at least two bins apart,
+      // each within a bin of its own): only those within the tolerance are looked at.
+      const auto first = std::lower_bound(peaks.begin(), peaks.end(), target - tol,
+                                          [](const Peak& p, double f) { return p.f_hz < f; });
+      for (auto it = first; it != peaks.end() && it->f_hz <= target + tol; ++it) {
+        const auto i = static_cast<std::size_t>(it - peaks.begin());
         if (used[i]) continue;
-        const double d = std::abs(peaks[i].f_hz - target);
+        const double d = std::abs(it->f_hz - target);
         if (d <= best_d) {
           best_d = d;
           best = static_cast<int>(i);
