@@ -464,8 +464,8 @@ struct AcousticPropagator::Impl {
 
   /// Source position at the emission time of the sound that reaches `receiver` at g.t: the
   /// retarded time t - tau with tau = |x_src(t - tau) - receiver| / c, by fixed-point iteration
-  /// (it contracts by v / c per step: after two steps the error is (v / c)^2 of the source's
-  /// displacement during tau, below 1e-5 samples at 1 m/s and 30 m).
+  /// (it contracts by v / c per step: after two steps the position is off by (v / c)^2 of the
+  /// source's displacement during tau, 1e-4 samples of delay at 1 m/s and 30 m).
   Eigen::Vector3d emittedFrom(const Path& p, const Snapshot& g,
                               const Eigen::Vector3d& receiver) const {
     const Image& im = images[static_cast<std::size_t>(p.image)];
