@@ -266,6 +266,8 @@ TEST(AcousticPropagator, MotorNoiseIsLoudInsideSilentWhenStillAndBurstsOnAStoppe
     const double ext = rms(moving.channels[static_cast<std::size_t>(side)], a, e);
     const double in = rms(moving.channels[static_cast<std::size_t>(side + 2)], a, e);
     EXPECT_GT(ext, 0.0);
+    std::printf("motor noise, body turning: internal %+.1f dB over external (side %d)\n",
+                20.0 * std::log10(in / ext), side);
     EXPECT_GE(20.0 * std::log10(in / ext), 15.0);
   }
   // Drive the neck onto its stopper: the difference to a run without bursts is the burst alone.
