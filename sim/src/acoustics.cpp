@@ -220,6 +220,7 @@ struct AcousticPropagator::Impl {
     std::vector<float> coeffs;  // reversed FIR for this segment
     std::vector<float> hist;    // doubled ring of the FIR input
     int hist_pos = 0;
+    double tau = -1.0;  // travel time at the last control point (s): the next one's first guess
   };
 
   struct Burst {
@@ -464,17 +465,25 @@ struct AcousticPropagator::Impl {
 
   /// Source position at the emission time of the sound that reaches `receiver` at g.t: the
   /// retarded time t - tau with tau = |x_src(t - tau) - receiver| / c, by fixed-point iteration
-  /// (it contracts by v / c per step: after two steps the position is off by (v / c)^2 of the
-  /// source's displacement during tau, 1e-4 samples of delay at 1 m/s and 30 m).
-  Eigen::Vector3d emittedFrom(const Path& p, const Snapshot& g,
-                              const Eigen::Vector3d& receiver) const {
+  /// (it contracts by v / c per step). Cold (the first control point): two steps from the
+  /// present position, after which the position is off by (v / c)^2 of the source's
+  /// displacement during tau (1e-4 samples of delay at 1 m/s and 30 m). Warm: one step from the
+  /// previous control point's tau, which is off by |d tau / dt| x 1 ms, so the position by v
+  /// times that (4e-4 samples at 1 m/s with the head turning).
+  Eigen::Vector3d emittedFrom(Path& p, const Snapshot& g, const Eigen::Vector3d& receiver) const {
     const Image& im = images[static_cast<std::size_t>(p.image)];
     const auto s = static_cast<std::size_t>(p.source);
-    Eigen::Vector3d src = imagePosition(g.sources[s], im);
-    for (int it = 0; it < 2; ++it) {
-      const double tau = (src - receiver).norm() / cfg.speed_of_sound;
-      src = imagePosition(sourcePositionAt(s, g.t - tau), im);
+    Eigen::Vector3d src;
+    if (p.tau >= 0.0) {
+      src = imagePosition(sourcePositionAt(s, g.t - p.tau), im);
+    } else {
+      src = imagePosition(g.sources[s], im);
+      for (int it = 0; it < 2; ++it) {
+        const double tau = (src - receiver).norm() / cfg.speed_of_sound;
+        src = imagePosition(sourcePositionAt(s, g.t - tau), im);
+      }
     }
+    p.tau = (src - receiver).norm() / cfg.speed_of_sound;
     return src;
   }
 
@@ -488,7 +497,13 @@ struct AcousticPropagator::Impl {
     return a.sources[s] + w * (b.sources[s] - a.sources[s]);
   }
 
-  Ctrl pathCtrl(const Path& p, const Snapshot& g) const {
+  /// Unit vectors from the head centre to the external microphones (the sphere's ear axes),
+  /// once per control point for all the paths.
+  static std::array<Eigen::Vector3d, 2> earAxes(const Snapshot& g) {
+    return {(g.mics[0] - g.head).normalized(), (g.mics[1] - g.head).normalized()};
+  }
+
+  Ctrl pathCtrl(Path& p, const Snapshot& g, const std::array<Eigen::Vector3d, 2>& ears) const {
     const Image& im = images[static_cast<std::size_t>(p.image)];
     const Eigen::Vector3d receiver =
         cfg.head == HeadModel::kSphere ? g.head : g.mics[static_cast<std::size_t>(p.side)];
@@ -498,8 +513,7 @@ struct AcousticPropagator::Impl {
     if (cfg.head == HeadModel::kSphere) {
       const Eigen::Vector3d v = src - g.head;
       const double r = v.norm();
-      const Eigen::Vector3d normal =
-          (g.mics[static_cast<std::size_t>(p.side)] - g.head).normalized();
+      const Eigen::Vector3d& normal = ears[static_cast<std::size_t>(p.side)];
       const double cos_theta = std::clamp(v.dot(normal) / r, -1.0, 1.0);
       if (p.fir) out.theta = std::acos(cos_theta);  // the head filter's angle
       // Direct path: bulk delay + residual FIR. Reflections: the sphere's low-frequency
@@ -545,9 +559,12 @@ struct AcousticPropagator::Impl {
     segment = k;
     const Snapshot g0 = next ? Snapshot{} : geometryAt(static_cast<double>(k * kControl) / kFs);
     const Snapshot g1 = geometryAt(static_cast<double>((k + 1) * kControl) / kFs);
+    const auto ears0 = next ? std::array<Eigen::Vector3d, 2>{} : earAxes(g0);
+    const auto ears1 = earAxes(g1);
     for (Path& p : paths) {
-      p.c0 = next ? p.c1 : pathCtrl(p, g0);
-      p.c1 = pathCtrl(p, g1);
+      if (!next) p.tau = -1.0;  // no previous control point: a cold start
+      p.c0 = next ? p.c1 : pathCtrl(p, g0, ears0);
+      p.c1 = pathCtrl(p, g1, ears1);
       if (p.fir) {
         std::vector<float> h(kFirTaps);
         bank->coefficients(p.c0.theta, h.data());
