@@ -224,6 +224,7 @@ TEST(AcousticPropagator, MovingSourceDelayFollowsItsRetardedDistanceWithoutClick
         expected + wrapPi(-(std::arg(z) + M_PI / 2) - 2.0 * M_PI * f * expected) / (2.0 * M_PI * f);
     worst = std::max(worst, std::abs(tau - expected) * kFs);
   }
+  std::printf("moving source: delay track within %.4f samples of the retarded time\n", worst);
   EXPECT_LT(worst, 0.05);
 }
 
