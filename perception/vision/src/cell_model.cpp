@@ -55,24 +55,69 @@ int niceFftSize(int n) {
   }
 }
 
-/// out(y, x) = src(y + m + dy, x + m + dx) by bilinear interpolation, for the out.rows x out.cols
-/// interior of a map with a margin m on every side. |dx|, |dy| < m.
-void shifted(const cv::Mat& src, int m, double dx, double dy, cv::Mat& out) {
-  const int ix = static_cast<int>(std::floor(dx));
-  const int iy = static_cast<int>(std::floor(dy));
-  const auto fx = static_cast<float>(dx - ix);
-  const auto fy = static_cast<float>(dy - iy);
-  const float w00 = (1 - fx) * (1 - fy);
-  const float w01 = fx * (1 - fy);
-  const float w10 = (1 - fx) * fy;
-  const float w11 = fx * fy;
-  for (int y = 0; y < out.rows; ++y) {
-    const float* __restrict r0 = src.ptr<float>(y + m + iy) + m + ix;
-    const float* __restrict r1 = src.ptr<float>(y + m + iy + 1) + m + ix;
-    float* __restrict o = out.ptr<float>(y);
-    for (int x = 0; x < out.cols; ++x) {
-      o[x] = w00 * r0[x] + w01 * r0[x + 1] + w10 * r1[x] + w11 * r1[x + 1];
-    }
+/// A bilinear shift: out(y, x) = src(y + m + dy, x + m + dx) for the interior of a map with a
+/// margin m on every side (|dx|, |dy| < m), as its integer part and four weights. The row
+/// functions below read it inline, so no shifted map is materialised.
+struct Shift {
+  Shift(double dx, double dy)
+      : ix(static_cast<int>(std::floor(dx))), iy(static_cast<int>(std::floor(dy))) {
+    const auto fx = static_cast<float>(dx - ix);
+    const auto fy = static_cast<float>(dy - iy);
+    w00 = (1 - fx) * (1 - fy);
+    w01 = fx * (1 - fy);
+    w10 = (1 - fx) * fy;
+    w11 = fx * fy;
+  }
+  /// The two source rows that output row y reads, in a map with margin m.
+  [[nodiscard]] std::pair<const float*, const float*> rows(const cv::Mat& src, int m, int y) const {
+    return {src.ptr<float>(y + m + iy) + m + ix, src.ptr<float>(y + m + iy + 1) + m + ix};
+  }
+  int ix, iy;
+  float w00 = 0, w01 = 0, w10 = 0, w11 = 0;
+};
+
+/// Eq. (5) and (6) for one row, the two shifted reads inline (restrict-qualified and not
+/// inlined, so that the loops vectorise): o += max(0, fwd - wt h) + max(0, bwd - wt h) +
+/// 2 max(0, h - wr q), summed in that order as the map-by-map version did.
+[[gnu::noinline]] void inhibitionRow(const float* __restrict f0, const float* __restrict f1,
+                                     const Shift& sf, const float* __restrict b0,
+                                     const float* __restrict b1, const Shift& sb,
+                                     const float* __restrict h, const float* __restrict q, float wt,
+                                     float wr, float* __restrict o, int n) {
+  const float fa = sf.w00, fb = sf.w01, fc = sf.w10, fd = sf.w11;
+  const float ba = sb.w00, bb = sb.w01, bc = sb.w10, bd = sb.w11;
+  for (int x = 0; x < n; ++x) {
+    const float fwd = fa * f0[x] + fb * f0[x + 1] + fc * f1[x] + fd * f1[x + 1];
+    const float bwd = ba * b0[x] + bb * b0[x + 1] + bc * b1[x] + bd * b1[x + 1];
+    o[x] = (o[x] + std::max(0.0f, fwd - wt * h[x])) + std::max(0.0f, bwd - wt * h[x]);
+  }
+  // Eq. (6) in a loop of its own, the factor 2 inside the max (2 max(0, h - wr q) =
+  // max(0, 2 h - 2 wr q) exactly: doubling is exact): GCC 12 if-converts neither three max()
+  // in one loop body nor a product of a max().
+  const float wr2 = 2.0f * wr;
+  for (int x = 0; x < n; ++x) o[x] += std::max(0.0f, (h[x] + h[x]) - wr2 * q[x]);
+}
+
+/// Eq. (3), (4), (7) and (9) for one row, the four shifted reads (+-a, +-2a) inline: o = max(o,
+/// max(0, max(|E^s|, E^d, 0) - inh)), as the map-by-map version computed it.
+[[gnu::noinline]] void endStoppedRow(const float* __restrict p0, const float* __restrict p1,
+                                     const Shift& sp, const float* __restrict m0,
+                                     const float* __restrict m1, const Shift& sm,
+                                     const float* __restrict q0, const float* __restrict q1,
+                                     const Shift& sq, const float* __restrict n0,
+                                     const float* __restrict n1, const Shift& sn,
+                                     const float* __restrict h, const float* __restrict inh,
+                                     float* __restrict o, int n) {
+  for (int x = 0; x < n; ++x) {
+    const float plus = sp.w00 * p0[x] + sp.w01 * p0[x + 1] + sp.w10 * p1[x] + sp.w11 * p1[x + 1];
+    const float minus = sm.w00 * m0[x] + sm.w01 * m0[x + 1] + sm.w10 * m1[x] + sm.w11 * m1[x + 1];
+    const float plus2 = sq.w00 * q0[x] + sq.w01 * q0[x + 1] + sq.w10 * q1[x] + sq.w11 * q1[x + 1];
+    const float minus2 = sn.w00 * n0[x] + sn.w01 * n0[x + 1] + sn.w10 * n1[x] + sn.w11 * n1[x + 1];
+    const float es = plus - minus;                         // Eq. (3), theta_i
+    const float ed = h[x] - 0.5f * plus2 - 0.5f * minus2;  // Eq. (4)
+    // Eq. (7) for E^s at theta_i and theta_i + 180 deg (sign flipped) and E^d; Eq. (9).
+    const float best = std::max({std::abs(es), ed, 0.0f});
+    o[x] = std::max(o[x], std::max(0.0f, best - inh[x]));
   }
 }
 
@@ -330,7 +375,7 @@ struct CellModel::Impl {
 
   /// Per-worker maps of the end-stopped stage, allocated once per image size.
   struct Scratch {
-    cv::Mat inhib, tmp, plus, minus, plus2, minus2;
+    cv::Mat inhib;
   };
 
   /// E_sigma (Eq. 3 to 7 and 9) of one channel at scale j from its C maps (with margin), into e.
@@ -343,11 +388,9 @@ struct CellModel::Impl {
       c0[static_cast<std::size_t>(i)] =
           c[static_cast<std::size_t>(j * n_or + i)](cv::Rect(margin, margin, width, height));
     }
-    for (cv::Mat* m : {&w.inhib, &w.tmp, &w.plus, &w.minus, &w.plus2, &w.minus2})
-      m->create(size, CV_32F);
+    w.inhib.create(size, CV_32F);
     cv::Mat& inhib = w.inhib;
     inhib.setTo(0.0f);
-    cv::Mat& tmp = w.tmp;
     const auto wt = static_cast<float>(params.w_t);
     const auto wr = static_cast<float>(params.w_r);
     for (int i = 0; i < n_or; ++i) {
@@ -356,55 +399,36 @@ struct CellModel::Impl {
       const cv::Mat& here = c0[static_cast<std::size_t>(i)];
       const cv::Mat& orth = c0[static_cast<std::size_t>((i + n_or / 2) % n_or)];
       // Eq. (5): theta_i and theta_i + 180 deg sample at +-(d sigma cos, d sigma sin).
-      for (const double sgn : {1.0, -1.0}) {
-        shifted(ci, margin, sgn * ds * std::cos(th), sgn * ds * std::sin(th), tmp);
-        for (int y = 0; y < height; ++y) {
-          const float* h = here.ptr<float>(y);
-          const float* s = tmp.ptr<float>(y);
-          float* o = inhib.ptr<float>(y);
-          for (int x = 0; x < width; ++x) o[x] += std::max(0.0f, s[x] - wt * h[x]);
-        }
-      }
-      // Eq. (6): both theta_i and theta_i + 180 deg contribute the same term.
+      // Eq. (6): both theta_i and theta_i + 180 deg contribute the same term. One pass.
+      const Shift fwd(ds * std::cos(th), ds * std::sin(th));
+      const Shift bwd(-ds * std::cos(th), -ds * std::sin(th));
       for (int y = 0; y < height; ++y) {
-        const float* h = here.ptr<float>(y);
-        const float* q = orth.ptr<float>(y);
-        float* o = inhib.ptr<float>(y);
-        for (int x = 0; x < width; ++x) o[x] += 2.0f * std::max(0.0f, h[x] - wr * q[x]);
+        const auto [f0, f1] = fwd.rows(ci, margin, y);
+        const auto [b0, b1] = bwd.rows(ci, margin, y);
+        inhibitionRow(f0, f1, fwd, b0, b1, bwd, here.ptr<float>(y), orth.ptr<float>(y), wt, wr,
+                      inhib.ptr<float>(y), width);
       }
     }
     inhib *= params.g;
     e.create(size, CV_32F);
     e.setTo(0.0f);
-    cv::Mat& plus = w.plus;
-    cv::Mat& minus = w.minus;
-    cv::Mat& plus2 = w.plus2;
-    cv::Mat& minus2 = w.minus2;
     for (int i = 0; i < n_or; ++i) {
       const double th = i * M_PI / n_or;
       const cv::Mat& ci = c[static_cast<std::size_t>(j * n_or + i)];
       const cv::Mat& here = c0[static_cast<std::size_t>(i)];
       const double ax = ds * std::sin(th);
       const double ay = -ds * std::cos(th);
-      shifted(ci, margin, ax, ay, plus);
-      shifted(ci, margin, -ax, -ay, minus);
-      shifted(ci, margin, 2 * ax, 2 * ay, plus2);
-      shifted(ci, margin, -2 * ax, -2 * ay, minus2);
+      const Shift plus(ax, ay);
+      const Shift minus(-ax, -ay);
+      const Shift plus2(2 * ax, 2 * ay);
+      const Shift minus2(-2 * ax, -2 * ay);
       for (int y = 0; y < height; ++y) {
-        const float* h = here.ptr<float>(y);
-        const float* p1 = plus.ptr<float>(y);
-        const float* m1 = minus.ptr<float>(y);
-        const float* p2 = plus2.ptr<float>(y);
-        const float* m2 = minus2.ptr<float>(y);
-        const float* inh = inhib.ptr<float>(y);
-        float* o = e.ptr<float>(y);
-        for (int x = 0; x < width; ++x) {
-          const float es = p1[x] - m1[x];                       // Eq. (3), theta_i
-          const float ed = h[x] - 0.5f * p2[x] - 0.5f * m2[x];  // Eq. (4)
-          // Eq. (7) for E^s at theta_i and theta_i + 180 deg (sign flipped) and E^d; Eq. (9).
-          const float best = std::max({std::abs(es), ed, 0.0f});
-          o[x] = std::max(o[x], std::max(0.0f, best - inh[x]));
-        }
+        const auto [p0, p1] = plus.rows(ci, margin, y);
+        const auto [m0, m1] = minus.rows(ci, margin, y);
+        const auto [q0, q1] = plus2.rows(ci, margin, y);
+        const auto [n0, n1] = minus2.rows(ci, margin, y);
+        endStoppedRow(p0, p1, plus, m0, m1, minus, q0, q1, plus2, n0, n1, minus2,
+                      here.ptr<float>(y), inhib.ptr<float>(y), e.ptr<float>(y), width);
       }
     }
   }
