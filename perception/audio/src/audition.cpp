@@ -386,7 +386,7 @@ struct Audition::Impl {
     std::vector<int> numbers;
   };
 
-  Candidate evaluate(double f0, const std::vector<Peak>& peaks,
+  Candidate evaluate(double f0, const std::vector<Peak>& peaks, bool sorted,
                      const std::vector<bool>& used) const {
     Candidate c;
     c.f0 = f0;
@@ -397,11 +397,13 @@ struct Audition::Impl {
       const double tol = std::min(params.harmonic_tolerance * target, 0.25 * f0);
       int best = -1;
       double best_d = tol;
-      // Peaks come in ascending frequency (one per local maximum, at least two bins apart,
-      // each within a bin of its own): only those within the tolerance are looked at.
-      const auto first = std::lower_bound(peaks.begin(), peaks.end(), target - tol,
-                                          [](const Peak& p, double f) { return p.f_hz < f; });
-      for (auto it = first; it != peaks.end() && it->f_hz <= target + tol; ++it) {
+      // Peaks usually come in ascending frequency (one per local maximum, at least two bins
+      // apart): then only those within the tolerance are looked at, else all of them.
+      const auto first = sorted
+                             ? std::lower_bound(peaks.begin(), peaks.end(), target - tol,
+                                                [](const Peak& p, double f) { return p.f_hz < f; })
+                             : peaks.begin();
+      for (auto it = first; it != peaks.end() && (!sorted || it->f_hz <= target + tol); ++it) {
         const auto i = static_cast<std::size_t>(it - peaks.begin());
         if (used[i]) continue;
         const double d = std::abs(it->f_hz - target);
@@ -427,6 +429,8 @@ struct Audition::Impl {
   std::vector<FramePitch> pitches(const std::vector<Peak>& peaks) const {
     std::vector<FramePitch> out;
     std::vector<bool> used(peaks.size(), false);
+    const bool sorted = std::is_sorted(
+        peaks.begin(), peaks.end(), [](const Peak& a, const Peak& b) { return a.f_hz < b.f_hz; });
     for (int round = 0; round < 4; ++round) {
       Candidate best;
       std::vector<std::size_t> order(peaks.size());
@@ -441,7 +445,7 @@ struct Audition::Impl {
         for (int h = 1; h <= 4; ++h) {  // the peak may be harmonic h of a missing fundamental
           const double f0 = peaks[i].f_hz / h;
           if (f0 < params.min_f0_hz || f0 > params.max_f0_hz) continue;
-          const Candidate c = evaluate(f0, peaks, used);
+          const Candidate c = evaluate(f0, peaks, sorted, used);
           if (static_cast<int>(c.numbers.size()) >= params.min_harmonics && c.score > best.score)
             best = c;
         }
