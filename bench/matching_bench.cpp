@@ -142,9 +142,10 @@ void BM_OurMatcherOneMissingEdge(benchmark::State& state) {
   state.counters["matches"] = static_cast<double>(matches);  // VF2's exact problem has far fewer
 }
 
-void BM_OurStreamingExact(benchmark::State& state) {
+/// Our streaming search with a counting callback, as VF2 is timed.
+void runStreaming(benchmark::State& state, double missing) {
   const Problem p = problem(static_cast<int>(state.range(0)));
-  const avsa::vision::GraphMatcher m(p.model, structural(0.0));
+  const avsa::vision::GraphMatcher m(p.model, structural(missing));
   std::size_t count = 0;
   for (auto _ : state) {
     count = 0;
@@ -153,16 +154,11 @@ void BM_OurStreamingExact(benchmark::State& state) {
   }
   state.counters["matches"] = static_cast<double>(count);
 }
+void BM_OurStreamingExact(benchmark::State& state) {
+  runStreaming(state, 0.0);
+}
 void BM_OurStreamingOneMissingEdge(benchmark::State& state) {
-  const Problem p = problem(static_cast<int>(state.range(0)));
-  const avsa::vision::GraphMatcher m(p.model, structural(1.0));
-  std::size_t count = 0;
-  for (auto _ : state) {
-    count = 0;
-    m.forEachMatch(p.image, [&](const avsa::vision::GraphMatch&) { return ++count, true; });
-    benchmark::DoNotOptimize(count);
-  }
-  state.counters["matches"] = static_cast<double>(count);
+  runStreaming(state, 1.0);
 }
 BENCHMARK(BM_OurStreamingExact)->Arg(30)->Arg(60)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OurStreamingOneMissingEdge)->Arg(30)->Arg(60)->Unit(benchmark::kMicrosecond);

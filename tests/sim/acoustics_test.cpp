@@ -65,6 +65,8 @@ double rms(const std::vector<float>& x, std::size_t n0, std::size_t n1) {
 }
 
 TEST(AcousticPropagator, FreeFieldDelayIsDistanceOverCAndLevelFollowsInverseDistance) {
+  double worst_delay = 0.0;
+  double worst_level = 0.0;
   for (const double d : {0.5, 1.0, 2.0, 4.0}) {
     SCOPED_TRACE("distance " + std::to_string(d));
     World world(kScene);
@@ -99,12 +101,19 @@ TEST(AcousticPropagator, FreeFieldDelayIsDistanceOverCAndLevelFollowsInverseDist
       const double level_db =
           20.0 * std::log10(rms(b.channels[static_cast<std::size_t>(ch)], 9600, 24000));
       EXPECT_NEAR(level_db, (80.0 - 100.0) - 20.0 * std::log10(r), 0.2);
+      worst_delay = std::max(worst_delay, std::abs(delay_error_samples));
+      worst_level =
+          std::max(worst_level, std::abs(level_db - ((80.0 - 100.0) - 20.0 * std::log10(r))));
     }
   }
+  std::printf("free field, 0.5 to 4 m: delay within %.5f samples, level within %.4f dB\n",
+              worst_delay, worst_level);
 }
 
 TEST(AcousticPropagator, InterauralTimeDifferenceMatchesTheSphereHead) {
   const robot::SphereHead sphere(0.09, 340.0);
+  double worst_itd_us = 0.0;
+  double worst_ild_db = 0.0;
   for (const double f : {262.0, 525.0, 1050.0, 2100.0}) {
     for (double az_deg = -90; az_deg <= 90; az_deg += 15) {
       SCOPED_TRACE("f " + std::to_string(f) + " azimuth " + std::to_string(az_deg));
@@ -121,11 +130,16 @@ TEST(AcousticPropagator, InterauralTimeDifferenceMatchesTheSphereHead) {
       const double expected = sphere.interauralPhaseDelay(f, az);  // tau_L - tau_R
       const double omega = 2.0 * M_PI * f;
       const double measured = expected + wrapPi(std::arg(zr / zl) - omega * expected) / omega;
+      const double ild = 20.0 * std::log10(std::abs(zr) / std::abs(zl));
       EXPECT_NEAR(measured * 1e6, expected * 1e6, 10.0);
-      EXPECT_NEAR(20.0 * std::log10(std::abs(zr) / std::abs(zl)),
-                  sphere.interauralLevelDifferenceDb(f, az), 0.1);
+      EXPECT_NEAR(ild, sphere.interauralLevelDifferenceDb(f, az), 0.1);
+      worst_itd_us = std::max(worst_itd_us, std::abs(measured - expected) * 1e6);
+      worst_ild_db =
+          std::max(worst_ild_db, std::abs(ild - sphere.interauralLevelDifferenceDb(f, az)));
     }
   }
+  std::printf("sphere head, -90..90 deg, 262..2100 Hz: ITD within %.2f us, ILD within %.3f dB\n",
+              worst_itd_us, worst_ild_db);
 }
 
 /// Runs the world for `seconds` with the violin moving at 1 m/s and the body turning,
@@ -182,6 +196,7 @@ TEST(AcousticPropagator, BlockSizeDoesNotChangeTheSamples) {
       }
       done += n;
     }
+    std::printf("blocks of %d: largest difference to one block %.3g\n", block, worst);
     EXPECT_LT(worst, 1e-6);
   }
   // The run is not silent: the comparison compared signals.
@@ -297,6 +312,7 @@ TEST(AcousticPropagator, MotorNoiseIsLoudInsideSilentWhenStillAndBurstsOnAStoppe
 }
 
 TEST(AcousticPropagator, CoverAttenuatesAnExternalSourceByItsTransmissionLoss) {
+  double worst = 0.0;
   for (const double f : {262.0, 525.0, 2100.0}) {
     SCOPED_TRACE("f " + std::to_string(f));
     World world(kScene);
@@ -311,8 +327,10 @@ TEST(AcousticPropagator, CoverAttenuatesAnExternalSourceByItsTransmissionLoss) {
           20.0 * std::log10(rms(b.channels[static_cast<std::size_t>(side)], 9600, 24000) /
                             rms(b.channels[static_cast<std::size_t>(side + 2)], 9600, 24000));
       EXPECT_NEAR(loss, cfg.coverLossDb(f), 1.0);
+      worst = std::max(worst, std::abs(loss - cfg.coverLossDb(f)));
     }
   }
+  std::printf("cover: loss within %.3f dB of TL(f) at 262, 525 and 2100 Hz\n", worst);
 }
 
 std::string writeWav(const std::string& name, const std::vector<float>& samples, int rate) {

@@ -2,7 +2,9 @@
 // series solution against its known limits.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "avsa/robot/sphere_head.hpp"
 #include "head_filters.hpp"
@@ -32,6 +34,8 @@ TEST(HeadFilterBank, FirMatchesTheExactSphereAtTheBandsOfInterest) {
   const robot::SphereHead head(kA, kC);
   const HeadFilterBank bank(head, 48000.0);
   for (const double f : {262.0, 525.0, 1050.0, 2100.0}) {
+    double worst_itd_us = 0.0;
+    double worst_ild_db = 0.0;
     for (double az = -90; az <= 90; az += 5) {
       const double a = az * M_PI / 180.0;
       const auto hr = bank.response(f, M_PI / 2 - a);
@@ -41,10 +45,15 @@ TEST(HeadFilterBank, FirMatchesTheExactSphereAtTheBandsOfInterest) {
       const double fir_itd =
           exact_itd + std::remainder(std::arg(hr / hl) - omega * exact_itd, 2 * M_PI) / omega;
       EXPECT_NEAR(fir_itd * 1e6, exact_itd * 1e6, 0.5) << f << " Hz, " << az << " deg";
-      EXPECT_NEAR(20.0 * std::log10(std::abs(hr) / std::abs(hl)),
-                  head.interauralLevelDifferenceDb(f, a), 0.05)
+      const double fir_ild = 20.0 * std::log10(std::abs(hr) / std::abs(hl));
+      EXPECT_NEAR(fir_ild, head.interauralLevelDifferenceDb(f, a), 0.05)
           << f << " Hz, " << az << " deg";
+      worst_itd_us = std::max(worst_itd_us, std::abs(fir_itd - exact_itd) * 1e6);
+      worst_ild_db =
+          std::max(worst_ild_db, std::abs(fir_ild - head.interauralLevelDifferenceDb(f, a)));
     }
+    std::printf("head FIR at %.0f Hz: ITD within %.2f us, ILD within %.4f dB of the sphere\n", f,
+                worst_itd_us, worst_ild_db);
   }
 }
 

@@ -43,6 +43,30 @@ const AttributedGraph kTriangle =
 const AttributedGraph kSquare =
     AttributedGraph::fromPolygonEdges(regular(4, 10, {0, 0}, 0), ring(4));
 
+/// n random vertices in a 500 px square, each pair joined with probability p.
+AttributedGraph randomGraph(std::mt19937& gen, int n, double p) {
+  std::uniform_real_distribution<double> coord(0.0, 500.0);
+  std::bernoulli_distribution edge(p);
+  std::vector<cv::Point2d> pts;
+  for (int i = 0; i < n; ++i) pts.emplace_back(coord(gen), coord(gen));
+  std::vector<std::pair<int, int>> edges;
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      if (edge(gen)) edges.emplace_back(a, b);
+    }
+  }
+  return AttributedGraph::fromPolygonEdges(pts, edges);
+}
+
+/// No attribute pruning: pure structure, with a budget for missing edges.
+MatchTolerances structural(double max_missing_cost) {
+  MatchTolerances t;
+  t.angle_deg = t.average_angle_deg = 360.0;
+  t.ratio = t.average_ratio = 1e12;
+  t.max_missing_cost = max_missing_cost;
+  return t;
+}
+
 TEST(GraphMatcher, FindsEveryCopyTwoTrianglesAndARectangle) {
   // Translated, rotated and scaled copies: the attributes are invariant to all three.
   const auto image = scene({regular(3, 30, {100, 100}, 0.3), regular(3, 55, {300, 120}, 2.0),
@@ -101,25 +125,11 @@ using BoostGraph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undire
 
 TEST(GraphMatcher, ExactProblemsGiveTheSameMatchesAsBoostVf2) {
   std::mt19937 gen(11);
-  std::uniform_real_distribution<double> coord(0.0, 500.0);
-  std::bernoulli_distribution edge(0.3);
-  MatchTolerances open;  // no attribute pruning: pure structure
-  open.angle_deg = 360.0;
-  open.average_angle_deg = 360.0;
-  open.ratio = 1e12;
-  open.average_ratio = 1e12;
+  const MatchTolerances open = structural(0.0);
   int compared = 0;
   for (int trial = 0; trial < 20; ++trial) {
     const int n = 9;
-    std::vector<cv::Point2d> pts;
-    for (int i = 0; i < n; ++i) pts.emplace_back(coord(gen), coord(gen));
-    std::vector<std::pair<int, int>> edges;
-    for (int a = 0; a < n; ++a) {
-      for (int b = a + 1; b < n; ++b) {
-        if (edge(gen)) edges.emplace_back(a, b);
-      }
-    }
-    const auto image = AttributedGraph::fromPolygonEdges(pts, edges);
+    const auto image = randomGraph(gen, n, 0.3);
     // The model: a path or star of 4 vertices.
     const std::vector<cv::Point2d> mp = {{0, 0}, {10, 0}, {20, 5}, {5, 15}};
     const std::vector<std::pair<int, int>> me =
@@ -132,8 +142,8 @@ TEST(GraphMatcher, ExactProblemsGiveTheSameMatchesAsBoostVf2) {
     BoostGraph large(static_cast<std::size_t>(n));
     for (const auto& [a, b] : me)
       boost::add_edge(static_cast<std::size_t>(a), static_cast<std::size_t>(b), small);
-    for (const auto& [a, b] : edges)
-      boost::add_edge(static_cast<std::size_t>(a), static_cast<std::size_t>(b), large);
+    for (const auto& e : image.edges)
+      boost::add_edge(static_cast<std::size_t>(e.a), static_cast<std::size_t>(e.b), large);
     std::set<std::vector<int>> theirs;
     const auto callback = [&](const auto& f, const auto&) {
       std::vector<int> m(4);
@@ -153,23 +163,9 @@ TEST(GraphMatcher, StreamingVisitsWhatFindAllReturnsAgreesWithBruteForceAndStops
   // matches when the model edges it lacks cost at most the budget. Brute force over all
   // 9 * 8 * 7 * 6 injective maps is the independent count.
   std::mt19937 gen(5);
-  std::uniform_real_distribution<double> coord(0.0, 500.0);
-  std::bernoulli_distribution edge(0.4);
-  std::vector<cv::Point2d> pts;
   const int n = 9;
-  for (int i = 0; i < n; ++i) pts.emplace_back(coord(gen), coord(gen));
-  std::vector<std::pair<int, int>> edges;
-  for (int a = 0; a < n; ++a) {
-    for (int b = a + 1; b < n; ++b) {
-      if (edge(gen)) edges.emplace_back(a, b);
-    }
-  }
-  const auto image = AttributedGraph::fromPolygonEdges(pts, edges);
-  MatchTolerances open;
-  open.angle_deg = open.average_angle_deg = 360.0;
-  open.ratio = open.average_ratio = 1e12;
-  open.max_missing_cost = 1.0;
-  const GraphMatcher matcher(kSquare, open);
+  const auto image = randomGraph(gen, n, 0.4);
+  const GraphMatcher matcher(kSquare, structural(1.0));
   std::set<std::vector<int>> brute;
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b)
