@@ -57,11 +57,15 @@ class Extractor {
     for (int v = 0; v < static_cast<int>(vertices_.size()); ++v) {
       if (vertices_[static_cast<std::size_t>(v)].type != 1) continue;
       const cv::Point m = vertices_[static_cast<std::size_t>(v)].pixel;
+      // The opposite pair of neighbours with the largest sum: the ridge's direction. (The
+      // single strongest neighbour can lie across a ridge two pixels wide, where an edge falls
+      // on a pixel boundary, and send both contours off it.)
       int best = 0;
-      for (int i = 1; i < 8; ++i) {
-        if (at(m + kDirs[i]) > at(m + kDirs[best])) best = i;
+      for (int i = 1; i < 4; ++i) {
+        if (at(m + kDirs[i]) + at(m + kDirs[i + 4]) > at(m + kDirs[best]) + at(m + kDirs[best + 4]))
+          best = i;
       }
-      for (int i : {best, (best + 4) % 8}) follow(v, i, contours);
+      for (int i : {best, best + 4}) follow(v, i, contours);
     }
     // Lines 8-11: from every corner in all eight directions.
     for (int v = 0; v < static_cast<int>(vertices_.size()); ++v) {
