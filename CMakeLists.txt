@@ -21,6 +21,9 @@ endif()
 if(AVSA_WARNINGS_AS_ERRORS)
   target_compile_options(avsa_warnings INTERFACE -Werror)
 endif()
+# No code here reads errno after a math call; with it kept, GCC cannot vectorise std::sqrt
+# (the magnitude of every complex cell: 3x slower measured). Results are bit-identical.
+target_compile_options(avsa_warnings INTERFACE -fno-math-errno)
 if(AVSA_SANITIZE)
   target_compile_options(avsa_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                  -fno-sanitize-recover=undefined)

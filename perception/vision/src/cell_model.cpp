@@ -3,6 +3,7 @@
 #include <fftw3.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <complex>
 #include <mutex>
@@ -42,18 +43,25 @@ ComplexBuffer allocComplex(std::size_t n) {
   return ComplexBuffer(p);
 }
 
-/// Smallest n' >= n whose only prime factors are 2, 3 and 5: FFTW_ESTIMATE plans for these
-/// are about twice as fast as for sizes with a factor 7 (measured: 400 x 320 in 0.31 ms,
-/// 392 x 315 in 0.64 ms).
+/// Smallest n' >= n of the form 2^a 3^b 5^c with a >= 4 and c <= 1. Multiples of 16 keep every
+/// row of a buffer on FFTW's SIMD alignment (the row pass executes one plan on every row); a
+/// single factor 5 because FFTW_ESTIMATE plans with 5^2 run 3 to 4 times slower on this machine
+/// (measured: 384 x 300 in 1.72 ms, 384 x 320 in 0.38 ms).
 int niceFftSize(int n) {
   for (int m = n;; ++m) {
     int r = m;
-    for (int p : {2, 3, 5}) {
-      while (r % p == 0) r /= p;
-    }
-    if (r == 1) return m;
+    int twos = 0;
+    int fives = 0;
+    while (r % 2 == 0) r /= 2, ++twos;
+    while (r % 3 == 0) r /= 3;
+    while (r % 5 == 0) r /= 5, ++fives;
+    if (r == 1 && twos >= 4 && fives <= 1) return m;
   }
 }
+
+/// Rows or columns per block of a transform's second pass: a block of 16 x 384 complex values
+/// (48 KB) stays in cache between gather, transform and use.
+constexpr int kBlock = 16;
 
 /// A bilinear shift: out(y, x) = src(y + m + dy, x + m + dx) for the interior of a map with a
 /// margin m on every side (|dx|, |dy| < m), as its integer part and four weights. The row
@@ -79,11 +87,11 @@ struct Shift {
 /// Eq. (5) and (6) for one row, the two shifted reads inline (restrict-qualified and not
 /// inlined, so that the loops vectorise): o += max(0, fwd - wt h) + max(0, bwd - wt h) +
 /// 2 max(0, h - wr q), summed in that order as the map-by-map version did.
-[[gnu::noinline]] void inhibitionRow(const float* __restrict f0, const float* __restrict f1,
-                                     const Shift& sf, const float* __restrict b0,
-                                     const float* __restrict b1, const Shift& sb,
-                                     const float* __restrict h, const float* __restrict q, float wt,
-                                     float wr, float* __restrict o, int n) {
+[[gnu::noinline, gnu::target_clones("avx2", "default")]] void inhibitionRow(
+    const float* __restrict f0, const float* __restrict f1, const Shift& sf,
+    const float* __restrict b0, const float* __restrict b1, const Shift& sb,
+    const float* __restrict h, const float* __restrict q, float wt, float wr, float* __restrict o,
+    int n) {
   const float fa = sf.w00, fb = sf.w01, fc = sf.w10, fd = sf.w11;
   const float ba = sb.w00, bb = sb.w01, bc = sb.w10, bd = sb.w11;
   for (int x = 0; x < n; ++x) {
@@ -100,14 +108,12 @@ struct Shift {
 
 /// Eq. (3), (4), (7) and (9) for one row, the four shifted reads (+-a, +-2a) inline: o = max(o,
 /// max(0, max(|E^s|, E^d, 0) - inh)), as the map-by-map version computed it.
-[[gnu::noinline]] void endStoppedRow(const float* __restrict p0, const float* __restrict p1,
-                                     const Shift& sp, const float* __restrict m0,
-                                     const float* __restrict m1, const Shift& sm,
-                                     const float* __restrict q0, const float* __restrict q1,
-                                     const Shift& sq, const float* __restrict n0,
-                                     const float* __restrict n1, const Shift& sn,
-                                     const float* __restrict h, const float* __restrict inh,
-                                     float* __restrict o, int n) {
+[[gnu::noinline, gnu::target_clones("avx2", "default")]] void endStoppedRow(
+    const float* __restrict p0, const float* __restrict p1, const Shift& sp,
+    const float* __restrict m0, const float* __restrict m1, const Shift& sm,
+    const float* __restrict q0, const float* __restrict q1, const Shift& sq,
+    const float* __restrict n0, const float* __restrict n1, const Shift& sn,
+    const float* __restrict h, const float* __restrict inh, float* __restrict o, int n) {
   for (int x = 0; x < n; ++x) {
     const float plus = sp.w00 * p0[x] + sp.w01 * p0[x + 1] + sp.w10 * p1[x] + sp.w11 * p1[x + 1];
     const float minus = sm.w00 * m0[x] + sm.w01 * m0[x + 1] + sm.w10 * m1[x] + sm.w11 * m1[x + 1];
@@ -118,6 +124,36 @@ struct Shift {
     // Eq. (7) for E^s at theta_i and theta_i + 180 deg (sign flipped) and E^d; Eq. (9).
     const float best = std::max({std::abs(es), ed, 0.0f});
     o[x] = std::max(o[x], std::max(0.0f, best - inh[x]));
+  }
+}
+
+/// out = a * b over n complex values (interleaved re, im).
+[[gnu::noinline, gnu::target_clones("avx2", "default")]] void multiplySpectra(
+    const fftwf_complex* __restrict a, const fftwf_complex* __restrict b,
+    fftwf_complex* __restrict out, int n) {
+  for (int q = 0; q < n; ++q) {
+    out[q][0] = a[q][0] * b[q][0] - a[q][1] * b[q][1];
+    out[q][1] = a[q][0] * b[q][1] + a[q][1] * b[q][0];
+  }
+}
+
+/// out[x] = scale |v[x]| for x < n.
+[[gnu::noinline, gnu::target_clones("avx2", "default")]] void magnitudeRow(
+    const fftwf_complex* __restrict v, float scale, float* __restrict out, int n) {
+  for (int x = 0; x < n; ++x) out[x] = scale * std::sqrt(v[x][0] * v[x][0] + v[x][1] * v[x][1]);
+}
+
+/// count (at most kBlock) runs of `length` values, run c starting at src + c and stepping by
+/// stride, into dst + c * dst_stride, one after the other: kBlock columns of a row-major grid
+/// become contiguous.
+void transposeBlock(const fftwf_complex* __restrict src, int stride, int length,
+                    fftwf_complex* __restrict dst, int dst_stride, int count = kBlock) {
+  for (int i = 0; i < length; ++i) {
+    const fftwf_complex* s = src + static_cast<std::size_t>(i) * static_cast<std::size_t>(stride);
+    for (int c = 0; c < count; ++c) {
+      dst[c * dst_stride + i][0] = s[c][0];
+      dst[c * dst_stride + i][1] = s[c][1];
+    }
   }
 }
 
@@ -254,9 +290,26 @@ struct CellModel::Impl {
     }
     const double sigma_max = params.sigma(params.scales - 1);
     margin = static_cast<int>(std::ceil(2.0 * params.d * sigma_max)) + 2;
-    pad = margin + kernels.back().radius() + 1;
+    pad = margin + kernels.back().radius();  // no wrap-around into the region
     workers = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
   }
+
+  /// Per-worker buffers and plans of the 2-D transforms, each done as two passes of 1-D
+  /// transforms (FFTW_ESTIMATE's 2-D plans for these sizes copy the grid and allocate buffers
+  /// on every call: a third of the front end's time, measured). Spectra are kept transposed
+  /// (column kx is a contiguous run of fh values), so that the forward transform ends and the
+  /// inverse one begins on contiguous columns, and the inverse one ends on image rows.
+  struct FftWorker {
+    ComplexBuffer line;       ///< max(fw, fh): one row or column before its transform
+    ComplexBuffer grid;       ///< fh x fw after the forward row pass; fw x fh in the inverse
+    ComplexBuffer block;      ///< kBlock rows of fw, or columns of fh, gathered from grid
+    ComplexBuffer block_out;  ///< their transforms
+    Plan row_forward;         ///< line (fw) -> a row of grid
+    Plan column_forward;      ///< block (kBlock columns of fh) -> kBlock columns of a spectrum
+    Plan column_inverse;      ///< line (fh) -> a column of grid
+    Plan row_inverse;         ///< block (kBlock rows of fw) -> block_out
+    cv::Mat padded;           ///< a reflection-padded channel
+  };
 
   /// Plans and kernel spectra for an image size.
   void prepare(int w, int h) {
@@ -266,45 +319,113 @@ struct CellModel::Impl {
     fw = niceFftSize(w + 2 * pad);
     fh = niceFftSize(h + 2 * pad);
     const auto n = static_cast<std::size_t>(fw * fh);
+    const auto nb = static_cast<std::size_t>(std::max(fw, fh) * kBlock);
     spectra.clear();
-    buffers.clear();
-    results.clear();
     images.clear();
-    forward.clear();
-    inverse.clear();
-    for (int t = 0; t < workers; ++t) {
-      buffers.push_back(allocComplex(n));
-      results.push_back(allocComplex(n));
-    }
+    fft_workers.clear();
     {
       const std::lock_guard<std::mutex> lock(plannerMutex());
+      // FFTW_ESTIMATE: the plans (and so every bit of the result) do not depend on timing.
+      // Every row and column of grid and of a spectrum has the alignment of the first (fw and
+      // fh are multiples of 16), so the plans apply to all of them.
+      const auto check = [](fftwf_plan_s* plan) {
+        if (plan == nullptr) throw Error("vision: FFTW could not plan a transform");
+        return Plan(plan);
+      };
       for (int t = 0; t < workers; ++t) {
-        fftwf_complex* b = buffers[static_cast<std::size_t>(t)].get();
-        fftwf_complex* o = results[static_cast<std::size_t>(t)].get();
-        // FFTW_ESTIMATE: the plan (and so every bit of the result) does not depend on timing.
-        // Out of place: in-place 2-D plans copy.
-        forward.emplace_back(fftwf_plan_dft_2d(fh, fw, b, o, FFTW_FORWARD, FFTW_ESTIMATE));
-        inverse.emplace_back(fftwf_plan_dft_2d(fh, fw, b, o, FFTW_BACKWARD, FFTW_ESTIMATE));
+        FftWorker f;
+        f.line = allocComplex(static_cast<std::size_t>(std::max(fw, fh)));
+        f.grid = allocComplex(n);
+        f.block = allocComplex(nb);
+        f.block_out = allocComplex(nb);
+        fftwf_complex* line = f.line.get();
+        fftwf_complex* grid = f.grid.get();
+        f.row_forward = check(fftwf_plan_dft_1d(fw, line, grid, FFTW_FORWARD, FFTW_ESTIMATE));
+        f.column_inverse = check(fftwf_plan_dft_1d(fh, line, grid, FFTW_BACKWARD, FFTW_ESTIMATE));
+        f.column_forward = check(fftwf_plan_many_dft(1, &fh, kBlock, f.block.get(), nullptr, 1, fh,
+                                                     f.block_out.get(), nullptr, 1, fh,
+                                                     FFTW_FORWARD, FFTW_ESTIMATE));
+        f.row_inverse = check(fftwf_plan_many_dft(1, &fw, kBlock, f.block.get(), nullptr, 1, fw,
+                                                  f.block_out.get(), nullptr, 1, fw, FFTW_BACKWARD,
+                                                  FFTW_ESTIMATE));
+        fft_workers.push_back(std::move(f));
       }
     }
     // Kernel spectra: each kernel centred on (0, 0) with wrap-around, transformed once.
-    fftwf_complex* b = buffers[0].get();
     for (const GaborKernel& k : kernels) {
-      std::fill_n(reinterpret_cast<float*>(b), 2 * n, 0.0f);
       const int r = k.radius();
-      for (int y = -r; y <= r; ++y) {
-        for (int x = -r; x <= r; ++x) {
-          const auto idx = static_cast<std::size_t>(((y + fh) % fh) * fw + (x + fw) % fw);
-          b[idx][0] = k.real().at<float>(y + r, x + r);
-          b[idx][1] = k.imag().at<float>(y + r, x + r);
-        }
-      }
-      fftwf_execute(forward[0].get());
       ComplexBuffer s = allocComplex(n);
-      std::copy_n(reinterpret_cast<float*>(results[0].get()), 2 * n,
-                  reinterpret_cast<float*>(s.get()));
+      forwardTransform(fft_workers[0], s.get(), [&](int y, fftwf_complex* row) {
+        std::fill_n(reinterpret_cast<float*>(row), 2 * fw, 0.0f);
+        const int ky = y <= r ? y : y - fh;  // kernel row at grid row y
+        if (ky < -r || ky > r) return;
+        for (int x = -r; x <= r; ++x) {
+          fftwf_complex& v = row[(x + fw) % fw];
+          v[0] = k.real().at<float>(ky + r, x + r);
+          v[1] = k.imag().at<float>(ky + r, x + r);
+        }
+      });
       spectra.push_back(std::move(s));
     }
+  }
+
+  /// The 2-D DFT of the fh x fw grid whose row y fill(y, row) writes, into out, transposed
+  /// (out[kx * fh + ky]).
+  template <class FillRow>
+  void forwardTransform(FftWorker& f, fftwf_complex* out, FillRow fill) const {
+    fftwf_complex* grid = f.grid.get();
+    fftwf_complex* line = f.line.get();
+    for (int y = 0; y < fh; ++y) {
+      fill(y, line);
+      fftwf_execute_dft(f.row_forward.get(), line, grid + static_cast<std::size_t>(y * fw));
+    }
+    // Columns in blocks of kBlock, each transformed straight into its place in out.
+    for (int bx = 0; bx < fw; bx += kBlock) {
+      transposeBlock(grid + bx, fw, fh, f.block.get(), fh);
+      fftwf_execute_dft(f.column_forward.get(), f.block.get(),
+                        out + static_cast<std::size_t>(bx * fh));
+    }
+  }
+
+  /// |inverse DFT of img * ker| / n (both transposed spectra) over the region (origin x0, y0 in
+  /// the FFT grid, size of mag) into mag: the column pass multiplies each column as it
+  /// transforms it; then only the region's rows, in blocks, each gathered, transformed and
+  /// turned into magnitudes while in cache.
+  void inverseMagnitude(const fftwf_complex* img, const fftwf_complex* ker, FftWorker& f, int x0,
+                        int y0, cv::Mat& mag) const {
+    fftwf_complex* grid = f.grid.get();
+    fftwf_complex* line = f.line.get();
+    for (int kx = 0; kx < fw; ++kx) {
+      const auto at = static_cast<std::size_t>(kx * fh);
+      multiplySpectra(img + at, ker + at, line, fh);
+      fftwf_execute_dft(f.column_inverse.get(), line, grid + at);
+    }
+    const float scale = 1.0f / static_cast<float>(fw * fh);
+    const fftwf_complex* rows = f.block_out.get();
+    for (int by = 0; by < mag.rows; by += kBlock) {
+      const int bh = std::min(kBlock, mag.rows - by);
+      transposeBlock(grid + y0 + by, fh, fw, f.block.get(), fw, bh);
+      fftwf_execute(f.row_inverse.get());
+      for (int r = 0; r < bh; ++r) {
+        magnitudeRow(rows + static_cast<std::size_t>(r * fw + x0), scale, mag.ptr<float>(by + r),
+                     mag.cols);
+      }
+    }
+  }
+
+  /// Runs job(worker, i) for i < jobs on every worker thread, each taking the next job when it
+  /// is free (a worker slowed by other load does fewer). Which worker runs a job does not
+  /// change its result: each has the same plans.
+  template <class Job>
+  void parallelFor(int jobs, Job job) {
+    std::atomic<int> next{0};
+    const auto run = [&](int t) {
+      for (int i = next++; i < jobs; i = next++) job(t, i);
+    };
+    std::vector<std::thread> threads;
+    for (int t = 1; t < std::min(workers, jobs); ++t) threads.emplace_back(run, t);
+    run(0);
+    for (auto& th : threads) th.join();
   }
 
   /// C_{sigma_j, theta_i} of every channel (Eq. 2), each with a margin around the image.
@@ -322,55 +443,27 @@ struct CellModel::Impl {
       per_channel.resize(static_cast<std::size_t>(nk));
       for (auto& m : per_channel) m.create(region_h, region_w, CV_32F);
     }
-    auto& out = cells;
     // Forward transforms of the reflection-padded channels.
-    for (std::size_t c = 0; c < channels.size(); ++c) {
-      cv::Mat padded;
-      cv::copyMakeBorder(channels[c], padded, pad, fh - height - pad, pad, fw - width - pad,
-                         cv::BORDER_REFLECT_101);
-      fftwf_complex* b = buffers[0].get();
-      for (int y = 0; y < fh; ++y) {
-        const float* row = padded.ptr<float>(y);
-        for (int x = 0; x < fw; ++x) {
-          b[y * fw + x][0] = row[x];
-          b[y * fw + x][1] = 0.0f;
-        }
-      }
-      fftwf_execute(forward[0].get());
-      std::copy_n(reinterpret_cast<float*>(results[0].get()), 2 * n,
-                  reinterpret_cast<float*>(images[c].get()));
-    }
-    const int jobs = static_cast<int>(channels.size()) * nk;
-    const float scale = 1.0f / static_cast<float>(n);
-    const auto work = [&](int t) {
-      fftwf_complex* b = buffers[static_cast<std::size_t>(t)].get();
-      for (int job = t; job < jobs; job += workers) {
-        const int c = job / nk;
-        const int k = job % nk;
-        const fftwf_complex* img = images[static_cast<std::size_t>(c)].get();
-        const fftwf_complex* ker = spectra[static_cast<std::size_t>(k)].get();
-        for (std::size_t q = 0; q < n; ++q) {
-          b[q][0] = img[q][0] * ker[q][0] - img[q][1] * ker[q][1];
-          b[q][1] = img[q][0] * ker[q][1] + img[q][1] * ker[q][0];
-        }
-        fftwf_execute(inverse[static_cast<std::size_t>(t)].get());
-        const fftwf_complex* res = results[static_cast<std::size_t>(t)].get();
-        cv::Mat& mag = out[static_cast<std::size_t>(c)][static_cast<std::size_t>(k)];
-        for (int y = 0; y < region_h; ++y) {
-          const fftwf_complex* row =
-              res + static_cast<std::size_t>((y + pad - margin) * fw + pad - margin);
-          float* o = mag.ptr<float>(y);
-          for (int x = 0; x < region_w; ++x) {
-            o[x] = scale * std::sqrt(row[x][0] * row[x][0] + row[x][1] * row[x][1]);
-          }
-        }
-      }
-    };
-    std::vector<std::thread> threads;
-    for (int t = 1; t < workers; ++t) threads.emplace_back(work, t);
-    work(0);
-    for (auto& th : threads) th.join();
-    return out;
+    parallelFor(static_cast<int>(channels.size()), [&](int t, int c) {
+      FftWorker& fwk = fft_workers[static_cast<std::size_t>(t)];
+      cv::copyMakeBorder(channels[static_cast<std::size_t>(c)], fwk.padded, pad, fh - height - pad,
+                         pad, fw - width - pad, cv::BORDER_REFLECT_101);
+      forwardTransform(fwk, images[static_cast<std::size_t>(c)].get(),
+                       [&](int y, fftwf_complex* row) {
+                         const float* src = fwk.padded.ptr<float>(y);
+                         for (int x = 0; x < fw; ++x) {
+                           row[x][0] = src[x];
+                           row[x][1] = 0.0f;
+                         }
+                       });
+    });
+    parallelFor(static_cast<int>(channels.size()) * nk, [&](int t, int job) {
+      const auto c = static_cast<std::size_t>(job / nk);
+      const auto k = static_cast<std::size_t>(job % nk);
+      inverseMagnitude(images[c].get(), spectra[k].get(), fft_workers[static_cast<std::size_t>(t)],
+                       pad - margin, pad - margin, cells[c][k]);
+    });
+    return cells;
   }
 
   /// Per-worker maps of the end-stopped stage, allocated once per image size.
@@ -504,16 +597,10 @@ struct CellModel::Impl {
     const int n_ch = static_cast<int>(cells.size());
     e_sigma.resize(static_cast<std::size_t>(n_ch * s));
     scratch.resize(static_cast<std::size_t>(workers));
-    const auto work = [&](int t) {
-      for (int job = t; job < n_ch * s; job += workers) {
-        endStopped(cells[static_cast<std::size_t>(job / s)], job % s,
-                   scratch[static_cast<std::size_t>(t)], e_sigma[static_cast<std::size_t>(job)]);
-      }
-    };
-    std::vector<std::thread> threads;
-    for (int t = 1; t < workers; ++t) threads.emplace_back(work, t);
-    work(0);
-    for (auto& th : threads) th.join();
+    parallelFor(n_ch * s, [&](int t, int job) {
+      endStopped(cells[static_cast<std::size_t>(job / s)], job % s,
+                 scratch[static_cast<std::size_t>(t)], e_sigma[static_cast<std::size_t>(job)]);
+    });
     // Eq. (8), (10), (11), (12), (13) fused in one pass per scale: no temporaries.
     c_all.create(height, width, CV_32F);
     e_all.create(height, width, CV_32F);
@@ -590,9 +677,8 @@ struct CellModel::Impl {
   int fw = 0;
   int fh = 0;
   std::vector<ComplexBuffer> spectra;
-  std::vector<ComplexBuffer> buffers;
-  std::vector<ComplexBuffer> results;
   std::vector<ComplexBuffer> images;
+  std::vector<FftWorker> fft_workers;
   std::vector<std::vector<cv::Mat>> cells;
   std::vector<cv::Mat> e_sigma;
   std::vector<Scratch> scratch;
@@ -601,8 +687,6 @@ struct CellModel::Impl {
   cv::Mat best_scale;
   cv::Mat best_e;
   cv::Mat e_fine;
-  std::vector<Plan> forward;
-  std::vector<Plan> inverse;
 };
 
 CellModel::CellModel(CellModelParameters params) : impl_(std::make_unique<Impl>(params)) {}
