@@ -127,6 +127,37 @@ struct Shift {
   }
 }
 
+/// m = max(m, a) elementwise.
+[[gnu::noinline, gnu::target_clones("avx2", "default")]] void maxInto(const float* __restrict a,
+                                                                      float* __restrict m, int n) {
+  for (int x = 0; x < n; ++x) m[x] = std::max(m[x], a[x]);
+}
+
+/// acc += a^2 elementwise.
+[[gnu::noinline, gnu::target_clones("avx2", "default")]] void addSquares(const float* __restrict a,
+                                                                         float* __restrict acc,
+                                                                         int n) {
+  for (int x = 0; x < n; ++x) acc[x] += a[x] * a[x];
+}
+
+/// One row of one scale: C^all and E^all become the roots of their sums of squares (Eq. 10,
+/// 11); they add to the averages with their weights (Eq. 12, 13); the scale of the strongest
+/// E^all so far is kept.
+[[gnu::noinline, gnu::target_clones("avx2", "default")]] void finishRow(
+    float* __restrict ca, float* __restrict ea, float sigma, float c_weight, float e_weight,
+    float* __restrict c_avg, float* __restrict e_avg, float* __restrict best_e,
+    float* __restrict best_scale, int n) {
+  for (int x = 0; x < n; ++x) {
+    ca[x] = std::sqrt(ca[x]);
+    ea[x] = std::sqrt(ea[x]);
+    c_avg[x] += c_weight * ca[x];
+    e_avg[x] += e_weight * ea[x];
+    const bool better = ea[x] > best_e[x];
+    best_e[x] = better ? ea[x] : best_e[x];
+    best_scale[x] = better ? sigma : best_scale[x];
+  }
+}
+
 /// out = a * b over n complex values (interleaved re, im).
 [[gnu::noinline, gnu::target_clones("avx2", "default")]] void multiplySpectra(
     const fftwf_complex* __restrict a, const fftwf_complex* __restrict b,
@@ -469,6 +500,7 @@ struct CellModel::Impl {
   /// Per-worker maps of the end-stopped stage, allocated once per image size.
   struct Scratch {
     cv::Mat inhib;
+    std::vector<float> row;
   };
 
   /// E_sigma (Eq. 3 to 7 and 9) of one channel at scale j from its C maps (with margin), into e.
@@ -601,51 +633,46 @@ struct CellModel::Impl {
       endStopped(cells[static_cast<std::size_t>(job / s)], job % s,
                  scratch[static_cast<std::size_t>(t)], e_sigma[static_cast<std::size_t>(job)]);
     });
-    // Eq. (8), (10), (11), (12), (13) fused in one pass per scale: no temporaries.
-    c_all.create(height, width, CV_32F);
-    e_all.create(height, width, CV_32F);
+    // Eq. (8), (10), (11), (12), (13) in bands of rows, in parallel; for each row the scales in
+    // order, as one pass over the maps would.
+    c_scale.resize(static_cast<std::size_t>(s));
+    e_scale.resize(static_cast<std::size_t>(s));
     for (int j = 0; j < s; ++j) {
-      const auto sigma = static_cast<float>(params.sigma(j));
-      const float c_weight = j < half ? 1.0f / static_cast<float>(half) : 0.0f;
-      const float e_weight = 1.0f / static_cast<float>(s);
-      for (int y = 0; y < height; ++y) {
-        float* ca = c_all.ptr<float>(y);
-        float* ea = e_all.ptr<float>(y);
-        std::fill_n(ca, width, 0.0f);
-        std::fill_n(ea, width, 0.0f);
-        for (int ch = 0; ch < n_ch; ++ch) {
-          const auto& maps = cells[static_cast<std::size_t>(ch)];
-          const float* row[16];
-          for (int i = 0; i < n_or; ++i) {
-            row[i] = maps[static_cast<std::size_t>(j * n_or + i)].ptr<float>(y + margin) + margin;
+      c_scale[static_cast<std::size_t>(j)].create(height, width, CV_32F);
+      e_scale[static_cast<std::size_t>(j)].create(height, width, CV_32F);
+    }
+    constexpr int kBandRows = 16;
+    parallelFor((height + kBandRows - 1) / kBandRows, [&](int t, int band) {
+      std::vector<float>& cm = scratch[static_cast<std::size_t>(t)].row;
+      cm.resize(static_cast<std::size_t>(width));
+      for (int y = band * kBandRows; y < std::min(height, (band + 1) * kBandRows); ++y) {
+        for (int j = 0; j < s; ++j) {
+          float* ca = c_scale[static_cast<std::size_t>(j)].ptr<float>(y);
+          float* ea = e_scale[static_cast<std::size_t>(j)].ptr<float>(y);
+          std::fill_n(ca, width, 0.0f);
+          std::fill_n(ea, width, 0.0f);
+          for (int ch = 0; ch < n_ch; ++ch) {
+            const auto& maps = cells[static_cast<std::size_t>(ch)];
+            const auto row = [&](int i) {
+              return maps[static_cast<std::size_t>(j * n_or + i)].ptr<float>(y + margin) + margin;
+            };
+            std::copy_n(row(0), width, cm.data());
+            for (int i = 1; i < n_or; ++i) maxInto(row(i), cm.data(), width);  // Eq. (8)
+            addSquares(cm.data(), ca, width);                                  // Eq. (10)
+            addSquares(e_sigma[static_cast<std::size_t>(ch * s + j)].ptr<float>(y), ea, width);
           }
-          const float* es = e_sigma[static_cast<std::size_t>(ch * s + j)].ptr<float>(y);
-          for (int x = 0; x < width; ++x) {
-            float c = row[0][x];
-            for (int i = 1; i < n_or; ++i) c = std::max(c, row[i][x]);
-            ca[x] += c * c;
-            ea[x] += es[x] * es[x];
-          }
-        }
-        float* co = r.c_avg.ptr<float>(y);
-        float* eo = r.e_avg.ptr<float>(y);
-        float* be = best_e.ptr<float>(y);
-        float* bs = best_scale.ptr<float>(y);
-        for (int x = 0; x < width; ++x) {
-          ca[x] = std::sqrt(ca[x]);
-          ea[x] = std::sqrt(ea[x]);
-          co[x] += c_weight * ca[x];
-          eo[x] += e_weight * ea[x];
-          if (ea[x] > be[x]) {
-            be[x] = ea[x];
-            bs[x] = sigma;
-          }
+          finishRow(ca, ea, static_cast<float>(params.sigma(j)),
+                    j < half ? 1.0f / static_cast<float>(half) : 0.0f, 1.0f / static_cast<float>(s),
+                    r.c_avg.ptr<float>(y), r.e_avg.ptr<float>(y), best_e.ptr<float>(y),
+                    best_scale.ptr<float>(y), width);
         }
       }
-      if (j == 0) e_fine = e_all.clone();
-      if (keep) {
-        r.c_per_scale.push_back(c_all.clone());
-        r.e_per_scale.push_back(e_all.clone());
+    });
+    e_fine = e_scale[0];
+    if (keep) {
+      for (int j = 0; j < s; ++j) {
+        r.c_per_scale.push_back(c_scale[static_cast<std::size_t>(j)].clone());
+        r.e_per_scale.push_back(e_scale[static_cast<std::size_t>(j)].clone());
         std::vector<cv::Mat> grey;
         for (int i = 0; i < n_or; ++i) {
           grey.push_back(cells[0][static_cast<std::size_t>(j * n_or + i)](
@@ -682,8 +709,8 @@ struct CellModel::Impl {
   std::vector<std::vector<cv::Mat>> cells;
   std::vector<cv::Mat> e_sigma;
   std::vector<Scratch> scratch;
-  cv::Mat c_all;
-  cv::Mat e_all;
+  std::vector<cv::Mat> c_scale;  ///< C^all_sigma per scale (Eq. 10, 11)
+  std::vector<cv::Mat> e_scale;  ///< E^all_sigma per scale
   cv::Mat best_scale;
   cv::Mat best_e;
   cv::Mat e_fine;
