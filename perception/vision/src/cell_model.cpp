@@ -43,10 +43,10 @@ ComplexBuffer allocComplex(std::size_t n) {
   return ComplexBuffer(p);
 }
 
-/// Smallest n' >= n of the form 2^a 3^b 5^c with a >= 4 and c <= 1. Multiples of 16 keep every
-/// row of a buffer on FFTW's SIMD alignment (the row pass executes one plan on every row); a
-/// single factor 5 because FFTW_ESTIMATE plans with 5^2 run 3 to 4 times slower on this machine
-/// (measured: 384 x 300 in 1.72 ms, 384 x 320 in 0.38 ms).
+/// Smallest n' >= n of the form 2^a 3^b 5^c with a >= 2 and c <= 1. Multiples of 4 keep every
+/// row and column of a buffer on FFTW's 32-byte SIMD alignment (one plan runs on all of them);
+/// a single factor 5 because transforms of 300 points ran the 320x240 front end 17 % slower
+/// than the 6 % longer ones of 320 (measured back to back).
 int niceFftSize(int n) {
   for (int m = n;; ++m) {
     int r = m;
@@ -55,7 +55,7 @@ int niceFftSize(int n) {
     while (r % 2 == 0) r /= 2, ++twos;
     while (r % 3 == 0) r /= 3;
     while (r % 5 == 0) r /= 5, ++fives;
-    if (r == 1 && twos >= 4 && fives <= 1) return m;
+    if (r == 1 && twos >= 2 && fives <= 1) return m;
   }
 }
 
@@ -358,7 +358,7 @@ struct CellModel::Impl {
       const std::lock_guard<std::mutex> lock(plannerMutex());
       // FFTW_ESTIMATE: the plans (and so every bit of the result) do not depend on timing.
       // Every row and column of grid and of a spectrum has the alignment of the first (fw and
-      // fh are multiples of 16), so the plans apply to all of them.
+      // fh are multiples of 4), so the plans apply to all of them.
       const auto check = [](fftwf_plan_s* plan) {
         if (plan == nullptr) throw Error("vision: FFTW could not plan a transform");
         return Plan(plan);
@@ -410,11 +410,19 @@ struct CellModel::Impl {
       fill(y, line);
       fftwf_execute_dft(f.row_forward.get(), line, grid + static_cast<std::size_t>(y * fw));
     }
-    // Columns in blocks of kBlock, each transformed straight into its place in out.
+    // Columns in blocks of kBlock, each transformed straight into its place in out (a last,
+    // narrower block through block_out).
     for (int bx = 0; bx < fw; bx += kBlock) {
-      transposeBlock(grid + bx, fw, fh, f.block.get(), fh);
-      fftwf_execute_dft(f.column_forward.get(), f.block.get(),
-                        out + static_cast<std::size_t>(bx * fh));
+      const int bw = std::min(kBlock, fw - bx);
+      transposeBlock(grid + bx, fw, fh, f.block.get(), fh, bw);
+      fftwf_complex* dst = out + static_cast<std::size_t>(bx * fh);
+      if (bw == kBlock) {
+        fftwf_execute_dft(f.column_forward.get(), f.block.get(), dst);
+      } else {
+        fftwf_execute(f.column_forward.get());
+        const auto* from = reinterpret_cast<const float*>(f.block_out.get());
+        std::copy_n(from, 2 * static_cast<std::size_t>(bw * fh), reinterpret_cast<float*>(dst));
+      }
     }
   }
 
