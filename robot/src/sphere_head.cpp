@@ -14,60 +14,90 @@ SphereHead::SphereHead(double radius_m, double speed_of_sound_m_s)
   }
 }
 
-std::complex<double> SphereHead::response(double f_hz, double incidence_rad) const {
+std::vector<std::complex<double>> SphereHead::seriesCoefficients(double mu) {
   using C = std::complex<double>;
-  const double mu = 2.0 * M_PI * std::abs(f_hz) * a_ / c_;  // ka
-  if (mu < 1e-9) return {1.0, 0.0};
   // Physics convention exp(-i omega t): outgoing spherical Hankel functions h_m = j_m + i y_m,
   // total surface pressure p = (i / mu^2) sum_m (2m + 1) (-i)^m P_m(cos theta) / h_m'(mu)
   // (Wronskian j y' - j' y = 1 / mu^2). The series converges once m exceeds mu by a margin.
+  // Coefficient m here is (i / mu^2) (2m + 1) (-i)^m / h_m'(mu): it does not depend on theta.
   const int terms = static_cast<int>(mu) + 30;
+  std::vector<C> coef(static_cast<std::size_t>(terms));
   const C eix = std::exp(C(0.0, mu));
   C h_prev = C(0.0, -1.0) * eix / mu;       // h_0
   C h_cur = -eix * C(mu, 1.0) / (mu * mu);  // h_1
+  C minus_i_pow = 1.0;                      // (-i)^m
+  const C scale = C(0.0, 1.0) / (mu * mu);
+  for (int m = 0; m < terms; ++m) {
+    // h_m' from h_{m-1} and h_m: h_0' = -h_1, h_m' = h_{m-1} - (m + 1) h_m / mu.
+    C dh;
+    if (m == 0) {
+      dh = -h_cur;
+    } else {
+      dh = h_prev - static_cast<double>(m + 1) * h_cur / mu;
+      const C h_next = static_cast<double>(2 * m + 1) / mu * h_cur - h_prev;  // h_{m+1}
+      h_prev = h_cur;
+      h_cur = h_next;
+    }
+    // 1 / dh as conj(dh) / |dh|^2: the same value without the C Annex G division routine.
+    coef[static_cast<std::size_t>(m)] =
+        scale * static_cast<double>(2 * m + 1) * minus_i_pow * std::conj(dh) / std::norm(dh);
+    minus_i_pow *= C(0.0, -1.0);
+  }
+  return coef;
+}
+
+std::complex<double> SphereHead::sum(const std::vector<std::complex<double>>& coef,
+                                     double incidence_rad) {
   const double x = std::cos(incidence_rad);
   double p_prev = 1.0;  // P_0
   double p_cur = x;     // P_1
-  C sum = 0.0;
-  C minus_i_pow = 1.0;  // (-i)^m
-  for (int m = 0; m < terms; ++m) {
-    // h_m' from h_{m-1} and h_m: h_0' = -h_1, h_m' = h_{m-1} - (m + 1) h_m / mu.
-    C h_m;
-    C dh;
-    double p_m;
-    if (m == 0) {
-      h_m = h_prev;
-      dh = -h_cur;
-      p_m = p_prev;
-    } else {
-      h_m = h_cur;
-      dh = h_prev - static_cast<double>(m + 1) * h_cur / mu;
-      p_m = p_cur;
-      // advance h and P to m + 1
-      const C h_next = static_cast<double>(2 * m + 1) / mu * h_cur - h_prev;
-      h_prev = h_cur;
-      h_cur = h_next;
-      const double p_next = ((2.0 * m + 1.0) * x * p_cur - m * p_prev) / (m + 1.0);
-      p_prev = p_cur;
-      p_cur = p_next;
-    }
-    (void)h_m;
-    sum += static_cast<double>(2 * m + 1) * minus_i_pow * p_m / dh;
-    minus_i_pow *= C(0.0, -1.0);
+  std::complex<double> p = coef[0];
+  for (std::size_t m = 1; m < coef.size(); ++m) {
+    p += coef[m] * p_cur;
+    const auto md = static_cast<double>(m);
+    const double p_next = ((2.0 * md + 1.0) * x * p_cur - md * p_prev) / (md + 1.0);
+    p_prev = p_cur;
+    p_cur = p_next;
   }
-  const C p = C(0.0, 1.0) / (mu * mu) * sum;
   // DSP convention exp(+i omega t) is the complex conjugate.
   return std::conj(p);
 }
 
-double SphereHead::phaseDelay(double f_hz, double incidence_rad) const {
+double SphereHead::ka(double f_hz) const {
+  return 2.0 * M_PI * std::abs(f_hz) * a_ / c_;
+}
+
+std::complex<double> SphereHead::response(double f_hz, double incidence_rad) const {
+  const double mu = ka(f_hz);
+  if (mu < 1e-9) return {1.0, 0.0};
+  return sum(seriesCoefficients(mu), incidence_rad);
+}
+
+void SphereHead::phaseDelays(double f_hz, std::span<const double> incidences_rad,
+                             std::span<double> out) const {
+  if (out.size() != incidences_rad.size()) {
+    throw Error("sphere head: phaseDelays needs one output per incidence");
+  }
+  const double mu = ka(f_hz);
+  const std::vector<std::complex<double>> coef =
+      mu < 1e-9 ? std::vector<std::complex<double>>{} : seriesCoefficients(mu);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const std::complex<double> h = coef.empty() ? 1.0 : sum(coef, incidences_rad[i]);
+    out[i] = unwrappedDelay(f_hz, incidences_rad[i], h);
+  }
+}
+
+double SphereHead::unwrappedDelay(double f_hz, double incidence_rad, std::complex<double> h) const {
   // The phase wraps above a few hundred Hz; Woodworth's delay is within a fraction of a period
   // of the true one at every frequency, so unwrap relative to it.
   const double omega = 2.0 * M_PI * f_hz;
   const double ww = woodworthDelay(incidence_rad);
-  const std::complex<double> residual =
-      response(f_hz, incidence_rad) * std::exp(std::complex<double>(0.0, omega * ww));
+  const std::complex<double> residual = h * std::exp(std::complex<double>(0.0, omega * ww));
   return ww - std::arg(residual) / omega;
+}
+
+double SphereHead::phaseDelay(double f_hz, double incidence_rad) const {
+  return unwrappedDelay(f_hz, incidence_rad, response(f_hz, incidence_rad));
 }
 
 double SphereHead::interauralPhaseDelay(double f_hz, double azimuth_rad) const {

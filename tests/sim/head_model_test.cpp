@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
+#include "avsa/robot/error.hpp"
 #include "avsa/robot/sphere_head.hpp"
 #include "head_filters.hpp"
 
@@ -28,6 +30,30 @@ TEST(SphereHead, LowFrequencyLimitsAreTheKnownOnes) {
   // Pressure doubling on the lit pole at high frequency: +6 dB.
   EXPECT_NEAR(20.0 * std::log10(std::abs(head.response(16000.0, 0.0))), 6.0, 0.3);
   EXPECT_NEAR(std::abs(head.response(0.0, 1.0)), 1.0, 1e-12);
+}
+
+TEST(SphereHead, BatchedPhaseDelaysAreTheSingleOnesAndGiveKuhnsLowFrequencyItd) {
+  const robot::SphereHead head(kA, kC);
+  std::vector<double> incidence(181);
+  for (std::size_t i = 0; i < incidence.size(); ++i) incidence[i] = i * M_PI / 180.0;
+  std::vector<double> delay(incidence.size());
+  double worst = 0.0;
+  for (const double f : {0.0, 30.0, 262.0, 2100.0, 8000.0}) {
+    head.phaseDelays(f, incidence, delay);
+    for (std::size_t i = 0; i < incidence.size(); ++i)
+      worst = std::max(worst, std::abs(delay[i] - head.phaseDelay(f, incidence[i])));
+  }
+  std::printf("batched phase delays: worst difference %.3g s\n", worst);
+  EXPECT_LT(worst, 1e-15);
+  // The left ear at incidence 90 + az, the right at 90 - az: Kuhn's 3 (a / c) sin(az).
+  head.phaseDelays(30.0, incidence, delay);
+  for (int az = 0; az <= 90; az += 15) {
+    const double itd =
+        delay[static_cast<std::size_t>(90 + az)] - delay[static_cast<std::size_t>(90 - az)];
+    EXPECT_NEAR(itd, 3.0 * kA / kC * std::sin(az * M_PI / 180.0), 2e-6) << az;
+  }
+  std::vector<double> too_short(3);
+  EXPECT_THROW(head.phaseDelays(262.0, incidence, too_short), Error);
 }
 
 TEST(HeadFilterBank, FirMatchesTheExactSphereAtTheBandsOfInterest) {

@@ -140,11 +140,16 @@ struct Audition::Impl {
     const robot::SphereHead head(params.head_radius, params.speed_of_sound);
     table_freqs = static_cast<int>(params.max_harmonic_hz / kTableStepHz) + 2;
     itd_table.resize(static_cast<std::size_t>(table_freqs * kAzimuths));
+    // Azimuth a - 90 deg puts the left ear at incidence a deg and the right at 180 - a deg:
+    // one phase delay per incidence 0..180 deg serves both ears.
+    std::vector<double> incidence(kAzimuths);
+    for (int a = 0; a < kAzimuths; ++a) incidence[static_cast<std::size_t>(a)] = a * M_PI / 180.0;
+    std::vector<double> delay(kAzimuths);
     for (int fi = 0; fi < table_freqs; ++fi) {
-      const double f = std::max(fi * kTableStepHz, 5.0);
+      head.phaseDelays(std::max(fi * kTableStepHz, 5.0), incidence, delay);
       for (int a = 0; a < kAzimuths; ++a) {
         itd_table[static_cast<std::size_t>(fi * kAzimuths + a)] =
-            head.interauralPhaseDelay(f, (a - 90) * M_PI / 180.0);
+            delay[static_cast<std::size_t>(a)] - delay[static_cast<std::size_t>(kAzimuths - 1 - a)];
       }
     }
   }

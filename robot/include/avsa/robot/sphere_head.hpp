@@ -5,6 +5,8 @@
 // Shared by the acoustic simulator (sim/) and audition (perception/audio/), which corrects the
 // auditory epipolar geometry for the head.
 #include <complex>
+#include <span>
+#include <vector>
 
 namespace avsa::robot {
 
@@ -22,6 +24,11 @@ class SphereHead {
   /// (negative on the lit side, where sound arrives before it reaches the centre).
   [[nodiscard]] double phaseDelay(double f_hz, double incidence_rad) const;
 
+  /// phaseDelay(f_hz, incidences_rad[i]) into out[i] for every i (the same size): the series'
+  /// terms that depend on frequency only are computed once (tables over many angles).
+  void phaseDelays(double f_hz, std::span<const double> incidences_rad,
+                   std::span<double> out) const;
+
   /// Interaural phase delay (seconds) between two antipodal ears for a source at `azimuth_rad`
   /// from the median plane toward the right ear (positive = source on the right, the left ear
   /// hears it later): phaseDelay(left) - phaseDelay(right).
@@ -37,6 +44,17 @@ class SphereHead {
   [[nodiscard]] double speedOfSound() const { return c_; }
 
  private:
+  /// ka at frequency f.
+  [[nodiscard]] double ka(double f_hz) const;
+  /// The terms of the series for H at ka = mu that do not depend on the angle.
+  static std::vector<std::complex<double>> seriesCoefficients(double mu);
+  /// H (DSP convention) from those terms at one angle.
+  static std::complex<double> sum(const std::vector<std::complex<double>>& coef,
+                                  double incidence_rad);
+  /// The phase delay of response h, unwrapped relative to Woodworth's delay.
+  [[nodiscard]] double unwrappedDelay(double f_hz, double incidence_rad,
+                                      std::complex<double> h) const;
+
   double a_;
   double c_;
 };
