@@ -13,6 +13,7 @@
 #include "avsa/robot/sphere_head.hpp"
 #include "fast_cosine.hpp"
 #include "hann_kernel.hpp"
+#include "spectral_floor.hpp"
 
 namespace avsa::audio {
 namespace {
@@ -239,35 +240,6 @@ struct Audition::Impl {
     for (int k = 0; k < bins; ++k)
       s[static_cast<std::size_t>(k)] = {out.get()[k][0], out.get()[k][1]};
     return s;
-  }
-
-  static std::vector<double> spectralFloor(const std::vector<double>& power, int up_to) {
-    // The noise floor from the 10th percentile over +-16 bins: the main lobes of a dense
-    // harmonic series (every 5.6 bins at 262 Hz) cover most bins, so a median would sit on
-    // them. For noise alone |X|^2 is exponential, whose 10th percentile is 0.105 x its mean.
-    constexpr int kHalf = 16;
-    constexpr int kKept = (2 * kHalf + 1) / 10 + 1;  // the order statistic is among these
-    const int n = static_cast<int>(power.size());
-    std::vector<double> floor(power.size(), 1e-20);
-    for (int k = 0; k < std::min(n, up_to); ++k) {
-      const int lo = std::max(0, k - kHalf);
-      const int hi = std::min(n, k + kHalf + 1);
-      const int q = (hi - lo) / 10;  // the value of rank q (0-based) in the window
-      // The q + 1 smallest by insertion: one pass over the window, no copy, no sort.
-      std::array<double, kKept> least;
-      least.fill(std::numeric_limits<double>::infinity());
-      for (int j = lo; j < hi; ++j) {
-        const double v = power[static_cast<std::size_t>(j)];
-        if (!(v < least[static_cast<std::size_t>(q)])) continue;
-        int i = q;
-        for (; i > 0 && least[static_cast<std::size_t>(i - 1)] > v; --i)
-          least[static_cast<std::size_t>(i)] = least[static_cast<std::size_t>(i - 1)];
-        least[static_cast<std::size_t>(i)] = v;
-      }
-      floor[static_cast<std::size_t>(k)] =
-          std::max(least[static_cast<std::size_t>(q)] / 0.105, 1e-20);
-    }
-    return floor;
   }
 
   AnalysisFrame analyse(std::size_t start, double t_centre, bool motors) {
