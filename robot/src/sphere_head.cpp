@@ -46,21 +46,29 @@ std::vector<std::complex<double>> SphereHead::seriesCoefficients(double mu) {
   return coef;
 }
 
-std::complex<double> SphereHead::sum(const std::vector<std::complex<double>>& coef,
-                                     double incidence_rad) {
-  const double x = std::cos(incidence_rad);
-  double p_prev = 1.0;  // P_0
-  double p_cur = x;     // P_1
-  std::complex<double> p = coef[0];
+void SphereHead::sums(const std::vector<std::complex<double>>& coef,
+                      std::span<const double> incidences_rad, std::span<std::complex<double>> out) {
+  // All angles advance together through the series (m outer): the recurrences of different
+  // angles are independent, so the inner loops vectorise instead of waiting on one division
+  // chain per angle.
+  const std::size_t n = incidences_rad.size();
+  std::vector<double> x(n), p_prev(n, 1.0), p_cur(n), re(n, coef[0].real()), im(n, coef[0].imag());
+  for (std::size_t i = 0; i < n; ++i) x[i] = std::cos(incidences_rad[i]);
+  p_cur = x;  // P_1; P_0 = 1
   for (std::size_t m = 1; m < coef.size(); ++m) {
-    p += coef[m] * p_cur;
+    const double cr = coef[m].real();
+    const double ci = coef[m].imag();
     const auto md = static_cast<double>(m);
-    const double p_next = ((2.0 * md + 1.0) * x * p_cur - md * p_prev) / (md + 1.0);
-    p_prev = p_cur;
-    p_cur = p_next;
+    for (std::size_t i = 0; i < n; ++i) {
+      re[i] += cr * p_cur[i];
+      im[i] += ci * p_cur[i];
+      const double p_next = ((2.0 * md + 1.0) * x[i] * p_cur[i] - md * p_prev[i]) / (md + 1.0);
+      p_prev[i] = p_cur[i];
+      p_cur[i] = p_next;
+    }
   }
   // DSP convention exp(+i omega t) is the complex conjugate.
-  return std::conj(p);
+  for (std::size_t i = 0; i < n; ++i) out[i] = {re[i], -im[i]};
 }
 
 double SphereHead::ka(double f_hz) const {
@@ -70,7 +78,9 @@ double SphereHead::ka(double f_hz) const {
 std::complex<double> SphereHead::response(double f_hz, double incidence_rad) const {
   const double mu = ka(f_hz);
   if (mu < 1e-9) return {1.0, 0.0};
-  return sum(seriesCoefficients(mu), incidence_rad);
+  std::complex<double> h;
+  sums(seriesCoefficients(mu), std::span(&incidence_rad, 1), std::span(&h, 1));
+  return h;
 }
 
 void SphereHead::phaseDelays(double f_hz, std::span<const double> incidences_rad,
@@ -79,12 +89,10 @@ void SphereHead::phaseDelays(double f_hz, std::span<const double> incidences_rad
     throw Error("sphere head: phaseDelays needs one output per incidence");
   }
   const double mu = ka(f_hz);
-  const std::vector<std::complex<double>> coef =
-      mu < 1e-9 ? std::vector<std::complex<double>>{} : seriesCoefficients(mu);
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    const std::complex<double> h = coef.empty() ? 1.0 : sum(coef, incidences_rad[i]);
-    out[i] = unwrappedDelay(f_hz, incidences_rad[i], h);
-  }
+  std::vector<std::complex<double>> h(out.size(), 1.0);
+  if (mu >= 1e-9) sums(seriesCoefficients(mu), incidences_rad, h);
+  for (std::size_t i = 0; i < out.size(); ++i)
+    out[i] = unwrappedDelay(f_hz, incidences_rad[i], h[i]);
 }
 
 double SphereHead::unwrappedDelay(double f_hz, double incidence_rad, std::complex<double> h) const {

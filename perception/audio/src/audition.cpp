@@ -180,28 +180,53 @@ struct Audition::Impl {
     if (total <= 0.0) return std::nullopt;
     // Per harmonic: the IPD (Eq. 17; the cosine needs no wrapping), 2 pi f and the weight.
     const std::size_t nh = harmonics.size();
-    std::vector<double> ipd(nh);
-    std::vector<double> omega(nh);
-    std::vector<double> weight(nh);
+    std::vector<double> scratch(5 * nh);
+    double* ipd = scratch.data();
+    double* omega = ipd + nh;
+    double* weight = omega + nh;
+    double* residual = weight + nh;
+    double* wf = residual + nh;           // the table's weight of the row above f
+    std::vector<const double*> rows(nh);  // the table's row below f
+    const bool table = params.head == HeadGeometry::kSphere;
     for (std::size_t i = 0; i < nh; ++i) {
       ipd[i] = harmonics[i].phase_right - harmonics[i].phase_left;
       omega[i] = 2.0 * M_PI * harmonics[i].f_hz;
       weight[i] = harmonics[i].amplitude;
+      if (table) {
+        const double fx = std::clamp(harmonics[i].f_hz / kTableStepHz, 0.0, table_freqs - 1.001);
+        const int f0 = static_cast<int>(fx);
+        wf[i] = fx - f0;
+        rows[i] = itd_table.data() + static_cast<std::size_t>(f0 * kAzimuths);
+      }
     }
-    std::vector<double> residual(nh);
+    const auto sum = [&] {
+      for (std::size_t i = 0; i < nh; ++i) residual[i] = fastCosine(residual[i]);
+      double s = 0.0;
+      for (std::size_t i = 0; i < nh; ++i) s += weight[i] * residual[i];
+      return s;
+    };
     const auto score = [&](double h) {
       for (std::size_t i = 0; i < nh; ++i)
         residual[i] = ipd[i] - omega[i] * itd(harmonics[i].f_hz, h);
-      double s = 0.0;
-      for (std::size_t i = 0; i < nh; ++i) s += weight[i] * fastCosine(residual[i]);
-      return s;
+      return sum();
+    };
+    // On the 2-degree grid the azimuth falls on a table column (itd()'s weight in azimuth is
+    // 0 there), so the lookup is one interpolation in frequency: the same value, bit for bit.
+    const auto scoreOnGrid = [&](double h) {
+      const auto a = static_cast<std::size_t>(h + 90.0);
+      if (!table || a + 1 >= static_cast<std::size_t>(kAzimuths)) return score(h);
+      for (std::size_t i = 0; i < nh; ++i) {
+        const double t = (1 - wf[i]) * rows[i][a] + wf[i] * rows[i][a + kAzimuths];
+        residual[i] = ipd[i] - omega[i] * t;
+      }
+      return sum();
     };
     // Every direction hypothesis is tested on all harmonics together: phase wraps above
     // v / (2 b) are resolved by the harmonics that agree.
     double best_h = 0.0;
     double best = -1e300;
     for (double h = -90.0; h <= 90.0; h += 2.0) {
-      const double s = score(h);
+      const double s = scoreOnGrid(h);
       if (s > best) {
         best = s;
         best_h = h;
@@ -209,8 +234,8 @@ struct Audition::Impl {
     }
     // Parabolic refinement on the 2-degree grid.
     if (best_h > -90.0 && best_h < 90.0) {
-      const double sl = score(best_h - 2.0);
-      const double sr = score(best_h + 2.0);
+      const double sl = scoreOnGrid(best_h - 2.0);
+      const double sr = scoreOnGrid(best_h + 2.0);
       const double den = sl - 2.0 * best + sr;
       if (den < 0.0) {
         const double off = std::clamp(0.5 * (sl - sr) / den, -1.0, 1.0) * 2.0;

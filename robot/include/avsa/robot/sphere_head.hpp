@@ -48,9 +48,9 @@ class SphereHead {
   [[nodiscard]] double ka(double f_hz) const;
   /// The terms of the series for H at ka = mu that do not depend on the angle.
   static std::vector<std::complex<double>> seriesCoefficients(double mu);
-  /// H (DSP convention) from those terms at one angle.
-  static std::complex<double> sum(const std::vector<std::complex<double>>& coef,
-                                  double incidence_rad);
+  /// H (DSP convention) from those terms at every angle.
+  static void sums(const std::vector<std::complex<double>>& coef,
+                   std::span<const double> incidences_rad, std::span<std::complex<double>> out);
   /// The phase delay of response h, unwrapped relative to Woodworth's delay.
   [[nodiscard]] double unwrappedDelay(double f_hz, double incidence_rad,
                                       std::complex<double> h) const;
