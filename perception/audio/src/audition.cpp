@@ -57,11 +57,12 @@ InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int 
   const C x1 = at(k - 1);
   const C x2 = at(k);
   const C x3 = at(k + 1);
+  const HannKernel window(n);
   double k0 = k + twoBinOffset(std::abs(x1), std::abs(x2), std::abs(x3));
   if (k > 16) {
     // The mirror at -k0 is 2 k0 > 32 bins away, where the Hann window's leakage is below
     // -100 dB: the exponential alone fits; c = X(k) / W(k - k0) is Eq. (15) and (16) exactly.
-    const C w = hannKernel(k - k0, n);
+    const C w = window(k - k0);
     const C c = x2 * std::conj(w) / std::norm(w);  // x2 / w without the Annex G library call
     return {k0, 2.0 * std::abs(c), std::arg(c)};
   }
@@ -72,9 +73,10 @@ InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int 
   for (int iter = 0; iter < 3; ++iter) {
     double ata[2][2] = {{0, 0}, {0, 0}};
     double atb[2] = {0, 0};
+    std::array<C, 3> mirror;  // the mirror's kernel at the three bins, for the fit and clean()
     for (int j = k - 1; j <= k + 1; ++j) {
-      const C w1 = hannKernel(j - k0, n);
-      const C w2 = hannKernel(j + k0, n);
+      const C w1 = window(j - k0);
+      const C w2 = mirror[static_cast<std::size_t>(j - k + 1)] = window(j + k0);
       const C a_re = w1 + w2;                  // multiplies Re(c)
       const C a_im = C(0.0, 1.0) * (w1 - w2);  // multiplies Im(c)
       const C b = at(j);
@@ -93,7 +95,7 @@ InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int 
     c = C((atb[0] * ata[1][1] - atb[1] * ata[0][1]) / det,
           (ata[0][0] * atb[1] - ata[0][1] * atb[0]) / det);
     const auto clean = [&](int j) {
-      return std::abs(at(j) - std::conj(c) * hannKernel(j + k0, n));
+      return std::abs(at(j) - std::conj(c) * mirror[static_cast<std::size_t>(j - k + 1)]);
     };
     k0 = k + twoBinOffset(clean(k - 1), clean(k), clean(k + 1));
   }
