@@ -621,14 +621,34 @@ struct Audition::Impl {
     }
   }
 
+  /// Makes s.track visible in tracks(): a copy when it is announced and when it ends; while it
+  /// is open, tracks() copies it when asked (copying its growing direction track every frame
+  /// made the pipeline quadratic in a sound's length).
   void publish(const TrackState& s) {
     for (auto& t : all) {
       if (t.id == s.track.id) {
-        t = s.track;
+        if (s.track.ended) {
+          t = s.track;
+        } else {
+          stale = true;
+        }
         return;
       }
     }
     if (s.announced) all.push_back(s.track);
+  }
+
+  const std::vector<PitchTrack>& published() const {
+    if (stale) {
+      for (auto& t : all) {
+        if (t.ended) continue;
+        for (const auto& s : open) {
+          if (s.track.id == t.id) t = s.track;
+        }
+      }
+      stale = false;
+    }
+    return all;
   }
 
   void close(TrackState& s) {
@@ -697,7 +717,8 @@ struct Audition::Impl {
   double nc_before = 0.0;
   double nc_after = 0.0;
   std::vector<TrackState> open;
-  std::vector<PitchTrack> all;
+  mutable std::vector<PitchTrack> all;  ///< announced tracks; open ones refreshed by published()
+  mutable bool stale = false;
   std::vector<AudioEvent> events;
   int next_id = 1;
 };
@@ -717,7 +738,7 @@ std::vector<AudioEvent> Audition::takeEvents() {
   return std::exchange(impl_->events, {});
 }
 const std::vector<PitchTrack>& Audition::tracks() const {
-  return impl_->all;
+  return impl_->published();
 }
 const AuditionParameters& Audition::parameters() const {
   return impl_->params;
