@@ -258,20 +258,23 @@ struct Audition::Impl {
   }
 
   // --- spectra --------------------------------------------------------------------------
-  std::vector<std::complex<float>> spectrum(const std::vector<float>& x, std::size_t start) {
+  /// The windowed spectrum of x[start, start + N) into s (bins values).
+  void spectrum(const std::vector<float>& x, std::size_t start,
+                std::vector<std::complex<float>>& s) {
     const int n = params.fft_size;
     for (int i = 0; i < n; ++i)
       in.get()[i] = window[static_cast<std::size_t>(i)] * x[start + static_cast<std::size_t>(i)];
     fftwf_execute(plan.get());
-    std::vector<std::complex<float>> s(static_cast<std::size_t>(bins));
+    s.resize(static_cast<std::size_t>(bins));
     for (int k = 0; k < bins; ++k)
       s[static_cast<std::size_t>(k)] = {out.get()[k][0], out.get()[k][1]};
-    return s;
   }
 
   AnalysisFrame analyse(std::size_t start, double t_centre, bool motors) {
-    std::array<std::vector<std::complex<float>>, 4> s;
-    for (std::size_t c = 0; c < 4; ++c) s[c] = spectrum(buffer[c], start);
+    // Per-frame buffers are the object's: allocating them every 7.5 ms cost more than using
+    // them.
+    auto& s = spectra;
+    for (std::size_t c = 0; c < 4; ++c) spectrum(buffer[c], start, s[c]);
     AnalysisFrame frame;
     frame.t = t_centre;
     frame.motors_active = motors;
@@ -279,9 +282,10 @@ struct Audition::Impl {
     // Burst heuristic (Sect. 7.1): ignore a subband when (1) internal power is much stronger
     // than external, (2) it lies in a run of twenty adjacent subbands with strong power (30 dB
     // over the internal floor), (3) a motor is active.
-    std::vector<bool> ignore(static_cast<std::size_t>(nb), false);
-    std::vector<double> p_int(static_cast<std::size_t>(nb));
-    std::vector<double> p_ext(static_cast<std::size_t>(nb));
+    std::vector<bool>& ignore = frame.ignored;
+    ignore.assign(static_cast<std::size_t>(nb), false);
+    p_int.resize(static_cast<std::size_t>(nb));
+    p_ext.resize(static_cast<std::size_t>(nb));
     for (int k = 0; k < nb; ++k) {
       const auto kk = static_cast<std::size_t>(k);
       p_int[kk] = std::norm(s[2][kk]) + std::norm(s[3][kk]);
@@ -344,7 +348,7 @@ struct Audition::Impl {
       nc_after += after;
     }
     // Peaks of the external pair above the spectral floor (spectral subtraction).
-    std::vector<double> p(static_cast<std::size_t>(nb));
+    std::vector<double>& p = p_ext;  // now after cancellation
     for (int k = 0; k < nb; ++k)
       p[static_cast<std::size_t>(k)] = std::norm(s[0][static_cast<std::size_t>(k)]) +
                                        std::norm(s[1][static_cast<std::size_t>(k)]);
@@ -376,7 +380,6 @@ struct Audition::Impl {
       pk.phase_right = r.phase;
       frame.peaks.push_back(pk);
     }
-    frame.ignored = ignore;
     frame.pitches = pitches(frame.peaks);
     for (auto& fp : frame.pitches) fp.direction = direction(fp.harmonics);
     return frame;
@@ -390,10 +393,14 @@ struct Audition::Impl {
     std::vector<int> numbers;
   };
 
-  Candidate evaluate(double f0, const std::vector<Peak>& peaks, bool sorted,
-                     const std::vector<bool>& used) const {
-    Candidate c;
+  /// The candidate pitch f0 into c (whose vectors keep their capacity: no allocation per
+  /// candidate).
+  void evaluate(double f0, const std::vector<Peak>& peaks, bool sorted,
+                const std::vector<bool>& used, Candidate& c) const {
     c.f0 = f0;
+    c.score = 0.0;
+    c.peaks.clear();
+    c.numbers.clear();
     int highest = 0;
     double matched = 0.0;
     for (int n = 1; n * f0 <= params.max_harmonic_hz; ++n) {
@@ -423,11 +430,10 @@ struct Audition::Impl {
         highest = n;
       }
     }
-    if (highest == 0) return c;
+    if (highest == 0) return;
     // Subharmonics explain the same peaks but leave every other harmonic missing.
     const double missing = 1.0 - static_cast<double>(c.numbers.size()) / highest;
     c.score = matched * (1.0 - missing);
-    return c;
   }
 
   std::vector<FramePitch> pitches(const std::vector<Peak>& peaks) const {
@@ -435,13 +441,19 @@ struct Audition::Impl {
     std::vector<bool> used(peaks.size(), false);
     const bool sorted = std::is_sorted(
         peaks.begin(), peaks.end(), [](const Peak& a, const Peak& b) { return a.f_hz < b.f_hz; });
+    // Strongest first; the same order every round.
+    std::vector<std::size_t> order(peaks.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return peaks[a].amplitude > peaks[b].amplitude;
+    });
+    Candidate best;
+    Candidate c;
     for (int round = 0; round < 4; ++round) {
-      Candidate best;
-      std::vector<std::size_t> order(peaks.size());
-      std::iota(order.begin(), order.end(), 0);
-      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        return peaks[a].amplitude > peaks[b].amplitude;
-      });
+      best.f0 = 0.0;
+      best.score = 0.0;
+      best.peaks.clear();
+      best.numbers.clear();
       int tried = 0;
       for (std::size_t i : order) {
         if (used[i]) continue;
@@ -449,7 +461,7 @@ struct Audition::Impl {
         for (int h = 1; h <= 4; ++h) {  // the peak may be harmonic h of a missing fundamental
           const double f0 = peaks[i].f_hz / h;
           if (f0 < params.min_f0_hz || f0 > params.max_f0_hz) continue;
-          const Candidate c = evaluate(f0, peaks, sorted, used);
+          evaluate(f0, peaks, sorted, used, c);
           if (static_cast<int>(c.numbers.size()) >= params.min_harmonics && c.score > best.score)
             best = c;
         }
@@ -707,6 +719,9 @@ struct Audition::Impl {
   std::unique_ptr<fftwf_complex, FftwfFree> out;
   std::unique_ptr<fftwf_plan_s, PlanDestroy> plan;
   std::array<std::vector<C>, 2> nlms;
+  std::array<std::vector<std::complex<float>>, 4> spectra;  ///< the frame's, per channel
+  std::vector<double> p_int;                                ///< internal pair's power per bin
+  std::vector<double> p_ext;                                ///< external pair's power per bin
   std::vector<double> int_floor;
   double quiet_bin_power = 0.0;
   int table_freqs = 0;
