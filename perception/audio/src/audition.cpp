@@ -34,6 +34,18 @@ double twoBinOffset(double y1, double y2, double y3) {
   return -(2.0 * y1 - y2) / (y1 + y2);
 }
 
+/// |z| as sqrt(re^2 + im^2): spectra are far from overflow, so std::abs's scaled hypot (a
+/// library call per magnitude) buys nothing here; within an ulp of it.
+double magnitude(std::complex<double> z) {
+  return std::sqrt(z.real() * z.real() + z.imag() * z.imag());
+}
+
+/// r[i] = cos(r[i]) for the direction search's residuals, in a loop of its own (vectorised).
+[[gnu::noinline, gnu::target_clones("avx2", "default")]] void cosinesInPlace(double* __restrict r,
+                                                                             std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) r[i] = fastCosine(r[i]);
+}
+
 struct FftwfFree {
   void operator()(void* p) const { fftwf_free(p); }
 };
@@ -58,13 +70,13 @@ InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int 
   const C x2 = at(k);
   const C x3 = at(k + 1);
   const HannKernel window(n);
-  double k0 = k + twoBinOffset(std::abs(x1), std::abs(x2), std::abs(x3));
+  double k0 = k + twoBinOffset(magnitude(x1), magnitude(x2), magnitude(x3));
   if (k > 16) {
     // The mirror at -k0 is 2 k0 > 32 bins away, where the Hann window's leakage is below
     // -100 dB: the exponential alone fits; c = X(k) / W(k - k0) is Eq. (15) and (16) exactly.
     const C w = window(k - k0);
     const C c = x2 * std::conj(w) / std::norm(w);  // x2 / w without the Annex G library call
-    return {k0, 2.0 * std::abs(c), std::arg(c)};
+    return {k0, 2.0 * magnitude(c), std::arg(c)};
   }
   C c = 0.0;
   // The ratio assumes one complex exponential; a real tone has a mirror at -k0 whose leakage
@@ -95,13 +107,13 @@ InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int 
     c = C((atb[0] * ata[1][1] - atb[1] * ata[0][1]) / det,
           (ata[0][0] * atb[1] - ata[0][1] * atb[0]) / det);
     const auto clean = [&](int j) {
-      return std::abs(at(j) - std::conj(c) * mirror[static_cast<std::size_t>(j - k + 1)]);
+      return magnitude(at(j) - std::conj(c) * mirror[static_cast<std::size_t>(j - k + 1)]);
     };
     k0 = k + twoBinOffset(clean(k - 1), clean(k), clean(k + 1));
   }
   // Amplitude and phase of the fitted exponential: c = (A / 2) e^{i phi} for A cos(w n + phi).
   // This is Eq. (15) and (16) evaluated exactly (docs/audition.md).
-  return {k0, 2.0 * std::abs(c), std::arg(c)};
+  return {k0, 2.0 * magnitude(c), std::arg(c)};
 }
 
 void AuditionParameters::validate() const {
@@ -202,7 +214,7 @@ struct Audition::Impl {
       }
     }
     const auto sum = [&] {
-      for (std::size_t i = 0; i < nh; ++i) residual[i] = fastCosine(residual[i]);
+      cosinesInPlace(residual, nh);
       double s = 0.0;
       for (std::size_t i = 0; i < nh; ++i) s += weight[i] * residual[i];
       return s;
@@ -359,8 +371,12 @@ struct Audition::Impl {
     const double norm = 4.0 / params.fft_size;  // |X| of a sinusoid of amplitude A is A N / 4
     frame.power_db.resize(static_cast<std::size_t>(nb));
     for (int k = 0; k < nb; ++k) {
-      frame.power_db[static_cast<std::size_t>(k)] = static_cast<float>(
-          10.0 * std::log10(0.5 * p[static_cast<std::size_t>(k)] * norm * norm + 1e-20));
+      // 10 log10 x = 10 log10(2) log2 x, in single precision (the spectrogram's, to 1e-6 dB):
+      // log2f is the fast one of the library's logarithms.
+      frame.power_db[static_cast<std::size_t>(k)] =
+          3.0103f *
+          std::log2(static_cast<float>(0.5 * p[static_cast<std::size_t>(k)] * norm * norm) +
+                    1e-20f);
     }
     for (int k = 2; k <= k_max; ++k) {
       const auto kk = static_cast<std::size_t>(k);

@@ -36,13 +36,13 @@ class HannKernel {
     if (std::abs(sa) < kSingular || std::abs(s_minus) < kSingular || std::abs(s_plus) < kSingular)
       return 0.5 * dirichlet(x, n) - 0.25 * dirichlet(x - 1.0, n) - 0.25 * dirichlet(x + 1.0, n);
     const double phi = M_PI * x - a;
-    const double spx = std::sin(M_PI * x);
     // The bracket: 0.5 / sin a - 0.25 e^{-i pi / n} / sin(a - pi / n) - 0.25 e^{i pi / n} /
     // sin(a + pi / n).
     const double re = 0.5 / sa - 0.25 * cd / s_minus - 0.25 * cd / s_plus;
     const double im = 0.25 * sd / s_minus - 0.25 * sd / s_plus;
     const double cp = std::cos(phi);
     const double sp = std::sin(phi);
+    const double spx = sp * ca + cp * sa;  // sin(pi x) = sin(phi + a)
     // e^{-i phi} sin(pi x) (re + i im)
     return {spx * (cp * re + sp * im), spx * (cp * im - sp * re)};
   }
