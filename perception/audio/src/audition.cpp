@@ -371,10 +371,10 @@ struct Audition::Impl {
     const double norm = 4.0 / params.fft_size;  // |X| of a sinusoid of amplitude A is A N / 4
     frame.power_db.resize(static_cast<std::size_t>(nb));
     for (int k = 0; k < nb; ++k) {
-      // 10 log10 x = 10 log10(2) log2 x, in single precision (the spectrogram's, to 1e-6 dB):
-      // log2f is the fast one of the library's logarithms.
+      // 10 log10 x = 10 log10(2) log2 x, in single precision (the spectrogram's: 1e-5 dB at
+      // -100 dB): log2f is the fast one of the library's logarithms.
       frame.power_db[static_cast<std::size_t>(k)] =
-          3.0103f *
+          3.01029995663981f *
           std::log2(static_cast<float>(0.5 * p[static_cast<std::size_t>(k)] * norm * norm) +
                     1e-20f);
     }

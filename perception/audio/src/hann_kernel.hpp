@@ -16,9 +16,10 @@ inline std::complex<double> dirichlet(double x, int n) {
 /// DFT of the periodic Hann window of n points at (fractional) bin offset x:
 /// 0.5 D(x) - 0.25 D(x - 1) - 0.25 D(x + 1). With a = pi x / n and phi = pi x - a the three
 /// Dirichlet kernels share their trigonometry: D(x -+ 1) = e^{-i phi} e^{-+i pi / n}
-/// sin(pi x) / sin(a -+ pi / n), so one sin and two sincos replace three complex exponentials
-/// and six sines (sin and cos of pi / n are the object's, computed once). Where a denominator
-/// vanishes (x or x -+ 1 a multiple of n) each term takes its limit through dirichlet().
+/// sin(pi x) / sin(a -+ pi / n), so two sincos (of a and phi; sin(pi x) = sin(phi + a) from
+/// them) replace three complex exponentials and six sines (sin and cos of pi / n are the
+/// object's, computed once). Where a denominator vanishes (x or x -+ 1 a multiple of n) each
+/// term takes its limit through dirichlet().
 class HannKernel {
  public:
   explicit HannKernel(int n) : n_(n), sd_(std::sin(M_PI / n)), cd_(std::cos(M_PI / n)) {}
