@@ -175,10 +175,10 @@ struct Shift {
 }
 
 /// count (at most kBlock) runs of `length` values, run c starting at src + c and stepping by
-/// stride, into dst + c * dst_stride, one after the other: kBlock columns of a row-major grid
-/// become contiguous.
+/// stride, into dst + c * dst_stride, one after the other: up to kBlock columns of a row-major
+/// grid become contiguous.
 void transposeBlock(const fftwf_complex* __restrict src, int stride, int length,
-                    fftwf_complex* __restrict dst, int dst_stride, int count = kBlock) {
+                    fftwf_complex* __restrict dst, int dst_stride, int count) {
   for (int i = 0; i < length; ++i) {
     const fftwf_complex* s = src + static_cast<std::size_t>(i) * static_cast<std::size_t>(stride);
     for (int c = 0; c < count; ++c) {
