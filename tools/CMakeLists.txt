@@ -9,6 +9,10 @@ add_library(avsa_tools
   src/audio_command.cpp
   src/run_command.cpp
   src/run_report.cpp
+  src/sweep_plan.cpp
+  src/sweep_exec.cpp
+  src/sweep_report.cpp
+  src/sweep_command.cpp
 )
 target_include_directories(avsa_tools
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -22,6 +22,8 @@ packages=(
   libserialport-dev libmodbus-dev libasound2-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libboost-graph-dev
+  # sweeps: a real one-node SLURM cluster in the tests, the HTML report checked in Chromium
+  slurm-wlm munge chromium
 )
 
 missing=()

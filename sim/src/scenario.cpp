@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -17,15 +18,43 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// "timeline[3].wait" -> "timeline.3.wait": a field name as a --set path.
+std::string dotted(const std::string& field) {
+  std::string out;
+  for (const char c : field) {
+    if (c == '[') {
+      out += '.';
+    } else if (c != ']') {
+      out += c;
+    }
+  }
+  return out;
+}
+
 struct Reader {
   fs::path file;
+  std::span<const ScenarioOverride> overrides;
 
+  /// An error in a value that a --set gave names that --set (the file has no line for it).
   [[noreturn]] void fail(const YAML::Node& n, const std::string& field,
                          const std::string& expected) const {
+    std::string f = dotted(field);
+    if (f.rfind("scenario.", 0) == 0) f.erase(0, 9);  // the file's top-level keys
+    for (const auto& o : overrides) {
+      const bool inside = f == o.path || f.rfind(o.path + ".", 0) == 0;
+      const bool around = o.path.rfind(f + ".", 0) == 0;
+      if (inside || around)
+        throw Error(file.string() + ": --set " + o.path + "=" + o.value + ": " + field +
+                    ": expected " + expected);
+    }
     yaml::fail(file, n, field, expected);
   }
   double number(const YAML::Node& n, const std::string& field) const {
-    return yaml::number(file, n, field);
+    try {
+      if (n && n.IsScalar()) return n.as<double>();
+    } catch (const YAML::Exception&) {
+    }
+    fail(n, field, "a number");
   }
   double positive(const YAML::Node& n, const std::string& field) const {
     const double v = number(n, field);
@@ -33,11 +62,16 @@ struct Reader {
     return v;
   }
   std::string text(const YAML::Node& n, const std::string& field) const {
-    return yaml::text(file, n, field);
+    if (!n || !n.IsScalar() || n.as<std::string>().empty()) fail(n, field, "a non-empty string");
+    return n.as<std::string>();
   }
   void keys(const YAML::Node& n, const std::string& where, const std::set<std::string>& k) const {
     if (!n.IsMap()) fail(n, where, "a mapping");
-    yaml::onlyKeys(file, n, where, k);
+    for (const auto& kv : n) {
+      const auto key = kv.first.as<std::string>();
+      if (k.count(key) == 0)
+        fail(kv.first, where + "." + key, "one of the known keys (unknown key)");
+    }
   }
   Eigen::Vector3d vec3(const YAML::Node& n, const std::string& field) const {
     if (!n || !n.IsSequence() || n.size() != 3) fail(n, field, "a list of three numbers [x, y, z]");
@@ -170,9 +204,86 @@ int parseSize(const Reader& r, const YAML::Node& n, const std::string& field, in
 
 }  // namespace
 
-Scenario Scenario::load(const fs::path& file) {
-  const Reader r{file};
-  const YAML::Node root = yaml::load(file, "scenario file");
+ScenarioOverride ScenarioOverride::parse(const std::string& spec) {
+  const auto eq = spec.find('=');
+  ScenarioOverride o;
+  if (eq != std::string::npos) {
+    o.path = spec.substr(0, eq);
+    o.value = spec.substr(eq + 1);
+  }
+  const bool empty_segment = o.path.empty() || o.path.front() == '.' || o.path.back() == '.' ||
+                             o.path.find("..") != std::string::npos;
+  if (eq == std::string::npos || empty_segment)
+    throw Error("--set '" + spec +
+                "': expected PATH=VALUE with a dotted field path, e.g. "
+                "objects.flute.position_cm=[-100,-39,183] or timeline.3.wait=2");
+  return o;
+}
+
+void applyOverride(const fs::path& file, YAML::Node& root, const ScenarioOverride& o) {
+  const auto bad = [&](const std::string& why) {
+    throw Error(file.string() + ": --set " + o.path + "=" + o.value + ": " + why);
+  };
+  YAML::Node value;
+  try {
+    value = YAML::Load(o.value);
+  } catch (const YAML::Exception& e) {
+    bad("the value is not valid YAML (" + e.msg + ")");
+  }
+  std::vector<std::string> segments;
+  for (std::size_t start = 0;;) {
+    const auto dot = o.path.find('.', start);
+    segments.push_back(o.path.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  // yaml-cpp nodes are references: reset() moves the cursor, `=` would overwrite the value.
+  YAML::Node cur;
+  cur.reset(root);
+  std::string where;
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const std::string& seg = segments[i];
+    const bool last = i + 1 == segments.size();
+    const std::string here = where.empty() ? seg : where + "." + seg;
+    if (cur.IsNull()) cur = YAML::Node(YAML::NodeType::Map);
+    if (cur.IsSequence()) {
+      std::size_t index = 0;
+      const auto [ptr, ec] = std::from_chars(seg.data(), seg.data() + seg.size(), index);
+      if (ec != std::errc() || ptr != seg.data() + seg.size() || index > cur.size() ||
+          (index == cur.size() && !last))
+        bad((where.empty() ? std::string("the file") : where) + " is a list of " +
+            std::to_string(cur.size()) + " entries: expected an index 0 to " +
+            std::to_string(cur.size()) + " (the last appends)");
+      if (index == cur.size()) {
+        cur.push_back(value);
+        return;
+      }
+      if (last) {
+        cur[index] = value;
+        return;
+      }
+      YAML::Node next = cur[index];
+      cur.reset(next);
+    } else if (cur.IsMap()) {
+      if (last) {
+        cur[seg] = value;
+        return;
+      }
+      if (!cur[seg].IsDefined() || cur[seg].IsNull()) cur[seg] = YAML::Node(YAML::NodeType::Map);
+      YAML::Node next = cur[seg];
+      cur.reset(next);
+    } else {
+      bad(where + " is a single value, not a mapping or a list (no field " + here + ")");
+    }
+    where = here;
+  }
+}
+
+Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> overrides) {
+  const Reader r{file, overrides};
+  YAML::Node root = yaml::load(file, "scenario file");
+  if (!overrides.empty() && !root.IsMap()) r.fail(root, "scenario", "a mapping");
+  for (const auto& o : overrides) applyOverride(file, root, o);
   r.keys(root, "scenario",
          {"name", "model", "seed", "sensors", "audio", "knowledge", "teacher", "objects",
           "timeline", "expect"});

@@ -11,3 +11,18 @@ avsa_add_test(avsa_scenario_tests
 target_compile_definitions(avsa_scenario_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
                                                        AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
 add_dependencies(avsa_scenario_tests avsa)
+
+# Sweeps: plans, the local executor (a killed job, a resume), the report in headless Chromium.
+avsa_add_test(avsa_sweep_tests
+  SOURCES sweep_test.cpp
+  LIBS avsa_tools opencv_imgcodecs nlohmann_json::nlohmann_json)
+target_compile_definitions(avsa_sweep_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
+                                                    AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+add_dependencies(avsa_sweep_tests avsa)
+
+# A real one-node SLURM cluster runs a sweep; skipped (exit 77, with the reason) without root.
+add_test(NAME SweepSlurm.ArrayJobsGiveTheLocalExecutorsEvents
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_sweep_test.sh $<TARGET_FILE:avsa>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/slurm_sweep.yaml)
+set_tests_properties(SweepSlurm.ArrayJobsGiveTheLocalExecutorsEvents PROPERTIES
+                     SKIP_RETURN_CODE 77 TIMEOUT 300 ENVIRONMENT_MODIFICATION "DISPLAY=unset:")

@@ -13,5 +13,6 @@ void addShapeCommand(CLI::App& app);
 void addRunCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addRecordCommand(CLI::App& app);
+void addSweepCommand(CLI::App& app);
 
 }  // namespace avsa::tools

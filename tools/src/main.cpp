@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   avsa::tools::addRunCommand(app);
   avsa::tools::addBenchCommand(app);
   avsa::tools::addRecordCommand(app);
+  avsa::tools::addSweepCommand(app);
   spdlog::set_pattern("%^[%l]%$ %v");
   try {
     app.parse(argc, argv);

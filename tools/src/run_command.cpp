@@ -42,6 +42,7 @@ struct RunCliOptions {
   double seconds = 10.0;       ///< hw: how long to run
   std::string size;
   double frame_rate = 0.0;
+  std::vector<std::string> set;  ///< --set PATH=VALUE overrides of scenario fields
 };
 
 /// The scenario's teacher, with every question and answer logged.
@@ -115,7 +116,9 @@ nlohmann::json runReplay(const RunCliOptions& o, const sim::Scenario& scenario);
 nlohmann::json runHardware(const RunCliOptions& o, const sim::Scenario& scenario);
 
 nlohmann::json runScenario(const RunCliOptions& o) {
-  auto scenario = sim::Scenario::load(o.scenario);
+  std::vector<sim::ScenarioOverride> overrides;
+  for (const auto& spec : o.set) overrides.push_back(sim::ScenarioOverride::parse(spec));
+  auto scenario = sim::Scenario::load(o.scenario, overrides);
   if (o.seed) {
     scenario.seed = *o.seed;
     scenario.robot.acoustics.seed = *o.seed;
@@ -241,6 +244,10 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output directory (replaced atomically when the run completes)")
       ->required();
   cmd->add_option("--seed", o->seed, "Override the scenario's seed");
+  cmd->add_option("--set", o->set,
+                  "Set a scenario field, PATH=VALUE (YAML), e.g. "
+                  "objects.flute.position_cm=[-100,-39,183] or timeline.3.wait=2; repeatable")
+      ->allow_extra_args(false);
   cmd->add_option("--size", o->size, "Override the camera image size, WIDTHxHEIGHT");
   cmd->add_option("--frame-rate", o->frame_rate, "Override the camera frame rate (Hz)")
       ->check(CLI::Range(0.5, 60.0));

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,15 @@ struct ScenarioExpectations {
   std::optional<double> vision_error_cm;    ///< every vision object centre's error at most
 };
 
+/// A change of one field of a scenario file, as `avsa run --set PATH=VALUE` gives it: PATH is
+/// the field's dotted path (list entries by index: `timeline.3.wait`), VALUE is YAML.
+struct ScenarioOverride {
+  std::string path;
+  std::string value;
+  /// "PATH=VALUE"; throws avsa::Error for anything else.
+  static ScenarioOverride parse(const std::string& spec);
+};
+
 struct Scenario {
   std::filesystem::path file;
   std::string name;
@@ -78,8 +88,11 @@ struct Scenario {
 
   /// Reads and checks a scenario file. Throws avsa::Error naming the file, the line and the
   /// field for unknown keys, wrong types, out-of-range values and references to missing
-  /// objects; the model itself is checked when it is loaded.
-  static Scenario load(const std::filesystem::path& file);
+  /// objects; the model itself is checked when it is loaded. `overrides` change fields of the
+  /// file before it is checked (creating mappings on the way, a list index up to its size
+  /// appends); the same checks apply, and an error in an overridden value names its --set.
+  static Scenario load(const std::filesystem::path& file,
+                       std::span<const ScenarioOverride> overrides = {});
   [[nodiscard]] const ScenarioObject* object(const std::string& name) const;
 };
 

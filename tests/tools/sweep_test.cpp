@@ -1,0 +1,379 @@
+// Sweeps: plan expansion (grid, zip, ranges, seeded draws), the local executor with a killed
+// job and a resume, results.csv, and report.html as headless Chromium renders it.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "avsa/robot/error.hpp"
+#include "sweep.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using avsa::tools::sweep::Layout;
+using avsa::tools::sweep::Sweep;
+using testing::HasSubstr;
+
+const std::string kScenario = AVSA_SCENARIOS_DIR "/flute_violin.yaml";
+
+fs::path tempDir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("avsa_sweep_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+fs::path writeFile(const fs::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+  return p;
+}
+
+struct Result {
+  int status = -1;
+  std::string output;
+};
+
+Result run(const std::string& cmd) {
+  Result r;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen((cmd + " 2>&1").c_str(), "r"), ::pclose);
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe.get()) != nullptr) r.output += buf.data();
+  const int raw = ::pclose(pipe.release());
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+Result avsa(const std::string& args) {
+  return run(std::string(AVSA_CLI) + " " + args);
+}
+
+std::vector<nlohmann::json> planLines(const fs::path& dir) {
+  std::vector<nlohmann::json> v;
+  std::ifstream in(dir / "plan.jsonl");
+  for (std::string l; std::getline(in, l);) v.push_back(nlohmann::json::parse(l));
+  return v;
+}
+
+std::string errorOf(const fs::path& file) {
+  try {
+    (void)Sweep::load(file).plan();
+  } catch (const avsa::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SweepPlan, AGridCrossesEveryValueWithEverySeedTheLastParameterFastest) {
+  const auto d = tempDir("grid");
+  const auto f = writeFile(
+      d / "s.yaml", "scenarios: [" + kScenario +
+                        "]\nseeds: [1, 2]\nparameters:\n"
+                        "  - {set: objects.flute.position_cm.0, values: [-130, -123, -110]}\n"
+                        "  - {flag: every_frame, values: [false, true]}\n");
+  const auto jobs = Sweep::load(f).plan();
+  ASSERT_EQ(jobs.size(), 3u * 2u * 2u);
+  EXPECT_EQ(jobs[0].id, "0000");
+  EXPECT_EQ(jobs[11].id, "0011");
+  // Job 5 = (x index 1, every_frame index 0, seed index 1).
+  EXPECT_EQ(jobs[5].set, std::vector<std::string>{"objects.flute.position_cm.0=-123"});
+  EXPECT_EQ(jobs[5].flags["every_frame"], false);
+  EXPECT_EQ(*jobs[5].seed, 2u);
+  EXPECT_EQ(jobs[3].flags["every_frame"], true);
+  EXPECT_EQ(jobs[3].params["objects.flute.position_cm.0"], -130);
+  // Every combination once.
+  std::set<std::string> combos;
+  for (const auto& j : jobs) combos.insert(j.params.dump());
+  EXPECT_EQ(combos.size(), jobs.size());
+  // The runs' arguments.
+  const auto args = jobs[3].runArguments("/x/jobs/0003");
+  EXPECT_THAT(args, testing::ElementsAre("run", kScenario, "--out", "/x/jobs/0003", "--seed", "2",
+                                         "--set", "objects.flute.position_cm.0=-130", "--no-video",
+                                         "--every-frame"));
+}
+
+TEST(SweepPlan, ZipPairsTheIthValuesAndRangesAreExact) {
+  const auto d = tempDir("zip");
+  const auto f = writeFile(
+      d / "s.yaml", "scenarios: " + kScenario +
+                        "\ncombine: zip\nflags: {size: 320x240, frame_rate: 15}\nparameters:\n"
+                        "  - {set: audio.self_noise_dbfs, range: {from: -70, to: -60, step: 2.5}}\n"
+                        "  - {set: objects.violin.position_cm, name: violin_at,\n"
+                        "     values: [[1, -38, 183], [2, -38, 183], [3, -38, 183], [4, -38, 183], "
+                        "[5, -38, 183]]}\n");
+  const auto jobs = Sweep::load(f).plan();
+  ASSERT_EQ(jobs.size(), 5u);
+  EXPECT_EQ(jobs[1].set[0], "audio.self_noise_dbfs=-67.5");
+  EXPECT_EQ(jobs[1].set[1], "objects.violin.position_cm=[2,-38,183]");
+  EXPECT_EQ(jobs[4].set[0], "audio.self_noise_dbfs=-60");
+  EXPECT_EQ(jobs[4].params["violin_at"], nlohmann::ordered_json::parse("[5,-38,183]"));
+  EXPECT_FALSE(jobs[0].seed.has_value());
+  EXPECT_EQ(jobs[0].flags["size"], "320x240");
+  // Lists of unequal length cannot be zipped.
+  const auto g =
+      writeFile(d / "bad.yaml", "scenarios: " + kScenario +
+                                    "\ncombine: zip\nparameters:\n"
+                                    "  - {set: audio.self_noise_dbfs, values: [-70, -60]}\n"
+                                    "  - {set: audio.room_order, values: [0, 1, 2]}\n");
+  EXPECT_THAT(errorOf(g), HasSubstr("parameters: expected lists of one length to zip"));
+}
+
+TEST(SweepPlan, SeededDrawsGiveTheSamePlanTwiceAndStayInTheirBounds) {
+  const auto d = tempDir("random");
+  const auto text = [&](int seed) {
+    return "scenarios: " + kScenario + "\nseeds: {from: 3, to: 4}\nparameters:\n" +
+           "  - {set: objects.violin.sound.level_db_spl, random: {uniform: [60, 80], count: 50, "
+           "seed: " +
+           std::to_string(seed) + "}}\n" +
+           "  - {set: audio.room_order, random: {integer: [0, 3], count: 4, seed: 9}}\n";
+  };
+  const auto a = Sweep::load(writeFile(d / "a.yaml", text(7))).plan();
+  const auto b = Sweep::load(writeFile(d / "b.yaml", text(7))).plan();
+  const auto c = Sweep::load(writeFile(d / "c.yaml", text(8))).plan();
+  ASSERT_EQ(a.size(), 50u * 4u * 2u);
+  int differ = 0;
+  double lo = 1e9;
+  double hi = -1e9;
+  std::set<long long> orders;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].toJson().dump(), b[i].toJson().dump());
+    differ += a[i].params.dump() != c[i].params.dump() ? 1 : 0;
+    const double level = a[i].params["objects.violin.sound.level_db_spl"].get<double>();
+    lo = std::min(lo, level);
+    hi = std::max(hi, level);
+    orders.insert(a[i].params["audio.room_order"].get<long long>());
+  }
+  EXPECT_GT(differ, 300);  // another seed, other draws
+  EXPECT_GE(lo, 60.0);
+  EXPECT_LT(hi, 80.0);
+  EXPECT_GT(hi - lo, 15.0);  // 50 uniform draws span most of 20 dB
+  for (const auto o : orders) EXPECT_TRUE(o >= 0 && o <= 3) << o;
+  EXPECT_EQ(a.front().params["seed"], 3);
+}
+
+TEST(SweepPlan, BadSweepFilesNameTheFileLineAndField) {
+  const auto d = tempDir("bad");
+  const auto err = [&](const std::string& body) {
+    return errorOf(writeFile(d / "s.yaml", "scenarios: " + kScenario + "\n" + body));
+  };
+  EXPECT_THAT(err("parameters:\n  - {set: audio.room_order, values: []}\n"),
+              HasSubstr("s.yaml:3: parameters[0].values: expected a non-empty list"));
+  EXPECT_THAT(err("parameters:\n  - {flag: colour, values: [1]}\n"),
+              HasSubstr("parameters[0].flag: expected a flag of avsa run"));
+  EXPECT_THAT(err("parameters:\n  - {flag: every_frame, values: [1.5]}\n"),
+              HasSubstr("parameters[0].values[0]: expected true or false"));
+  EXPECT_THAT(err("flags: {size: big}\n"),
+              HasSubstr("s.yaml:2: flags.size: expected WIDTHxHEIGHT"));
+  EXPECT_THAT(err("combine: star\n"), HasSubstr("s.yaml:2: combine: expected grid or zip"));
+  EXPECT_THAT(err("parameters:\n  - {set: audio.room_order, range: {from: 3, to: 1}}\n"),
+              HasSubstr("parameters[0].range.to: expected at least from"));
+  EXPECT_THAT(err("seedz: [1]\n"),
+              HasSubstr("s.yaml:2: sweep.seedz: expected one of the known keys"));
+  EXPECT_THAT(errorOf(writeFile(d / "t.yaml", "scenarios: [nowhere.yaml]\n")),
+              HasSubstr("scenarios[0]: expected an existing scenario file"));
+  // A value the scenario rejects fails the plan, naming the job, its --set and the field.
+  const auto e = err("parameters:\n  - {set: audio.room_order, values: [2, 9]}\n");
+  EXPECT_THAT(e, HasSubstr("job 0001"));
+  EXPECT_THAT(e,
+              HasSubstr("--set audio.room_order=9: audio.room_order: expected an integer 0 to 6"));
+}
+
+TEST(SweepCli, PlanWritesTheJobListAndNothingElseAndRefusesAnotherPlanInTheSameDirectory) {
+  const auto d = tempDir("cli");
+  const auto f = writeFile(d / "s.yaml", "scenarios: " + kScenario +
+                                             "\nseeds: [1, 2, 3]\nparameters:\n"
+                                             "  - {set: timeline.3.wait, values: [1.5, 2]}\n");
+  const auto r = avsa("sweep plan " + f.string() + " --out " + (d / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(d / "out")) files.push_back(e.path());
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_EQ(files[0].filename(), "plan.jsonl");
+  const auto lines = planLines(d / "out");
+  ASSERT_EQ(lines.size(), 6u);
+  EXPECT_EQ(lines[4]["set"][0], "timeline.3.wait=2");
+  EXPECT_EQ(lines[4]["seed"], 2);
+  EXPECT_EQ(lines[4]["id"], "0004");
+  // The same sweep again: the same plan; another one: refused.
+  EXPECT_EQ(avsa("sweep plan " + f.string() + " --out " + (d / "out").string()).status, 0);
+  const auto g = writeFile(d / "g.yaml", "scenarios: " + kScenario + "\nseeds: [4]\n");
+  const auto r2 = avsa("sweep plan " + g.string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r2.status, 1);
+  EXPECT_THAT(r2.output, HasSubstr("plan.jsonl: holds another plan"));
+  EXPECT_EQ(planLines(d / "out").size(), 6u);
+  const auto r3 = avsa("sweep status " + (d / "out").string());
+  EXPECT_EQ(r3.status, 0) << r3.output;
+  EXPECT_THAT(
+      r3.output,
+      HasSubstr("6 jobs: 0 done (0 passed, 0 failed a check), 0 failed, 0 running, 6 pending"));
+  EXPECT_EQ(avsa("sweep status " + (d / "nothing").string()).status, 1);
+}
+
+/// A 2 x 2 sweep of short runs (the scenario up to its second key, 320 x 240).
+fs::path shortSweep(const fs::path& d) {
+  return writeFile(d / "short.yaml",
+                   "name: short\nscenarios: " + kScenario +
+                       "\nseeds: [1, 2]\nflags: {size: 320x240, until_key: \"1\"}\n"
+                       "parameters:\n"
+                       "  - {set: objects.violin.position_cm.0, values: [27, 15]}\n");
+}
+
+TEST(SweepLocal, AKilledJobFailsKeepsItsLogAndTheNextRunResumesIt) {
+  const auto d = tempDir("local");
+  const auto f = shortSweep(d);
+  const Layout layout{d / "out"};
+  // Run in the background, one job at a time; kill the first job's `avsa run` once it started.
+  const std::string cmd = std::string(AVSA_CLI) + " sweep run " + f.string() + " --out " +
+                          layout.dir.string() + " --jobs 1 > " + (d / "first.log").string() +
+                          " 2>&1";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  long child = 0;
+  for (int i = 0; i < 6000 && child == 0; ++i) {  // polls for the marker; no timing is asserted
+    std::ifstream in(layout.running("0000"));
+    try {
+      if (in) child = nlohmann::json::parse(in).value("child", 0L);
+    } catch (const nlohmann::json::exception&) {
+    }
+    if (child == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_GT(child, 0) << "job 0000 never started";
+  ASSERT_EQ(::kill(static_cast<pid_t>(child), SIGKILL), 0);
+  int raw = 0;
+  ASSERT_EQ(::waitpid(pid, &raw, 0), pid);
+  EXPECT_EQ(WEXITSTATUS(raw), 2);  // not every job passed
+  std::ifstream st_in(layout.status("0000"));
+  const auto st = nlohmann::json::parse(st_in);
+  EXPECT_EQ(st["state"], "failed");
+  EXPECT_EQ(st["signal"], 9);
+  EXPECT_EQ(st["attempts"], 1);
+  EXPECT_TRUE(fs::exists(layout.dir / st["log"].get<std::string>()));
+  EXPECT_FALSE(fs::exists(layout.running("0000")));
+  EXPECT_FALSE(fs::exists(layout.runDir("0000")));  // the run directory only appears complete
+  const auto s1 = avsa("sweep status " + layout.dir.string() + " --json");
+  const auto c1 = nlohmann::json::parse(s1.output);
+  EXPECT_EQ(c1["failed"], 1);
+  EXPECT_EQ(c1["done"], 3);
+  EXPECT_EQ(c1["pending"], 0);
+  // The resume runs only the failed job, as its second attempt.
+  const auto r2 = avsa("sweep run " + f.string() + " --out " + layout.dir.string());
+  EXPECT_THAT(r2.output, HasSubstr("1 jobs run"));
+  std::ifstream st2_in(layout.status("0000"));
+  const auto st2 = nlohmann::json::parse(st2_in);
+  EXPECT_EQ(st2["state"], "done");
+  EXPECT_EQ(st2["attempts"], 2);
+  const auto c2 =
+      nlohmann::json::parse(avsa("sweep status " + layout.dir.string() + " --json").output);
+  EXPECT_EQ(c2["done"], 4);
+  EXPECT_EQ(c2["failed"], 0);
+  // Nothing is left to run.
+  const auto r3 = avsa("sweep run " + f.string() + " --out " + layout.dir.string());
+  EXPECT_THAT(r3.output, HasSubstr("0 jobs run"));
+  EXPECT_EQ(r3.status, r2.status);
+  // Every run's seed and override reached it: its summary says so.
+  for (const auto& line : planLines(layout.dir)) {
+    std::ifstream in(layout.runDir(line["id"]) / "summary.json");
+    const auto s = nlohmann::json::parse(in);
+    EXPECT_EQ(s["seed"], line["seed"]);
+  }
+}
+
+std::string readAll(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(SweepReport, ResultsTableAndAPlottedReportThatChromiumRenders) {
+  const auto d = tempDir("report");
+  const auto f = shortSweep(d);
+  const Layout layout{d / "out"};
+  const auto r = avsa("sweep run " + f.string() + " --out " + layout.dir.string() + " --jobs 2");
+  ASSERT_TRUE(r.status == 0 || r.status == 2) << r.output;
+  ASSERT_EQ(avsa("sweep report " + layout.dir.string()).status, 0);
+  // results.csv: a header and one row per job, with the parameter and the run's own figures.
+  std::ifstream csv(layout.dir / "results.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_THAT(header, HasSubstr("id,scenario,seed,objects.violin.position_cm.0,state,exit_status"));
+  int rows = 0;
+  for (std::string line; std::getline(csv, line); ++rows) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    ASSERT_GE(cells.size(), 12u) << line;
+    std::ifstream in(layout.runDir(cells[0]) / "summary.json");
+    const auto s = nlohmann::json::parse(in);
+    EXPECT_EQ(cells[2], s["seed"].dump());
+    EXPECT_EQ(cells[4], "done");
+    EXPECT_EQ(cells[7], s["passed"].get<bool>() ? "1" : "0");
+    std::string focus;
+    for (const auto& name : s["focus_sequence"])
+      focus += (focus.empty() ? "" : " ") + name.get<std::string>();
+    EXPECT_EQ(cells[8], focus);
+    EXPECT_NEAR(std::stod(cells[11]), s["vision"]["max_centre_error_cm"].get<double>(), 1e-3);
+  }
+  EXPECT_EQ(rows, 4);
+  const auto html = readAll(layout.dir / "report.html");
+  EXPECT_THAT(html, HasSubstr("Pass rate by objects.violin.position_cm.0 and seed"));
+
+  // Chromium, headless: the DOM it builds and a screenshot of the page.
+  const char* chromium = "/usr/bin/chromium";
+  if (!fs::exists(chromium))
+    GTEST_SKIP() << "chromium is not installed (tools/setup.sh installs it)";
+  const std::string flags =
+      std::string(chromium) +
+      " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync "
+      "--hide-scrollbars --user-data-dir=" +
+      (d / "profile").string() + " --window-size=1300,1400 ";
+  const std::string url = "file://" + (layout.dir / "report.html").string();
+  const auto dom = run(flags + "--dump-dom " + url);
+  for (const char* title :
+       {"Pass rate by objects.violin.position_cm.0", "Pass rate by seed",
+        "Audio direction error by objects.violin.position_cm.0", "Vision centre error by seed",
+        "Pass rate by objects.violin.position_cm.0 and seed"})
+    EXPECT_THAT(dom.output, HasSubstr(title));
+  const auto shot = run(flags + "--screenshot=" + (d / "shot.png").string() + " " + url);
+  ASSERT_TRUE(fs::exists(d / "shot.png")) << shot.output;
+  const cv::Mat img = cv::imread((d / "shot.png").string());
+  ASSERT_EQ(img.cols, 1300);
+  int ink = 0;
+  int bars = 0;
+  int dots = 0;
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      const auto p = img.at<cv::Vec3b>(y, x);
+      ink += (p[0] < 200 || p[1] < 200 || p[2] < 200) ? 1 : 0;
+      // The bars' blue (#2a7ab8) and the dots' orange (#d9632b, 75 % over white).
+      bars += std::abs(p[0] - 184) < 8 && std::abs(p[1] - 122) < 8 && std::abs(p[2] - 42) < 8;
+      dots += p[2] > 200 && p[1] > 95 && p[1] < 150 && p[0] < 110;
+    }
+  }
+  EXPECT_GT(ink, img.rows * img.cols / 100);  // not blank
+  EXPECT_GT(bars, 1000);                      // the pass-rate bars are drawn
+  EXPECT_GT(dots, 20);                        // the error dots are drawn
+  if (std::getenv("AVSA_KEEP_TEST_OUTPUT") == nullptr) fs::remove_all(d);
+}
+
+}  // namespace
