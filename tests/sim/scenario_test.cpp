@@ -9,6 +9,8 @@
 #include <fstream>
 #include <optional>
 #include <string>
+#include <variant>
+#include <vector>
 
 #include "avsa/robot/error.hpp"
 
@@ -48,6 +50,99 @@ TEST(Scenario, TheShippedFluteViolinScenarioLoads) {
   EXPECT_EQ(s.robot.image_width, 640);
   ASSERT_NE(s.object("flute"), nullptr);
   EXPECT_DOUBLE_EQ(s.object("flute")->position_cm.x(), -123.0);
+}
+
+std::vector<ScenarioOverride> sets(std::initializer_list<const char*> specs) {
+  std::vector<ScenarioOverride> v;
+  for (const char* spec : specs) v.push_back(ScenarioOverride::parse(spec));
+  return v;
+}
+
+const fs::path kShipped = fs::path(AVSA_MODELS_DIR) / "../scenarios/flute_violin.yaml";
+
+std::string overrideError(std::initializer_list<const char*> specs) {
+  try {
+    (void)Scenario::load(kShipped, sets(specs));
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScenarioOverride, EveryKindOfFieldCanBeSet) {
+  const auto base = Scenario::load(kShipped);
+  const auto s = Scenario::load(
+      kShipped, sets({"objects.flute.position_cm=[-100,-39,183]",  // a list
+                      "objects.violin.position_cm.2=150",          // one entry of a list
+                      "audio.room_order=3",                        // a number in a mapping
+                      "audio.motor_noise=false",                   // a boolean
+                      "sensors.image=320x240",                     // text
+                      "timeline.3.wait=2",                         // a list entry's field
+                      "objects.violin.sound={f0_hz: 330, level_db_spl: 75}",  // a mapping
+                      "teacher.2={sound_hz: 330, name: viola}",               // appended
+                      "name=moved", "seed=7"}));
+  EXPECT_EQ(s.object("flute")->position_cm, Eigen::Vector3d(-100, -39, 183));
+  EXPECT_EQ(s.object("violin")->position_cm, Eigen::Vector3d(27, -38, 150));
+  EXPECT_TRUE(s.robot.acoustics.room.enabled);
+  EXPECT_EQ(s.robot.acoustics.room.max_order, 3);
+  EXPECT_FALSE(s.robot.acoustics.motors.enabled);
+  EXPECT_EQ(s.robot.image_width, 320);
+  EXPECT_EQ(s.robot.image_height, 240);
+  ASSERT_EQ(s.timeline[3].kind, ScenarioAction::Kind::kWait);
+  EXPECT_DOUBLE_EQ(s.timeline[3].seconds, 2.0);
+  EXPECT_DOUBLE_EQ(base.timeline[3].seconds, 1.5);
+  const auto& tone = std::get<HarmonicTone>(s.object("violin")->sound->signal);
+  EXPECT_DOUBLE_EQ(tone.f0_hz, 330.0);
+  EXPECT_DOUBLE_EQ(s.object("violin")->sound->level_db_spl, 75.0);
+  ASSERT_EQ(s.teacher.size(), 3u);
+  EXPECT_EQ(s.teacher[2].name, "viola");
+  EXPECT_EQ(s.name, "moved");
+  EXPECT_EQ(s.seed, 7u);
+  // A section the file does not have is created.
+  const auto r = Scenario::load(kShipped, sets({"expect.vision_error_cm=2.5"}));
+  EXPECT_DOUBLE_EQ(*r.expect.vision_error_cm, 2.5);
+  // Nothing else changed.
+  EXPECT_EQ(s.objects.size(), base.objects.size());
+  EXPECT_EQ(s.timeline.size(), base.timeline.size());
+  EXPECT_EQ(s.expect.focus_sequence, base.expect.focus_sequence);
+}
+
+TEST(ScenarioOverride, BadOverridesGetTheFilesFieldErrorsNamingTheSet) {
+  const std::string file = kShipped.string();
+  EXPECT_EQ(overrideError({"audio.room_order=9"}),
+            file + ": --set audio.room_order=9: audio.room_order: expected an integer 0 to 6");
+  EXPECT_EQ(overrideError({"objects.flute.position_cm.1=up"}),
+            file +
+                ": --set objects.flute.position_cm.1=up: objects.flute.position_cm[1]: expected "
+                "a number");
+  EXPECT_EQ(overrideError({"objects.flute.position_cm=[1, 2]"}),
+            file +
+                ": --set objects.flute.position_cm=[1, 2]: objects.flute.position_cm: expected "
+                "a list of three numbers [x, y, z]");
+  EXPECT_THAT(overrideError({"objects.flute.colr=red"}),
+              HasSubstr("--set objects.flute.colr=red: objects.flute.colr: expected one of the "
+                        "known keys"));
+  EXPECT_THAT(overrideError({"timeline.3.wait=-1"}),
+              HasSubstr("--set timeline.3.wait=-1: timeline[3].wait: expected a positive number"));
+  EXPECT_THAT(overrideError({"timeline.40.wait=1"}),
+              HasSubstr("--set timeline.40.wait=1: timeline is a list of 26 entries"));
+  EXPECT_THAT(overrideError({"name.first=x"}), HasSubstr("name is a single value"));
+  EXPECT_THAT(overrideError({"objects.flute.position_cm=[1, 2"}),
+              HasSubstr("the value is not valid YAML"));
+  EXPECT_THAT(overrideError({"expect.focus_sequence=[violin]"}),
+              HasSubstr("--set expect.focus_sequence=[violin]: expect.focus_sequence: expected "
+                        "one name per `key` of the timeline (7)"));
+  // The spec itself.
+  for (const char* bad : {"noequals", "=1", "a..b=1", ".a=1", "a.=1"}) {
+    try {
+      (void)ScenarioOverride::parse(bad);
+      ADD_FAILURE() << bad;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("expected PATH=VALUE")) << bad;
+    }
+  }
+  // Errors in the file itself still give its line (no --set involved).
+  EXPECT_THAT(overrideError({"audio.room_order=2"}), testing::IsEmpty());
 }
 
 TEST(Scenario, MalformedFilesNameTheFileLineAndField) {

@@ -224,6 +224,19 @@ TEST(SweepCli, PlanWritesTheJobListAndNothingElseAndRefusesAnotherPlanInTheSameD
   EXPECT_EQ(avsa("sweep status " + (d / "nothing").string()).status, 1);
 }
 
+TEST(SweepCli, RunSetErrorsExitOneNamingTheFileAndField) {
+  const auto d = tempDir("set");
+  const auto r = avsa("run " + kScenario + " --out " + (d / "o").string() +
+                      " --set audio.room_order=9 --set timeline.3.wait=2");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.output, HasSubstr(kScenario + ": --set audio.room_order=9: audio.room_order: "
+                                              "expected an integer 0 to 6"));
+  EXPECT_FALSE(fs::exists(d / "o"));
+  const auto r2 = avsa("run " + kScenario + " --out " + (d / "o").string() + " --set room");
+  EXPECT_EQ(r2.status, 1);
+  EXPECT_THAT(r2.output, HasSubstr("--set 'room': expected PATH=VALUE"));
+}
+
 /// A 2 x 2 sweep of short runs (the scenario up to its second key, 320 x 240).
 fs::path shortSweep(const fs::path& d) {
   return writeFile(d / "short.yaml",
@@ -289,11 +302,17 @@ TEST(SweepLocal, AKilledJobFailsKeepsItsLogAndTheNextRunResumesIt) {
   const auto r3 = avsa("sweep run " + f.string() + " --out " + layout.dir.string());
   EXPECT_THAT(r3.output, HasSubstr("0 jobs run"));
   EXPECT_EQ(r3.status, r2.status);
-  // Every run's seed and override reached it: its summary says so.
+  // Every run's seed and override reached it: its summary says so (the violin's ground truth
+  // and where vision saw it, report frame x).
   for (const auto& line : planLines(layout.dir)) {
     std::ifstream in(layout.runDir(line["id"]) / "summary.json");
     const auto s = nlohmann::json::parse(in);
     EXPECT_EQ(s["seed"], line["seed"]);
+    const double x = line["params"]["objects.violin.position_cm.0"].get<double>();
+    const auto& violin = s["keys"][0]["objects"][0];
+    EXPECT_EQ(violin["name"], "violin");
+    EXPECT_DOUBLE_EQ(violin["truth_cm"][0].get<double>(), x);
+    EXPECT_NEAR(violin["center_cm"][0].get<double>(), x, 5.0);
   }
 }
 
