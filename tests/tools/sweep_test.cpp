@@ -246,29 +246,68 @@ fs::path shortSweep(const fs::path& d) {
                        "  - {set: objects.violin.position_cm.0, values: [27, 15]}\n");
 }
 
-TEST(SweepLocal, AKilledJobFailsKeepsItsLogAndTheNextRunResumesIt) {
-  const auto d = tempDir("local");
-  const auto f = shortSweep(d);
-  const Layout layout{d / "out"};
-  // Run in the background, one job at a time; kill the first job's `avsa run` once it started.
-  const std::string cmd = std::string(AVSA_CLI) + " sweep run " + f.string() + " --out " +
-                          layout.dir.string() + " --jobs 1 > " + (d / "first.log").string() +
-                          " 2>&1";
+/// Starts `avsa sweep run SWEEP --jobs 1` in the background and waits until job `id` has
+/// started its `avsa run`: {the sweep's pid, the job's pid (0 if it never started)}.
+std::pair<pid_t, long> startAndAwaitJob(const fs::path& sweep, const Layout& layout,
+                                        const fs::path& log, const std::string& id) {
+  const std::string cmd = "exec " + std::string(AVSA_CLI) + " sweep run " + sweep.string() +
+                          " --out " + layout.dir.string() + " --jobs 1 > " + log.string() + " 2>&1";
   const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
   if (pid == 0) {
     ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   long child = 0;
-  for (int i = 0; i < 6000 && child == 0; ++i) {  // polls for the marker; no timing is asserted
-    std::ifstream in(layout.running("0000"));
+  for (int i = 0; i < 6000 && child == 0 && pid > 0; ++i) {  // polls; no timing is asserted
+    std::ifstream in(layout.running(id));
     try {
       if (in) child = nlohmann::json::parse(in).value("child", 0L);
     } catch (const nlohmann::json::exception&) {
     }
     if (child == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  return {pid, child};
+}
+
+TEST(SweepLocal, AnInterruptStopsTheRunningJobAndItsAttemptDoesNotCount) {
+  const auto d = tempDir("interrupt");
+  const auto f = shortSweep(d);
+  const Layout layout{d / "out"};
+  const auto [pid, child] = startAndAwaitJob(f, layout, d / "first.log", "0001");
+  ASSERT_GT(child, 0) << "job 0001 never started";
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  int raw = 0;
+  ASSERT_EQ(::waitpid(pid, &raw, 0), pid);
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 143);
+  std::ifstream st_in(layout.status("0001"));
+  const auto st = nlohmann::json::parse(st_in);
+  EXPECT_EQ(st["state"], "failed");
+  EXPECT_EQ(st["interrupted"], true);
+  EXPECT_EQ(st["attempts"], 0);
+  EXPECT_EQ(st["tries"], 1);
+  EXPECT_EQ(::kill(static_cast<pid_t>(child), 0), -1);  // the job's process is gone
+  // Nothing half-written is left: no staging directory, no running marker, no job after it.
+  for (const auto& e : fs::directory_iterator(layout.dir / "jobs")) {
+    EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << e.path();
+    EXPECT_NE(e.path().extension(), ".running") << e.path();
+  }
+  EXPECT_FALSE(fs::exists(layout.status("0002")));
+  // The resume runs the rest; with max_attempts 1 the interrupted job still gets its attempt.
+  const auto r =
+      avsa("sweep run " + f.string() + " --out " + layout.dir.string() + " --max-attempts 1");
+  EXPECT_THAT(r.output, HasSubstr("3 jobs run"));
+  const auto c =
+      nlohmann::json::parse(avsa("sweep status " + layout.dir.string() + " --json").output);
+  EXPECT_EQ(c["done"], 4);
+}
+
+TEST(SweepLocal, AKilledJobFailsKeepsItsLogAndTheNextRunResumesIt) {
+  const auto d = tempDir("local");
+  const auto f = shortSweep(d);
+  const Layout layout{d / "out"};
+  // Run in the background, one job at a time; kill the first job's `avsa run` once it started.
+  const auto [pid, child] = startAndAwaitJob(f, layout, d / "first.log", "0000");
   ASSERT_GT(child, 0) << "job 0000 never started";
   ASSERT_EQ(::kill(static_cast<pid_t>(child), SIGKILL), 0);
   int raw = 0;
@@ -282,6 +321,9 @@ TEST(SweepLocal, AKilledJobFailsKeepsItsLogAndTheNextRunResumesIt) {
   EXPECT_TRUE(fs::exists(layout.dir / st["log"].get<std::string>()));
   EXPECT_FALSE(fs::exists(layout.running("0000")));
   EXPECT_FALSE(fs::exists(layout.runDir("0000")));  // the run directory only appears complete
+  fs::path staging = layout.runDir("0000");
+  staging += ".partial-" + std::to_string(child);
+  EXPECT_FALSE(fs::exists(staging));  // the killed run's staging directory is removed
   const auto s1 = avsa("sweep status " + layout.dir.string() + " --json");
   const auto c1 = nlohmann::json::parse(s1.output);
   EXPECT_EQ(c1["failed"], 1);

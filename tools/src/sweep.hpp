@@ -3,11 +3,16 @@
 // parameter values x seeds), which an executor runs (a bounded local pool, or a SLURM job
 // array), each into its own run directory under the sweep's directory; the directory alone
 // says which jobs are done, failed, running or pending, so a second `sweep run` resumes.
+#include <sys/types.h>
 #include <filesystem>
+
+#include <atomic>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -80,7 +85,9 @@ void writePlan(const Layout& layout, const std::vector<Job>& jobs);
 struct JobState {
   enum class Kind { kPending, kRunning, kDone, kFailed };
   Kind kind = Kind::kPending;
-  int attempts = 0;
+  int attempts = 0;                ///< attempts counted against max_attempts
+  int tries = 0;                   ///< every attempt, interrupted ones too (log file numbers)
+  bool interrupted = false;        ///< the last attempt was stopped by an interrupt of the executor
   std::optional<int> exit_status;  ///< of the last attempt (absent when killed by a signal)
   std::optional<int> signal;
   bool passed = false;  ///< done and every expectation held
@@ -89,18 +96,38 @@ struct JobState {
 [[nodiscard]] JobState jobState(const Layout& layout, const std::string& id);
 [[nodiscard]] const char* kindName(JobState::Kind k);
 
+/// The `avsa run` processes an executor has started, so that an interrupt reaches them.
+class Children {
+ public:
+  void add(pid_t pid);
+  void remove(pid_t pid);
+  /// Sends SIGTERM to every job running now (and to any that starts later).
+  void interrupt(int sig);
+  std::atomic<int> interrupted{0};  ///< the signal that interrupted the executor, or 0
+
+ private:
+  std::mutex m_;
+  std::set<pid_t> pids_;
+};
+
 /// Runs one attempt of a job: `avsa run` as a child process (stdout and stderr to the
 /// attempt's log), then its status file. Returns the new state.
-JobState runJob(const Layout& layout, const Job& job, const fs::path& avsa);
+JobState runJob(const Layout& layout, const Job& job, const fs::path& avsa,
+                Children* children = nullptr);
 
 struct LocalOptions {
   int jobs = 0;  ///< workers; 0: the machine's cores
   int max_attempts = 3;
 };
+struct LocalResult {
+  int run = 0;     ///< attempts made
+  int signal = 0;  ///< SIGINT, SIGTERM or SIGHUP stopped the pool (0: it ran to the end)
+};
 /// Runs every job that is pending, or failed with fewer than max_attempts attempts, on a
-/// bounded pool of workers. Returns the number of jobs run.
-int runLocal(const Layout& layout, const std::vector<Job>& jobs, const LocalOptions& o,
-             const fs::path& avsa);
+/// bounded pool of workers (one executor per directory at a time). SIGINT, SIGTERM and SIGHUP
+/// stop the running jobs and the pool.
+LocalResult runLocal(const Layout& layout, const std::vector<Job>& jobs, const LocalOptions& o,
+                     const fs::path& avsa);
 
 struct SlurmOptions {
   std::string partition;

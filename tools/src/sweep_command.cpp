@@ -94,8 +94,15 @@ void addSweepCommand(CLI::App& app) {
     writePlan(layout, jobs);
     const int attempts = o->max_attempts > 0 ? o->max_attempts : s.max_attempts;
     if (o->executor == "local") {
-      const int n = runLocal(layout, jobs, {o->jobs, attempts}, selfExecutable());
-      spdlog::info("{} jobs run", n);
+      const auto r = runLocal(layout, jobs, {o->jobs, attempts}, selfExecutable());
+      spdlog::info("{} jobs run", r.run);
+      if (r.signal != 0) {
+        spdlog::warn(
+            "interrupted by signal {}: the jobs in progress were stopped (run again to resume)",
+            r.signal);
+        printCounts(status(layout));
+        throw CLI::RuntimeError(128 + r.signal);
+      }
     } else {
       SlurmOptions so;
       so.partition = o->partition;

@@ -1,9 +1,11 @@
 // Running a sweep's jobs: one attempt of a job as a child `avsa run`, a bounded local pool, and
 // SLURM job arrays (docs/sweeps.md).
 #include <fcntl.h>
+#include <pthread.h>
 #include <signal.h>
 #include <spawn.h>
 #include <spdlog/spdlog.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -70,8 +72,22 @@ int spawnAndWait(const fs::path& program, const std::vector<std::string>& args, 
                                    0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  // The pool blocks SIGINT and SIGTERM for its watcher thread; a job starts with neither
+  // blocked nor ignored.
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  const std::unique_ptr<posix_spawnattr_t, int (*)(posix_spawnattr_t*)> attr_guard(
+      &attr, posix_spawnattr_destroy);
+  sigset_t none;
+  sigset_t defaults;
+  sigemptyset(&none);
+  sigemptyset(&defaults);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) sigaddset(&defaults, sig);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, program.c_str(), &fa, &attr, argv.data(), environ);
   if (rc != 0) throw Error(program.string() + ": cannot start a job (" + std::strerror(rc) + ")");
   if (child_out != nullptr) *child_out = pid;
   if (started) started(pid);
@@ -109,6 +125,8 @@ JobState jobState(const Layout& layout, const std::string& id) {
   JobState s;
   if (const auto st = readJson(layout.status(id))) {
     s.attempts = st->value("attempts", 0);
+    s.tries = st->value("tries", s.attempts);
+    s.interrupted = st->value("interrupted", false);
     if (st->contains("exit_status") && (*st)["exit_status"].is_number())
       s.exit_status = (*st)["exit_status"].get<int>();
     if (st->contains("signal") && (*st)["signal"].is_number())
@@ -128,7 +146,8 @@ JobState jobState(const Layout& layout, const std::string& id) {
                  std::to_string(run->value("pid", 0L));
     } else if (s.kind != JobState::Kind::kDone) {
       s.kind = JobState::Kind::kFailed;  // its process died without writing a status
-      s.attempts = std::max(s.attempts, run->value("attempt", 1));
+      s.tries = std::max(s.tries, run->value("attempt", 1));
+      s.attempts = std::max(s.attempts, s.tries);
       s.detail = "attempt " + std::to_string(run->value("attempt", 1)) +
                  " ended without a status (its process was killed)";
     }
@@ -136,11 +155,28 @@ JobState jobState(const Layout& layout, const std::string& id) {
   return s;
 }
 
-JobState runJob(const Layout& layout, const Job& job, const fs::path& avsa) {
+void Children::add(pid_t pid) {
+  const std::lock_guard<std::mutex> lock(m_);
+  pids_.insert(pid);
+  if (interrupted != 0) ::kill(pid, SIGTERM);  // started just as the interrupt came
+}
+
+void Children::remove(pid_t pid) {
+  const std::lock_guard<std::mutex> lock(m_);
+  pids_.erase(pid);
+}
+
+void Children::interrupt(int sig) {
+  const std::lock_guard<std::mutex> lock(m_);
+  interrupted = sig;
+  for (const pid_t p : pids_) ::kill(p, SIGTERM);
+}
+
+JobState runJob(const Layout& layout, const Job& job, const fs::path& avsa, Children* children) {
   fs::create_directories(layout.dir / "jobs");
   fs::create_directories(layout.dir / "logs");
   const JobState before = jobState(layout, job.id);
-  const int attempt = before.attempts + 1;
+  const int attempt = before.tries + 1;
   const fs::path log = layout.log(job.id, attempt);
   const auto marker = [&](long child) {
     writeFileAtomically(layout.running(job.id),
@@ -154,12 +190,27 @@ JobState runJob(const Layout& layout, const Job& job, const fs::path& avsa) {
   };
   marker(0);
   pid_t child = 0;
-  const int raw = spawnAndWait(avsa, job.runArguments(layout.runDir(job.id)), log, &child,
-                               [&](pid_t pid) { marker(pid); });
+  const int raw =
+      spawnAndWait(avsa, job.runArguments(layout.runDir(job.id)), log, &child, [&](pid_t pid) {
+        marker(pid);
+        if (children != nullptr) children->add(pid);
+      });
+  if (children != nullptr) children->remove(child);
   JobState s;
-  s.attempts = attempt;
   if (WIFEXITED(raw)) s.exit_status = WEXITSTATUS(raw);
   if (WIFSIGNALED(raw)) s.signal = WTERMSIG(raw);
+  // A run killed before it published leaves its staging directory (avsa run names it after
+  // its pid); nothing else will remove it.
+  for (const char* kind : {".partial-", ".old-"}) {
+    fs::path stale = layout.runDir(job.id);
+    stale += kind + std::to_string(child);
+    std::error_code ec;
+    fs::remove_all(stale, ec);
+  }
+  // An attempt the user interrupted does not count against the job's attempts.
+  s.interrupted = children != nullptr && children->interrupted != 0 && !s.exit_status;
+  s.tries = attempt;
+  s.attempts = before.attempts + (s.interrupted ? 0 : 1);
   // 0: passed; 2: ran to the end with an expectation failed. Both are results.
   const bool complete = s.exit_status && (*s.exit_status == 0 || *s.exit_status == 2) &&
                         fs::exists(layout.runDir(job.id) / "summary.json");
@@ -168,11 +219,14 @@ JobState runJob(const Layout& layout, const Job& job, const fs::path& avsa) {
   if (!complete) {
     s.detail = s.signal ? "killed by signal " + std::to_string(*s.signal)
                         : "exit status " + std::to_string(s.exit_status.value_or(-1));
+    if (s.interrupted) s.detail += ", interrupted";
     s.detail += " (log " + fs::relative(log, layout.dir).string() + ")";
   }
   nlohmann::json st = {{"id", job.id},
                        {"state", kindName(s.kind)},
-                       {"attempts", attempt},
+                       {"attempts", s.attempts},
+                       {"tries", s.tries},
+                       {"interrupted", s.interrupted},
                        {"exit_status", s.exit_status ? nlohmann::json(*s.exit_status) : nullptr},
                        {"signal", s.signal ? nlohmann::json(*s.signal) : nullptr},
                        {"passed", s.passed},
@@ -196,7 +250,7 @@ std::vector<const Job*> toRun(const Layout& layout, const std::vector<Job>& jobs
     if (held.count(j.id) != 0) continue;
     const auto s = jobState(layout, j.id);
     if (s.kind == JobState::Kind::kPending ||
-        (s.kind == JobState::Kind::kFailed && s.attempts < max_attempts))
+        (s.kind == JobState::Kind::kFailed && (s.attempts < max_attempts || s.interrupted)))
       out.push_back(&j);
   }
   return out;
@@ -204,8 +258,32 @@ std::vector<const Job*> toRun(const Layout& layout, const std::vector<Job>& jobs
 
 }  // namespace
 
-int runLocal(const Layout& layout, const std::vector<Job>& jobs, const LocalOptions& o,
-             const fs::path& avsa) {
+/// One executor at a time per sweep directory (an flock, released when the process ends).
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const Layout& layout) {
+    fs::create_directories(layout.dir);
+    const fs::path p = layout.dir / ".lock";
+    fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw Error(p.string() + ": cannot open the sweep's lock (" + std::strerror(errno) + ")");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw Error(layout.dir.string() +
+                  ": another avsa sweep run is using this directory (expected one at a time)");
+    }
+  }
+  ~DirectoryLock() { ::close(fd_); }
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+LocalResult runLocal(const Layout& layout, const std::vector<Job>& jobs, const LocalOptions& o,
+                     const fs::path& avsa) {
+  const DirectoryLock lock(layout);
   const auto todo = toRun(layout, jobs, o.max_attempts, {});
   const int workers = std::max(
       1, std::min<int>(o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()),
@@ -214,11 +292,30 @@ int runLocal(const Layout& layout, const std::vector<Job>& jobs, const LocalOpti
   std::atomic<int> finished{0};
   std::mutex print;
   std::exception_ptr error;
+  Children children;
+  // SIGINT, SIGTERM and SIGHUP go to a watcher thread: it stops the running jobs (their status
+  // says interrupted) and the pool takes no more.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&stop_signals, sig);
+  sigset_t previous;
+  pthread_sigmask(SIG_BLOCK, &stop_signals, &previous);
+  std::atomic<bool> pool_done{false};
+  std::thread watcher([&] {
+    const timespec tick{0, 100'000'000};
+    while (!pool_done) {
+      const int sig = ::sigtimedwait(&stop_signals, nullptr, &tick);
+      if (sig > 0) {
+        next = todo.size();
+        children.interrupt(sig);
+      }
+    }
+  });
   const auto work = [&] {
     try {
       for (std::size_t i = next++; i < todo.size(); i = next++) {
-        const auto s = runJob(layout, *todo[i], avsa);
-        const std::lock_guard<std::mutex> lock(print);
+        const auto s = runJob(layout, *todo[i], avsa, &children);
+        const std::lock_guard<std::mutex> guard(print);
         ++finished;
         spdlog::info(
             "[{}/{}] job {} {}{}", finished.load(), todo.size(), todo[i]->id,
@@ -226,7 +323,7 @@ int runLocal(const Layout& layout, const std::vector<Job>& jobs, const LocalOpti
             s.detail.empty() ? "" : ": " + s.detail);
       }
     } catch (...) {
-      const std::lock_guard<std::mutex> lock(print);
+      const std::lock_guard<std::mutex> guard(print);
       if (!error) error = std::current_exception();
       next = todo.size();
     }
@@ -234,8 +331,11 @@ int runLocal(const Layout& layout, const std::vector<Job>& jobs, const LocalOpti
   std::vector<std::thread> pool;
   for (int w = 0; w < workers; ++w) pool.emplace_back(work);
   for (auto& t : pool) t.join();
+  pool_done = true;
+  watcher.join();
+  pthread_sigmask(SIG_SETMASK, &previous, nullptr);
   if (error) std::rethrow_exception(error);
-  return static_cast<int>(todo.size());
+  return {finished.load(), children.interrupted.load()};
 }
 
 namespace {
@@ -324,6 +424,7 @@ std::map<std::string, std::string> slurmHeld(const Layout& layout,
 
 int runSlurm(const Layout& layout, const std::vector<Job>& jobs, const SlurmOptions& o,
              const fs::path& avsa) {
+  const DirectoryLock lock(layout);
   std::set<std::string> held;
   for (const auto& [id, state] : slurmHeld(layout, nullptr)) held.insert(id);
   const auto todo = toRun(layout, jobs, o.max_attempts, held);
