@@ -26,3 +26,11 @@ add_test(NAME SweepSlurm.ArrayJobsGiveTheLocalExecutorsEvents
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/slurm_sweep.yaml)
 set_tests_properties(SweepSlurm.ArrayJobsGiveTheLocalExecutorsEvents PROPERTIES
                      SKIP_RETURN_CODE 77 TIMEOUT 300 ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
+
+# The scenario suite through the sweep's local executor: every job passes (a fresh directory
+# each time, so that no earlier build's results are resumed).
+add_test(NAME ScenarioSuite.EveryJobPasses
+         COMMAND bash -c "rm -rf \"$1\" && \"$0\" sweep run \"$2\" --out \"$1\" --executor local && \"$0\" sweep report \"$1\""
+                 $<TARGET_FILE:avsa> ${CMAKE_BINARY_DIR}/scenario-suite ${CMAKE_SOURCE_DIR}/scenarios/suite.sweep.yaml)
+set_tests_properties(ScenarioSuite.EveryJobPasses PROPERTIES
+                     TIMEOUT 900 ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
