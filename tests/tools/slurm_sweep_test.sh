@@ -93,9 +93,36 @@ done
 [[ "$state" == "idle" ]] || { echo "FAILED: the node did not become idle (sinfo: '$state')"; exit 1; }
 echo "SLURM node $host idle"
 
-"$avsa" sweep run "$sweep_file" --out "$t/slurm-sweep" --executor slurm --wait || true
-"$avsa" sweep run "$sweep_file" --out "$t/local-sweep" --executor local --jobs 2 || true
-"$avsa" sweep status "$t/slurm-sweep"
+# Submitted without waiting: status counts from the directory and squeue until all are done.
+"$avsa" sweep run "$sweep_file" --out "$t/slurm-sweep" --executor slurm --max-parallel 2
+seen_held=0
+status=""
+for _ in $(seq 480); do
+  status="$("$avsa" sweep status "$t/slurm-sweep" --json)"
+  [[ "$status" == *'"failed":0'* && "$status" == *'"total":6'* ]] ||
+    { echo "FAILED: status $status"; exit 1; }
+  [[ "$status" == *'"pending":0'* && "$status" == *'"running":0'* ]] || seen_held=1
+  [[ "$status" == *'"done":6'* ]] && break
+  sleep 0.5
+done
+echo "$status"
+[[ "$status" == *'"done":6'* ]] || { echo "FAILED: the SLURM sweep did not complete: $status"; exit 1; }
+echo "status saw queued or running tasks: $seen_held"
+# Again, with sbatch --wait: everything is done, nothing is submitted, exit 0.
+again="$("$avsa" sweep run "$sweep_file" --out "$t/slurm-sweep" --executor slurm --wait 2>&1)"
+echo "$again"
+[[ "$again" == *"6 done (6 passed"* ]] || { echo "FAILED: the resubmission ran again"; exit 1; }
+[[ $(wc -l <"$t/slurm-sweep/slurm/submissions.jsonl") -eq 1 ]] ||
+  { echo "FAILED: a second array was submitted"; exit 1; }
+# A job removed from the results is resubmitted, as one task, and waited for.
+rm -rf "$t/slurm-sweep/jobs/0003" "$t/slurm-sweep/jobs/0003.status.json"
+"$avsa" sweep run "$sweep_file" --out "$t/slurm-sweep" --executor slurm --wait
+[[ $(wc -l <"$t/slurm-sweep/slurm/submissions.jsonl") -eq 2 ]] ||
+  { echo "FAILED: the missing job was not resubmitted"; exit 1; }
+[[ "$(cat "$t/slurm-sweep/slurm/submit-1.ids")" == "0003" ]] ||
+  { echo "FAILED: the resubmission holds other jobs"; exit 1; }
+
+"$avsa" sweep run "$sweep_file" --out "$t/local-sweep" --executor local --jobs 2
 
 n=0
 for ev in "$t"/local-sweep/jobs/*/events.jsonl; do
@@ -110,6 +137,5 @@ grep -q '"array_job"' "$t/slurm-sweep/slurm/submissions.jsonl" ||
   { echo "FAILED: no SLURM submission recorded"; exit 1; }
 ls "$t"/slurm-sweep/slurm/*_*.out >/dev/null || { echo "FAILED: no array task output"; exit 1; }
 status="$("$avsa" sweep status "$t/slurm-sweep" --json)"
-echo "$status"
 [[ "$status" == *'"done":6'* ]] || { echo "FAILED: SLURM sweep not complete: $status"; exit 1; }
 echo "PASSED: $n jobs, events.jsonl byte-identical between the SLURM and local executors"

@@ -100,6 +100,14 @@ TEST(SweepPlan, AGridCrossesEveryValueWithEverySeedTheLastParameterFastest) {
   std::set<std::string> combos;
   for (const auto& j : jobs) combos.insert(j.params.dump());
   EXPECT_EQ(combos.size(), jobs.size());
+  // The plan file keeps every job as it is, the columns in the sweep's order.
+  const Layout layout{d / "out"};
+  avsa::tools::sweep::writePlan(layout, jobs);
+  const auto back = avsa::tools::sweep::readPlan(layout);
+  ASSERT_EQ(back.size(), jobs.size());
+  for (std::size_t i = 0; i < jobs.size(); ++i)
+    EXPECT_EQ(back[i].toJson().dump(), jobs[i].toJson().dump());
+  EXPECT_EQ(back[5].params.begin().key(), "objects.flute.position_cm.0");
   // The runs' arguments.
   const auto args = jobs[3].runArguments("/x/jobs/0003");
   EXPECT_THAT(args, testing::ElementsAre("run", kScenario, "--out", "/x/jobs/0003", "--seed", "2",
@@ -235,6 +243,12 @@ TEST(SweepCli, RunSetErrorsExitOneNamingTheFileAndField) {
   const auto r2 = avsa("run " + kScenario + " --out " + (d / "o").string() + " --set room");
   EXPECT_EQ(r2.status, 1);
   EXPECT_THAT(r2.output, HasSubstr("--set 'room': expected PATH=VALUE"));
+  // Command-line range errors are bad input too (1), not CLI11's own exit codes.
+  const auto r3 = avsa("run " + kScenario + " --out " + (d / "o").string() + " --frame-rate 99");
+  EXPECT_EQ(r3.status, 1);
+  EXPECT_THAT(r3.output, HasSubstr("--frame-rate"));
+  EXPECT_EQ(avsa("sweep run x.yaml --out " + (d / "s").string() + " --jobs 0").status, 1);
+  EXPECT_EQ(avsa("sweep run x.yaml --out " + (d / "s").string() + " --executor pbs").status, 1);
 }
 
 /// A 2 x 2 sweep of short runs (the scenario up to its second key, 320 x 240).

@@ -35,8 +35,12 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("%^[%l]%$ %v");
   try {
     app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own status: 2 an expectation failed, 128 + signal
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every other command-line error is bad input (1), not
+    // CLI11's own codes.
+    return app.exit(e) == 0 ? 0 : 1;
   } catch (const avsa::Error& e) {
     std::fprintf(stderr, "avsa: error: %s\n", e.what());
     return 1;

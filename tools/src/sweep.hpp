@@ -30,7 +30,7 @@ struct Job {
   nlohmann::ordered_json params;      ///< the swept values by column name (report)
 
   [[nodiscard]] nlohmann::ordered_json toJson() const;
-  static Job fromJson(const nlohmann::json& j, const fs::path& file, int line);
+  static Job fromJson(const nlohmann::ordered_json& j, const fs::path& file, int line);
   /// The arguments of `avsa run` for this job (without the program name).
   [[nodiscard]] std::vector<std::string> runArguments(const fs::path& out) const;
 };

@@ -228,17 +228,22 @@ ojson Job::toJson() const {
   return j;
 }
 
-Job Job::fromJson(const nlohmann::json& j, const fs::path& file, int line) {
+Job Job::fromJson(const ojson& j, const fs::path& file, int line) {
   try {
     Job job;
     job.id = j.at("id").get<std::string>();
     job.scenario = j.at("scenario").get<std::string>();
     if (!j.at("seed").is_null()) job.seed = j.at("seed").get<std::uint64_t>();
     job.set = j.at("set").get<std::vector<std::string>>();
-    job.flags = ojson::parse(j.at("flags").dump());
-    job.params = ojson::parse(j.at("params").dump());
+    job.flags = j.at("flags");
+    job.params = j.at("params");
     if (job.id.empty() || job.id.find('/') != std::string::npos || job.id[0] == '.')
-      throw Error("bad id");
+      throw Error("an id that is a file name");
+    if (!job.flags.is_object() || !job.params.is_object())
+      throw Error("flags and params as objects");
+    for (const auto& [flag, value] : job.flags.items())
+      if (!(value.is_boolean() || value.is_string() || value.is_number()))
+        throw Error("flag " + flag + " as true/false, text or a number");
     return job;
   } catch (const std::exception& e) {
     throw Error(file.string() + ":" + std::to_string(line) +
@@ -472,9 +477,9 @@ std::vector<Job> readPlan(const Layout& layout) {
   int line_no = 0;
   for (std::string line; std::getline(in, line);) {
     ++line_no;
-    nlohmann::json j;
+    ojson j;
     try {
-      j = nlohmann::json::parse(line);
+      j = ojson::parse(line);
     } catch (const nlohmann::json::exception& e) {
       throw Error(layout.plan().string() + ":" + std::to_string(line_no) +
                   ": expected one JSON object per line (" + e.what() + ")");
