@@ -9,6 +9,7 @@ option(AVSA_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(AVSA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AVSA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AVSA_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(AVSA_FUZZ "Build the libFuzzer targets only (clang; the fuzz preset)" OFF)
 
 # Every project target gets the same warning set; third-party headers are SYSTEM includes.
 add_library(avsa_warnings INTERFACE)
@@ -28,6 +29,10 @@ if(AVSA_SANITIZE)
   target_compile_options(avsa_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                  -fno-sanitize-recover=undefined)
   target_link_options(avsa_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+if(AVSA_FUZZ)
+  # Coverage instrumentation for libFuzzer in every project target.
+  target_compile_options(avsa_warnings INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

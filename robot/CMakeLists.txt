@@ -7,6 +7,7 @@ add_library(avsa_robot
   src/kinematics.cpp
   src/yaml_fields.cpp
   src/session.cpp
+  src/image_file.cpp
 )
 add_library(avsa::robot ALIAS avsa_robot)
 target_include_directories(avsa_robot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -11,6 +11,12 @@ function(avsa_add_test name)
     PROPERTIES ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
 endfunction()
 
+if(AVSA_HAVE_DRIVERS)
+  add_subdirectory(fuzz)
+endif()
+if(AVSA_FUZZ)
+  return()  # the fuzz preset builds and runs the fuzz targets only
+endif()
 add_subdirectory(robot)
 add_subdirectory(sim)
 add_subdirectory(tools)

@@ -9,6 +9,7 @@ add_library(avsa_tools
   src/audio_command.cpp
   src/run_command.cpp
   src/run_report.cpp
+  src/staged_output.cpp
   src/sweep_plan.cpp
   src/sweep_exec.cpp
   src/sweep_report.cpp

@@ -20,6 +20,9 @@ KnowledgeBase KnowledgeBase::load(const std::filesystem::path& file) {
   if (root.IsNull()) return kb;
   if (!root.IsMap()) fail(file, root, "(top level)", "a mapping with sounds, shapes and objects");
   onlyKeys(file, root, "knowledge", {"sounds", "shapes", "objects"});
+  for (const char* list : {"sounds", "shapes", "objects"})
+    if (root[list] && !root[list].IsNull() && !root[list].IsSequence())
+      fail(file, root[list], list, "a list");
   for (std::size_t i = 0; root["sounds"] && i < root["sounds"].size(); ++i) {
     const YAML::Node s = root["sounds"][i];
     const std::string where = "sounds[" + std::to_string(i) + "]";
@@ -28,14 +31,17 @@ KnowledgeBase KnowledgeBase::load(const std::filesystem::path& file) {
     SoundParticle p;
     p.name = text(file, s["name"], where + ".name");
     p.f0_hz = number(file, s["f0_hz"], where + ".f0_hz");
-    if (!(p.f0_hz > 0.0)) fail(file, s["f0_hz"], where + ".f0_hz", "a frequency > 0 Hz");
+    if (!(p.f0_hz > 0.0 && p.f0_hz <= 20000.0))
+      fail(file, s["f0_hz"], where + ".f0_hz", "a frequency > 0 Hz, at most 20000 Hz");
     if (s["tolerance"]) p.tolerance = number(file, s["tolerance"], where + ".tolerance");
     if (!(p.tolerance > 0.0 && p.tolerance < 0.5))
       fail(file, s["tolerance"], where + ".tolerance", "0 < tolerance < 0.5");
+    if (s["harmonics"] && !s["harmonics"].IsSequence())
+      fail(file, s["harmonics"], where + ".harmonics", "a list of harmonic numbers");
     for (std::size_t h = 0; s["harmonics"] && h < s["harmonics"].size(); ++h) {
       const double n = number(file, s["harmonics"][h], where + ".harmonics");
-      if (n < 1 || n != std::floor(n))
-        fail(file, s["harmonics"][h], where + ".harmonics", "whole numbers >= 1");
+      if (n < 1 || n > 1000 || n != std::floor(n))
+        fail(file, s["harmonics"][h], where + ".harmonics", "whole numbers 1 to 1000");
       p.harmonics.push_back(static_cast<int>(n));
     }
     kb.sounds_.push_back(p);
@@ -52,18 +58,23 @@ KnowledgeBase KnowledgeBase::load(const std::filesystem::path& file) {
     }
     for (const auto& v : s["vertices"]) {
       if (!v.IsSequence() || v.size() != 2) fail(file, v, where + ".vertices", "[x, y] points");
-      m.vertices.emplace_back(number(file, v[0], where + ".vertices"),
-                              number(file, v[1], where + ".vertices"));
+      const cv::Point2d p(number(file, v[0], where + ".vertices"),
+                          number(file, v[1], where + ".vertices"));
+      for (const auto& q : m.vertices)
+        if (q == p) fail(file, v, where + ".vertices", "distinct points (this one repeats)");
+      m.vertices.push_back(p);
     }
+    if (s["edges"] && !s["edges"].IsSequence())
+      fail(file, s["edges"], where + ".edges", "a list of [a, b] vertex index pairs");
     for (const auto& e : s["edges"]) {
       if (!e.IsSequence() || e.size() != 2)
         fail(file, e, where + ".edges", "[a, b] vertex index pairs");
-      const int a = static_cast<int>(number(file, e[0], where + ".edges"));
-      const int b = static_cast<int>(number(file, e[1], where + ".edges"));
-      const int n = static_cast<int>(m.vertices.size());
-      if (a < 0 || b < 0 || a >= n || b >= n || a == b)
+      const double a = number(file, e[0], where + ".edges");
+      const double b = number(file, e[1], where + ".edges");
+      const auto n = static_cast<double>(m.vertices.size());
+      if (a < 0 || b < 0 || a >= n || b >= n || a == b || a != std::floor(a) || b != std::floor(b))
         fail(file, e, where + ".edges", "indices of two different vertices");
-      m.edges.emplace_back(a, b);
+      m.edges.emplace_back(static_cast<int>(a), static_cast<int>(b));
     }
     kb.shapes_.push_back(m);
   }

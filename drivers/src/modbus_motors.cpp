@@ -137,17 +137,26 @@ void ModbusMotors::setTargets(const std::array<std::optional<double>, robot::kJo
   }
 }
 
-robot::JointState ModbusMotors::read() {
-  std::array<std::uint16_t, reg::kCount> r{};
-  guarded("reading the joints",
-          [&] { return modbus_read_registers(ctx_, 0, reg::kCount, r.data()); });
+robot::JointState decodeJointRegisters(std::span<const std::uint16_t> r) {
+  if (r.size() != static_cast<std::size_t>(reg::kCount))
+    throw Error("motor controller: " + std::to_string(r.size()) + " registers; expected " +
+                std::to_string(reg::kCount));
   robot::JointState q;
-  q.t = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   for (int j = 0; j < robot::kJointCount; ++j) {
     const auto b = static_cast<std::size_t>(j * reg::kStride);
     q.position[static_cast<std::size_t>(j)] = fromCentideg(r[b + reg::kPosition]);
     q.target[static_cast<std::size_t>(j)] = fromCentideg(r[b + reg::kTarget]);
     q.moving[static_cast<std::size_t>(j)] = r[b + reg::kMoving] != 0;
+  }
+  return q;
+}
+
+robot::JointState ModbusMotors::read() {
+  std::array<std::uint16_t, reg::kCount> r{};
+  guarded("reading the joints",
+          [&] { return modbus_read_registers(ctx_, 0, reg::kCount, r.data()); });
+  for (int j = 0; j < robot::kJointCount; ++j) {
+    const auto b = static_cast<std::size_t>(j * reg::kStride);
     if (r[b + reg::kFault] != 0) {
       std::lock_guard<std::mutex> lock(m_);
       hold();
@@ -156,6 +165,8 @@ robot::JointState ModbusMotors::read() {
                   faultText(r[b + reg::kFault]) + " (motors commanded to hold)");
     }
   }
+  robot::JointState q = decodeJointRegisters(r);
+  q.t = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   return q;
 }
 

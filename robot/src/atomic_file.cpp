@@ -25,13 +25,20 @@ std::string errnoText() {
 
 }  // namespace
 
-void writeFileAtomically(const std::filesystem::path& path, std::span<const unsigned char> bytes) {
+namespace {
+
+/// Writes `bytes` to a new temporary file beside `path` (same filesystem, so that a rename
+/// publishes it) and returns its name.
+std::filesystem::path writeTemporary(const std::filesystem::path& path,
+                                     std::span<const unsigned char> bytes) {
   namespace fs = std::filesystem;
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (!fs::is_directory(dir)) {
     throw Error(path.string() + ": cannot write: directory " + dir.string() + " does not exist");
   }
-  // A unique temporary name in the same directory, so that the rename stays on one filesystem.
+  std::error_code dir_ec;
+  if (fs::is_directory(path, dir_ec))
+    throw Error(path.string() + ": cannot write: it is a directory (expected a file name)");
   std::string name = path.filename().string();
   name.insert(0, 1, '.');
   name.append(".XXXXXX");
@@ -56,11 +63,42 @@ void writeFileAtomically(const std::filesystem::path& path, std::span<const unsi
   // mkstemp creates 0600; give the file the usual permissions for outputs.
   fs::permissions(tmp, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
                            fs::perms::others_read);
+  return tmp;
+}
+
+void publish(const std::filesystem::path& tmp, const std::filesystem::path& path) {
   std::error_code ec;
-  fs::rename(tmp, path, ec);
+  std::filesystem::rename(tmp, path, ec);
   if (ec) {
-    fs::remove(tmp);
+    std::filesystem::remove(tmp, ec);
     throw Error(path.string() + ": cannot replace the file: " + ec.message());
+  }
+}
+
+}  // namespace
+
+void writeFileAtomically(const std::filesystem::path& path, std::span<const unsigned char> bytes) {
+  publish(writeTemporary(path, bytes), path);
+}
+
+void AtomicFileSet::add(const std::filesystem::path& path, std::span<const unsigned char> bytes) {
+  pending_.emplace_back(writeTemporary(path, bytes), path);
+}
+
+void AtomicFileSet::add(const std::filesystem::path& path, std::string_view text) {
+  add(path, std::span(reinterpret_cast<const unsigned char*>(text.data()), text.size()));
+}
+
+void AtomicFileSet::commit() {
+  // Every file is written; renames within a directory do not fail for want of space.
+  for (const auto& [tmp, path] : pending_) publish(tmp, path);
+  pending_.clear();
+}
+
+AtomicFileSet::~AtomicFileSet() {
+  for (const auto& [tmp, path] : pending_) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
   }
 }
 

@@ -6,8 +6,10 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include "avsa/robot/image_file.hpp"
 
 #include "avsa/robot/atomic_file.hpp"
 #include "avsa/robot/error.hpp"
@@ -84,6 +86,16 @@ void writePng(const fs::path& path, const cv::Mat& rgb) {
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", bgr, png)) throw Error(path.string() + ": PNG encoding failed");
   writeFileAtomically(path, png);
+}
+
+/// A sample index or count of a recording: a whole number from 0 to 2^40 (about 260 days at
+/// 48 kHz), so that sums of them cannot overflow.
+std::int64_t sampleIndex(const json& j, const fs::path& file, const std::string& field) {
+  constexpr std::int64_t kMax = std::int64_t{1} << 40;
+  if (!j.is_number_integer() || j.get<std::int64_t>() < 0 || j.get<std::int64_t>() > kMax ||
+      (j.is_number_unsigned() && j.get<std::uint64_t>() > static_cast<std::uint64_t>(kMax)))
+    throw Error(file.string() + ": " + field + ": expected a whole number of samples, 0 to 2^40");
+  return j.get<std::int64_t>();
 }
 
 std::vector<json> readLines(const fs::path& file) {
@@ -209,14 +221,17 @@ ReplayRobot::ReplayRobot(const fs::path& dir) : dir_(dir) {
   std::ifstream in(sf);
   if (!in) throw Error(sf.string() + ": cannot read (not a recorded session: avsa run --record)");
   json s;
+  std::int64_t audio_first = 0;
   try {
     s = json::parse(in);
+    if (!s.is_object()) throw Error(sf.string() + ": expected a JSON object (a session header)");
     if (s.at("format").get<int>() != kFormat)
       throw Error(sf.string() + ": format: expected " + std::to_string(kFormat));
     const auto o = s.at("report_origin_world_m").get<std::vector<double>>();
     if (o.size() != 3) throw Error(sf.string() + ": report_origin_world_m: expected 3 numbers");
     origin_ = {o[0], o[1], o[2]};
     duration_ = s.at("duration_s").get<double>();
+    audio_first = sampleIndex(s.value("audio_first_sample", json(0)), sf, "audio_first_sample");
   } catch (const json::exception& e) {
     throw Error(sf.string() + ": " + e.what());
   }
@@ -244,15 +259,17 @@ ReplayRobot::ReplayRobot(const fs::path& dir) : dir_(dir) {
   if (joints_.empty()) throw Error((dir / "joints.jsonl").string() + ": no joint states");
   for (const auto& j : readLines(dir / "audio_blocks.jsonl")) {
     try {
-      blocks_.emplace_back(j.at("first_sample").get<std::int64_t>(),
-                           j.at("frames").get<std::int64_t>());
+      const fs::path bf = dir / "audio_blocks.jsonl";
+      const std::string b = "block " + std::to_string(blocks_.size()) + ": ";
+      blocks_.emplace_back(sampleIndex(j.at("first_sample"), bf, b + "first_sample"),
+                           sampleIndex(j.at("frames"), bf, b + "frames"));
     } catch (const json::exception& e) {
       throw Error((dir / "audio_blocks.jsonl").string() + ": block " +
                   std::to_string(blocks_.size()) + ": " + e.what());
     }
   }
   audio_ = readAudioWav(dir / "audio.wav");
-  audio_.first_sample = s.value("audio_first_sample", std::int64_t{0});
+  audio_.first_sample = audio_first;
   next_sample_ = audio_.first_sample;
   t_ = joints_.front().t;
 }
@@ -293,9 +310,7 @@ StereoFrame ReplayRobot::captureStereo() {
   f.right = m.right;
   for (auto* c : {&f.left, &f.right}) {
     const fs::path p = dir_ / framePath(next_frame_, c->camera);
-    cv::Mat bgr = cv::imread(p.string(), cv::IMREAD_COLOR);
-    if (bgr.empty()) throw Error(p.string() + ": cannot read the recorded frame");
-    cv::cvtColor(bgr, c->rgb, cv::COLOR_BGR2RGB);
+    c->rgb = readRgbImage(p);
   }
   ++next_frame_;
   return f;

@@ -3,6 +3,7 @@
 #include <sndfile.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <memory>
@@ -21,12 +22,42 @@ WavData readWav(const std::filesystem::path& path) {
   SF_INFO info{};
   SndFile f(sf_open(path.string().c_str(), SFM_READ, &info), sf_close);
   if (!f) throw Error(path.string() + ": cannot read the sound file: " + sf_strerror(nullptr));
+  const int subtype = info.format & SF_FORMAT_SUBMASK;
+  if (subtype == SF_FORMAT_PCM_U8 || subtype == SF_FORMAT_PCM_S8)
+    throw Error(path.string() + ": 8-bit samples; expected 16-, 24- or 32-bit PCM or 32-bit float");
+  if (info.frames < 0 || info.channels <= 0)
+    throw Error(path.string() + ": a damaged header (frames or channels)");
+  constexpr sf_count_t kMaxSamples = sf_count_t{1} << 31;  // 8 GiB of float: not a recording
+  if (info.frames > kMaxSamples / info.channels)
+    throw Error(path.string() + ": " + std::to_string(info.frames) +
+                " frames; expected at most 2^31 samples in all");
   WavData out;
   out.sample_rate = info.samplerate;
   out.channels = info.channels;
   out.interleaved.resize(static_cast<std::size_t>(info.frames * info.channels));
   const sf_count_t got = sf_readf_float(f.get(), out.interleaved.data(), info.frames);
   out.interleaved.resize(static_cast<std::size_t>(got * info.channels));
+  // Float files can hold anything; the pipeline's filters must never see NaN, inf or values
+  // far beyond full scale (1e3 is 60 dB above it).
+  std::size_t bad = 0;
+  std::size_t first = 0;
+  for (std::size_t i = 0; i < out.interleaved.size(); ++i) {
+    const float v = out.interleaved[i];
+    if (!(std::abs(v) <= 1e3f)) {
+      if (bad++ == 0) first = i;
+    }
+  }
+  if (bad > 0) {
+    char b[200];
+    std::snprintf(b, sizeof(b),
+                  ": %zu samples are NaN, infinite or beyond 1000 x full scale (the first at "
+                  "%.4f s, channel %zu); expected finite samples",
+                  bad,
+                  static_cast<double>(first / static_cast<std::size_t>(out.channels)) /
+                      std::max(1, out.sample_rate),
+                  first % static_cast<std::size_t>(out.channels));
+    throw Error(path.string() + b);
+  }
   return out;
 }
 

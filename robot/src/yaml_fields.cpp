@@ -1,32 +1,117 @@
 #include "avsa/robot/yaml_fields.hpp"
 
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
 #include "avsa/robot/error.hpp"
 
 namespace avsa::yaml {
+namespace {
+
+/// The 1-based line of the first byte that is not valid UTF-8, or 0.
+int invalidUtf8Line(const std::string& s) {
+  int line = 1;
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c == '\n') ++line;
+    std::size_t n = 0;
+    if (c < 0x80) {
+      n = 1;
+    } else if ((c & 0xE0) == 0xC0 && c >= 0xC2) {
+      n = 2;
+    } else if ((c & 0xF0) == 0xE0) {
+      n = 3;
+    } else if ((c & 0xF8) == 0xF0 && c <= 0xF4) {
+      n = 4;
+    } else {
+      return line;
+    }
+    if (i + n > s.size()) return line;
+    for (std::size_t k = 1; k < n; ++k)
+      if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return line;
+    i += n;
+  }
+  return 0;
+}
+
+int lineOf(const YAML::Node& n) {
+  try {
+    return n.Mark().line + 1;
+  } catch (const YAML::Exception&) {
+    return 0;
+  }
+}
+
+/// Every mapping key is a plain value, and no key appears twice in one mapping (yaml-cpp keeps
+/// the first silently).
+void checkKeys(const std::filesystem::path& file, const YAML::Node& n, const std::string& where) {
+  if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i)
+      checkKeys(file, n[i], where + "[" + std::to_string(i) + "]");
+  } else if (n.IsMap()) {
+    std::map<std::string, int> seen;
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar())
+        fail(file, kv.first, where.empty() ? "a key" : where + ": a key",
+             "a plain name, not a list or mapping");
+      const auto k = kv.first.as<std::string>();
+      const std::string field = where.empty() ? k : where + "." + k;
+      const auto [it, fresh] = seen.emplace(k, lineOf(kv.first));
+      if (!fresh)
+        fail(file, kv.first, field,
+             "each key once in a mapping (also at line " + std::to_string(it->second) + ")");
+      checkKeys(file, kv.second, field);
+    }
+  }
+}
+
+}  // namespace
 
 YAML::Node load(const std::filesystem::path& file, const std::string& what) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw Error(file.string() + ": expected a " + what + ", not a directory");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(file.string() + ": cannot read the " + what);
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  const std::string text = buf.str();
+  if (const int line = invalidUtf8Line(text))
+    throw Error(file.string() + ":" + std::to_string(line) + ": expected UTF-8 text in the " +
+                what);
+  YAML::Node root;
   try {
-    return YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw Error(file.string() + ": cannot read the " + what);
+    root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw Error(file.string() + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw Error(file.string() + ": YAML: " + e.msg);
   }
+  checkKeys(file, root, "");
+  return root;
 }
 
 void fail(const std::filesystem::path& file, const YAML::Node& node, const std::string& field,
           const std::string& expected) {
-  const auto m = node.Mark();
-  const std::string line = m.line >= 0 ? ":" + std::to_string(m.line + 1) : "";
-  throw Error(file.string() + line + ": " + field + ": expected " + expected);
+  // A field that is absent has no node (and no line): say that it is missing.
+  const int line = node.IsDefined() ? lineOf(node) : 0;
+  const std::string where = line > 0 ? ":" + std::to_string(line) : "";
+  throw Error(file.string() + where + ": " + field + ": expected " + expected +
+              (node.IsDefined() ? "" : " (missing)"));
 }
 
 double number(const std::filesystem::path& file, const YAML::Node& n, const std::string& field) {
+  double v = 0.0;
   try {
-    if (n && n.IsScalar()) return n.as<double>();
+    if (!n || !n.IsScalar()) fail(file, n, field, "a number");
+    v = n.as<double>();
   } catch (const YAML::Exception&) {
+    fail(file, n, field, "a number");
   }
-  fail(file, n, field, "a number");
+  if (!std::isfinite(v)) fail(file, n, field, "a finite number");
+  return v;
 }
 
 std::string text(const std::filesystem::path& file, const YAML::Node& n, const std::string& field) {
@@ -37,7 +122,9 @@ std::string text(const std::filesystem::path& file, const YAML::Node& n, const s
 
 void onlyKeys(const std::filesystem::path& file, const YAML::Node& node, const std::string& where,
               const std::set<std::string>& keys) {
+  if (node.IsDefined() && !node.IsNull() && !node.IsMap()) fail(file, node, where, "a mapping");
   for (const auto& kv : node) {
+    if (!kv.first.IsScalar()) fail(file, kv.first, where, "plain keys");
     const auto k = kv.first.as<std::string>();
     if (keys.count(k) == 0)
       fail(file, kv.first, where + "." + k, "one of the known keys (unknown key)");

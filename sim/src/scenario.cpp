@@ -31,6 +31,22 @@ std::string dotted(const std::string& field) {
   return out;
 }
 
+std::string fmtNumber(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%g", v);
+  return b;
+}
+
+// Documented ranges (docs/scenario-format.md): values beyond them are mistakes, and some would
+// hold the loop for hours.
+constexpr double kMaxPositionCm = 2000.0;  // 20 m from the report origin
+constexpr double kMaxActionS = 600.0;      // one wait or timeout
+constexpr double kMaxTimelineS = 3600.0;   // the whole timeline
+constexpr double kMaxSpeedCmS = 1000.0;
+constexpr double kMaxF0Hz = 20000.0;
+constexpr double kMinLevelDbSpl = -20.0;
+constexpr double kMaxLevelDbSpl = 140.0;
+
 struct Reader {
   fs::path file;
   std::span<const ScenarioOverride> overrides;
@@ -50,15 +66,26 @@ struct Reader {
     yaml::fail(file, n, field, expected);
   }
   double number(const YAML::Node& n, const std::string& field) const {
+    double v = 0.0;
     try {
-      if (n && n.IsScalar()) return n.as<double>();
+      if (!n || !n.IsScalar()) fail(n, field, "a number");
+      v = n.as<double>();
     } catch (const YAML::Exception&) {
+      fail(n, field, "a number");
     }
-    fail(n, field, "a number");
+    if (!std::isfinite(v)) fail(n, field, "a finite number");  // NaN and inf reach no model
+    return v;
   }
   double positive(const YAML::Node& n, const std::string& field) const {
     const double v = number(n, field);
     if (!(v > 0.0)) fail(n, field, "a positive number");
+    return v;
+  }
+  /// A positive number at most `max` (`unit` names it in the message).
+  double positive(const YAML::Node& n, const std::string& field, double max,
+                  const std::string& unit) const {
+    const double v = positive(n, field);
+    if (v > max) fail(n, field, "a positive number at most " + fmtNumber(max) + " " + unit);
     return v;
   }
   std::string text(const YAML::Node& n, const std::string& field) const {
@@ -75,7 +102,13 @@ struct Reader {
   }
   Eigen::Vector3d vec3(const YAML::Node& n, const std::string& field) const {
     if (!n || !n.IsSequence() || n.size() != 3) fail(n, field, "a list of three numbers [x, y, z]");
-    return {number(n[0], field + "[0]"), number(n[1], field + "[1]"), number(n[2], field + "[2]")};
+    const Eigen::Vector3d v(number(n[0], field + "[0]"), number(n[1], field + "[1]"),
+                            number(n[2], field + "[2]"));
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(v[i]) > kMaxPositionCm)
+        fail(n[i], field + "[" + std::to_string(i) + "]",
+             "at most " + fmtNumber(kMaxPositionCm) + " cm in magnitude");
+    return v;
   }
   bool boolean(const YAML::Node& n, const std::string& field) const {
     try {
@@ -120,7 +153,7 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
   if (n["f0_hz"]) {
     ++kinds;
     HarmonicTone t;
-    t.f0_hz = r.positive(n["f0_hz"], where + ".f0_hz");
+    t.f0_hz = r.positive(n["f0_hz"], where + ".f0_hz", kMaxF0Hz, "Hz");
     if (n["harmonics"]) {
       if (!n["harmonics"].IsSequence() || n["harmonics"].size() == 0)
         r.fail(n["harmonics"], where + ".harmonics", "a list of relative amplitudes");
@@ -145,7 +178,12 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
     s.signal = NoiseSignal{c == "pink" ? NoiseSignal::Color::kPink : NoiseSignal::Color::kWhite};
   }
   if (kinds != 1) r.fail(n, where, "exactly one of preset, f0_hz, wav, noise");
-  if (n["level_db_spl"]) s.level_db_spl = r.number(n["level_db_spl"], where + ".level_db_spl");
+  if (n["level_db_spl"]) {
+    s.level_db_spl = r.number(n["level_db_spl"], where + ".level_db_spl");
+    if (s.level_db_spl < kMinLevelDbSpl || s.level_db_spl > kMaxLevelDbSpl)
+      r.fail(n["level_db_spl"], where + ".level_db_spl",
+             fmtNumber(kMinLevelDbSpl) + " to " + fmtNumber(kMaxLevelDbSpl) + " dB SPL");
+  }
   return s;
 }
 
@@ -310,8 +348,9 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
     if (s.frame_rate_hz > 60.0) r.fail(n["frame_rate_hz"], "sensors.frame_rate_hz", "at most 60");
     if (n["audio_block_s"]) {
       s.audio_block_s = r.positive(n["audio_block_s"], "sensors.audio_block_s");
-      if (s.audio_block_s > 0.1)
-        r.fail(n["audio_block_s"], "sensors.audio_block_s", "at most 0.1 s");
+      if (s.audio_block_s > 0.1 || s.audio_block_s < 0.001)
+        r.fail(n["audio_block_s"], "sensors.audio_block_s",
+               "0.001 to 0.1 s (at least the physics time step)");
     }
     if (n["quality"]) {
       const auto q = r.text(n["quality"], "sensors.quality");
@@ -388,7 +427,7 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
       a.name = r.text(n[i]["name"], where + ".name");
       if (n[i]["sound_hz"] && !n[i]["corners"]) {
         a.kind = TeacherAnswer::Kind::kSound;
-        a.f0_hz = r.positive(n[i]["sound_hz"], where + ".sound_hz");
+        a.f0_hz = r.positive(n[i]["sound_hz"], where + ".sound_hz", kMaxF0Hz, "Hz");
       } else if (n[i]["corners"] && !n[i]["sound_hz"]) {
         a.kind = TeacherAnswer::Kind::kShape;
         const double c = r.number(n[i]["corners"], where + ".corners");
@@ -401,6 +440,9 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
       s.teacher.push_back(a);
     }
   }
+  std::map<std::string, Eigen::Vector3d> positions;  // objects as the timeline moves them
+  for (const auto& o : s.objects) positions[o.name] = o.position_cm;
+  double longest_s = 0.0;
   const auto timeline = root["timeline"];
   if (!timeline || !timeline.IsSequence() || timeline.size() == 0)
     r.fail(timeline ? timeline : root, "timeline", "a list of actions");
@@ -424,16 +466,18 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
       a.key = r.text(v, w);
     } else if (kind == "wait") {
       a.kind = ScenarioAction::Kind::kWait;
-      a.seconds = r.positive(v, w);
+      a.seconds = r.positive(v, w, kMaxActionS, "s");
     } else if (kind == "wait_settled") {
       a.kind = ScenarioAction::Kind::kWaitSettled;
       a.seconds = 20.0;
       if (v.IsMap()) {
         r.keys(v, w, {"timeout_s", "still_s"});
-        if (v["timeout_s"]) a.seconds = r.positive(v["timeout_s"], w + ".timeout_s");
-        if (v["still_s"]) a.min_still_s = r.positive(v["still_s"], w + ".still_s");
+        if (v["timeout_s"])
+          a.seconds = r.positive(v["timeout_s"], w + ".timeout_s", kMaxActionS, "s");
+        if (v["still_s"])
+          a.min_still_s = r.positive(v["still_s"], w + ".still_s", kMaxActionS, "s");
       } else if (!v.IsNull()) {
-        a.seconds = r.positive(v, w);
+        a.seconds = r.positive(v, w, kMaxActionS, "s");
       }
     } else if (kind == "move") {
       a.kind = ScenarioAction::Kind::kMove;
@@ -447,7 +491,8 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
       } else {
         r.fail(v, w, "one of to_cm or by_cm");
       }
-      if (v["speed_cm_s"]) a.speed_cm_s = r.positive(v["speed_cm_s"], w + ".speed_cm_s");
+      if (v["speed_cm_s"])
+        a.speed_cm_s = r.positive(v["speed_cm_s"], w + ".speed_cm_s", kMaxSpeedCmS, "cm/s");
     } else if (kind == "play" || kind == "stop") {
       a.kind = kind == "play" ? ScenarioAction::Kind::kPlay : ScenarioAction::Kind::kStop;
       a.object = need_object(v, w);
@@ -457,6 +502,19 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
           n, where,
           "one of the actions key, wait, wait_settled, move, play, stop (unknown '" + kind + "')");
     }
+    // The longest the timeline can take: waits, timeouts and moves at their speed.
+    Eigen::Vector3d* at = a.object.empty() ? nullptr : &positions.at(a.object);
+    if (a.kind == ScenarioAction::Kind::kWait || a.kind == ScenarioAction::Kind::kWaitSettled) {
+      longest_s += a.seconds;
+    } else if (a.kind == ScenarioAction::Kind::kMove) {
+      const Eigen::Vector3d to = a.relative ? *at + a.target_cm : a.target_cm;
+      longest_s += (to - *at).norm() / a.speed_cm_s;
+      *at = to;
+    }
+    if (longest_s > kMaxTimelineS)
+      r.fail(n, where,
+             "a timeline of at most " + fmtNumber(kMaxTimelineS) +
+                 " s of simulated time in all (waits, timeouts and moves at their speed)");
     s.timeline.push_back(a);
   }
   if (const auto n = root["expect"]) {

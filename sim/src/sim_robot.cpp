@@ -20,6 +20,10 @@ void SimRobot::advance(double seconds) {
   if (!(seconds >= 0.0)) throw Error("SimRobot::advance: expected a non-negative duration");
   const double dt = world_.timestep();
   const auto steps = std::llround(seconds / dt);
+  if (steps == 0 && seconds > 0.0)  // time would never advance (e.g. sensors.audio_block_s)
+    throw Error("SimRobot::advance: " + std::to_string(seconds) +
+                " s is shorter than half the model's physics time step (" + std::to_string(dt) +
+                " s); expected sensors.audio_block_s of at least the time step");
   for (long long i = 0; i < steps; ++i) {
     world_.step(dt);
     const auto hits = world_.takeStopperHits();

@@ -34,3 +34,19 @@ add_test(NAME ScenarioSuite.EveryJobPasses
                  $<TARGET_FILE:avsa> ${CMAKE_BINARY_DIR}/scenario-suite ${CMAKE_SOURCE_DIR}/scenarios/suite.sweep.yaml)
 set_tests_properties(ScenarioSuite.EveryJobPasses PROPERTIES
                      TIMEOUT 900 ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
+
+# Hostile input end to end: bad files exit 1 naming file and field, never 3.
+avsa_add_test(avsa_bad_input_tests
+  SOURCES bad_input_test.cpp
+  LIBS opencv_imgcodecs opencv_imgproc)
+target_compile_definitions(avsa_bad_input_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
+                                                        AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+add_dependencies(avsa_bad_input_tests avsa)
+
+# avsa run killed at random instants over an existing output (54 kills, three signals).
+avsa_add_test(avsa_kill_tests
+  SOURCES kill_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(avsa_kill_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
+                                                   AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+add_dependencies(avsa_kill_tests avsa)

@@ -32,6 +32,9 @@ struct AudioOptions {
 /// Motor activity from a JSONL log: one object per line with "t" (s) and "moving" (bool);
 /// the state holds until the next line.
 std::vector<std::pair<double, bool>> readMotorLog(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(path + ": expected a motor log (JSON lines), not a directory");
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the motor log");
   std::vector<std::pair<double, bool>> out;
@@ -137,6 +140,7 @@ cv::Mat directionPlot(const std::vector<audio::PitchTrack>& tracks, double durat
 
 void run(const AudioOptions& o) {
   const robot::AudioBlock all = robot::readAudioWav(o.wav);
+  if (all.frames() == 0) throw Error(o.wav + ": no samples (a header only); expected a recording");
   audio::AuditionParameters p;
   if (o.head == "none") {
     p.head = audio::HeadGeometry::kNone;
@@ -178,6 +182,7 @@ void run(const AudioOptions& o) {
   if (!log.empty())
     spdlog::info("  noise cancellation: {:.1f} dB in motor-dominated subbands",
                  audition.cancellationDb());
+  AtomicFileSet outputs;  // --json and --plots together or neither
   if (!o.json.empty()) {
     nlohmann::json j = {{"file", o.wav},
                         {"duration_s", duration},
@@ -201,16 +206,17 @@ void run(const AudioOptions& o) {
            {"f0_hz", e.f0_hz},
            {"h_alpha_deg", e.h_alpha_deg}});
     }
-    writeFileAtomically(o.json, j.dump(2) + "\n");
+    outputs.add(o.json, j.dump(2) + "\n");
   }
   if (!o.plots.empty()) {
     std::filesystem::create_directories(o.plots);
-    writePngAtomically(std::filesystem::path(o.plots) / "spectrogram.png",
-                       spectrogram(frames, tracks, 48000.0 / p.fft_size));
-    writePngAtomically(std::filesystem::path(o.plots) / "direction.png",
-                       directionPlot(tracks, duration));
-    spdlog::info("wrote spectrogram.png and direction.png to {}", o.plots);
+    const auto sp = std::filesystem::path(o.plots) / "spectrogram.png";
+    const auto dp = std::filesystem::path(o.plots) / "direction.png";
+    outputs.add(sp, encodePng(sp, spectrogram(frames, tracks, 48000.0 / p.fft_size)));
+    outputs.add(dp, encodePng(dp, directionPlot(tracks, duration)));
   }
+  outputs.commit();
+  if (!o.plots.empty()) spdlog::info("wrote spectrogram.png and direction.png to {}", o.plots);
 }
 
 }  // namespace

@@ -11,6 +11,10 @@
 namespace avsa::tools {
 
 void writePngAtomically(const std::filesystem::path& path, const cv::Mat& rgb) {
+  writeFileAtomically(path, encodePng(path, rgb));
+}
+
+std::vector<unsigned char> encodePng(const std::filesystem::path& path, const cv::Mat& rgb) {
   cv::Mat bgr;
   if (rgb.channels() == 3) {
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
@@ -19,7 +23,7 @@ void writePngAtomically(const std::filesystem::path& path, const cv::Mat& rgb) {
   }
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", bgr, png)) throw Error(path.string() + ": PNG encoding failed");
-  writeFileAtomically(path, png);
+  return png;
 }
 
 void drawGraphOnto(cv::Mat& out, const vision::ExtractedGraph& g) {

@@ -11,6 +11,7 @@
 #include "avsa/robot/error.hpp"
 #include "avsa/version.hpp"
 #include "commands.hpp"
+#include "staged_output.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app("avsa: audio-visual selective attention on a simulated (or real) SIG humanoid",
@@ -41,6 +42,9 @@ int main(int argc, char** argv) {
     // --help and --version exit 0; every other command-line error is bad input (1), not
     // CLI11's own codes.
     return app.exit(e) == 0 ? 0 : 1;
+  } catch (const avsa::tools::Interrupted& e) {
+    std::fprintf(stderr, "\navsa: interrupted by signal %d; nothing was published\n", e.signal);
+    return 128 + e.signal;
   } catch (const avsa::Error& e) {
     std::fprintf(stderr, "avsa: error: %s\n", e.what());
     return 1;

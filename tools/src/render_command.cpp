@@ -85,7 +85,8 @@ void run(const RenderOptions& o) {
   } else {
     out = images[0].rgb;
   }
-  writePngAtomically(o.out, out);
+  AtomicFileSet outputs;  // the PNG and --info together or neither
+  outputs.add(o.out, encodePng(o.out, out));
 
   nlohmann::json info = {{"model", o.model},
                          {"time_s", world.time()},
@@ -97,7 +98,8 @@ void run(const RenderOptions& o) {
                  height, image.intrinsics.fx, robot::radToDeg(image.intrinsics.verticalFovRad()),
                  image.zoom);
   }
-  if (!o.info.empty()) writeFileAtomically(o.info, info.dump(2) + "\n");
+  if (!o.info.empty()) outputs.add(o.info, info.dump(2) + "\n");
+  outputs.commit();
   spdlog::info("wrote {}", o.out);
 }
 

@@ -19,6 +19,7 @@
 #include "avsa/sim/scenario.hpp"
 #include "commands.hpp"
 #include "run_report.hpp"
+#include "staged_output.hpp"
 
 namespace avsa::tools {
 namespace {
@@ -43,6 +44,8 @@ struct RunCliOptions {
   std::string size;
   double frame_rate = 0.0;
   std::vector<std::string> set;  ///< --set PATH=VALUE overrides of scenario fields
+  /// Files copied into the recorded session before it is published: {source, name}.
+  std::vector<std::pair<std::string, std::string>> record_inputs;
 };
 
 /// The scenario's teacher, with every question and answer logged.
@@ -92,16 +95,6 @@ attention::LoopParameters loopParameters(const sim::Scenario& scenario,
   lp.vision_events.every_frame = o.every_frame;
   lp.audition.noise_cancellation = !o.no_cancellation;
   return lp;
-}
-
-/// A fresh staging directory beside `out` (the output replaces `out` only when complete).
-fs::path stagingFor(const fs::path& out) {
-  if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  fs::path staging = out;
-  staging += ".partial-" + std::to_string(::getpid());
-  fs::remove_all(staging);
-  fs::create_directories(staging);
-  return staging;
 }
 
 void progress(double sim, double wall, int events) {
@@ -154,9 +147,17 @@ nlohmann::json runScenario(const RunCliOptions& o) {
   if (o.backend == "hw") return runHardware(o, scenario);
   if (o.backend != "sim") throw Error("--backend " + o.backend + ": expected sim, hw or replay");
   // Everything goes to a staging directory beside the output; it replaces DIR when complete.
+  // So does a recorded session. SIGINT and SIGTERM stop the loop and remove both.
+  const InterruptScope interrupts;
   const fs::path out = fs::absolute(o.out);
-  const fs::path staging = stagingFor(out);
-  try {
+  StagedDirectory staged(out);
+  const fs::path& staging = staged.path();
+  std::optional<StagedDirectory> staged_session;
+  if (!o.record.empty()) {
+    if (fs::exists(o.record)) throw Error(o.record + ": exists (a session folder must be new)");
+    staged_session.emplace(o.record);
+  }
+  {
     auto cfg = scenario.robot;
     cfg.sounds = sim::ScenarioPlayer::sounds(scenario);
     std::optional<sim::SimRobot> robot_holder;
@@ -183,9 +184,10 @@ nlohmann::json runScenario(const RunCliOptions& o) {
     // simulation itself); the key times go beside it for a replay.
     std::optional<robot::RecordingRobot> recording;
     std::optional<std::ofstream> recorded_keys;
-    if (!o.record.empty()) {
-      recording.emplace(robot, o.record, robot.world().reportFrame().originWorld(), "sim");
-      recorded_keys.emplace(fs::path(o.record) / "keys.jsonl");
+    if (staged_session) {
+      recording.emplace(robot, staged_session->path(), robot.world().reportFrame().originWorld(),
+                        "sim");
+      recorded_keys.emplace(staged_session->path() / "keys.jsonl");
     }
     robot::RobotIO& io = recording ? static_cast<robot::RobotIO&>(*recording) : robot;
     attention::AttentionLoop loop(io, att, attention::GazeController(), lp, &rec);
@@ -203,6 +205,7 @@ nlohmann::json runScenario(const RunCliOptions& o) {
           *recorded_keys << nlohmann::json({{"key", *k}, {"t", robot.now()}}).dump() << '\n';
       }
       if (player.finished()) break;
+      checkInterrupt();
       if (robot.now() > kMaxSimS)
         throw Error(scenario.file.string() +
                     ": the timeline did not end within an hour of simulated time");
@@ -214,10 +217,18 @@ nlohmann::json runScenario(const RunCliOptions& o) {
     }
     loop.finish();
     if (recording) recording->close();
+    if (recorded_keys) recorded_keys->close();
     if (terminal) std::fprintf(stderr, "\n");
     const auto summary = rec.finish(loop, wall());
     att.knowledge().save(staging / "knowledge.yaml");
-    publishDirectory(staging, out);
+    checkInterrupt();
+    if (staged_session) {
+      // What the session was recorded with, inside it: the scenario and the backend config.
+      for (const auto& [from, name] : o.record_inputs)
+        fs::copy_file(from, staged_session->path() / name, fs::copy_options::overwrite_existing);
+      staged_session->publish();
+    }
+    staged.publish();
     spdlog::info("{}: simulated {:.1f} s in {:.1f} s (real-time factor {:.2f})", scenario.name,
                  summary["sim_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
                  summary["real_time_factor"].get<double>());
@@ -228,10 +239,6 @@ nlohmann::json runScenario(const RunCliOptions& o) {
     }
     spdlog::info("report: {}", (out / "report.html").string());
     return summary;
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(staging, ec);
-    throw;
   }
 }
 
@@ -317,9 +324,16 @@ nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
                           const robot::ReportFrame& report, const RunCliOptions& o,
                           const std::vector<std::pair<std::string, double>>& keys,
                           const std::function<bool()>& done) {
+  const InterruptScope interrupts;
   const fs::path out = fs::absolute(o.out);
-  const fs::path staging = stagingFor(out);
-  try {
+  StagedDirectory staged(out);
+  const fs::path& staging = staged.path();
+  std::optional<StagedDirectory> staged_session;
+  if (!o.record.empty()) {
+    if (fs::exists(o.record)) throw Error(o.record + ": exists (a session folder must be new)");
+    staged_session.emplace(o.record);
+  }
+  {
     std::ofstream events(staging / "events.jsonl");
     struct Log final : attention::LoopObserver {
       std::ofstream& f;
@@ -347,7 +361,8 @@ nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
     attention::SelectiveAttention att(kb, teacher, recognizer);
     const auto lp = loopParameters(scenario, report, o);
     std::optional<robot::RecordingRobot> recording;
-    if (!o.record.empty()) recording.emplace(io, o.record, report.originWorld(), o.backend);
+    if (staged_session)
+      recording.emplace(io, staged_session->path(), report.originWorld(), o.backend);
     robot::RobotIO& loop_io = recording ? static_cast<robot::RobotIO&>(*recording) : io;
     attention::AttentionLoop loop(loop_io, att, attention::GazeController(), lp, &log);
     nlohmann::json focus = nlohmann::json::array();
@@ -365,6 +380,7 @@ nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
     };
     while (!done()) {
       takeKeys();
+      checkInterrupt();
       loop.tick();
     }
     takeKeys();
@@ -391,14 +407,16 @@ nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
                                     {"vision_events", loop.visionEvents()},
                                     {"audio_events", loop.audioEvents()}};
     writeFileAtomically(staging / "summary.json", summary.dump(2) + "\n");
-    publishDirectory(staging, out);
+    checkInterrupt();
+    if (staged_session) {
+      for (const auto& [from, name] : o.record_inputs)
+        fs::copy_file(from, staged_session->path() / name, fs::copy_options::overwrite_existing);
+      staged_session->publish();
+    }
+    staged.publish();
     spdlog::info("{} backend: {:.1f} s in {:.1f} s; focus sequence {}, final focus '{}'", o.backend,
                  io.now(), wall, focus.dump(), focusName());
     return summary;
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(staging, ec);
-    throw;
   }
 }
 
@@ -406,10 +424,19 @@ nlohmann::json runReplay(const RunCliOptions& o, const sim::Scenario& scenario) 
   if (o.session.empty()) throw Error("--backend replay needs --session DIR (a recorded session)");
   robot::ReplayRobot replay(o.session);
   std::vector<std::pair<std::string, double>> keys;
-  std::ifstream kf(fs::path(o.session) / "keys.jsonl");
+  const fs::path key_file = fs::path(o.session) / "keys.jsonl";
+  std::ifstream kf(key_file);
+  int line_no = 0;
   for (std::string line; std::getline(kf, line);) {
-    const auto j = nlohmann::json::parse(line);
-    keys.emplace_back(j.at("key").get<std::string>(), j.at("t").get<double>());
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    try {
+      const auto j = nlohmann::json::parse(line);
+      keys.emplace_back(j.at("key").get<std::string>(), j.at("t").get<double>());
+    } catch (const nlohmann::json::exception&) {
+      throw Error(key_file.string() + ":" + std::to_string(line_no) +
+                  ": expected {\"key\": LABEL, \"t\": SECONDS} on each line");
+    }
   }
   return runOnRobot(replay, scenario, robot::ReportFrame(replay.reportOrigin()), o, keys,
                     [&] { return replay.finished(); });
@@ -452,13 +479,11 @@ void addRecordCommand(CLI::App& app) {
     if (fs::exists(o->record)) throw Error(o->record + ": exists (a session folder must be new)");
     auto opt = *o;
     opt.out = (fs::path(o->record).string() + ".run");  // the run's own report beside it
-    (void)runScenario(opt);
-    // What the session was recorded with, beside it: the scenario and the backend config.
-    fs::copy_file(o->scenario, fs::path(o->record) / "scenario.yaml",
-                  fs::copy_options::overwrite_existing);
+    // What the session was recorded with goes inside it: the scenario and the backend config.
+    opt.record_inputs.emplace_back(o->scenario, "scenario.yaml");
     if (!o->backend_config.empty())
-      fs::copy_file(o->backend_config, fs::path(o->record) / "backend_config.yaml",
-                    fs::copy_options::overwrite_existing);
+      opt.record_inputs.emplace_back(o->backend_config, "backend_config.yaml");
+    (void)runScenario(opt);
     spdlog::info(
         "session recorded in {} (replay: avsa run {} --backend replay --session {} --out DIR)",
         o->record, o->scenario, o->record);

@@ -598,20 +598,4 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
   return s;
 }
 
-void publishDirectory(const fs::path& staging, const fs::path& dir) {
-  fs::path old;
-  if (fs::exists(dir)) {
-    old = dir;
-    old += ".old-" + std::to_string(::getpid());
-    fs::rename(dir, old);
-  }
-  try {
-    fs::rename(staging, dir);
-  } catch (...) {
-    if (!old.empty()) fs::rename(old, dir);
-    throw;
-  }
-  if (!old.empty()) fs::remove_all(old);
-}
-
 }  // namespace avsa::tools

@@ -97,9 +97,4 @@ class RunRecorder final : public attention::LoopObserver {
   int decisions_ = 0;
 };
 
-/// Replaces `dir` by the completed `staging` directory in one rename (an older `dir` is moved
-/// aside first and removed after), so that a failed run never leaves a directory that looks
-/// complete.
-void publishDirectory(const std::filesystem::path& staging, const std::filesystem::path& dir);
-
 }  // namespace avsa::tools

@@ -13,6 +13,7 @@
 #include "avsa/attention/loop.hpp"
 #include "avsa/robot/atomic_file.hpp"
 #include "avsa/robot/error.hpp"
+#include "avsa/robot/image_file.hpp"
 #include "avsa/vision/cell_model.hpp"
 #include "avsa/vision/graph_extraction.hpp"
 #include "avsa/vision/object_model.hpp"
@@ -63,11 +64,7 @@ cv::Mat overlay(const cv::Mat& rgb, const std::vector<vision::Corner>& corners) 
 }
 
 void run(const VisionOptions& o) {
-  cv::Mat bgr = cv::imread(o.image, cv::IMREAD_COLOR);
-  if (bgr.empty())
-    throw Error(o.image + ": cannot read the image (missing, or not an image OpenCV reads)");
-  cv::Mat rgb;
-  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  const cv::Mat rgb = robot::readRgbImage(o.image);
   vision::CellModelParameters params;
   params.colour = !o.grey_only;
   vision::CellModel model(params);
@@ -144,12 +141,7 @@ void run(const VisionOptions& o) {
 }
 
 cv::Mat readRgb(const std::string& path) {
-  cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-  if (bgr.empty())
-    throw Error(path + ": cannot read the image (missing, or not an image OpenCV reads)");
-  cv::Mat rgb;
-  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  return rgb;
+  return robot::readRgbImage(path);
 }
 
 /// A camera of an `avsa render --info` file.
@@ -317,11 +309,10 @@ void addShapeCommand(CLI::App& app) {
   learn->add_option("--name", o->name, "The object's name")->required();
   learn->add_option("--out", o->out, "Model file to write (default NAME.yaml)");
   learn->callback([o] {
-    cv::Mat bgr = cv::imread(o->image, cv::IMREAD_COLOR);
-    if (bgr.empty())
-      throw Error(o->image + ": cannot read the image (missing, or not an image OpenCV reads)");
-    cv::Mat rgb;
-    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    if (o->name.empty() || o->name.find_first_of("/\\") != std::string::npos || o->name[0] == '.')
+      throw Error("--name '" + o->name +
+                  "': expected a non-empty object name (no '/', not starting with '.')");
+    const cv::Mat rgb = robot::readRgbImage(o->image);
     vision::CellModel model;
     const auto graph = vision::extractGraph(model.process(rgb), model.parameters());
     const auto m = vision::modelFromGraph(o->name, graph.graph);

@@ -22,15 +22,17 @@ ObjectModel loadObjectModel(const std::filesystem::path& file) {
            "a known key (name, vertices, edges, tolerances)");
   }
   ObjectModel m;
-  if (!root["name"] || !root["name"].IsScalar()) fail(file, root["name"], "name", "a string");
-  m.name = root["name"].as<std::string>();
+  m.name = yaml::text(file, root["name"], "name");
   std::vector<cv::Point2d> pts;
   if (!root["vertices"] || !root["vertices"].IsSequence() || root["vertices"].size() < 2) {
     fail(file, root["vertices"], "vertices", "a list of at least two [x, y] points");
   }
   for (const auto& v : root["vertices"]) {
     if (!v.IsSequence() || v.size() != 2) fail(file, v, "vertices", "[x, y] points");
-    pts.emplace_back(number(file, v[0], "vertices"), number(file, v[1], "vertices"));
+    const cv::Point2d p(number(file, v[0], "vertices"), number(file, v[1], "vertices"));
+    if (std::find(pts.begin(), pts.end(), p) != pts.end())
+      fail(file, v, "vertices", "distinct points (this one repeats)");
+    pts.push_back(p);
   }
   std::vector<std::pair<int, int>> edges;
   if (!root["edges"] || !root["edges"].IsSequence() || root["edges"].size() == 0)

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <string>
 #include <thread>
 
@@ -28,6 +29,10 @@ inline constexpr int kFault = 4;       ///< 0 none, 1 over-current, 2 over-tempe
 inline constexpr int kHold = 5;        ///< write 1: stop where it is (target := position)
 inline constexpr int kCount = robot::kJointCount * kStride;
 }  // namespace motor_registers
+
+/// The joints in a block of the controller's registers (motor_registers, kCount of them):
+/// positions and targets in radians, moving flags; throws avsa::Error for another count.
+robot::JointState decodeJointRegisters(std::span<const std::uint16_t> registers);
 
 struct ModbusMotorConfig {
   std::string tcp_host;  ///< TCP when set (e.g. 127.0.0.1) ...

@@ -1,0 +1,5 @@
+model: scene.xml
+objects:
+  a: {position_cm: [.nan, 0, 1]}
+timeline:
+  - wait: .inf

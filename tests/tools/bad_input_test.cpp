@@ -1,0 +1,322 @@
+// Hostile input, end to end: every reproducer is a file this test writes; avsa must exit 1 with
+// one line naming the file (and the field), never 3 ("internal error") or 0.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using testing::HasSubstr;
+
+const std::string kModel = AVSA_MODELS_DIR "/flute_violin.xml";
+const std::string kScenario = AVSA_SCENARIOS_DIR "/flute_violin.yaml";
+
+struct Result {
+  int status = -1;
+  std::string output;
+};
+
+Result avsa(const std::string& args) {
+  const std::string cmd = std::string(AVSA_CLI) + " " + args + " 2>&1";
+  Result r;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(cmd.c_str(), "r"), ::pclose);
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe.get()) != nullptr) r.output += buf.data();
+  const int raw = ::pclose(pipe.release());
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+fs::path dir() {
+  static const fs::path d = [] {
+    const fs::path p = fs::temp_directory_path() / ("avsa_bad_" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+fs::path write(const std::string& name, const std::string& bytes) {
+  const fs::path p = dir() / name;
+  std::ofstream(p, std::ios::binary) << bytes;
+  return p;
+}
+
+std::string okImageBytes();
+
+/// A small clean image (a dark square on white) for the vision commands.
+fs::path okImage() {
+  const fs::path p = dir() / "ok.png";
+  cv::Mat img(120, 160, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::rectangle(img, cv::Point(50, 30), cv::Point(110, 90), cv::Scalar(20, 20, 20), cv::FILLED);
+  cv::imwrite(p.string(), img);
+  return p;
+}
+
+std::string okImageBytes() {
+  std::ifstream in(okImage(), std::ios::binary);
+  return {(std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()};
+}
+
+std::string le32(std::uint32_t v) {
+  return {static_cast<char>(v & 0xff), static_cast<char>((v >> 8) & 0xff),
+          static_cast<char>((v >> 16) & 0xff), static_cast<char>(v >> 24)};
+}
+std::string le16(std::uint16_t v) {
+  return {static_cast<char>(v & 0xff), static_cast<char>(v >> 8)};
+}
+/// A RIFF WAVE header for `frames` frames of 4 channels at 48 kHz (`bits` per sample, PCM).
+std::string wavHeader(int bits, std::uint32_t frames) {
+  const std::uint32_t block = 4 * bits / 8;
+  return "RIFF" + le32(36 + frames * block) + "WAVEfmt " + le32(16) + le16(1) + le16(4) +
+         le32(48000) + le32(48000 * block) + le16(static_cast<std::uint16_t>(block)) +
+         le16(static_cast<std::uint16_t>(bits)) + "data" + le32(frames * block);
+}
+
+const std::string kObjects =
+    "objects:\n  violin: {body: violin, position_cm: [27, -38, 183], sound: violin}\n";
+const std::string kTimeline = "timeline:\n  - wait: 0.1\n";
+
+/// A scenario file with the model line first (line 1), then `body`.
+fs::path scenario(const std::string& name, const std::string& body) {
+  return write(name, "model: " + kModel + "\n" + body);
+}
+
+void expectBadInput(const Result& r, const std::string& message) {
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(message));
+  EXPECT_THAT(r.output, testing::Not(HasSubstr("internal error")));
+}
+
+void expectBadScenario(const std::string& name, const std::string& body,
+                       const std::string& message) {
+  const auto f = scenario(name, body);
+  SCOPED_TRACE(name);
+  expectBadInput(avsa("run " + f.string() + " --out " + (dir() / "out").string()),
+                 f.string() + message);
+  EXPECT_FALSE(fs::exists(dir() / "out"));
+}
+
+TEST(BadInput, ScenarioNonFiniteNumbersNeverReachTheModels) {
+  expectBadScenario(
+      "nan.yaml", "objects:\n  violin: {body: violin, position_cm: [.nan, -38, 183]}\n" + kTimeline,
+      ":3: objects.violin.position_cm[0]: expected a finite number");
+  expectBadScenario(
+      "inf.yaml", "objects:\n  violin: {body: violin, position_cm: [27, .inf, 183]}\n" + kTimeline,
+      ":3: objects.violin.position_cm[1]: expected a finite number");
+  expectBadScenario("move_nan.yaml",
+                    kObjects + "timeline:\n  - move: {object: violin, by_cm: [.nan, 0, 0]}\n",
+                    ":5: timeline[0].move.by_cm[0]: expected a finite number");
+  expectBadScenario("move_far.yaml",
+                    kObjects + "timeline:\n  - move: {object: violin, to_cm: [1e9, 0, 0]}\n",
+                    ":5: timeline[0].move.to_cm[0]: expected at most 2000 cm in magnitude");
+  expectBadScenario("sound_hz_inf.yaml",
+                    kObjects + "teacher:\n  - {sound_hz: .inf, name: x}\n" + kTimeline,
+                    ":5: teacher[0].sound_hz: expected a finite number");
+  expectBadScenario(
+      "level.yaml",
+      "objects:\n  violin: {body: violin, position_cm: [27, -38, 183], sound: {preset: violin, "
+      "level_db_spl: 1000}}\n" +
+          kTimeline,
+      ":3: objects.violin.sound.level_db_spl: expected -20 to 140 dB SPL");
+}
+
+TEST(BadInput, ScenarioTimesThatWouldHangTheLoopAreRejected) {
+  expectBadScenario("wait_inf.yaml", kObjects + "timeline:\n  - wait: .inf\n",
+                    ":5: timeline[0].wait: expected a finite number");
+  expectBadScenario("wait_long.yaml", kObjects + "timeline:\n  - wait: 1e6\n",
+                    ":5: timeline[0].wait: expected a positive number at most 600 s");
+  std::string many = kObjects + "timeline:\n";
+  for (int i = 0; i < 7; ++i) many += "  - wait: 600\n";
+  expectBadScenario("waits.yaml", many,
+                    ":11: timeline[6]: expected a timeline of at most 3600 s of simulated time");
+  expectBadScenario("block.yaml", "sensors: {audio_block_s: 0.0001}\n" + kObjects + kTimeline,
+                    ":2: sensors.audio_block_s: expected 0.001 to 0.1 s");
+}
+
+TEST(BadInput, ScenarioStructureErrorsAreBadInputNotInternalErrors) {
+  expectBadScenario("no_position.yaml", "objects:\n  violin: {body: violin}\n" + kTimeline,
+                    ": objects.violin.position_cm: expected a list of three numbers [x, y, z] "
+                    "(missing)");
+  expectBadScenario("seq_key.yaml", kObjects + "? [a, b]\n: 1\n" + kTimeline,
+                    ":4: a key: expected a plain name, not a list or mapping");
+  expectBadScenario("dup.yaml", kObjects + kTimeline + "timeline:\n  - wait: 2\n",
+                    ":6: timeline: expected each key once in a mapping (also at line 4)");
+  expectBadScenario("move_no_object.yaml", kObjects + "timeline:\n  - move: {by_cm: [1, 0, 0]}\n",
+                    ": timeline[0].move.object: expected a non-empty string (missing)");
+  expectBadScenario("teacher_no_name.yaml",
+                    kObjects + "teacher:\n  - {sound_hz: 262}\n" + kTimeline,
+                    ": teacher[0].name: expected a non-empty string (missing)");
+  // No model line at all.
+  const auto f = write("no_model.yaml", kObjects + kTimeline);
+  expectBadInput(avsa("run " + f.string() + " --out " + (dir() / "out").string()),
+                 f.string() + ": model: expected a non-empty string (missing)");
+  // Not text.
+  const auto u = write("utf8.yaml", "model: " + kModel + "\nname: \xff\xfe\n" + kObjects);
+  expectBadInput(avsa("run " + u.string() + " --out " + (dir() / "out").string()),
+                 u.string() + ":2: expected UTF-8 text in the scenario file");
+  // A directory.
+  fs::create_directories(dir() / "adir.yaml");
+  expectBadInput(
+      avsa("run " + (dir() / "adir.yaml").string() + " --out " + (dir() / "out").string()),
+      "adir.yaml: expected a scenario file, not a directory");
+}
+
+TEST(BadInput, KnowledgeAndObjectModelFiles) {
+  const auto kb = write("kb.yaml", "sounds:\n  - {name: violin}\n");
+  const auto s =
+      scenario("with_kb.yaml", "knowledge: " + kb.string() + "\n" + kObjects + kTimeline);
+  expectBadInput(avsa("run " + s.string() + " --out " + (dir() / "out").string()),
+                 kb.string() + ": sounds[0].f0_hz: expected a number (missing)");
+  const auto kb2 =
+      write("kb2.yaml", "shapes:\n  - {name: sq, vertices: [[0, 0], [1, 0], [1, 0]], edges: []}\n");
+  const auto s2 =
+      scenario("with_kb2.yaml", "knowledge: " + kb2.string() + "\n" + kObjects + kTimeline);
+  expectBadInput(
+      avsa("run " + s2.string() + " --out " + (dir() / "out").string()),
+      kb2.string() + ":2: shapes[0].vertices: expected distinct points (this one repeats)");
+  const auto kb3 = write("kb3.yaml", "shapes:\n  - {vertices: [[0, 0], [1, 0]]}\n");
+  const auto s3 =
+      scenario("with_kb3.yaml", "knowledge: " + kb3.string() + "\n" + kObjects + kTimeline);
+  expectBadInput(avsa("run " + s3.string() + " --out " + (dir() / "out").string()),
+                 kb3.string() + ": shapes[0].name: expected a non-empty string (missing)");
+  // Object models for avsa vision --models.
+  fs::create_directories(dir() / "models");
+  std::ofstream(dir() / "models" / "m.yaml")
+      << "name: m\nvertices: [[0, 0], [.nan, 1], [1, 1]]\nedges: [[0, 1], [1, 2]]\n";
+  const auto img = okImage();
+  expectBadInput(avsa("vision " + img.string() + " --models " + (dir() / "models").string()),
+                 "m.yaml:2: vertices: expected a finite number");
+  std::ofstream(dir() / "models" / "m.yaml") << "vertices: [[0, 0], [1, 1]]\nedges: [[0, 1]]\n";
+  expectBadInput(avsa("vision " + img.string() + " --models " + (dir() / "models").string()),
+                 "m.yaml: name: expected a non-empty string (missing)");
+}
+
+TEST(BadInput, ImagesAreBoundedByTheirHeaderBeforeDecoding) {
+  // A PNG whose header declares 30000 x 30000 pixels (a few bytes; decoding would take 2.7 GB).
+  std::string png = okImageBytes();
+  for (int i = 0; i < 4; ++i) png[16 + i] = "\x00\x00\x75\x30"[i];
+  for (int i = 0; i < 4; ++i) png[20 + i] = "\x00\x00\x75\x30"[i];
+  const auto big = write("big.png", png);
+  expectBadInput(avsa("vision " + big.string()),
+                 big.string() + ": the header declares 30000 x 30000 pixels");
+  const auto junk = write("junk.png", "not an image at all");
+  expectBadInput(avsa("vision " + junk.string()),
+                 junk.string() + ": cannot read the image: expected a PNG, JPEG");
+  const auto cut = write("cut.png", okImageBytes().substr(0, 60));
+  expectBadInput(avsa("vision " + cut.string()), cut.string() + ": cannot decode the image");
+  expectBadInput(avsa("vision " + dir().string()), ": cannot read the image");
+  expectBadInput(avsa("shape learn " + okImage().string() + " --name ''"),
+                 "--name '': expected a non-empty object name");
+}
+
+TEST(BadInput, WavFilesThatAreNotRecordings) {
+  const auto eight = write("eight.wav", wavHeader(8, 480) + std::string(480 * 4, '\x80'));
+  expectBadInput(avsa("audio " + eight.string()), eight.string() + ": 8-bit samples");
+  const auto empty = write("empty.wav", wavHeader(16, 0));
+  expectBadInput(avsa("audio " + empty.string()), empty.string() + ": no samples");
+  // 32-bit float with a NaN, an infinity and 1e38 among ordinary samples.
+  std::string f = "RIFF" + le32(36 + 4800 * 16) + "WAVEfmt " + le32(16) + le16(3) + le16(4) +
+                  le32(48000) + le32(48000 * 16) + le16(16) + le16(32) + "data" + le32(4800 * 16);
+  std::vector<float> samples(4800 * 4, 0.01f);
+  samples[4 * 2400 + 1] = std::numeric_limits<float>::quiet_NaN();
+  samples[4 * 2500] = std::numeric_limits<float>::infinity();
+  samples[4 * 2600 + 3] = 1e38f;
+  f.append(reinterpret_cast<const char*>(samples.data()), samples.size() * sizeof(float));
+  const auto nan = write("nan.wav", f);
+  expectBadInput(avsa("audio " + nan.string()),
+                 nan.string() +
+                     ": 3 samples are NaN, infinite or beyond 1000 x full scale (the "
+                     "first at 0.0500 s, channel 1)");
+  // A directory as the motor log (the WAV itself is fine).
+  std::string ok = wavHeader(16, 4800) + std::string(4800 * 8, '\0');
+  const auto good = write("silence.wav", ok);
+  expectBadInput(avsa("audio " + good.string() + " --motor-log " + dir().string()),
+                 ": expected a motor log (JSON lines), not a directory");
+}
+
+TEST(BadInput, OutputsAreAllOrNone) {
+  // render: the PNG is not replaced when --info cannot be written.
+  const auto png = write("render.png", "previous");
+  const auto r = avsa("render " + kModel + " --stereo --size 64x48 --out " + png.string() +
+                      " --info " + (dir() / "no" / "such" / "dir.json").string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  std::ifstream in(png);
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(content, "previous");
+  // run --out naming a file: an error, and the file stays.
+  const auto file = write("a_file", "keep me");
+  expectBadInput(avsa("run " + kScenario + " --out " + file.string() + " --until-key 0"),
+                 "a_file: exists and is not a directory");
+  EXPECT_EQ(fs::file_size(file), 7u);
+}
+
+TEST(BadInput, ReplaySessions) {
+  const fs::path session = dir() / "session";
+  const auto rec =
+      avsa("run " + kScenario + " --out " + (dir() / "rec_run").string() + " --record " +
+           session.string() + " --until-key 0 --size 160x120 --no-video");
+  ASSERT_TRUE(rec.status == 0 || rec.status == 2) << rec.output;
+  ASSERT_TRUE(fs::exists(session / "session.json"));
+  const auto replay = [&](const fs::path& s) {
+    return avsa("run " + kScenario + " --backend replay --session " + s.string() + " --out " +
+                (dir() / "replay_out").string());
+  };
+  const auto variant = [&](const std::string& name, const std::string& file,
+                           const std::string& content) {
+    const fs::path copy = dir() / name;
+    fs::remove_all(copy);
+    fs::copy(session, copy, fs::copy_options::recursive);
+    std::ofstream(copy / file, std::ios::binary) << content;
+    return copy;
+  };
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {"keys_garbage", "garbage\n"},
+           {"keys_truncated", "{\"key\": \"0\", \"t\""},
+           {"keys_typed", "{\"key\": 0, \"t\": \"x\"}\n"}}) {
+    SCOPED_TRACE(name);
+    expectBadInput(replay(variant(name, "keys.jsonl", text)),
+                   "keys.jsonl:1: expected {\"key\": LABEL, \"t\": SECONDS} on each line");
+  }
+  {  // Blank lines between the keys are allowed.
+    std::ifstream kin(session / "keys.jsonl");
+    const std::string keys((std::istreambuf_iterator<char>(kin)), std::istreambuf_iterator<char>());
+    const auto r = replay(variant("blank_keys", "keys.jsonl", "\n" + keys + "\n\n"));
+    EXPECT_EQ(r.status, 0) << r.output;
+  }
+  expectBadInput(replay(variant("session_array", "session.json", "[1, 2]")),
+                 "session.json: expected a JSON object");
+  expectBadInput(replay(variant("session_typed", "session.json",
+                                "{\"format\": \"one\", \"report_origin_world_m\": [0, 0, 1]}")),
+                 "session.json: ");
+  std::ifstream sj(session / "session.json");
+  std::string header((std::istreambuf_iterator<char>(sj)), std::istreambuf_iterator<char>());
+  const auto first = header.find("\"audio_first_sample\"");
+  ASSERT_NE(first, std::string::npos);
+  const auto colon = header.find(':', first);
+  const auto end = header.find_first_of(",}\n", colon);
+  const std::string huge = header.substr(0, colon + 1) + " -1e308" + header.substr(end);
+  expectBadInput(replay(variant("first_sample", "session.json", huge)),
+                 "audio_first_sample: expected a whole number of samples, 0 to 2^40");
+  expectBadInput(
+      replay(variant("block", "audio_blocks.jsonl",
+                     "{\"t\": 0, \"first_sample\": 0, \"frames\": 9223372036854775807}\n")),
+      "block 0: frames: expected a whole number of samples, 0 to 2^40");
+}
+
+}  // namespace
