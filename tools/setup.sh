@@ -24,6 +24,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libboost-graph-dev
   # sweeps: a real one-node SLURM cluster in the tests, the HTML report checked in Chromium
   slurm-wlm munge chromium
+  # reliability: libFuzzer (clang-14 and its runtime), the loaded-machine run of the suite
+  clang-14 libclang-rt-14-dev stress-ng
 )
 
 missing=()

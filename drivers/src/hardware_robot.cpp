@@ -114,7 +114,10 @@ HardwareRobot::~HardwareRobot() {
 }
 
 robot::Timestamp HardwareRobot::now() const {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  // The session clock is the one advance() runs on: it never runs ahead of the wall clock
+  // (advance sleeps until the wall clock reaches it) and never depends on how late this
+  // process was scheduled, so an audio block holds the samples of its interval at any load.
+  return clock_;
 }
 
 void HardwareRobot::advance(double seconds) {

@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "avsa/robot/error.hpp"
+#include "avsa/robot/multiversion.hpp"
 #include "avsa/robot/sphere_head.hpp"
 #include "fast_cosine.hpp"
 #include "hann_kernel.hpp"
@@ -40,8 +41,7 @@ double magnitude(std::complex<double> z) {
 }
 
 /// r[i] = cos(r[i]) for the direction search's residuals, in a loop of its own (vectorised).
-[[gnu::noinline, gnu::target_clones("avx2", "default")]] void cosinesInPlace(double* __restrict r,
-                                                                             std::size_t n) {
+AVSA_ROW_LOOP void cosinesInPlace(double* __restrict r, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) r[i] = fastCosine(r[i]);
 }
 

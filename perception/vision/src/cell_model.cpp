@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "avsa/robot/error.hpp"
+#include "avsa/robot/multiversion.hpp"
 
 namespace avsa::vision {
 namespace {
@@ -87,11 +88,11 @@ struct Shift {
 /// Eq. (5) and (6) for one row, the two shifted reads inline (restrict-qualified and not
 /// inlined, so that the loops vectorise): o += max(0, fwd - wt h) + max(0, bwd - wt h) +
 /// 2 max(0, h - wr q), summed in that order as the map-by-map version did.
-[[gnu::noinline, gnu::target_clones("avx2", "default")]] void inhibitionRow(
-    const float* __restrict f0, const float* __restrict f1, const Shift& sf,
-    const float* __restrict b0, const float* __restrict b1, const Shift& sb,
-    const float* __restrict h, const float* __restrict q, float wt, float wr, float* __restrict o,
-    int n) {
+AVSA_ROW_LOOP void inhibitionRow(const float* __restrict f0, const float* __restrict f1,
+                                 const Shift& sf, const float* __restrict b0,
+                                 const float* __restrict b1, const Shift& sb,
+                                 const float* __restrict h, const float* __restrict q, float wt,
+                                 float wr, float* __restrict o, int n) {
   const float fa = sf.w00, fb = sf.w01, fc = sf.w10, fd = sf.w11;
   const float ba = sb.w00, bb = sb.w01, bc = sb.w10, bd = sb.w11;
   for (int x = 0; x < n; ++x) {
@@ -108,12 +109,14 @@ struct Shift {
 
 /// Eq. (3), (4), (7) and (9) for one row, the four shifted reads (+-a, +-2a) inline: o = max(o,
 /// max(0, max(|E^s|, E^d, 0) - inh)), as the map-by-map version computed it.
-[[gnu::noinline, gnu::target_clones("avx2", "default")]] void endStoppedRow(
-    const float* __restrict p0, const float* __restrict p1, const Shift& sp,
-    const float* __restrict m0, const float* __restrict m1, const Shift& sm,
-    const float* __restrict q0, const float* __restrict q1, const Shift& sq,
-    const float* __restrict n0, const float* __restrict n1, const Shift& sn,
-    const float* __restrict h, const float* __restrict inh, float* __restrict o, int n) {
+AVSA_ROW_LOOP void endStoppedRow(const float* __restrict p0, const float* __restrict p1,
+                                 const Shift& sp, const float* __restrict m0,
+                                 const float* __restrict m1, const Shift& sm,
+                                 const float* __restrict q0, const float* __restrict q1,
+                                 const Shift& sq, const float* __restrict n0,
+                                 const float* __restrict n1, const Shift& sn,
+                                 const float* __restrict h, const float* __restrict inh,
+                                 float* __restrict o, int n) {
   for (int x = 0; x < n; ++x) {
     const float plus = sp.w00 * p0[x] + sp.w01 * p0[x + 1] + sp.w10 * p1[x] + sp.w11 * p1[x + 1];
     const float minus = sm.w00 * m0[x] + sm.w01 * m0[x + 1] + sm.w10 * m1[x] + sm.w11 * m1[x + 1];
@@ -128,25 +131,22 @@ struct Shift {
 }
 
 /// m = max(m, a) elementwise.
-[[gnu::noinline, gnu::target_clones("avx2", "default")]] void maxInto(const float* __restrict a,
-                                                                      float* __restrict m, int n) {
+AVSA_ROW_LOOP void maxInto(const float* __restrict a, float* __restrict m, int n) {
   for (int x = 0; x < n; ++x) m[x] = std::max(m[x], a[x]);
 }
 
 /// acc += a^2 elementwise.
-[[gnu::noinline, gnu::target_clones("avx2", "default")]] void addSquares(const float* __restrict a,
-                                                                         float* __restrict acc,
-                                                                         int n) {
+AVSA_ROW_LOOP void addSquares(const float* __restrict a, float* __restrict acc, int n) {
   for (int x = 0; x < n; ++x) acc[x] += a[x] * a[x];
 }
 
 /// One row of one scale: C^all and E^all become the roots of their sums of squares (Eq. 10,
 /// 11); they add to the averages with their weights (Eq. 12, 13); the scale of the strongest
 /// E^all so far is kept.
-[[gnu::noinline, gnu::target_clones("avx2", "default")]] void finishRow(
-    float* __restrict ca, float* __restrict ea, float sigma, float c_weight, float e_weight,
-    float* __restrict c_avg, float* __restrict e_avg, float* __restrict best_e,
-    float* __restrict best_scale, int n) {
+AVSA_ROW_LOOP void finishRow(float* __restrict ca, float* __restrict ea, float sigma,
+                             float c_weight, float e_weight, float* __restrict c_avg,
+                             float* __restrict e_avg, float* __restrict best_e,
+                             float* __restrict best_scale, int n) {
   for (int x = 0; x < n; ++x) {
     ca[x] = std::sqrt(ca[x]);
     ea[x] = std::sqrt(ea[x]);
@@ -159,9 +159,9 @@ struct Shift {
 }
 
 /// out = a * b over n complex values (interleaved re, im).
-[[gnu::noinline, gnu::target_clones("avx2", "default")]] void multiplySpectra(
-    const fftwf_complex* __restrict a, const fftwf_complex* __restrict b,
-    fftwf_complex* __restrict out, int n) {
+AVSA_ROW_LOOP void multiplySpectra(const fftwf_complex* __restrict a,
+                                   const fftwf_complex* __restrict b, fftwf_complex* __restrict out,
+                                   int n) {
   for (int q = 0; q < n; ++q) {
     out[q][0] = a[q][0] * b[q][0] - a[q][1] * b[q][1];
     out[q][1] = a[q][0] * b[q][1] + a[q][1] * b[q][0];
@@ -169,8 +169,8 @@ struct Shift {
 }
 
 /// out[x] = scale |v[x]| for x < n.
-[[gnu::noinline, gnu::target_clones("avx2", "default")]] void magnitudeRow(
-    const fftwf_complex* __restrict v, float scale, float* __restrict out, int n) {
+AVSA_ROW_LOOP void magnitudeRow(const fftwf_complex* __restrict v, float scale,
+                                float* __restrict out, int n) {
   for (int x = 0; x < n; ++x) out[x] = scale * std::sqrt(v[x][0] * v[x][0] + v[x][1] * v[x][1]);
 }
 

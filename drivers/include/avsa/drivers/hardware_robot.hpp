@@ -40,8 +40,10 @@ class HardwareRobot final : public robot::RobotIO {
   /// The state read at the last advance of the clock (one controller request and one PTZ
   /// inquiry per step, however often the loop asks), as the simulator's changes only by steps.
   [[nodiscard]] robot::JointState jointState() const override;
+  /// The session clock: the time advance() has reached (at or behind the wall clock since
+  /// construction).
   [[nodiscard]] robot::Timestamp now() const override;
-  /// Waits until the session clock has run on by `seconds` (wall time).
+  /// Runs the session clock on by `seconds`, waiting until the wall clock has reached it.
   void advance(double seconds) override;
   robot::AudioBlock readAudio() override;
 
