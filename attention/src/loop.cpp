@@ -144,12 +144,14 @@ void AttentionLoop::tick() {
   }
   const double t = robot_.now();
   std::vector<AuditoryObservation> heard;
+  robot::AudioBlock block;
+  {
+    // Read even when deaf (the --no-audio ablation): what is not read would pile up in the
+    // device's buffer or the simulator's history for the rest of the run.
+    StageTimer timer(timings_.acoustics_s);
+    block = robot_.readAudio();
+  }
   if (p_.audio) {
-    robot::AudioBlock block;
-    {
-      StageTimer timer(timings_.acoustics_s);
-      block = robot_.readAudio();
-    }
     StageTimer timer(timings_.audition_s);
     const bool moving = robot_.jointState().anyMoving();
     const auto frames = audition_.feed(block, moving);

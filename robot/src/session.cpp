@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
+#include <limits>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -96,24 +99,6 @@ std::int64_t sampleIndex(const json& j, const fs::path& file, const std::string&
       (j.is_number_unsigned() && j.get<std::uint64_t>() > static_cast<std::uint64_t>(kMax)))
     throw Error(file.string() + ": " + field + ": expected a whole number of samples, 0 to 2^40");
   return j.get<std::int64_t>();
-}
-
-std::vector<json> readLines(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw Error(file.string() + ": cannot read (not a recorded session?)");
-  std::vector<json> out;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty()) continue;
-    try {
-      out.push_back(json::parse(line));
-    } catch (const json::exception& e) {
-      throw Error(file.string() + ":" + std::to_string(n) + ": not JSON (" + e.what() + ")");
-    }
-  }
-  return out;
 }
 
 }  // namespace
@@ -216,12 +201,112 @@ void RecordingRobot::close() {
   writeFileAtomically(dir_ / "session.json", s.dump(2) + "\n");
 }
 
+namespace {
+
+/// The lines of a JSON-lines file, one at a time (blank lines skipped).
+class JsonLines {
+ public:
+  explicit JsonLines(fs::path file) : file_(std::move(file)), in_(file_) {
+    if (!in_) throw Error(file_.string() + ": cannot read (not a recorded session?)");
+  }
+  std::optional<json> next() {
+    std::string line;
+    while (std::getline(in_, line)) {
+      ++line_;
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      try {
+        return json::parse(line);
+      } catch (const json::exception& e) {
+        throw Error(file_.string() + ":" + std::to_string(line_) + ": not JSON (" + e.what() + ")");
+      }
+    }
+    return std::nullopt;
+  }
+  [[nodiscard]] const fs::path& file() const { return file_; }
+  [[nodiscard]] int line() const { return line_; }
+
+ private:
+  fs::path file_;
+  std::ifstream in_;
+  int line_ = 0;
+};
+
+struct FrameMeta {
+  Timestamp t = 0.0;
+  std::uint64_t sequence = 0;
+  CameraImage left;
+  CameraImage right;
+};
+
+FrameMeta frameFrom(const json& j, const JsonLines& src, std::size_t index) {
+  try {
+    FrameMeta m;
+    m.t = j.at("t").get<double>();
+    m.sequence = j.at("sequence").get<std::uint64_t>();
+    m.left = cameraFrom(j.at("left"));
+    m.right = cameraFrom(j.at("right"));
+    return m;
+  } catch (const json::exception& e) {
+    throw Error(src.file().string() + ":" + std::to_string(src.line()) + ": frame " +
+                std::to_string(index) + ": " + e.what());
+  }
+}
+
+JointState jointFrom(const json& j, const JsonLines& src, std::size_t index) {
+  try {
+    return stateFrom(j);
+  } catch (const json::exception& e) {
+    throw Error(src.file().string() + ":" + std::to_string(src.line()) + ": state " +
+                std::to_string(index) + ": " + e.what());
+  }
+}
+
+std::pair<std::int64_t, std::int64_t> blockFrom(const json& j, const JsonLines& src,
+                                                std::size_t index) {
+  const std::string b = "block " + std::to_string(index) + ": ";
+  try {
+    return {sampleIndex(j.at("first_sample"), src.file(), b + "first_sample"),
+            sampleIndex(j.at("frames"), src.file(), b + "frames")};
+  } catch (const json::exception& e) {
+    throw Error(src.file().string() + ":" + std::to_string(src.line()) + ": " + b + e.what());
+  }
+}
+
+}  // namespace
+
+struct ReplayRobot::Streams {
+  explicit Streams(const fs::path& dir)
+      : frames(dir / "frames.jsonl"),
+        joints(dir / "joints.jsonl"),
+        blocks(dir / "audio_blocks.jsonl"),
+        audio(dir / "audio.wav") {}
+  JsonLines frames;
+  JsonLines joints;
+  JsonLines blocks;
+  AudioWavStream audio;
+  std::deque<JointState> window;  ///< front: the last state at or before now; then later ones
+  std::size_t joints_read = 0;
+  std::size_t blocks_read = 0;
+  bool joints_done = false;
+  bool readJoint() {
+    if (joints_done) return false;
+    const auto j = joints.next();
+    if (!j) {
+      joints_done = true;
+      return false;
+    }
+    window.push_back(jointFrom(*j, joints, joints_read++));
+    return true;
+  }
+};
+
+ReplayRobot::~ReplayRobot() = default;
+
 ReplayRobot::ReplayRobot(const fs::path& dir) : dir_(dir) {
   const fs::path sf = dir / "session.json";
   std::ifstream in(sf);
   if (!in) throw Error(sf.string() + ": cannot read (not a recorded session: avsa run --record)");
   json s;
-  std::int64_t audio_first = 0;
   try {
     s = json::parse(in);
     if (!s.is_object()) throw Error(sf.string() + ": expected a JSON object (a session header)");
@@ -231,75 +316,77 @@ ReplayRobot::ReplayRobot(const fs::path& dir) : dir_(dir) {
     if (o.size() != 3) throw Error(sf.string() + ": report_origin_world_m: expected 3 numbers");
     origin_ = {o[0], o[1], o[2]};
     duration_ = s.at("duration_s").get<double>();
-    audio_first = sampleIndex(s.value("audio_first_sample", json(0)), sf, "audio_first_sample");
+    audio_first_sample_ =
+        sampleIndex(s.value("audio_first_sample", json(0)), sf, "audio_first_sample");
   } catch (const json::exception& e) {
     throw Error(sf.string() + ": " + e.what());
   }
-  for (const auto& j : readLines(dir / "frames.jsonl")) {
-    try {
-      FrameMeta m;
-      m.t = j.at("t").get<double>();
-      m.sequence = j.at("sequence").get<std::uint64_t>();
-      m.left = cameraFrom(j.at("left"));
-      m.right = cameraFrom(j.at("right"));
-      frames_.push_back(m);
-    } catch (const json::exception& e) {
-      throw Error((dir / "frames.jsonl").string() + ": frame " + std::to_string(frames_.size()) +
-                  ": " + e.what());
+  // Every line is checked now, in one pass that keeps nothing, so that a damaged session is an
+  // error before the replay starts; the replay then reads the files again as it goes.
+  {
+    Streams check(dir);
+    for (std::size_t k = 0; const auto j = check.frames.next(); ++k)
+      (void)frameFrom(*j, check.frames, k);
+    std::optional<double> first_t;
+    double prev = -std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; const auto j = check.joints.next(); ++k) {
+      const auto q = jointFrom(*j, check.joints, k);
+      if (!(q.t >= prev))
+        throw Error(check.joints.file().string() + ":" + std::to_string(check.joints.line()) +
+                    ": state " + std::to_string(k) + ": t: expected times in ascending order");
+      prev = q.t;
+      if (!first_t) first_t = q.t;
+    }
+    if (!first_t) throw Error(check.joints.file().string() + ": no joint states");
+    last_joint_t_ = prev;
+    for (std::size_t k = 0; const auto j = check.blocks.next(); ++k) {
+      const auto [first, frames] = blockFrom(*j, check.blocks, k);
+      const auto from = first - audio_first_sample_;
+      if (from < 0 || from + frames > check.audio.frames())
+        throw Error(check.blocks.file().string() + ":" + std::to_string(check.blocks.line()) +
+                    ": block " + std::to_string(k) + ": expected samples within audio.wav");
     }
   }
-  for (const auto& j : readLines(dir / "joints.jsonl")) {
-    try {
-      joints_.push_back(stateFrom(j));
-    } catch (const json::exception& e) {
-      throw Error((dir / "joints.jsonl").string() + ": state " + std::to_string(joints_.size()) +
-                  ": " + e.what());
-    }
+  streams_ = std::make_unique<Streams>(dir);
+  next_sample_ = audio_first_sample_;
+  streams_->readJoint();
+  t_ = streams_->window.front().t;
+  settleJoints();
+}
+
+void ReplayRobot::settleJoints() {
+  auto& w = streams_->window;
+  // Enough states to see past now, then drop those that a later one at or before now replaces.
+  while (w.back().t <= t_ + 1e-9 && streams_->readJoint()) {
   }
-  if (joints_.empty()) throw Error((dir / "joints.jsonl").string() + ": no joint states");
-  for (const auto& j : readLines(dir / "audio_blocks.jsonl")) {
-    try {
-      const fs::path bf = dir / "audio_blocks.jsonl";
-      const std::string b = "block " + std::to_string(blocks_.size()) + ": ";
-      blocks_.emplace_back(sampleIndex(j.at("first_sample"), bf, b + "first_sample"),
-                           sampleIndex(j.at("frames"), bf, b + "frames"));
-    } catch (const json::exception& e) {
-      throw Error((dir / "audio_blocks.jsonl").string() + ": block " +
-                  std::to_string(blocks_.size()) + ": " + e.what());
-    }
-  }
-  audio_ = readAudioWav(dir / "audio.wav");
-  audio_.first_sample = audio_first;
-  next_sample_ = audio_.first_sample;
-  t_ = joints_.front().t;
+  while (w.size() >= 2 && w[1].t <= t_ + 1e-9) w.pop_front();
 }
 
 bool ReplayRobot::finished() const {
-  return t_ >= joints_.back().t - 1e-9;
+  return t_ >= last_joint_t_ - 1e-9;
 }
 
 void ReplayRobot::advance(double seconds) {
   // The recorded clock after this advance (the live run's exact times, not a re-summed one).
-  const auto it = std::upper_bound(joints_.begin(), joints_.end(), t_ + 1e-9,
-                                   [](double t, const JointState& q) { return t < q.t; });
-  if (it == joints_.end())
-    throw Error(dir_.string() + ": the recording ends at " + std::to_string(joints_.back().t) +
-                " s");
-  if (std::abs(it->t - (t_ + seconds)) > 1e-6)
+  const auto& w = streams_->window;
+  if (w.size() < 2)
+    throw Error(dir_.string() + ": the recording ends at " + std::to_string(last_joint_t_) + " s");
+  const double next = w[1].t;
+  if (std::abs(next - (t_ + seconds)) > 1e-6)
     throw Error(dir_.string() + ": replay advanced by " + std::to_string(seconds) +
-                " s, but the recording's next step ends at " + std::to_string(it->t) + " s");
-  t_ = it->t;
+                " s, but the recording's next step ends at " + std::to_string(next) + " s");
+  t_ = next;
+  settleJoints();
 }
 
 JointState ReplayRobot::jointState() const {
-  const auto it = std::upper_bound(joints_.begin(), joints_.end(), t_ + 1e-9,
-                                   [](double t, const JointState& q) { return t < q.t; });
-  return *std::prev(it);  // the last state at or before now (the first is at the start)
+  return streams_->window.front();  // the last state at or before now (the first is at the start)
 }
 
 StereoFrame ReplayRobot::captureStereo() {
-  if (next_frame_ >= frames_.size()) throw Error(dir_.string() + ": no more recorded frames");
-  const auto& m = frames_[next_frame_];
+  const auto j = streams_->frames.next();
+  if (!j) throw Error(dir_.string() + ": no more recorded frames");
+  const auto m = frameFrom(*j, streams_->frames, next_frame_);
   if (std::abs(m.t - t_) > 1e-3)
     throw Error(dir_.string() + ": the next recorded frame is at " + std::to_string(m.t) +
                 " s, the replay asks at " + std::to_string(t_) + " s");
@@ -318,20 +405,14 @@ StereoFrame ReplayRobot::captureStereo() {
 
 AudioBlock ReplayRobot::readAudio() {
   // The live run's next block, sample for sample.
-  if (next_block_ >= blocks_.size()) throw Error(dir_.string() + ": no more recorded audio");
-  const auto [first, frames] = blocks_[next_block_++];
-  const auto from = first - audio_.first_sample;
-  if (first != next_sample_ || from < 0 ||
-      from + frames > static_cast<std::int64_t>(audio_.frames()))
+  const auto j = streams_->blocks.next();
+  if (!j) throw Error(dir_.string() + ": no more recorded audio");
+  const auto [first, frames] = blockFrom(*j, streams_->blocks, streams_->blocks_read++);
+  if (first != next_sample_)
     throw Error(dir_.string() + ": audio_blocks.jsonl does not match audio.wav");
   AudioBlock b;
+  streams_->audio.read(first - audio_first_sample_, frames, b);
   b.first_sample = first;
-  for (int c = 0; c < AudioBlock::kChannels; ++c) {
-    const auto& src = audio_.channels[static_cast<std::size_t>(c)];
-    b.channels[static_cast<std::size_t>(c)].assign(
-        src.begin() + static_cast<std::ptrdiff_t>(from),
-        src.begin() + static_cast<std::ptrdiff_t>(from + frames));
-  }
   next_sample_ = first + frames;
   return b;
 }

@@ -16,6 +16,30 @@ namespace {
 
 using SndFile = std::unique_ptr<SNDFILE, int (*)(SNDFILE*)>;
 
+/// Float files can hold anything; the pipeline's filters must never see NaN, inf or values far
+/// beyond full scale (1e3 is 60 dB above it). `first_frame` places the samples in the file.
+void checkSamples(const std::filesystem::path& path, const std::vector<float>& interleaved,
+                  int channels, int rate, std::int64_t first_frame) {
+  std::size_t bad = 0;
+  std::size_t first = 0;
+  for (std::size_t i = 0; i < interleaved.size(); ++i) {
+    if (!(std::abs(interleaved[i]) <= 1e3f)) {
+      if (bad++ == 0) first = i;
+    }
+  }
+  if (bad == 0) return;
+  const auto ch = static_cast<std::size_t>(std::max(1, channels));
+  char b[200];
+  std::snprintf(
+      b, sizeof(b),
+      ": %zu samples are NaN, infinite or beyond 1000 x full scale (the first at "
+      "%.4f s, channel %zu); expected finite samples",
+      bad,
+      static_cast<double>(first_frame + static_cast<std::int64_t>(first / ch)) / std::max(1, rate),
+      first % ch);
+  throw Error(path.string() + b);
+}
+
 }  // namespace
 
 WavData readWav(const std::filesystem::path& path) {
@@ -37,28 +61,48 @@ WavData readWav(const std::filesystem::path& path) {
   out.interleaved.resize(static_cast<std::size_t>(info.frames * info.channels));
   const sf_count_t got = sf_readf_float(f.get(), out.interleaved.data(), info.frames);
   out.interleaved.resize(static_cast<std::size_t>(got * info.channels));
-  // Float files can hold anything; the pipeline's filters must never see NaN, inf or values
-  // far beyond full scale (1e3 is 60 dB above it).
-  std::size_t bad = 0;
-  std::size_t first = 0;
-  for (std::size_t i = 0; i < out.interleaved.size(); ++i) {
-    const float v = out.interleaved[i];
-    if (!(std::abs(v) <= 1e3f)) {
-      if (bad++ == 0) first = i;
-    }
-  }
-  if (bad > 0) {
-    char b[200];
-    std::snprintf(b, sizeof(b),
-                  ": %zu samples are NaN, infinite or beyond 1000 x full scale (the first at "
-                  "%.4f s, channel %zu); expected finite samples",
-                  bad,
-                  static_cast<double>(first / static_cast<std::size_t>(out.channels)) /
-                      std::max(1, out.sample_rate),
-                  first % static_cast<std::size_t>(out.channels));
-    throw Error(path.string() + b);
-  }
+  checkSamples(path, out.interleaved, out.channels, out.sample_rate, 0);
   return out;
+}
+
+AudioWavStream::AudioWavStream(const std::filesystem::path& path) : path_(path) {
+  SF_INFO info{};
+  SNDFILE* f = sf_open(path.string().c_str(), SFM_READ, &info);
+  if (f == nullptr)
+    throw Error(path.string() + ": cannot read the sound file: " + sf_strerror(nullptr));
+  file_ = f;
+  if (info.channels != AudioBlock::kChannels || info.samplerate != AudioBlock::kSampleRate) {
+    sf_close(f);
+    file_ = nullptr;
+    throw Error(path.string() + ": " + std::to_string(info.channels) + " channels at " +
+                std::to_string(info.samplerate) + " Hz; expected 4 channels at 48000 Hz");
+  }
+  frames_ = info.frames;
+}
+
+AudioWavStream::~AudioWavStream() {
+  if (file_ != nullptr) sf_close(static_cast<SNDFILE*>(file_));
+}
+
+void AudioWavStream::read(std::int64_t first, std::int64_t count, AudioBlock& out) {
+  if (first < 0 || count < 0 || first > frames_ || count > frames_ - first)
+    throw Error(path_.string() + ": frames " + std::to_string(first) + " to " +
+                std::to_string(first + count) + " are not in the file (" + std::to_string(frames_) +
+                " frames)");
+  auto* f = static_cast<SNDFILE*>(file_);
+  if (sf_seek(f, first, SEEK_SET) != first)
+    throw Error(path_.string() + ": cannot seek to frame " + std::to_string(first));
+  constexpr auto kCh = static_cast<std::size_t>(AudioBlock::kChannels);
+  buffer_.resize(static_cast<std::size_t>(count) * kCh);
+  if (sf_readf_float(f, buffer_.data(), count) != count)
+    throw Error(path_.string() + ": the file ends before frame " + std::to_string(first + count));
+  checkSamples(path_, buffer_, AudioBlock::kChannels, AudioBlock::kSampleRate, first);
+  out.first_sample = first;
+  const auto n = static_cast<std::size_t>(count);
+  for (std::size_t c = 0; c < kCh; ++c) {
+    out.channels[c].resize(n);
+    for (std::size_t i = 0; i < n; ++i) out.channels[c][i] = buffer_[kCh * i + c];
+  }
 }
 
 AudioBlock readAudioWav(const std::filesystem::path& path) {

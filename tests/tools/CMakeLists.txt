@@ -38,7 +38,7 @@ set_tests_properties(ScenarioSuite.EveryJobPasses PROPERTIES
 # Hostile input end to end: bad files exit 1 naming file and field, never 3.
 avsa_add_test(avsa_bad_input_tests
   SOURCES bad_input_test.cpp
-  LIBS opencv_imgcodecs opencv_imgproc)
+  LIBS opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 target_compile_definitions(avsa_bad_input_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
                                                         AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
 add_dependencies(avsa_bad_input_tests avsa)

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -264,6 +265,21 @@ TEST(BadInput, OutputsAreAllOrNone) {
   expectBadInput(avsa("run " + kScenario + " --out " + file.string() + " --until-key 0"),
                  "a_file: exists and is not a directory");
   EXPECT_EQ(fs::file_size(file), 7u);
+}
+
+TEST(BoundedResources, ALongRunKeepsItsSpectrogramBoundedAndWritesItsReport) {
+  // 60 s more than the scenario: more spectrogram frames than are kept (48 s), so columns merge.
+  const fs::path out = dir() / "long";
+  const auto r = avsa("run " + kScenario + " --out " + out.string() +
+                      " --size 160x120 --no-video --set 'timeline.26={wait: 60}'");
+  EXPECT_TRUE(r.status == 0 || r.status == 2) << r.output;
+  EXPECT_THAT(r.output, testing::Not(HasSubstr("internal error")));
+  std::ifstream in(out / "summary.json");
+  const auto summary = nlohmann::json::parse(in);
+  EXPECT_GT(summary["sim_time_s"].get<double>(), 65.0);  // 60 s plus the scenario's own
+  const cv::Mat spec = cv::imread((out / "spectrogram.png").string());
+  ASSERT_FALSE(spec.empty());
+  EXPECT_EQ(spec.cols, 1200);
 }
 
 TEST(BadInput, ReplaySessions) {

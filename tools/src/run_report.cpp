@@ -211,10 +211,32 @@ void RunRecorder::onFrame(const robot::StereoFrame& frame, const std::optional<s
 void RunRecorder::onAudioFrames(const std::vector<audio::AnalysisFrame>& frames,
                                 double head_yaw_deg) {
   for (const auto& f : frames) {
-    // Spectrogram column up to 3 kHz.
+    // Spectrogram column up to 3 kHz. At most kMaxSpectrogramColumns are kept: when full,
+    // neighbours merge by their maximum and each column then covers twice as many frames (the
+    // plot max-pools to at most 1200 columns anyway), so memory does not grow with the run.
     const std::size_t bins = std::min<std::size_t>(f.power_db.size(), 64);
-    spec_.emplace_back(f.power_db.begin(), f.power_db.begin() + static_cast<std::ptrdiff_t>(bins));
-    spec_t_.push_back(f.t);
+    if (spec_fill_ == 0) {
+      spec_.emplace_back(f.power_db.begin(),
+                         f.power_db.begin() + static_cast<std::ptrdiff_t>(bins));
+      spec_t_.push_back(f.t);
+    } else {
+      auto& col = spec_.back();
+      for (std::size_t b = 0; b < std::min(bins, col.size()); ++b)
+        col[b] = std::max(col[b], f.power_db[b]);
+    }
+    spec_fill_ = (spec_fill_ + 1) % spec_stride_;
+    if (spec_fill_ == 0 && spec_.size() >= kMaxSpectrogramColumns) {
+      for (std::size_t i = 0; i < spec_.size() / 2; ++i) {
+        if (i > 0) spec_[i] = std::move(spec_[2 * i]);  // column 0 stays where it is
+        const auto& other = spec_[2 * i + 1];
+        for (std::size_t b = 0; b < std::min(spec_[i].size(), other.size()); ++b)
+          spec_[i][b] = std::max(spec_[i][b], other[b]);
+        spec_t_[i] = spec_t_[2 * i];
+      }
+      spec_.resize(spec_.size() / 2);
+      spec_t_.resize(spec_.size());
+      spec_stride_ *= 2;
+    }
     for (const auto& p : f.pitches) {
       pitch_points_.emplace_back(f.t, p.f0_hz);
       if (!p.direction) continue;

@@ -85,8 +85,11 @@ class RunRecorder final : public attention::LoopObserver {
   std::map<std::string, double> sound_h_since_key_;
   std::vector<KeyRow> keys_;
   // spectrogram and directions
+  static constexpr std::size_t kMaxSpectrogramColumns = 4800;  ///< 48 s of 10 ms frames
   std::vector<std::vector<float>> spec_;
-  std::vector<double> spec_t_;
+  std::vector<double> spec_t_;   ///< the first frame's time of each column
+  std::size_t spec_stride_ = 1;  ///< frames per column
+  std::size_t spec_fill_ = 0;    ///< frames in the last column, modulo the stride
   std::vector<std::pair<double, double>> pitch_points_;               ///< (t, f0)
   std::vector<std::tuple<double, double, double>> direction_points_;  ///< (t, measured, truth)
   std::vector<AudioErr> frame_errors_;

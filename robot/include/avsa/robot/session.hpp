@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -58,10 +59,15 @@ class RecordingRobot final : public RobotIO {
 
 /// A RobotIO that plays a recording back: the clock advances as the caller says, frames,
 /// audio and joint states come from the recording at that time, commands are only logged.
+/// The recording is read as the replay goes (memory does not grow with its length); every
+/// file is checked once when the replay opens.
 class ReplayRobot final : public RobotIO {
  public:
-  /// Reads the session; throws avsa::Error naming the file and what is wrong.
+  /// Reads and checks the session; throws avsa::Error naming the file and what is wrong.
   explicit ReplayRobot(const std::filesystem::path& dir);
+  ~ReplayRobot() override;
+  ReplayRobot(const ReplayRobot&) = delete;
+  ReplayRobot& operator=(const ReplayRobot&) = delete;
 
   /// The next recorded frame; its time must be the clock's (within 1 ms): a replay driven
   /// differently from the live run is an error, not silent garbage.
@@ -78,22 +84,18 @@ class ReplayRobot final : public RobotIO {
   [[nodiscard]] const std::vector<GazeCommand>& commands() const { return commands_; }
 
  private:
-  struct FrameMeta {
-    Timestamp t = 0.0;
-    std::uint64_t sequence = 0;
-    CameraImage left;
-    CameraImage right;
-  };
+  struct Streams;  ///< the open files and the window of joint states around now
+  /// Reads joint states until the window's first is the last at or before now.
+  void settleJoints();
+
   std::filesystem::path dir_;
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
-  std::vector<FrameMeta> frames_;
-  std::vector<JointState> joints_;
-  AudioBlock audio_;
-  std::vector<std::pair<std::int64_t, std::int64_t>> blocks_;  ///< (first sample, frames)
-  std::size_t next_block_ = 0;
-  std::size_t next_frame_ = 0;
+  std::unique_ptr<Streams> streams_;
+  std::int64_t audio_first_sample_ = 0;
   std::int64_t next_sample_ = 0;
+  std::size_t next_frame_ = 0;
   Timestamp t_ = 0.0;
+  Timestamp last_joint_t_ = 0.0;
   double duration_ = 0.0;
   std::vector<GazeCommand> commands_;
 };

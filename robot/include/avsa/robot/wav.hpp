@@ -1,6 +1,7 @@
 #pragma once
 // WAV files through libsndfile: reading any PCM or float WAV, writing the robot's four-channel
 // 48 kHz float32 recordings atomically.
+#include <cstdint>
 #include <filesystem>
 #include <vector>
 
@@ -24,6 +25,26 @@ WavData readWav(const std::filesystem::path& path);
 /// Reads a four-channel 48 kHz recording into an AudioBlock (channel order of DESIGN.md
 /// section 3). Throws avsa::Error naming the file if it has another channel count or rate.
 AudioBlock readAudioWav(const std::filesystem::path& path);
+
+/// A four-channel 48 kHz recording read block by block (memory independent of its length),
+/// with the checks of readWav on every block read.
+class AudioWavStream {
+ public:
+  explicit AudioWavStream(const std::filesystem::path& path);
+  ~AudioWavStream();
+  AudioWavStream(const AudioWavStream&) = delete;
+  AudioWavStream& operator=(const AudioWavStream&) = delete;
+  [[nodiscard]] std::int64_t frames() const { return frames_; }
+  /// Frames [first, first + count) into `out`'s channels (out.first_sample is set to first).
+  /// Throws avsa::Error when they are not in the file or hold non-finite samples.
+  void read(std::int64_t first, std::int64_t count, AudioBlock& out);
+
+ private:
+  std::filesystem::path path_;
+  void* file_ = nullptr;  ///< SNDFILE*
+  std::int64_t frames_ = 0;
+  std::vector<float> buffer_;
+};
 
 /// Writes the block's four channels as a 48 kHz float32 WAV, atomically.
 void writeAudioWavAtomically(const std::filesystem::path& path, const AudioBlock& block);
