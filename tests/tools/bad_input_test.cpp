@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "run_cli.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -26,20 +28,10 @@ using testing::HasSubstr;
 const std::string kModel = AVSA_MODELS_DIR "/flute_violin.xml";
 const std::string kScenario = AVSA_SCENARIOS_DIR "/flute_violin.yaml";
 
-struct Result {
-  int status = -1;
-  std::string output;
-};
+using Result = avsa::test::CliResult;
 
 Result avsa(const std::string& args) {
-  const std::string cmd = std::string(AVSA_CLI) + " " + args + " 2>&1";
-  Result r;
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(cmd.c_str(), "r"), ::pclose);
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe.get()) != nullptr) r.output += buf.data();
-  const int raw = ::pclose(pipe.release());
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return avsa::test::runCommand(std::string(AVSA_CLI) + " " + args);
 }
 
 fs::path dir() {

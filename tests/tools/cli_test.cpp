@@ -13,26 +13,17 @@
 #include <string>
 
 #include "avsa/robot/wav.hpp"
+#include "run_cli.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using testing::HasSubstr;
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr together
-};
+using Result = avsa::test::CliResult;
 
 Result runAvsa(const std::string& args) {
-  const std::string cmd = std::string(AVSA_CLI) + " " + args + " 2>&1";
-  Result r;
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(cmd.c_str(), "r"), ::pclose);
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe.get()) != nullptr) r.output += buf.data();
-  const int raw = ::pclose(pipe.release());
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return avsa::test::runCommand(std::string(AVSA_CLI) + " " + args);
 }
 
 fs::path tempDir() {

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "avsa/robot/error.hpp"
+#include "run_cli.hpp"
 #include "sweep.hpp"
 
 namespace {
@@ -44,19 +45,10 @@ fs::path writeFile(const fs::path& p, const std::string& text) {
   return p;
 }
 
-struct Result {
-  int status = -1;
-  std::string output;
-};
+using Result = avsa::test::CliResult;
 
 Result run(const std::string& cmd) {
-  Result r;
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen((cmd + " 2>&1").c_str(), "r"), ::pclose);
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe.get()) != nullptr) r.output += buf.data();
-  const int raw = ::pclose(pipe.release());
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return avsa::test::runCommand(cmd);
 }
 
 Result avsa(const std::string& args) {

@@ -97,6 +97,19 @@ attention::LoopParameters loopParameters(const sim::Scenario& scenario,
   return lp;
 }
 
+/// The run's directory and its recorded session, once everything is in them (the session gets
+/// what it was recorded with first: the scenario and the backend config). Not after a signal.
+void publishOutputs(const RunCliOptions& o, StagedDirectory& run,
+                    std::optional<StagedDirectory>& session) {
+  checkInterrupt();
+  if (session) {
+    for (const auto& [from, name] : o.record_inputs)
+      fs::copy_file(from, session->path() / name, fs::copy_options::overwrite_existing);
+    session->publish();
+  }
+  run.publish();
+}
+
 void progress(double sim, double wall, int events) {
   std::fprintf(stderr, "\r[avsa run] simulated %6.1f s  wall %6.1f s  events %d ", sim, wall,
                events);
@@ -221,14 +234,7 @@ nlohmann::json runScenario(const RunCliOptions& o) {
     if (terminal) std::fprintf(stderr, "\n");
     const auto summary = rec.finish(loop, wall());
     att.knowledge().save(staging / "knowledge.yaml");
-    checkInterrupt();
-    if (staged_session) {
-      // What the session was recorded with, inside it: the scenario and the backend config.
-      for (const auto& [from, name] : o.record_inputs)
-        fs::copy_file(from, staged_session->path() / name, fs::copy_options::overwrite_existing);
-      staged_session->publish();
-    }
-    staged.publish();
+    publishOutputs(o, staged, staged_session);
     spdlog::info("{}: simulated {:.1f} s in {:.1f} s (real-time factor {:.2f})", scenario.name,
                  summary["sim_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
                  summary["real_time_factor"].get<double>());
@@ -407,13 +413,7 @@ nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
                                     {"vision_events", loop.visionEvents()},
                                     {"audio_events", loop.audioEvents()}};
     writeFileAtomically(staging / "summary.json", summary.dump(2) + "\n");
-    checkInterrupt();
-    if (staged_session) {
-      for (const auto& [from, name] : o.record_inputs)
-        fs::copy_file(from, staged_session->path() / name, fs::copy_options::overwrite_existing);
-      staged_session->publish();
-    }
-    staged.publish();
+    publishOutputs(o, staged, staged_session);
     spdlog::info("{} backend: {:.1f} s in {:.1f} s; focus sequence {}, final focus '{}'", o.backend,
                  io.now(), wall, focus.dump(), focusName());
     return summary;
