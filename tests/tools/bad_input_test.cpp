@@ -257,6 +257,25 @@ TEST(BadInput, OutputsAreAllOrNone) {
   expectBadInput(avsa("run " + kScenario + " --out " + file.string() + " --until-key 0"),
                  "a_file: exists and is not a directory");
   EXPECT_EQ(fs::file_size(file), 7u);
+  // audio: --json is not replaced when --plots cannot be written.
+  const auto wav = write("quiet.wav", wavHeader(16, 4800) + std::string(4800 * 8, '\0'));
+  const auto json = write("sounds.json", "previous");
+  const auto r2 = avsa("audio " + wav.string() + " --json " + json.string() + " --plots " +
+                       (file / "plots").string());  // a folder inside a file: cannot be made
+  EXPECT_EQ(r2.status, 1) << r2.output;
+  EXPECT_EQ(fs::file_size(json), 8u);
+  // A run that fails after it started leaves no recorded session (and no run directory).
+  const auto s = scenario("missing_wav.yaml",
+                          "objects:\n  violin: {body: violin, position_cm: [27, -38, 183], sound: "
+                          "{wav: nowhere.wav}}\n" +
+                              kTimeline);
+  const auto r3 = avsa("run " + s.string() + " --out " + (dir() / "failed_run").string() +
+                       " --record " + (dir() / "failed_session").string());
+  EXPECT_EQ(r3.status, 1) << r3.output;
+  EXPECT_FALSE(fs::exists(dir() / "failed_session"));
+  EXPECT_FALSE(fs::exists(dir() / "failed_run"));
+  for (const auto& e : fs::directory_iterator(dir()))
+    EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << e.path();
 }
 
 TEST(BoundedResources, ALongRunKeepsItsSpectrogramBoundedAndWritesItsReport) {
