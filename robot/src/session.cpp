@@ -24,6 +24,22 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+/// A whole number of a JSON field (a float, or one beyond the type's range, is an error: the
+/// conversion of 1.7e51 to int is undefined).
+template <typename Int>
+Int wholeNumber(const json& j, const char* key) {
+  const json& v = j.at(key);
+  if (!v.is_number_integer() ||
+      (v.is_number_unsigned()
+           ? v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<Int>::max())
+           : (v.get<std::int64_t>() < std::numeric_limits<Int>::min() ||
+              v.get<std::int64_t>() > std::numeric_limits<Int>::max())))
+    throw json::type_error::create(302, std::string(key) + ": expected a whole number in range",
+                                   &v);
+  return static_cast<Int>(v.is_number_unsigned() ? static_cast<std::int64_t>(v.get<std::uint64_t>())
+                                                 : v.get<std::int64_t>());
+}
+
 constexpr int kFormat = 1;
 
 json stateJson(const JointState& q) {
@@ -63,8 +79,9 @@ json cameraJson(const CameraImage& c) {
 CameraImage cameraFrom(const json& j) {
   CameraImage c;
   c.camera = j.at("camera").get<std::string>();
-  c.intrinsics = {j.at("width").get<int>(), j.at("height").get<int>(), j.at("fx").get<double>(),
-                  j.at("fy").get<double>(), j.at("cx").get<double>(),  j.at("cy").get<double>()};
+  c.intrinsics = {wholeNumber<int>(j, "width"), wholeNumber<int>(j, "height"),
+                  j.at("fx").get<double>(),     j.at("fy").get<double>(),
+                  j.at("cx").get<double>(),     j.at("cy").get<double>()};
   c.zoom = j.at("zoom").get<double>();
   const auto rows = j.at("world_from_camera_3x4").get<std::vector<double>>();
   if (rows.size() != 12) throw Error("world_from_camera_3x4: expected 12 numbers");
@@ -242,7 +259,7 @@ FrameMeta frameFrom(const json& j, const JsonLines& src, std::size_t index) {
   try {
     FrameMeta m;
     m.t = j.at("t").get<double>();
-    m.sequence = j.at("sequence").get<std::uint64_t>();
+    m.sequence = static_cast<std::uint64_t>(wholeNumber<std::int64_t>(j, "sequence"));
     m.left = cameraFrom(j.at("left"));
     m.right = cameraFrom(j.at("right"));
     return m;
@@ -310,7 +327,7 @@ ReplayRobot::ReplayRobot(const fs::path& dir) : dir_(dir) {
   try {
     s = json::parse(in);
     if (!s.is_object()) throw Error(sf.string() + ": expected a JSON object (a session header)");
-    if (s.at("format").get<int>() != kFormat)
+    if (wholeNumber<int>(s, "format") != kFormat)
       throw Error(sf.string() + ": format: expected " + std::to_string(kFormat));
     const auto o = s.at("report_origin_world_m").get<std::vector<double>>();
     if (o.size() != 3) throw Error(sf.string() + ": report_origin_world_m: expected 3 numbers");

@@ -330,7 +330,8 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
   s.name = root["name"] ? r.text(root["name"], "name") : file.stem().string();
   s.model = r.text(root["model"], "model");
   if (s.model.is_relative()) s.model = file.parent_path() / s.model;
-  if (!fs::exists(s.model))
+  std::error_code ec;  // a name the filesystem rejects (too long, ...) is a missing file
+  if (!fs::is_regular_file(s.model, ec))
     r.fail(root["model"], "model", "an existing MJCF file: " + s.model.string());
   if (root["seed"]) {
     const double seed = r.number(root["seed"], "seed");
@@ -391,7 +392,7 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
   if (root["knowledge"]) {
     s.knowledge = r.text(root["knowledge"], "knowledge");
     if (s.knowledge.is_relative()) s.knowledge = file.parent_path() / s.knowledge;
-    if (!fs::exists(s.knowledge))
+    if (!fs::is_regular_file(s.knowledge, ec))
       r.fail(root["knowledge"], "knowledge", "an existing knowledge file: " + s.knowledge.string());
   }
   const auto objects = root["objects"];

@@ -285,7 +285,8 @@ Sweep Sweep::load(const fs::path& file) {
   const auto addScenario = [&](const YAML::Node& n, const std::string& field) {
     fs::path p = yaml::text(file, n, field);
     if (p.is_relative()) p = file.parent_path() / p;
-    if (!fs::is_regular_file(p)) r.fail(n, field, "an existing scenario file: " + p.string());
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) r.fail(n, field, "an existing scenario file: " + p.string());
     s.scenarios.push_back(fs::absolute(p).lexically_normal());
   };
   if (sc.IsScalar()) {

@@ -75,7 +75,8 @@ ObjectModel loadObjectModel(const std::filesystem::path& file) {
 }
 
 std::vector<ObjectModel> loadObjectModels(const std::filesystem::path& dir) {
-  if (!std::filesystem::is_directory(dir))
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
     throw Error(dir.string() + ": not a directory of model files");
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {

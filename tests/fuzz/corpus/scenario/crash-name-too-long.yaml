@@ -1,0 +1,13 @@
+model: "scene.xml
+seed: 3
+sensors: {image: 320x240, frame_rate_hz: 15, quality: best, multisamples: 2, audio_block_s: 0.02}
+audio: {self_noise_dbfs: -50, motor_noise: false, head: none, )room_order: 1,_ps odeef_sound: 340}
+teacher:
+  - {corners: 4, name: plate}
+  - {sound_hz: 440, name: tone}
+objects:
+  plate: {shape: rectangle, size_cm: [14, 10], colour: red, position_cm: [0, -30, 150],
+          sound: {f0_hz: 440, harmonics: [1, 0.5, 0.25], vibrato: 0.01, level_db_spl: 75}}
+  disc: {shape: disc, size_cm: 12, colour: [0.1, 0.2, 0.9], pos3, frame_rate_oise_dbfs: -50, motor_noise: false, head: none, room_order: 0,_r: 1,_ps odeef_sound: 340}
+teacher:
+  - {audio_error_deg: 5, vision_error_cm: 5}
