@@ -102,8 +102,10 @@ bool processAlive(long pid) {
   return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
 }
 
-/// Jobs SLURM still holds (queued or running), by job id: their state name.
-std::map<std::string, std::string> slurmHeld(const Layout& layout, std::vector<std::string>* notes);
+/// Jobs SLURM still holds (queued or running), by job id: their state name; nothing when the
+/// sweep was never submitted or squeue cannot say.
+std::optional<std::map<std::string, std::string>> slurmHeld(const Layout& layout,
+                                                            std::vector<std::string>* notes);
 
 }  // namespace
 
@@ -384,18 +386,17 @@ std::vector<std::string> readIds(const fs::path& p) {
   return ids;
 }
 
-std::map<std::string, std::string> slurmHeld(const Layout& layout,
-                                             std::vector<std::string>* notes) {
+std::optional<std::map<std::string, std::string>> slurmHeld(const Layout& layout,
+                                                            std::vector<std::string>* notes) {
   std::map<std::string, std::string> held;
   const auto subs = submissions(layout);
-  if (subs.empty()) return held;
-  std::string list;
-  for (const auto& s : subs) list += (list.empty() ? "" : ",") + s.array_id;
-  const auto [ok, out] =
-      capture("squeue -h -r -j " + shellQuote(list) + " -o '%F %K %T' 2>/dev/null");
+  if (subs.empty()) return std::nullopt;
+  // This user's tasks (asking for the arrays by id fails once SLURM has forgotten them).
+  const auto [ok, out] = capture("squeue -h -r --me -o '%F %K %T' 2>/dev/null");
   if (!ok) {
-    if (notes != nullptr) notes->push_back("squeue failed: queued tasks are counted as pending");
-    return held;
+    if (notes != nullptr)
+      notes->push_back("squeue failed: jobs queued or running in SLURM count as pending");
+    return std::nullopt;
   }
   std::map<std::string, std::vector<std::string>> ids;
   for (const auto& s : subs) ids[s.array_id] = readIds(s.ids);
@@ -426,7 +427,9 @@ int runSlurm(const Layout& layout, const std::vector<Job>& jobs, const SlurmOpti
              const fs::path& avsa) {
   const DirectoryLock lock(layout);
   std::set<std::string> held;
-  for (const auto& [id, state] : slurmHeld(layout, nullptr)) held.insert(id);
+  for (const auto& [id, state] :
+       slurmHeld(layout, nullptr).value_or(std::map<std::string, std::string>{}))
+    held.insert(id);
   const auto todo = toRun(layout, jobs, o.max_attempts, held);
   if (todo.empty()) return 0;
   fs::create_directories(layout.slurm());
@@ -496,7 +499,9 @@ int runSlurm(const Layout& layout, const std::vector<Job>& jobs, const SlurmOpti
 StatusCounts status(const Layout& layout) {
   const auto jobs = readPlan(layout);
   StatusCounts c;
-  const auto held = slurmHeld(layout, &c.notes);
+  const auto queue = slurmHeld(layout, &c.notes);
+  const std::map<std::string, std::string> held =
+      queue.value_or(std::map<std::string, std::string>{});
   // Tasks that SLURM ended without a status file (time limit, memory, node failure): sacct
   // says how, where accounting is on.
   std::map<std::string, std::string> ended;
@@ -523,9 +528,11 @@ StatusCounts status(const Layout& layout) {
     if (h != held.end() && s.kind != JobState::Kind::kDone) {
       s.kind = h->second == "RUNNING" || h->second == "COMPLETING" ? JobState::Kind::kRunning
                                                                    : JobState::Kind::kPending;
-    } else if (s.kind == JobState::Kind::kRunning && !held.empty() && h == held.end() &&
-               fs::exists(layout.running(j.id))) {
-      // Marked running on another host, but SLURM no longer holds it.
+    } else if (s.kind == JobState::Kind::kRunning && queue && h == held.end() &&
+               readJson(layout.running(j.id))
+                       .value_or(nlohmann::json::object())
+                       .value("host", hostName()) != hostName()) {
+      // Marked running on another host (a SLURM node), but SLURM no longer holds it.
       const auto e = ended.find(j.id);
       s.kind = JobState::Kind::kFailed;
       s.detail = "its SLURM task ended without a status" +
