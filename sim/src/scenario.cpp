@@ -230,7 +230,8 @@ ObjectShape parseShape(const Reader& r, const YAML::Node& n, const std::string& 
 }
 
 int parseSize(const Reader& r, const YAML::Node& n, const std::string& field, int* h) {
-  const std::string v = n && n.IsScalar() ? n.as<std::string>() : "";
+  std::string v = n && n.IsScalar() ? n.as<std::string>() : "";
+  if (v.size() > 9) v.clear();  // "4096x4096" at most; longer numbers would overflow %d
   int w = 0;
   char x = 0;
   char extra = 0;
@@ -335,8 +336,8 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
     r.fail(root["model"], "model", "an existing MJCF file: " + s.model.string());
   if (root["seed"]) {
     const double seed = r.number(root["seed"], "seed");
-    if (seed < 0 || seed != std::floor(seed))
-      r.fail(root["seed"], "seed", "a non-negative integer");
+    if (seed < 0 || seed != std::floor(seed) || seed > 9007199254740992.0)  // 2^53
+      r.fail(root["seed"], "seed", "a non-negative integer, at most 2^53");
     s.seed = static_cast<std::uint64_t>(seed);
   }
   s.robot.acoustics.seed = s.seed;
@@ -432,8 +433,8 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
       } else if (n[i]["corners"] && !n[i]["sound_hz"]) {
         a.kind = TeacherAnswer::Kind::kShape;
         const double c = r.number(n[i]["corners"], where + ".corners");
-        if (c < 3 || c != std::floor(c))
-          r.fail(n[i]["corners"], where + ".corners", "an integer >= 3");
+        if (c < 3 || c > 1000 || c != std::floor(c))
+          r.fail(n[i]["corners"], where + ".corners", "an integer 3 to 1000");
         a.corners = static_cast<int>(c);
       } else {
         r.fail(n[i], where, "one of sound_hz or corners");

@@ -129,6 +129,17 @@ TEST(BadInput, ScenarioNonFiniteNumbersNeverReachTheModels) {
       ":3: objects.violin.sound.level_db_spl: expected -20 to 140 dB SPL");
 }
 
+TEST(BadInput, ScenarioIntegersBeyondTheirTypesAreRejected) {
+  // Found by fuzzing: 5.6e49 converted to the seed's integer type is undefined.
+  expectBadScenario("seed_huge.yaml", "seed: 5.6e49\n" + kObjects + kTimeline,
+                    ":2: seed: expected a non-negative integer, at most 2^53");
+  expectBadScenario("corners_huge.yaml",
+                    kObjects + "teacher:\n  - {corners: 1e300, name: x}\n" + kTimeline,
+                    ":5: teacher[0].corners: expected an integer 3 to 1000");
+  expectBadScenario("size_huge.yaml", "sensors: {image: 99999999999x2}\n" + kObjects + kTimeline,
+                    ":2: sensors.image: expected WIDTHxHEIGHT");
+}
+
 TEST(BadInput, ScenarioTimesThatWouldHangTheLoopAreRejected) {
   expectBadScenario("wait_inf.yaml", kObjects + "timeline:\n  - wait: .inf\n",
                     ":5: timeline[0].wait: expected a finite number");

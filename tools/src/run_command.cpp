@@ -18,6 +18,7 @@
 #endif
 #include "avsa/sim/scenario.hpp"
 #include "commands.hpp"
+#include "parse.hpp"
 #include "run_report.hpp"
 #include "staged_output.hpp"
 
@@ -130,11 +131,9 @@ nlohmann::json runScenario(const RunCliOptions& o) {
     scenario.robot.acoustics.seed = *o.seed;
   }
   if (!o.size.empty()) {
-    int w = 0;
-    int h = 0;
-    char x = 0;
-    if (std::sscanf(o.size.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 16 || h < 16)
-      throw Error("--size '" + o.size + "': expected WIDTHxHEIGHT, e.g. 320x240");
+    const auto [w, h] = parseSize("--size", o.size);
+    if (w < 16 || h < 16 || w > 4096 || h > 4096)
+      throw Error("--size '" + o.size + "': expected WIDTHxHEIGHT, 16 to 4096 each, e.g. 320x240");
     scenario.robot.image_width = w;
     scenario.robot.image_height = h;
   }

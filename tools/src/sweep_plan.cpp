@@ -132,12 +132,10 @@ ojson flagValue(const Reader& r, const YAML::Node& n, const std::string& flag,
     case FlagKind::kText: {
       const auto v = yaml::text(r.file, n, field);
       if (flag == "size") {
-        int w = 0;
-        int h = 0;
-        char x = 0;
-        char extra = 0;
-        if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 16 ||
-            h < 16 || w > 4096 || h > 4096)
+        const auto x = v.find('x');
+        const auto w = x == std::string::npos ? std::nullopt : parseNumber<int>(v.substr(0, x));
+        const auto h = x == std::string::npos ? std::nullopt : parseNumber<int>(v.substr(x + 1));
+        if (!w || !h || *w < 16 || *h < 16 || *w > 4096 || *h > 4096)
           r.fail(n, field, "WIDTHxHEIGHT, e.g. 320x240 (16 to 4096 each)");
       }
       return v;
