@@ -372,8 +372,12 @@ class Extractor {
       }
       // Starting directions (Sect. 6.1): toward the contour's pixel a third of the way along it
       // (at most 15 px): near a corner the chain first climbs onto the ridge.
-      const std::size_t k =
-          std::min<std::size_t>(std::max<std::size_t>(c.pixels.size() / 3, 1), 15);
+      // A one-pixel contour has only that pixel to point at (k = 0: reading past it was a
+      // heap overflow, found by ASan on a 160x120 run). Contours have at least one pixel.
+      const std::size_t n = c.pixels.size();
+      const std::size_t k = n < 2 ? 0
+                                  : std::min<std::size_t>(std::max<std::size_t>(n / 3, 1),
+                                                          std::min<std::size_t>(15, n - 1));
       const cv::Point2d pa = g.graph.vertices[static_cast<std::size_t>(c.a)].position;
       const cv::Point2d pb = g.graph.vertices[static_cast<std::size_t>(c.b)].position;
       const cv::Point2d qa(c.pixels[k]);
