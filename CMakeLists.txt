@@ -10,6 +10,12 @@ option(AVSA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(AVSA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AVSA_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(AVSA_FUZZ "Build the libFuzzer targets only (clang; the fuzz preset)" OFF)
+# The Python module (python/): needs every library compiled position-independent. Off in the
+# sanitizer presets (an instrumented extension cannot load into an uninstrumented interpreter).
+option(AVSA_BUILD_PYTHON "Build the Python module avsa (pybind11)" ON)
+if(AVSA_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 # Every project target gets the same warning set; third-party headers are SYSTEM includes.
 add_library(avsa_warnings INTERFACE)
@@ -63,6 +69,9 @@ if(AVSA_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(AVSA_BUILD_PYTHON)
+  add_subdirectory(python)  # after enable_testing(): it registers the pytest suite
 endif()
 if(AVSA_BUILD_BENCH)
   find_package(benchmark REQUIRED)

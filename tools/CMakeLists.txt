@@ -14,6 +14,7 @@ add_library(avsa_tools
   src/sweep_exec.cpp
   src/sweep_report.cpp
   src/sweep_command.cpp
+  src/environment.cpp
 )
 target_include_directories(avsa_tools
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "audio_analysis.hpp"
 #include "avsa/audio/audition.hpp"
 #include "avsa/robot/atomic_file.hpp"
 #include "avsa/robot/error.hpp"
@@ -18,16 +19,6 @@
 
 namespace avsa::tools {
 namespace {
-
-struct AudioOptions {
-  std::string wav;
-  std::string motor_log;
-  std::string json;
-  std::string plots;
-  std::string head = "sphere";
-  double mic_spacing = 0.18;
-  bool no_cancellation = false;
-};
 
 /// Motor activity from a JSONL log: one object per line with "t" (s) and "moving" (bool);
 /// the state holds until the next line.
@@ -138,7 +129,9 @@ cv::Mat directionPlot(const std::vector<audio::PitchTrack>& tracks, double durat
   return img;
 }
 
-void run(const AudioOptions& o) {
+}  // namespace
+
+WavAnalysis analyseWav(const WavAnalysisOptions& o) {
   const robot::AudioBlock all = robot::readAudioWav(o.wav);
   if (all.frames() == 0) throw Error(o.wav + ": no samples (a header only); expected a recording");
   audio::AuditionParameters p;
@@ -147,12 +140,16 @@ void run(const AudioOptions& o) {
   } else if (o.head != "sphere") {
     throw Error("--head '" + o.head + "': expected none or sphere");
   }
+  if (!(o.mic_spacing >= 0.01 && o.mic_spacing <= 2.0))
+    throw Error("--mic-spacing " + std::to_string(o.mic_spacing) + ": expected 0.01 to 2 m");
   p.mic_spacing = o.mic_spacing;
   p.noise_cancellation = !o.no_cancellation;
   const auto log =
       o.motor_log.empty() ? std::vector<std::pair<double, bool>>{} : readMotorLog(o.motor_log);
   audio::Audition audition(p);
-  std::vector<audio::AnalysisFrame> frames;
+  WavAnalysis r;
+  r.bin_hz = 48000.0 / p.fft_size;
+  r.motor_log = !log.empty();
   robot::AudioBlock chunk;
   const std::size_t step = 480;
   for (std::size_t s = 0; s < all.frames(); s += step) {
@@ -163,14 +160,50 @@ void run(const AudioOptions& o) {
                                all.channels[c].begin() + static_cast<std::ptrdiff_t>(s + n));
     }
     auto f = audition.feed(chunk, movingAt(log, static_cast<double>(s) / 48000.0));
-    frames.insert(frames.end(), std::make_move_iterator(f.begin()),
-                  std::make_move_iterator(f.end()));
+    r.frames.insert(r.frames.end(), std::make_move_iterator(f.begin()),
+                    std::make_move_iterator(f.end()));
   }
   audition.finish();
-  const auto events = audition.takeEvents();
-  const auto& tracks = audition.tracks();
-  const double duration = static_cast<double>(all.frames()) / 48000.0;
-  spdlog::info("{}: {:.2f} s, {} frames, {} sounds", o.wav, duration, frames.size(), tracks.size());
+  r.events = audition.takeEvents();
+  r.tracks = audition.tracks();
+  r.duration_s = static_cast<double>(all.frames()) / 48000.0;
+  r.cancellation_db = audition.cancellationDb();
+  return r;
+}
+
+nlohmann::json wavAnalysisJson(const std::string& file, const WavAnalysis& a) {
+  nlohmann::json j = {{"file", file},
+                      {"duration_s", a.duration_s},
+                      {"pitches", nlohmann::json::array()},
+                      {"events", nlohmann::json::array()},
+                      {"noise_cancellation_db", a.cancellation_db}};
+  for (const auto& t : a.tracks) {
+    j["pitches"].push_back({{"id", t.id},
+                            {"f0_hz", t.f0_hz},
+                            {"harmonics", t.harmonic_numbers},
+                            {"onset_s", t.onset_s},
+                            {"offset_s", t.offset_s},
+                            {"h_alpha_deg", t.h_alpha_deg},
+                            {"confidence", t.confidence}});
+  }
+  for (const auto& e : a.events) {
+    j["events"].push_back({{"type", e.type == audio::AudioEvent::Type::kOnset ? "onset" : "offset"},
+                           {"t", e.t},
+                           {"sound", e.track},
+                           {"f0_hz", e.f0_hz},
+                           {"h_alpha_deg", e.h_alpha_deg}});
+  }
+  return j;
+}
+
+namespace {
+
+void run(const WavAnalysisOptions& o, const std::string& json, const std::string& plots) {
+  const WavAnalysis a = analyseWav(o);
+  const auto& frames = a.frames;
+  const auto& tracks = a.tracks;
+  spdlog::info("{}: {:.2f} s, {} frames, {} sounds", o.wav, a.duration_s, frames.size(),
+               tracks.size());
   for (const auto& t : tracks) {
     std::string hs;
     for (int n : t.harmonic_numbers) hs += (hs.empty() ? "" : ",") + std::to_string(n);
@@ -179,50 +212,31 @@ void run(const AudioOptions& o) {
         "(confidence {:.2f})",
         t.id, t.f0_hz, hs, t.onset_s, t.offset_s, t.h_alpha_deg, t.confidence);
   }
-  if (!log.empty())
-    spdlog::info("  noise cancellation: {:.1f} dB in motor-dominated subbands",
-                 audition.cancellationDb());
+  if (a.motor_log)
+    spdlog::info("  noise cancellation: {:.1f} dB in motor-dominated subbands", a.cancellation_db);
   AtomicFileSet outputs;  // --json and --plots together or neither
-  if (!o.json.empty()) {
-    nlohmann::json j = {{"file", o.wav},
-                        {"duration_s", duration},
-                        {"pitches", nlohmann::json::array()},
-                        {"events", nlohmann::json::array()},
-                        {"noise_cancellation_db", audition.cancellationDb()}};
-    for (const auto& t : tracks) {
-      j["pitches"].push_back({{"id", t.id},
-                              {"f0_hz", t.f0_hz},
-                              {"harmonics", t.harmonic_numbers},
-                              {"onset_s", t.onset_s},
-                              {"offset_s", t.offset_s},
-                              {"h_alpha_deg", t.h_alpha_deg},
-                              {"confidence", t.confidence}});
-    }
-    for (const auto& e : events) {
-      j["events"].push_back(
-          {{"type", e.type == audio::AudioEvent::Type::kOnset ? "onset" : "offset"},
-           {"t", e.t},
-           {"sound", e.track},
-           {"f0_hz", e.f0_hz},
-           {"h_alpha_deg", e.h_alpha_deg}});
-    }
-    outputs.add(o.json, j.dump(2) + "\n");
-  }
-  if (!o.plots.empty()) {
-    std::filesystem::create_directories(o.plots);
-    const auto sp = std::filesystem::path(o.plots) / "spectrogram.png";
-    const auto dp = std::filesystem::path(o.plots) / "direction.png";
-    outputs.add(sp, encodePng(sp, spectrogram(frames, tracks, 48000.0 / p.fft_size)));
-    outputs.add(dp, encodePng(dp, directionPlot(tracks, duration)));
+  if (!json.empty()) outputs.add(json, wavAnalysisJson(o.wav, a).dump(2) + "\n");
+  if (!plots.empty()) {
+    std::filesystem::create_directories(plots);
+    const auto sp = std::filesystem::path(plots) / "spectrogram.png";
+    const auto dp = std::filesystem::path(plots) / "direction.png";
+    outputs.add(sp, encodePng(sp, spectrogram(frames, tracks, a.bin_hz)));
+    outputs.add(dp, encodePng(dp, directionPlot(tracks, a.duration_s)));
   }
   outputs.commit();
-  if (!o.plots.empty()) spdlog::info("wrote spectrogram.png and direction.png to {}", o.plots);
+  if (!plots.empty()) spdlog::info("wrote spectrogram.png and direction.png to {}", plots);
 }
 
 }  // namespace
 
 void addAudioCommand(CLI::App& app) {
-  auto o = std::make_shared<AudioOptions>();
+  struct AudioCliOptions {
+    WavAnalysisOptions analysis;
+    std::string json;
+    std::string plots;
+  };
+  auto cli = std::make_shared<AudioCliOptions>();
+  WavAnalysisOptions* o = &cli->analysis;
   CLI::App* cmd = app.add_subcommand(
       "audio", "Analyse a four-channel 48 kHz recording: pitches, directions, events");
   cmd->add_option("FILE", o->wav,
@@ -230,8 +244,8 @@ void addAudioCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--motor-log", o->motor_log,
                   "JSONL of {\"t\": s, \"moving\": bool} (avsa audio-sim writes one)");
-  cmd->add_option("--json", o->json, "Write pitches and events as JSON");
-  cmd->add_option("--plots", o->plots,
+  cmd->add_option("--json", cli->json, "Write pitches and events as JSON");
+  cmd->add_option("--plots", cli->plots,
                   "Write spectrogram.png (Fig. 11e) and direction.png (Fig. 11f) here");
   cmd->add_option("--head", o->head,
                   "Direction model: sphere (the robot's head) or none (free field, Eq. 18)")
@@ -240,7 +254,7 @@ void addAudioCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0.01, 2.0));
   cmd->add_flag("--no-cancellation", o->no_cancellation, "Disable the adaptive motor-noise filter");
-  cmd->callback([o] { run(*o); });
+  cmd->callback([cli] { run(cli->analysis, cli->json, cli->plots); });
 }
 
 }  // namespace avsa::tools

@@ -19,6 +19,7 @@
 #include "avsa/sim/scenario.hpp"
 #include "commands.hpp"
 #include "parse.hpp"
+#include "run_command.hpp"
 #include "run_report.hpp"
 #include "staged_output.hpp"
 
@@ -26,28 +27,6 @@ namespace avsa::tools {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct RunCliOptions {
-  std::string scenario;
-  std::string out;
-  std::optional<std::uint64_t> seed;
-  bool no_audio = false;
-  bool no_vision = false;
-  bool no_cancellation = false;
-  bool no_video = false;
-  bool every_frame = false;
-  std::string until_key;
-  std::string record;
-  std::string backend = "sim";
-  std::string backend_config;  ///< hw: the backend config file
-  std::string session;         ///< replay: the recorded session
-  double seconds = 10.0;       ///< hw: how long to run
-  std::string size;
-  double frame_rate = 0.0;
-  std::vector<std::string> set;  ///< --set PATH=VALUE overrides of scenario fields
-  /// Files copied into the recorded session before it is published: {source, name}.
-  std::vector<std::pair<std::string, std::string>> record_inputs;
-};
 
 /// The scenario's teacher, with every question and answer logged.
 class LoggingTeacher final : public attention::Teacher {
@@ -66,6 +45,27 @@ class LoggingTeacher final : public attention::Teacher {
   attention::Teacher& inner_;
   RunRecorder& rec_;
 };
+
+/// The run's directory and its recorded session, once everything is in them (the session gets
+/// what it was recorded with first: the scenario and the backend config). Not after a signal.
+void publishOutputs(const RunCliOptions& o, StagedDirectory& run,
+                    std::optional<StagedDirectory>& session) {
+  checkInterrupt();
+  if (session) {
+    for (const auto& [from, name] : o.record_inputs)
+      fs::copy_file(from, session->path() / name, fs::copy_options::overwrite_existing);
+    session->publish();
+  }
+  run.publish();
+}
+
+void progress(double sim, double wall, int events) {
+  std::fprintf(stderr, "\r[avsa run] simulated %6.1f s  wall %6.1f s  events %d ", sim, wall,
+               events);
+  std::fflush(stderr);
+}
+
+}  // namespace
 
 /// The teacher's answers of a scenario.
 std::vector<attention::ScriptedTeacher::Answer> teacherAnswers(const sim::Scenario& scenario) {
@@ -98,34 +98,10 @@ attention::LoopParameters loopParameters(const sim::Scenario& scenario,
   return lp;
 }
 
-/// The run's directory and its recorded session, once everything is in them (the session gets
-/// what it was recorded with first: the scenario and the backend config). Not after a signal.
-void publishOutputs(const RunCliOptions& o, StagedDirectory& run,
-                    std::optional<StagedDirectory>& session) {
-  checkInterrupt();
-  if (session) {
-    for (const auto& [from, name] : o.record_inputs)
-      fs::copy_file(from, session->path() / name, fs::copy_options::overwrite_existing);
-    session->publish();
-  }
-  run.publish();
-}
-
-void progress(double sim, double wall, int events) {
-  std::fprintf(stderr, "\r[avsa run] simulated %6.1f s  wall %6.1f s  events %d ", sim, wall,
-               events);
-  std::fflush(stderr);
-}
-
-}  // namespace
-
 nlohmann::json runReplay(const RunCliOptions& o, const sim::Scenario& scenario);
 nlohmann::json runHardware(const RunCliOptions& o, const sim::Scenario& scenario);
 
-nlohmann::json runScenario(const RunCliOptions& o) {
-  std::vector<sim::ScenarioOverride> overrides;
-  for (const auto& spec : o.set) overrides.push_back(sim::ScenarioOverride::parse(spec));
-  auto scenario = sim::Scenario::load(o.scenario, overrides);
+void applyRunOptions(sim::Scenario& scenario, const RunCliOptions& o) {
   if (o.seed) {
     scenario.seed = *o.seed;
     scenario.robot.acoustics.seed = *o.seed;
@@ -154,10 +130,20 @@ nlohmann::json runScenario(const RunCliOptions& o) {
                   " has no key of that label in its timeline");
     if (scenario.expect.focus_sequence.size() > keys) scenario.expect.focus_sequence.resize(keys);
   }
+}
 
+nlohmann::json runScenario(const RunCliOptions& o) {
+  std::vector<sim::ScenarioOverride> overrides;
+  for (const auto& spec : o.set) overrides.push_back(sim::ScenarioOverride::parse(spec));
+  auto scenario = sim::Scenario::load(o.scenario, overrides);
+  applyRunOptions(scenario, o);
   if (o.backend == "replay") return runReplay(o, scenario);
   if (o.backend == "hw") return runHardware(o, scenario);
   if (o.backend != "sim") throw Error("--backend " + o.backend + ": expected sim, hw or replay");
+  return runSimulated(o, scenario);
+}
+
+nlohmann::json runSimulated(const RunCliOptions& o, const sim::Scenario& scenario) {
   // Everything goes to a staging directory beside the output; it replaces DIR when complete.
   // So does a recorded session. SIGINT and SIGTERM stop the loop and remove both.
   const InterruptScope interrupts;

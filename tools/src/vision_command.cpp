@@ -20,6 +20,7 @@
 #include "avsa/vision/stereo.hpp"
 #include "commands.hpp"
 #include "image_io.hpp"
+#include "vision_analysis.hpp"
 
 namespace avsa::tools {
 namespace {
@@ -189,35 +190,22 @@ robot::CameraImage cameraFromInfo(const std::string& file, const nlohmann::json&
   throw Error(file + ": cameras: no camera named '" + name + "'");
 }
 
-/// --stereo LEFT RIGHT: Sect. 6.5 on a stereo pair: clusters in both images, paired by graph
-/// matching, triangulated, named by the models.
-void runStereo(const VisionOptions& o) {
-  if (o.cameras.empty())
-    throw Error(
-        "--stereo needs the cameras' intrinsics and poses: --cameras FILE.json (as "
-        "avsa render --stereo --info FILE.json writes it)");
-  std::ifstream in(o.cameras);
-  if (!in) throw Error(o.cameras + ": cannot read the camera file");
-  nlohmann::json info;
-  try {
-    info = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(o.cameras + ": not JSON (" + e.what() + ")");
-  }
+}  // namespace
+
+nlohmann::json stereoObjects(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
+                             const std::string& cameras_file, const nlohmann::json& info,
+                             const std::vector<vision::ObjectModel>& models, bool grey,
+                             StereoAnalysis* analysis) {
   robot::StereoFrame f;
-  f.t = info.value("time_s", 0.0);
+  f.t = info.is_object() ? info.value("time_s", 0.0) : 0.0;
   Eigen::Vector3d origin;
-  f.left = cameraFromInfo(o.cameras, info, "left", readRgb(o.stereo[0]), &origin);
-  f.right = cameraFromInfo(o.cameras, info, "right", readRgb(o.stereo[1]), &origin);
+  f.left = cameraFromInfo(cameras_file, info, "left", left_rgb, &origin);
+  f.right = cameraFromInfo(cameras_file, info, "right", right_rgb, &origin);
   const robot::ReportFrame rf(origin);
   vision::CellModelParameters params;
-  params.colour = !o.grey_only;
+  params.colour = !grey;
   attention::StereoClusterPerception perception(params);
-  const auto p = perception.perceive(f, rf);
-  const auto models =
-      o.models.empty() ? std::vector<vision::ObjectModel>{} : vision::loadObjectModels(o.models);
-  std::printf("%zu clusters in the left image, %zu in the right\n", p.left_polygons.size(),
-              p.right_polygons.size());
+  auto p = perception.perceive(f, rf);
   nlohmann::json objects = nlohmann::json::array();
   for (std::size_t i = 0; i < p.stereo.size(); ++i) {
     const auto& s = p.stereo[i];
@@ -238,30 +226,69 @@ void runStereo(const VisionOptions& o) {
                         {"v_deg", v.direction.v_deg}};
     for (const auto& c : s.left) j["corners_left"].push_back({c.x, c.y});
     for (const auto& c : s.right) j["corners_right"].push_back({c.x, c.y});
-    std::printf("cluster %zu (%s): %zu corners, H %.1f V %.1f deg", i, name.c_str(), s.left.size(),
-                v.direction.h_deg, v.direction.v_deg);
     if (s.has_depth) {
       const Eigen::Vector3d rc = rf.fromWorldCm(s.centre_world);
-      std::printf(", disparity %.2f px, depth %.3f m, centre (%.1f, %.1f, %.1f) cm (report)\n",
-                  s.mean_disparity, s.centre_camera.z(), rc.x(), rc.y(), rc.z());
       j["disparity_px"] = s.mean_disparity;
       j["centre_camera_m"] = {s.centre_camera.x(), s.centre_camera.y(), s.centre_camera.z()};
       j["centre_world_m"] = {s.centre_world.x(), s.centre_world.y(), s.centre_world.z()};
       j["centre_report_cm"] = {rc.x(), rc.y(), rc.z()};
+    }
+    objects.push_back(j);
+  }
+  if (analysis != nullptr) {
+    analysis->frame = std::move(f);
+    analysis->perception = std::move(p);
+  }
+  return nlohmann::json({{"objects", objects}});
+}
+
+namespace {
+
+/// --stereo LEFT RIGHT: Sect. 6.5 on a stereo pair: clusters in both images, paired by graph
+/// matching, triangulated, named by the models.
+void runStereo(const VisionOptions& o) {
+  if (o.cameras.empty())
+    throw Error(
+        "--stereo needs the cameras' intrinsics and poses: --cameras FILE.json (as "
+        "avsa render --stereo --info FILE.json writes it)");
+  std::ifstream in(o.cameras);
+  if (!in) throw Error(o.cameras + ": cannot read the camera file");
+  nlohmann::json info;
+  try {
+    info = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(o.cameras + ": not JSON (" + e.what() + ")");
+  }
+  const auto models =
+      o.models.empty() ? std::vector<vision::ObjectModel>{} : vision::loadObjectModels(o.models);
+  StereoAnalysis a;
+  const auto result = stereoObjects(readRgb(o.stereo[0]), readRgb(o.stereo[1]), o.cameras, info,
+                                    models, o.grey_only, &a);
+  const auto& p = a.perception;
+  std::printf("%zu clusters in the left image, %zu in the right\n", p.left_polygons.size(),
+              p.right_polygons.size());
+  std::size_t i = 0;
+  for (const auto& j : result["objects"]) {
+    std::printf("cluster %zu (%s): %zu corners, H %.1f V %.1f deg", i++,
+                j["model"].get<std::string>().c_str(), j["corners_left"].size(),
+                j["h_deg"].get<double>(), j["v_deg"].get<double>());
+    if (j["has_depth"].get<bool>()) {
+      const auto& rc = j["centre_report_cm"];
+      std::printf(", disparity %.2f px, depth %.3f m, centre (%.1f, %.1f, %.1f) cm (report)\n",
+                  j["disparity_px"].get<double>(), j["centre_camera_m"][2].get<double>(),
+                  rc[0].get<double>(), rc[1].get<double>(), rc[2].get<double>());
     } else {
       std::printf(", seen by the left camera only: no depth\n");
     }
-    objects.push_back(j);
   }
   if (!o.dump.empty()) {
     std::filesystem::create_directories(o.dump);
     writePngAtomically(std::filesystem::path(o.dump) / "graph_left.png",
-                       drawGraph(f.left.rgb, p.left_graph));
+                       drawGraph(a.frame.left.rgb, p.left_graph));
     writePngAtomically(std::filesystem::path(o.dump) / "graph_right.png",
-                       drawGraph(f.right.rgb, p.right_graph));
+                       drawGraph(a.frame.right.rgb, p.right_graph));
   }
-  if (!o.json.empty())
-    writeFileAtomically(o.json, nlohmann::json({{"objects", objects}}).dump(2) + "\n");
+  if (!o.json.empty()) writeFileAtomically(o.json, result.dump(2) + "\n");
 }
 
 }  // namespace

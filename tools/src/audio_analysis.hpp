@@ -1,0 +1,37 @@
+#pragma once
+// `avsa audio` as a library: a four-channel recording through the audition, and the JSON that
+// --json writes; shared by the CLI and the Python module's analyse_wav.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "avsa/audio/audition.hpp"
+
+namespace avsa::tools {
+
+struct WavAnalysisOptions {
+  std::string wav;
+  std::string motor_log;  ///< JSON lines of {"t", "moving"}; empty: the motors never run
+  std::string head = "sphere";
+  double mic_spacing = 0.18;
+  bool no_cancellation = false;
+};
+
+struct WavAnalysis {
+  double duration_s = 0.0;
+  double bin_hz = 0.0;
+  bool motor_log = false;  ///< a motor log was given (cancellation_db means something)
+  double cancellation_db = 0.0;
+  std::vector<audio::AnalysisFrame> frames;
+  std::vector<audio::PitchTrack> tracks;
+  std::vector<audio::AudioEvent> events;
+};
+
+/// Reads the WAV (and the motor log) and runs the audition over it in 10 ms blocks. Throws
+/// avsa::Error naming the file or the option for bad input.
+WavAnalysis analyseWav(const WavAnalysisOptions& o);
+/// `avsa audio --json`'s content.
+nlohmann::json wavAnalysisJson(const std::string& file, const WavAnalysis& analysis);
+
+}  // namespace avsa::tools
