@@ -33,7 +33,7 @@ def main() -> None:
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "flute_violin.yaml"))
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--size", default="320x240")
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
     a = ap.parse_args()
     w, h = (int(v) for v in a.size.split("x"))
     avsa.set_log_level("warning")

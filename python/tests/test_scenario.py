@@ -79,3 +79,33 @@ def test_a_malformed_scenario_gives_the_cli_message(scratch):
     assert str(bad) in message and "frame_rate_hz" in message
     with pytest.raises(avsa.AvsaError, match="seed"):
         avsa.run(FLUTE_VIOLIN, seed=-1)
+
+
+def test_sigint_stops_a_run_cleanly(scratch):
+    # SIGINT while avsa.run works: KeyboardInterrupt, no run directory, no staging left.
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = scratch / "run"
+    script = (
+        "import avsa, sys\n"
+        "try:\n"
+        f"    avsa.run({str(FLUTE_VIOLIN)!r}, out={str(out)!r}, size=(160, 120), video=False)\n"
+        "    print('finished')\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted')\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    # Wait (without a time bound) until the run's staging directory exists: the loop is running.
+    while proc.poll() is None and not any(p.name.startswith("run.partial-") for p in scratch.iterdir()):
+        time.sleep(0.01)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate()
+    assert proc.returncode == 0, stderr
+    assert stdout.strip() == "interrupted", stdout + stderr
+    assert list(scratch.iterdir()) == []
