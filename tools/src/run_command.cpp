@@ -46,6 +46,13 @@ class LoggingTeacher final : public attention::Teacher {
   RunRecorder& rec_;
 };
 
+/// Stages the session that --record asks for (none without it).
+void stageSession(const RunCliOptions& o, std::optional<StagedDirectory>& session) {
+  if (o.record.empty()) return;
+  if (fs::exists(o.record)) throw Error(o.record + ": exists (a session folder must be new)");
+  session.emplace(o.record);
+}
+
 /// The run's directory and its recorded session, once everything is in them (the session gets
 /// what it was recorded with first: the scenario and the backend config). Not after a signal.
 void publishOutputs(const RunCliOptions& o, StagedDirectory& run,
@@ -151,10 +158,7 @@ nlohmann::json runSimulated(const RunCliOptions& o, const sim::Scenario& scenari
   StagedDirectory staged(out);
   const fs::path& staging = staged.path();
   std::optional<StagedDirectory> staged_session;
-  if (!o.record.empty()) {
-    if (fs::exists(o.record)) throw Error(o.record + ": exists (a session folder must be new)");
-    staged_session.emplace(o.record);
-  }
+  stageSession(o, staged_session);
   {
     auto cfg = scenario.robot;
     cfg.sounds = sim::ScenarioPlayer::sounds(scenario);
@@ -320,10 +324,7 @@ nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
   StagedDirectory staged(out);
   const fs::path& staging = staged.path();
   std::optional<StagedDirectory> staged_session;
-  if (!o.record.empty()) {
-    if (fs::exists(o.record)) throw Error(o.record + ": exists (a session folder must be new)");
-    staged_session.emplace(o.record);
-  }
+  stageSession(o, staged_session);
   {
     std::ofstream events(staging / "events.jsonl");
     struct Log final : attention::LoopObserver {
