@@ -16,4 +16,5 @@ target_link_libraries(avsa_bench_audition PRIVATE avsa_audio avsa_sim benchmark:
 target_compile_definitions(avsa_bench_audition PRIVATE AVSA_MODELS_DIR="${AVSA_MODELS_DIR}")
 
 add_executable(avsa_bench_matching matching_bench.cpp)
-target_link_libraries(avsa_bench_matching PRIVATE avsa_vision opencv_imgproc benchmark::benchmark avsa_warnings)
+target_link_libraries(avsa_bench_matching PRIVATE avsa_vision opencv_imgproc opencv_imgcodecs benchmark::benchmark
+                                          avsa_warnings)

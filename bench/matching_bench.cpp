@@ -5,13 +5,18 @@
 // it; findAll also stores every match (one allocation per match), reported alongside.
 // Before them, on a 320x240 scene (bench/scene_image.hpp): graph extraction from the cell
 // model's maps (Sect. 5), and recognition of the scenario's violin (square) and flute
-// (triangle) models in it as the attention system does it (corner polygons, then findCopies).
+// (triangle) models in it as the attention system does it (corner polygons, then findCopies);
+// and graph extraction on a real photograph (Debian's matplotlib-data ships grace_hopper.jpg)
+// at 320x240 and 640x480, where textured regions give hundreds of contours.
 //
 //   build/release/bench/avsa_bench_matching
 #include <benchmark/benchmark.h>
 
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/vf2_sub_graph_iso.hpp>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "avsa/vision/cell_model.hpp"
@@ -81,6 +86,29 @@ void BM_GraphExtraction(benchmark::State& state) {
   state.counters["edges"] = static_cast<double>(edges);
 }
 
+void BM_GraphExtractionPhotograph(benchmark::State& state) {
+  const std::filesystem::path photo = "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg";
+  cv::Mat bgr = cv::imread(photo.string());
+  if (bgr.empty()) {
+    state.SkipWithError("no /usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg");
+    return;
+  }
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  cv::resize(rgb, rgb, cv::Size(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))),
+             0, 0, cv::INTER_AREA);
+  avsa::vision::CellModel cells;
+  const auto maps = cells.process(rgb);
+  std::size_t contours = 0;
+  for (auto _ : state) {
+    const auto g = avsa::vision::extractGraph(maps, cells.parameters());
+    contours = g.contours.size();
+    benchmark::DoNotOptimize(contours);
+  }
+  state.counters["corners"] = static_cast<double>(maps.corners.size());
+  state.counters["contours"] = static_cast<double>(contours);
+}
+
 /// The scenario's shape models (scenarios/flute_violin.knowledge.yaml).
 const AttributedGraph kViolinSquare = AttributedGraph::fromPolygonEdges(
     {{0, 0}, {14, 0}, {14, 14}, {0, 14}}, {{0, 1}, {1, 2}, {2, 3}, {3, 0}});
@@ -112,6 +140,11 @@ void BM_FluteViolinModelsInScene(benchmark::State& state) {
 }
 
 BENCHMARK(BM_GraphExtraction)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GraphExtractionPhotograph)
+    ->Args({320, 240})
+    ->Args({640, 480})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 BENCHMARK(BM_FluteViolinModelsInScene)->Unit(benchmark::kMicrosecond);
 
 void BM_OurMatcherExact(benchmark::State& state) {

@@ -32,7 +32,9 @@ class Extractor {
         p_(p),
         connect_(p.connect_sigmas * cp.sigmaAverage()),
         near_(3.0 * cp.sigma(cp.scales - 1)),
-        owner_(cells.c_avg.size(), CV_32S, cv::Scalar(-1)) {
+        owner_(cells.c_avg.size(), CV_32S, cv::Scalar(-1)),
+        visited_(cells.c_avg.size(), CV_32S, cv::Scalar(0)),
+        head_(cells.c_avg.size(), CV_32S, cv::Scalar(-1)) {
     for (const auto& k : cells.corners) {
       addVertex({k.x, k.y},
                 {static_cast<int>(std::lround(k.x)), static_cast<int>(std::lround(k.y))}, 0);
@@ -109,20 +111,23 @@ class Extractor {
   /// Fig. 5: from vertex v, first step in direction d; each step takes the strongest of the
   /// neighbours at 135, 180 and 225 degrees; stops at the border, on revisiting, below T, or on
   /// reaching another vertex; a free end is kept only if longer than L.
-  void follow(int v, int d, std::vector<Contour>& out) const {
+  void follow(int v, int d, std::vector<Contour>& out) {
     const cv::Point start = vertices_[static_cast<std::size_t>(v)].pixel;
     std::vector<cv::Point> seg = {start};
-    std::set<std::pair<int, int>> visited = {{start.x, start.y}};
+    // Pixels of this contour carry this call's stamp (a set per call cost a third of the time
+    // on textured images).
+    const int stamp = ++stamp_;
+    visited_.at<int>(start) = stamp;
     cv::Point pp = start;
     cv::Point p = start + kDirs[d];
     int end = -1;
     while (true) {
       if (at(p) < 0.0f) break;  // border
-      if (visited.count({p.x, p.y}) != 0) break;
+      if (visited_.at<int>(p) == stamp) break;
       if (at(p) < p_.stop_threshold) break;
       const int o = owner_.at<int>(p);
       seg.push_back(p);
-      visited.insert({p.x, p.y});
+      visited_.at<int>(p) = stamp;
       // Another vertex ends the contour; so does the start vertex once the contour has gone
       // round: a closed chain (the bowl of a P) from an edge maximum back to itself.
       if (o >= 0 && (o != v || seg.size() > static_cast<std::size_t>(4 * p_.capture_radius + 8))) {
@@ -186,31 +191,64 @@ class Extractor {
   /// Line 12: contours between the same vertices that share most of their pixels are one
   /// contour detected twice (from each end, or with a detour): the strongest stays. Parallel
   /// contours along different paths (the two halves of a loop) both stay.
-  static std::vector<Contour> removeDoubles(std::vector<Contour> in) {
+  std::vector<Contour> removeDoubles(std::vector<Contour> in) {
     std::sort(in.begin(), in.end(),
               [](const Contour& x, const Contour& y) { return x.mean_c > y.mean_c; });
+    // Which kept contours pass within a pixel of each pixel: per pixel a list (head_, then
+    // cover_[i].next) of kept contours, each once. A candidate counts its pixels in each kept
+    // contour's neighbourhood by walking those lists: time linear in the pixels, where
+    // comparing every pair of contours was quadratic in their number.
     std::vector<Contour> out;
+    cover_.clear();
+    shared_.clear();
+    std::vector<int> touched;
+    std::vector<cv::Point> used;  // head_ entries to reset
     for (auto& c : in) {
+      touched.clear();
+      for (const auto& q : c.pixels) {
+        if (!inside(q)) continue;
+        for (int e = head_.at<int>(q); e >= 0; e = cover_[static_cast<std::size_t>(e)].next) {
+          const int k = cover_[static_cast<std::size_t>(e)].contour;
+          if (shared_[static_cast<std::size_t>(k)]++ == 0) touched.push_back(k);
+        }
+      }
       bool twice = false;
-      for (const auto& k : out) {
+      for (int ki : touched) {
+        const Contour& k = out[static_cast<std::size_t>(ki)];
+        const std::size_t shared = shared_[static_cast<std::size_t>(ki)];
+        shared_[static_cast<std::size_t>(ki)] = 0;
         // Same end vertices, or a free end running along a kept contour: the same contour
         // when half its pixels lie within a pixel of the other (the ridge is two pixels wide).
         if (c.b >= 0 && (k.b < 0 || std::minmax(c.a, c.b) != std::minmax(k.a, k.b))) continue;
-        std::set<std::pair<int, int>> near;
-        for (const auto& q : k.pixels) {
-          for (int dy = -1; dy <= 1; ++dy) {
-            for (int dx = -1; dx <= 1; ++dx) near.insert({q.x + dx, q.y + dy});
-          }
-        }
-        std::size_t shared = 0;
-        for (const auto& q : c.pixels) shared += near.count({q.x, q.y});
         const std::size_t n =
             c.b < 0 ? c.pixels.size() : std::min(c.pixels.size(), k.pixels.size());
         twice = twice || 2 * shared >= n;
       }
-      if (!twice) out.push_back(c);
+      if (twice) continue;
+      const int id = static_cast<int>(out.size());
+      shared_.push_back(0);
+      for (const auto& q : c.pixels) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            const cv::Point r(q.x + dx, q.y + dy);
+            if (!inside(r)) continue;
+            int& head = head_.at<int>(r);
+            // Entries of one contour are added together: the newest at r tells if it is there.
+            if (head >= 0 && cover_[static_cast<std::size_t>(head)].contour == id) continue;
+            if (head < 0) used.push_back(r);
+            cover_.push_back({id, head});
+            head = static_cast<int>(cover_.size()) - 1;
+          }
+        }
+      }
+      out.push_back(std::move(c));
     }
+    for (const auto& r : used) head_.at<int>(r) = -1;
     return out;
+  }
+
+  [[nodiscard]] bool inside(cv::Point p) const {
+    return p.x >= 0 && p.y >= 0 && p.x < head_.cols && p.y < head_.rows;
   }
 
   /// Lines 13-16: a contour passing within d sigma_avg of a corner (not at its ends) is split
@@ -394,6 +432,15 @@ class Extractor {
   double connect_;
   double near_;
   cv::Mat owner_;
+  cv::Mat visited_;  ///< follow(): the stamp of the last contour through each pixel
+  int stamp_ = 0;
+  cv::Mat head_;  ///< removeDoubles(): per pixel the newest cover_ entry, or -1
+  struct Cover {
+    int contour = 0;
+    int next = -1;
+  };
+  std::vector<Cover> cover_;
+  std::vector<std::size_t> shared_;
   std::vector<Vertex> vertices_;
 };
 
