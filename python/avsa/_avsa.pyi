@@ -79,6 +79,9 @@ class Audition:
     def cancellation_db(self) -> float: ...
     @property
     def samples(self) -> int: ...
+    @property
+    def invalid_samples(self) -> int:
+        """Samples that were NaN, Inf (replaced by 0) or beyond +-1 (limited)."""
 
 def analyse_wav(path: str, motor_log: str = "", head: str = "sphere", mic_spacing: float = 0.18,
                 cancellation: bool = True) -> dict[str, Any]:

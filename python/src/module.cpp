@@ -223,6 +223,7 @@ class PyAudition {
   [[nodiscard]] const std::vector<audio::PitchTrack>& tracks() const { return audition_.tracks(); }
   [[nodiscard]] double cancellationDb() const { return audition_.cancellationDb(); }
   [[nodiscard]] std::int64_t samples() const { return next_sample_; }
+  [[nodiscard]] std::int64_t invalidSamples() const { return audition_.invalidSamples(); }
 
  private:
   audio::Audition audition_;
@@ -438,7 +439,8 @@ PYBIND11_MODULE(_avsa, m) {
       .def("finish", &PyAudition::finish)
       .def_property_readonly("sounds", &PyAudition::tracks)
       .def_property_readonly("cancellation_db", &PyAudition::cancellationDb)
-      .def_property_readonly("samples", &PyAudition::samples);
+      .def_property_readonly("samples", &PyAudition::samples)
+      .def_property_readonly("invalid_samples", &PyAudition::invalidSamples);
   m.def(
       "analyse_wav",
       [](const std::string& path, const std::string& motor_log, const std::string& head,

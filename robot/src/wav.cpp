@@ -3,10 +3,13 @@
 #include <sndfile.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
-
+#include <fstream>
 #include <memory>
+#include <string_view>
 
 #include "avsa/robot/atomic_file.hpp"
 #include "avsa/robot/error.hpp"
@@ -40,9 +43,61 @@ void checkSamples(const std::filesystem::path& path, const std::vector<float>& i
   throw Error(path.string() + b);
 }
 
+/// A RIFF/WAVE file whose data chunk declares more bytes than the file holds was cut off
+/// (a copy or a recorder that stopped): libsndfile would read the part that is there as if it
+/// were the whole recording. Other containers (RF64, AIFF, ...) are left to libsndfile.
+void checkNotTruncated(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!in || ec) return;  // sf_open reports it
+  const auto u32 = [](const unsigned char* b) {
+    return std::uint32_t{b[0]} | std::uint32_t{b[1]} << 8 | std::uint32_t{b[2]} << 16 |
+           std::uint32_t{b[3]} << 24;
+  };
+  std::array<unsigned char, 12> riff{};
+  if (!in.read(reinterpret_cast<char*>(riff.data()), 12) ||
+      std::string_view(reinterpret_cast<const char*>(riff.data()), 4) != "RIFF" ||
+      std::string_view(reinterpret_cast<const char*>(riff.data()) + 8, 4) != "WAVE")
+    return;
+  std::uintmax_t pos = 12;
+  std::uint32_t block_align = 0;
+  for (int chunks = 0; chunks < 64 && pos + 8 <= size; ++chunks) {
+    std::array<unsigned char, 8> h{};
+    in.seekg(static_cast<std::streamoff>(pos));
+    if (!in.read(reinterpret_cast<char*>(h.data()), 8)) return;
+    const std::string_view id(reinterpret_cast<const char*>(h.data()), 4);
+    const std::uint32_t len = u32(h.data() + 4);
+    if (id == "fmt " && len >= 14) {
+      std::array<unsigned char, 14> f{};
+      if (!in.read(reinterpret_cast<char*>(f.data()), 14)) return;
+      block_align = std::uint32_t{f[12]} | std::uint32_t{f[13]} << 8;
+    } else if (id == "data") {
+      // 0 and 0xFFFFFFFF are the placeholders of a writer that never finished its header.
+      if (len == 0 || len == 0xFFFFFFFFu || pos + 8 + len <= size) return;
+      const std::uintmax_t held = size - (pos + 8);
+      char b[200];
+      if (block_align > 0) {
+        std::snprintf(b, sizeof(b),
+                      ": truncated: the data chunk declares %ju frames, the file holds %ju; "
+                      "expected a complete recording",
+                      static_cast<std::uintmax_t>(len / block_align), held / block_align);
+      } else {
+        std::snprintf(b, sizeof(b),
+                      ": truncated: the data chunk declares %u bytes, the file holds %ju; "
+                      "expected a complete recording",
+                      len, held);
+      }
+      throw Error(path.string() + b);
+    }
+    pos += 8 + std::uintmax_t{len} + (len & 1u);
+  }
+}
+
 }  // namespace
 
 WavData readWav(const std::filesystem::path& path) {
+  checkNotTruncated(path);
   SF_INFO info{};
   SndFile f(sf_open(path.string().c_str(), SFM_READ, &info), sf_close);
   if (!f) throw Error(path.string() + ": cannot read the sound file: " + sf_strerror(nullptr));
@@ -66,6 +121,7 @@ WavData readWav(const std::filesystem::path& path) {
 }
 
 AudioWavStream::AudioWavStream(const std::filesystem::path& path) : path_(path) {
+  checkNotTruncated(path);
   SF_INFO info{};
   SNDFILE* f = sf_open(path.string().c_str(), SFM_READ, &info);
   if (f == nullptr)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <map>
 
 #include "avsa/robot/error.hpp"
@@ -487,6 +488,45 @@ struct AcousticPropagator::Impl {
     return src;
   }
 
+  /// A source inside the head (its sphere, or within 1 cm of a free-field microphone) has no
+  /// propagation path (at the centre the direction is 0/0: a WAV of NaN); one outside the room,
+  /// or within 1 cm of a wall, has no image sources that mean anything.
+  void checkSources(const Snapshot& g) const {
+    constexpr double kMargin = 0.01;
+    for (std::size_t i = 0; i < sources.size(); ++i) {
+      const Eigen::Vector3d& p = g.sources[i];
+      const auto where = [&] {
+        char b[160];
+        std::snprintf(b, sizeof(b), " at t = %.3f s, world (%.3f, %.3f, %.3f) m", g.t, p.x(), p.y(),
+                      p.z());
+        return std::string(b);
+      };
+      const std::string name = "acoustics: source '" + sources[i].spec.name + "'";
+      if (cfg.head == HeadModel::kSphere) {
+        const double r = (p - g.head).norm();
+        if (!(r > head.radius() + kMargin))
+          throw Error(name + where() + ": " + std::to_string(r) +
+                      " m from the head centre, inside the head (its radius is " +
+                      std::to_string(head.radius()) + " m); expected a source outside it");
+      } else {
+        for (const auto& mic : g.mics) {
+          if (!((p - mic).norm() > kMargin))
+            throw Error(name + where() + ": on a microphone; expected at least 1 cm away");
+        }
+      }
+      if (cfg.room.enabled) {
+        for (int a = 0; a < 3; ++a) {
+          if (!(p[a] > cfg.room.min_corner[a] + kMargin && p[a] < cfg.room.max_corner[a] - kMargin))
+            throw Error(name + where() + ": outside the room or on a wall (the room spans " +
+                        std::string("xyz").substr(static_cast<std::size_t>(a), 1) + " " +
+                        std::to_string(cfg.room.min_corner[a]) + " to " +
+                        std::to_string(cfg.room.max_corner[a]) +
+                        " m); expected inside, at least 1 cm from every wall");
+        }
+      }
+    }
+  }
+
   Eigen::Vector3d sourcePositionAt(std::size_t s, double t) const {
     if (t <= snaps.front().t) return snaps.front().sources[s];
     if (t >= snaps.back().t) return snaps.back().sources[s];
@@ -810,6 +850,7 @@ void AcousticPropagator::capture(const World& world, std::span<const StopperHit>
     s.sources.push_back(world.bodyPose(src.spec.body).translation());
   for (std::size_t k = 0; k < 4; ++k) s.mics[k] = world.sitePose(kMicSites[k]).translation();
   s.head = world.bodyPose("head").translation();
+  m.checkSources(s);
   for (int j = 0; j < kJointCount; ++j) {
     const auto joint = static_cast<robot::Joint>(j);
     s.speed[static_cast<std::size_t>(j)] = world.jointVelocity(joint);

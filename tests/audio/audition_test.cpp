@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -242,6 +243,41 @@ TEST(Audition, EventsComeInOnsetOffsetPairs) {
       EXPECT_EQ(state[e.track]--, 1);
     }
   }
+}
+
+TEST(Audition, ABurstOfNaNAndInfWhileTheMotorsRunDoesNotStopDetection) {
+  // A glitching device: 2 ms of NaN on every channel at 0.6 s and 10 samples of Inf on one
+  // internal channel at 1.0 s, with the motors running throughout (the adaptive filter
+  // learns). Before, the filter's weights became NaN and nothing was detected after 0.6 s.
+  auto b = synthesise({{262.0, kViolin, 0.1, 1.6}}, 1.8);
+  const auto burst = static_cast<std::size_t>(0.6 * kFs);
+  for (auto& c : b.channels) {
+    for (std::size_t i = burst; i < burst + 96; ++i) c[i] = std::numeric_limits<float>::quiet_NaN();
+  }
+  const auto inf_at = static_cast<std::size_t>(1.0 * kFs);
+  for (std::size_t i = inf_at; i < inf_at + 10; ++i)
+    b.channels[2][i] = std::numeric_limits<float>::infinity();
+  Audition a;
+  AudioBlock chunk;
+  for (std::size_t s = 0; s < b.frames(); s += 480) {
+    const std::size_t n = std::min<std::size_t>(480, b.frames() - s);
+    chunk.first_sample = static_cast<std::int64_t>(s);
+    for (std::size_t c = 0; c < 4; ++c)
+      chunk.channels[c].assign(b.channels[c].begin() + static_cast<std::ptrdiff_t>(s),
+                               b.channels[c].begin() + static_cast<std::ptrdiff_t>(s + n));
+    for (const auto& f : a.feed(chunk, true)) {
+      for (float v : f.power_db) ASSERT_FALSE(std::isnan(v)) << "frame at " << f.t;
+    }
+  }
+  a.finish();
+  EXPECT_EQ(a.invalidSamples(), 4 * 96 + 10);
+  EXPECT_TRUE(std::isfinite(a.cancellationDb()));
+  // The violin is heard after the burst: a 262 Hz sound that lasts to the tone's end.
+  double last_offset = 0.0;
+  for (const auto& t : a.tracks()) {
+    if (std::abs(t.f0_hz - 262.0) < 3.0) last_offset = std::max(last_offset, t.offset_s);
+  }
+  EXPECT_NEAR(last_offset, 1.6, 0.05) << describe(a.tracks());
 }
 
 TEST(Audition, NonContiguousBlocksAreRejected) {

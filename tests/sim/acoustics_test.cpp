@@ -438,5 +438,43 @@ TEST(AcousticPropagator, BadInputNamesTheSourceAndField) {
               testing::ThrowsMessage<Error>(testing::HasSubstr("room.absorption")));
 }
 
+TEST(AcousticPropagator, ASourceInsideTheHeadOrOutsideTheRoomIsAClearError) {
+  // At the head centre the direction to the source is 0/0: it wrote a WAV full of NaN.
+  World world(kScene);
+  const Eigen::Vector3d head = world.bodyPose("head").translation();
+  world.setMocapPose("violin", head);
+  AcousticPropagator prop(world, quietConfig(HeadModel::kSphere),
+                          {toneAt("violin", pureTone(300.0))});
+  EXPECT_THAT([&] { prop.capture(world); },
+              testing::ThrowsMessage<Error>(
+                  testing::AllOf(testing::HasSubstr("source 'violin_tone' at t = 0.000 s"),
+                                 testing::HasSubstr("inside the head"))));
+  // Just outside the sphere (radius + 2 cm): accepted, and the samples are finite.
+  const double radius = world.numeric("cover_radius_m").at(0);
+  world.setMocapPose("violin", head + Eigen::Vector3d(0.0, radius + 0.02, 0.0));
+  AcousticPropagator near(world, quietConfig(HeadModel::kSphere),
+                          {toneAt("violin", pureTone(300.0), 60.0)});
+  EXPECT_NO_THROW(near.capture(world));
+  // Free field: on a microphone.
+  world.setMocapPose("violin", world.sitePose("mic_ext_left").translation());
+  AcousticPropagator free(world, quietConfig(HeadModel::kNone),
+                          {toneAt("violin", pureTone(300.0))});
+  EXPECT_THAT([&] { free.capture(world); },
+              testing::ThrowsMessage<Error>(testing::HasSubstr("on a microphone")));
+  // With a room: below the floor, and on a wall, are refused; inside it is not.
+  AcousticConfig cfg = quietConfig(HeadModel::kSphere);
+  cfg.room.enabled = true;
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(1.9, -0.3, -0.5), Eigen::Vector3d(cfg.room.max_corner.x(), 0.0, 1.0)}) {
+    world.setMocapPose("violin", p);
+    AcousticPropagator room(world, cfg, {toneAt("violin", pureTone(300.0))});
+    EXPECT_THAT([&] { room.capture(world); },
+                testing::ThrowsMessage<Error>(testing::HasSubstr("outside the room or on a wall")));
+  }
+  world.setMocapPose("violin", Eigen::Vector3d(1.9, -0.3, 0.8));
+  AcousticPropagator inside(world, cfg, {toneAt("violin", pureTone(300.0))});
+  EXPECT_NO_THROW(inside.capture(world));
+}
+
 }  // namespace
 }  // namespace avsa::sim

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -252,6 +253,53 @@ TEST(BadInput, WavFilesThatAreNotRecordings) {
   const auto good = write("silence.wav", ok);
   expectBadInput(avsa("audio " + good.string() + " --motor-log " + dir().string()),
                  ": expected a motor log (JSON lines), not a directory");
+  // Cut off after half its samples: libsndfile read the half as the whole recording.
+  const auto cut = write("cut.wav", wavHeader(16, 4800) + std::string(2400 * 8, '\0'));
+  expectBadInput(
+      avsa("audio " + cut.string()),
+      cut.string() + ": truncated: the data chunk declares 4800 frames, the file holds 2400");
+}
+
+TEST(BadInput, ADeadMicrophoneIsReportedNotSilence) {
+  // Four channels of 48 kHz 16-bit: a 440 Hz tone everywhere except channel 0, which is all 0.
+  std::string pcm;
+  for (int i = 0; i < 48000; ++i) {
+    const auto v = static_cast<std::int16_t>(8000 * std::sin(2 * M_PI * 440 * i / 48000.0));
+    for (int c = 0; c < 4; ++c) pcm += le16(c == 0 ? 0 : static_cast<std::uint16_t>(v));
+  }
+  const auto dead = write("dead.wav", wavHeader(16, 48000) + pcm);
+  const auto json = dir() / "dead.json";
+  const auto r = avsa("audio " + dead.string() + " --json " + json.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("channel 0 (external left) is constant (0.000000) over the "
+                                  "whole recording: a dead microphone?"));
+  std::ifstream in(json);
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  EXPECT_THAT(j["warnings"][0].get<std::string>(), HasSubstr("channel 0 (external left)"));
+}
+
+TEST(BadInput, AudioSimJointsAtZeroMovesAtOnceAndBadTimesAreRefused) {
+  // --joints-at 0 never moved the robot (the command waited for a time before 0).
+  const auto wav = dir() / "joints0.wav";
+  const auto r = avsa("audio-sim " + kModel + " --joint body_yaw=30 --joints-at 0 --seconds 0.3 " +
+                      "--out " + wav.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream log(dir() / "joints0.motors.jsonl");
+  std::string line;
+  bool moving_early = false;
+  while (std::getline(log, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["t"].get<double>() <= 0.05 && j["moving"].get<bool>()) moving_early = true;
+  }
+  EXPECT_TRUE(moving_early);
+  expectBadInput(avsa("audio-sim " + kModel + " --joint body_yaw=30 --joints-at -1 --out " +
+                      (dir() / "x.wav").string()),
+                 "--joints-at -1.000000: expected a time from 0 to less than --seconds");
+  expectBadInput(avsa("audio-sim " + kModel + " --joint body_yaw=30 --joints-at 5 --seconds 1 " +
+                      "--out " + (dir() / "x.wav").string()),
+                 "--joints-at 5.000000: expected a time from 0 to less than --seconds (1.000000)");
+  EXPECT_FALSE(fs::exists(dir() / "x.wav"));
 }
 
 TEST(BadInput, OutputsAreAllOrNone) {

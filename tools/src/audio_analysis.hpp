@@ -26,6 +26,7 @@ struct WavAnalysis {
   std::vector<audio::AnalysisFrame> frames;
   std::vector<audio::PitchTrack> tracks;
   std::vector<audio::AudioEvent> events;
+  std::vector<std::string> warnings;  ///< e.g. a channel that never changes (a dead microphone)
 };
 
 /// Reads the WAV (and the motor log) and runs the audition over it in 10 ms blocks. Throws

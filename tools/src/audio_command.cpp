@@ -1,6 +1,8 @@
 // avsa audio FILE.wav [--motor-log JOINTS.jsonl] [--json OUT.json] [--plots DIR]
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -148,6 +150,17 @@ WavAnalysis analyseWav(const WavAnalysisOptions& o) {
       o.motor_log.empty() ? std::vector<std::pair<double, bool>>{} : readMotorLog(o.motor_log);
   audio::Audition audition(p);
   WavAnalysis r;
+  // A channel that never changes is a dead microphone or cable: the analysis still runs, but
+  // without both external channels there are no directions (and no sounds), and without the
+  // internal ones no noise cancellation; say so instead of reporting silence.
+  static constexpr std::array<const char*, 4> kNames = {"external left", "external right",
+                                                        "internal left", "internal right"};
+  for (std::size_t c = 0; c < 4; ++c) {
+    const auto [lo, hi] = std::minmax_element(all.channels[c].begin(), all.channels[c].end());
+    if (*lo == *hi)
+      r.warnings.push_back("channel " + std::to_string(c) + " (" + kNames[c] + ") is constant (" +
+                           std::to_string(*lo) + ") over the whole recording: a dead microphone?");
+  }
   r.bin_hz = 48000.0 / p.fft_size;
   r.motor_log = !log.empty();
   robot::AudioBlock chunk;
@@ -176,7 +189,8 @@ nlohmann::json wavAnalysisJson(const std::string& file, const WavAnalysis& a) {
                       {"duration_s", a.duration_s},
                       {"pitches", nlohmann::json::array()},
                       {"events", nlohmann::json::array()},
-                      {"noise_cancellation_db", a.cancellation_db}};
+                      {"noise_cancellation_db", a.cancellation_db},
+                      {"warnings", a.warnings}};
   for (const auto& t : a.tracks) {
     j["pitches"].push_back({{"id", t.id},
                             {"f0_hz", t.f0_hz},
@@ -202,6 +216,7 @@ void run(const WavAnalysisOptions& o, const std::string& json, const std::string
   const WavAnalysis a = analyseWav(o);
   const auto& frames = a.frames;
   const auto& tracks = a.tracks;
+  for (const auto& w : a.warnings) spdlog::warn("{}: {}", o.wav, w);
   spdlog::info("{}: {:.2f} s, {} frames, {} sounds", o.wav, a.duration_s, frames.size(),
                tracks.size());
   for (const auto& t : tracks) {

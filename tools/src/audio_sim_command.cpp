@@ -107,6 +107,10 @@ void run(const AudioSimOptions& o) {
   std::vector<sim::SoundSource> sources;
   for (std::size_t i = 0; i < o.sources.size(); ++i)
     sources.push_back(parseSource(o.sources[i], static_cast<int>(i)));
+  if (!o.joints.empty() && !(o.joints_at >= 0.0 && o.joints_at < o.seconds))
+    throw Error("--joints-at " + std::to_string(o.joints_at) +
+                ": expected a time from 0 to less than --seconds (" + std::to_string(o.seconds) +
+                ")");
   std::vector<std::pair<robot::Joint, double>> targets;
   for (const auto& spec : o.joints) {
     const auto [name, deg] = parseNamedNumber("--joint", spec, "body_yaw=30");
@@ -149,14 +153,17 @@ void run(const AudioSimOptions& o) {
   const double dt = world.timestep();
   const auto steps = std::llround(o.seconds / dt);
   int hit_count = 0;
+  bool commanded = false;
   std::string motor_log;  // JSONL: the robot's motor activity every 10 ms, for `avsa audio`
   for (long long i = 1; i <= steps; ++i) {
     if ((i - 1) % 10 == 0) {
       motor_log +=
           nlohmann::json({{"t", world.time()}, {"moving", world.isMoving()}}).dump() + "\n";
     }
-    if (!targets.empty() && world.time() < o.joints_at && world.time() + dt >= o.joints_at) {
+    // Once, at the first step that reaches --joints-at (0: the first step).
+    if (!commanded && !targets.empty() && world.time() + dt > o.joints_at) {
       for (const auto& [joint, rad] : targets) world.setJointTarget(joint, rad);
+      commanded = true;
     }
     world.step(dt);
     const auto hits = world.takeStopperHits();

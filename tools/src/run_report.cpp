@@ -570,6 +570,7 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
                 {"mean_frame_error_moving_deg", n_m > 0 ? sum_m / n_m : 0.0},
                 {"mean_frame_error_still_deg", n_s > 0 ? sum_s / n_s : 0.0},
                 {"cancellation_db", loop.audition().cancellationDb()},
+                {"invalid_samples", loop.audition().invalidSamples()},
                 {"events_total", loop.audioEvents()}};
   double max_vis = 0.0;
   for (const auto& v : vision_errors_) max_vis = std::max(max_vis, v["error_cm"].get<double>());

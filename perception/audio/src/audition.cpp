@@ -700,8 +700,19 @@ struct Audition::Impl {
                     " (blocks must be contiguous)");
       }
     }
-    for (std::size_t c = 0; c < 4; ++c)
+    for (std::size_t c = 0; c < 4; ++c) {
+      const std::size_t at = buffer[c].size();
       buffer[c].insert(buffer[c].end(), block.channels[c].begin(), block.channels[c].end());
+      // Samples outside the contract (NaN, Inf, beyond +-1: a glitching device) would poison
+      // the adaptive filter's weights and every spectrum after them: NaN and Inf become 0,
+      // the rest is limited to +-1, and they are counted.
+      for (std::size_t i = at; i < buffer[c].size(); ++i) {
+        float& x = buffer[c][i];
+        if (std::isfinite(x) && std::abs(x) <= 1.0f) continue;
+        x = std::isfinite(x) ? std::clamp(x, -1.0f, 1.0f) : 0.0f;
+        ++invalid_samples;
+      }
+    }
     std::vector<AnalysisFrame> frames;
     const auto n = static_cast<std::int64_t>(params.fft_size);
     while (next_frame + n <= buffer_start + static_cast<std::int64_t>(buffer[0].size())) {
@@ -746,6 +757,7 @@ struct Audition::Impl {
   std::int64_t next_frame = 0;
   double nc_before = 0.0;
   double nc_after = 0.0;
+  std::int64_t invalid_samples = 0;  ///< NaN, Inf or beyond +-1, replaced (feed)
   std::vector<TrackState> open;
   mutable std::vector<PitchTrack> all;  ///< announced tracks; open ones refreshed by published()
   mutable bool stale = false;
@@ -772,6 +784,9 @@ const std::vector<PitchTrack>& Audition::tracks() const {
 }
 const AuditionParameters& Audition::parameters() const {
   return impl_->params;
+}
+std::int64_t Audition::invalidSamples() const {
+  return impl_->invalid_samples;
 }
 double Audition::cancellationDb() const {
   if (impl_->nc_after <= 0.0 || impl_->nc_before <= 0.0) return 0.0;

@@ -125,6 +125,9 @@ class Audition {
   /// Improvement of the adaptive filter so far: external power before / after cancellation in
   /// the motor-dominated subbands (internal louder than external) while motors run, dB.
   [[nodiscard]] double cancellationDb() const;
+  /// Samples fed so far that were NaN, infinite or beyond +-1: replaced by 0 (NaN, Inf) or
+  /// limited to +-1 before any analysis, so that a glitch cannot stop the audition.
+  [[nodiscard]] std::int64_t invalidSamples() const;
 
  private:
   struct Impl;
