@@ -94,6 +94,28 @@ void checkNotTruncated(const std::filesystem::path& path) {
   }
 }
 
+/// What every reader refuses in a header: 8-bit samples (a byte of resolution; not a
+/// recording of this robot) and impossible frame or channel counts.
+void checkHeader(const std::filesystem::path& path, const SF_INFO& info) {
+  const int subtype = info.format & SF_FORMAT_SUBMASK;
+  if (subtype == SF_FORMAT_PCM_U8 || subtype == SF_FORMAT_PCM_S8)
+    throw Error(path.string() + ": 8-bit samples; expected 16-, 24- or 32-bit PCM or 32-bit float");
+  if (info.frames < 0 || info.channels <= 0)
+    throw Error(path.string() + ": a damaged header (frames or channels)");
+}
+
+/// A recording of the robot: four channels at 48 kHz.
+void checkRecording(const std::filesystem::path& path, int channels, int rate) {
+  if (channels != AudioBlock::kChannels) {
+    throw Error(
+        path.string() + ": " + std::to_string(channels) +
+        " channels; expected 4 (external left, external right, internal left, internal right)");
+  }
+  if (rate != AudioBlock::kSampleRate) {
+    throw Error(path.string() + ": sample rate " + std::to_string(rate) + " Hz; expected 48000 Hz");
+  }
+}
+
 }  // namespace
 
 WavData readWav(const std::filesystem::path& path) {
@@ -101,11 +123,7 @@ WavData readWav(const std::filesystem::path& path) {
   SF_INFO info{};
   SndFile f(sf_open(path.string().c_str(), SFM_READ, &info), sf_close);
   if (!f) throw Error(path.string() + ": cannot read the sound file: " + sf_strerror(nullptr));
-  const int subtype = info.format & SF_FORMAT_SUBMASK;
-  if (subtype == SF_FORMAT_PCM_U8 || subtype == SF_FORMAT_PCM_S8)
-    throw Error(path.string() + ": 8-bit samples; expected 16-, 24- or 32-bit PCM or 32-bit float");
-  if (info.frames < 0 || info.channels <= 0)
-    throw Error(path.string() + ": a damaged header (frames or channels)");
+  checkHeader(path, info);
   constexpr sf_count_t kMaxSamples = sf_count_t{1} << 31;  // 8 GiB of float: not a recording
   if (info.frames > kMaxSamples / info.channels)
     throw Error(path.string() + ": " + std::to_string(info.frames) +
@@ -127,11 +145,13 @@ AudioWavStream::AudioWavStream(const std::filesystem::path& path) : path_(path) 
   if (f == nullptr)
     throw Error(path.string() + ": cannot read the sound file: " + sf_strerror(nullptr));
   file_ = f;
-  if (info.channels != AudioBlock::kChannels || info.samplerate != AudioBlock::kSampleRate) {
+  try {
+    checkHeader(path, info);
+    checkRecording(path, info.channels, info.samplerate);
+  } catch (const Error&) {
     sf_close(f);
     file_ = nullptr;
-    throw Error(path.string() + ": " + std::to_string(info.channels) + " channels at " +
-                std::to_string(info.samplerate) + " Hz; expected 4 channels at 48000 Hz");
+    throw;
   }
   frames_ = info.frames;
 }
@@ -163,15 +183,7 @@ void AudioWavStream::read(std::int64_t first, std::int64_t count, AudioBlock& ou
 
 AudioBlock readAudioWav(const std::filesystem::path& path) {
   const WavData wav = readWav(path);
-  if (wav.channels != AudioBlock::kChannels) {
-    throw Error(
-        path.string() + ": " + std::to_string(wav.channels) +
-        " channels; expected 4 (external left, external right, internal left, internal right)");
-  }
-  if (wav.sample_rate != AudioBlock::kSampleRate) {
-    throw Error(path.string() + ": sample rate " + std::to_string(wav.sample_rate) +
-                " Hz; expected 48000 Hz");
-  }
+  checkRecording(path, wav.channels, wav.sample_rate);
   AudioBlock block;
   const std::size_t n = wav.frames();
   for (std::size_t c = 0; c < 4; ++c) {

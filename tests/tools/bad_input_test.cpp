@@ -2,6 +2,7 @@
 // one line naming the file (and the field), never 3 ("internal error") or 0.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -350,6 +351,58 @@ TEST(BoundedResources, ALongRunKeepsItsSpectrogramBoundedAndWritesItsReport) {
   const cv::Mat spec = cv::imread((out / "spectrogram.png").string());
   ASSERT_FALSE(spec.empty());
   EXPECT_EQ(spec.cols, 1200);
+}
+
+/// Peak resident memory (KB) of `avsa ARGS...`, which must exit 0.
+long peakRssKb(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  std::string cli = AVSA_CLI;
+  argv.push_back(cli.data());
+  std::vector<std::string> copy = args;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execv(cli.c_str(), argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  struct rusage ru {};
+  ::wait4(pid, &status, 0, &ru);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  return ru.ru_maxrss;
+}
+
+TEST(BoundedResources, AudioAnalysisMemoryDoesNotGrowWithTheRecording) {
+  // 10 s and 100 s of a 440 Hz tone (16-bit, four channels). Reading the whole file, the peak
+  // grew by 1.4 MB per second of recording (126 MB more for the longer one); streamed, it is
+  // flat: the difference must stay under 30 MB.
+  const auto tone = [](const std::string& name, int seconds) {
+    const std::uint32_t frames = 48000u * static_cast<std::uint32_t>(seconds);
+    const fs::path p = dir() / name;
+    std::ofstream out(p, std::ios::binary);
+    out << wavHeader(16, frames);
+    std::string block;
+    for (std::uint32_t i = 0; i < frames; ++i) {
+      const auto v = static_cast<std::uint16_t>(
+          static_cast<std::int16_t>(3000 * std::sin(2 * M_PI * 440 * (i % 48000) / 48000.0)));
+      for (int c = 0; c < 4; ++c) block += le16(v);
+      if (block.size() >= (1u << 20)) {
+        out << block;
+        block.clear();
+      }
+    }
+    out << block;
+    return p;
+  };
+  const long short_kb = peakRssKb({"audio", tone("tone10.wav", 10).string()});
+  const long long_kb = peakRssKb({"audio", tone("tone100.wav", 100).string()});
+  std::printf("peak RSS: 10 s %ld KB, 100 s %ld KB\n", short_kb, long_kb);
+  EXPECT_LT(long_kb - short_kb, 30 * 1024);
+  fs::remove(dir() / "tone10.wav");
+  fs::remove(dir() / "tone100.wav");
 }
 
 TEST(BadInput, ReplaySessions) {

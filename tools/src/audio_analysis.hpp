@@ -16,6 +16,7 @@ struct WavAnalysisOptions {
   std::string head = "sphere";
   double mic_spacing = 0.18;
   bool no_cancellation = false;
+  bool keep_frames = false;  ///< keep every analysis frame (the spectrogram plot needs them)
 };
 
 struct WavAnalysis {
@@ -29,7 +30,7 @@ struct WavAnalysis {
   std::vector<std::string> warnings;  ///< e.g. a channel that never changes (a dead microphone)
 };
 
-/// Reads the WAV (and the motor log) and runs the audition over it in 10 ms blocks. Throws
+/// Streams the WAV (and reads the motor log) through the audition in 10 ms blocks. Throws
 /// avsa::Error naming the file or the option for bad input.
 WavAnalysis analyseWav(const WavAnalysisOptions& o);
 /// `avsa audio --json`'s content.

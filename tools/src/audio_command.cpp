@@ -5,6 +5,7 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -47,18 +48,13 @@ std::vector<std::pair<double, bool>> readMotorLog(const std::string& path) {
       throw Error(path + ":" + std::to_string(n) +
                   ": expected {\"t\": seconds, \"moving\": true|false}");
     }
-    out.emplace_back(j["t"].get<double>(), j["moving"].get<bool>());
+    const double t = j["t"].get<double>();
+    if (!out.empty() && !(t >= out.back().first))
+      throw Error(path + ":" + std::to_string(n) + ": t " + std::to_string(t) +
+                  " is before the previous line's; expected times in order");
+    out.emplace_back(t, j["moving"].get<bool>());
   }
   return out;
-}
-
-bool movingAt(const std::vector<std::pair<double, bool>>& log, double t) {
-  bool m = false;
-  for (const auto& [tt, v] : log) {
-    if (tt > t) break;
-    m = v;
-  }
-  return m;
 }
 
 cv::Scalar trackColour(int id) {
@@ -134,8 +130,11 @@ cv::Mat directionPlot(const std::vector<audio::PitchTrack>& tracks, double durat
 }  // namespace
 
 WavAnalysis analyseWav(const WavAnalysisOptions& o) {
-  const robot::AudioBlock all = robot::readAudioWav(o.wav);
-  if (all.frames() == 0) throw Error(o.wav + ": no samples (a header only); expected a recording");
+  // Streamed in 10 ms blocks: memory does not grow with the recording (only the frames for
+  // the plots do, when asked for).
+  robot::AudioWavStream wav(o.wav);
+  const std::int64_t total = wav.frames();
+  if (total == 0) throw Error(o.wav + ": no samples (a header only); expected a recording");
   audio::AuditionParameters p;
   if (o.head == "none") {
     p.head = audio::HeadGeometry::kNone;
@@ -150,36 +149,45 @@ WavAnalysis analyseWav(const WavAnalysisOptions& o) {
       o.motor_log.empty() ? std::vector<std::pair<double, bool>>{} : readMotorLog(o.motor_log);
   audio::Audition audition(p);
   WavAnalysis r;
+  r.bin_hz = 48000.0 / p.fft_size;
+  r.motor_log = !log.empty();
+  std::array<float, 4> lo{};
+  std::array<float, 4> hi{};
+  lo.fill(std::numeric_limits<float>::infinity());
+  hi.fill(-std::numeric_limits<float>::infinity());
+  robot::AudioBlock chunk;
+  constexpr std::int64_t kStep = 480;
+  std::size_t log_at = 0;  // the motor log's entry in force (the log is in time order)
+  bool moving = false;
+  for (std::int64_t s = 0; s < total; s += kStep) {
+    wav.read(s, std::min(kStep, total - s), chunk);
+    for (std::size_t c = 0; c < 4; ++c) {
+      const auto [l, h] = std::minmax_element(chunk.channels[c].begin(), chunk.channels[c].end());
+      lo[c] = std::min(lo[c], *l);
+      hi[c] = std::max(hi[c], *h);
+    }
+    const double t = static_cast<double>(s) / 48000.0;
+    while (log_at < log.size() && log[log_at].first <= t) moving = log[log_at++].second;
+    auto f = audition.feed(chunk, moving);
+    if (o.keep_frames)
+      r.frames.insert(r.frames.end(), std::make_move_iterator(f.begin()),
+                      std::make_move_iterator(f.end()));
+  }
   // A channel that never changes is a dead microphone or cable: the analysis still runs, but
   // without both external channels there are no directions (and no sounds), and without the
   // internal ones no noise cancellation; say so instead of reporting silence.
   static constexpr std::array<const char*, 4> kNames = {"external left", "external right",
                                                         "internal left", "internal right"};
   for (std::size_t c = 0; c < 4; ++c) {
-    const auto [lo, hi] = std::minmax_element(all.channels[c].begin(), all.channels[c].end());
-    if (*lo == *hi)
+    if (lo[c] == hi[c])
       r.warnings.push_back("channel " + std::to_string(c) + " (" + kNames[c] + ") is constant (" +
-                           std::to_string(*lo) + ") over the whole recording: a dead microphone?");
-  }
-  r.bin_hz = 48000.0 / p.fft_size;
-  r.motor_log = !log.empty();
-  robot::AudioBlock chunk;
-  const std::size_t step = 480;
-  for (std::size_t s = 0; s < all.frames(); s += step) {
-    const std::size_t n = std::min(step, all.frames() - s);
-    chunk.first_sample = static_cast<std::int64_t>(s);
-    for (std::size_t c = 0; c < 4; ++c) {
-      chunk.channels[c].assign(all.channels[c].begin() + static_cast<std::ptrdiff_t>(s),
-                               all.channels[c].begin() + static_cast<std::ptrdiff_t>(s + n));
-    }
-    auto f = audition.feed(chunk, movingAt(log, static_cast<double>(s) / 48000.0));
-    r.frames.insert(r.frames.end(), std::make_move_iterator(f.begin()),
-                    std::make_move_iterator(f.end()));
+                           std::to_string(lo[c]) +
+                           ") over the whole recording: a dead microphone?");
   }
   audition.finish();
   r.events = audition.takeEvents();
   r.tracks = audition.tracks();
-  r.duration_s = static_cast<double>(all.frames()) / 48000.0;
+  r.duration_s = static_cast<double>(total) / 48000.0;
   r.cancellation_db = audition.cancellationDb();
   return r;
 }
@@ -212,13 +220,13 @@ nlohmann::json wavAnalysisJson(const std::string& file, const WavAnalysis& a) {
 
 namespace {
 
-void run(const WavAnalysisOptions& o, const std::string& json, const std::string& plots) {
+void run(WavAnalysisOptions o, const std::string& json, const std::string& plots) {
+  o.keep_frames = !plots.empty();  // the spectrogram needs them; nothing else does
   const WavAnalysis a = analyseWav(o);
   const auto& frames = a.frames;
   const auto& tracks = a.tracks;
   for (const auto& w : a.warnings) spdlog::warn("{}: {}", o.wav, w);
-  spdlog::info("{}: {:.2f} s, {} frames, {} sounds", o.wav, a.duration_s, frames.size(),
-               tracks.size());
+  spdlog::info("{}: {:.2f} s, {} sounds", o.wav, a.duration_s, tracks.size());
   for (const auto& t : tracks) {
     std::string hs;
     for (int n : t.harmonic_numbers) hs += (hs.empty() ? "" : ",") + std::to_string(n);
