@@ -109,3 +109,30 @@ def test_sigint_stops_a_run_cleanly(scratch):
     assert proc.returncode == 0, stderr
     assert stdout.strip() == "interrupted", stdout + stderr
     assert list(scratch.iterdir()) == []
+
+
+def test_overlapping_runs_in_threads_give_sigint_back_to_python(scratch):
+    # A short run starts first, a longer one while it works: the short one ends first. Each run
+    # takes SIGINT for itself while it lives; afterwards Python must get it again (before, the
+    # second run restored the first run's handler, and Ctrl-C was lost for good).
+    import os
+    import signal
+    import threading
+    import time
+
+    short_out, long_out = scratch / "short", scratch / "long"
+    a = threading.Thread(target=avsa.run, args=(FLUTE_VIOLIN,),
+                         kwargs={"out": short_out, "size": (160, 120), "until_key": "0", "video": False})
+    a.start()
+    while a.is_alive() and not any(p.name.startswith("short.partial-") for p in scratch.iterdir()):
+        time.sleep(0.005)
+    b = threading.Thread(target=avsa.run, args=(FLUTE_VIOLIN,),
+                         kwargs={"out": long_out, "size": (160, 120), "until_key": "2", "video": False})
+    b.start()
+    a.join()
+    b.join()
+    assert (short_out / "summary.json").is_file() and (long_out / "summary.json").is_file()
+    with pytest.raises(KeyboardInterrupt):
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(1000):  # the handler runs between bytecodes
+            time.sleep(0.001)

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <mutex>
 #include <string>
 
 #include "avsa/robot/error.hpp"
@@ -23,6 +24,20 @@ extern "C" void onStopSignal(int sig) {
   g_signal = sig;
 }
 
+// Scopes nest and may overlap in threads (two runs of the Python module at once): the first
+// installs the handlers and the last restores what was there before, so that overlapping
+// scopes never leave this handler in place of the program's own.
+struct HandlerState {
+  std::mutex mutex;
+  int depth = 0;
+  struct sigaction old_int {};
+  struct sigaction old_term {};
+};
+HandlerState& handlerState() {
+  static HandlerState s;
+  return s;
+}
+
 bool processAlive(long pid) {
   return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
 }
@@ -30,18 +45,24 @@ bool processAlive(long pid) {
 }  // namespace
 
 InterruptScope::InterruptScope() {
+  HandlerState& h = handlerState();
+  const std::lock_guard lock(h.mutex);
+  if (h.depth++ > 0) return;
   g_signal = 0;
   struct sigaction sa {};
   sa.sa_handler = onStopSignal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = 0;
-  ::sigaction(SIGINT, &sa, &old_int_);
-  ::sigaction(SIGTERM, &sa, &old_term_);
+  ::sigaction(SIGINT, &sa, &h.old_int);
+  ::sigaction(SIGTERM, &sa, &h.old_term);
 }
 
 InterruptScope::~InterruptScope() {
-  ::sigaction(SIGINT, &old_int_, nullptr);
-  ::sigaction(SIGTERM, &old_term_, nullptr);
+  HandlerState& h = handlerState();
+  const std::lock_guard lock(h.mutex);
+  if (--h.depth > 0) return;
+  ::sigaction(SIGINT, &h.old_int, nullptr);
+  ::sigaction(SIGTERM, &h.old_term, nullptr);
 }
 
 void checkInterrupt() {

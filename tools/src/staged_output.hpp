@@ -16,17 +16,14 @@ class Interrupted : public std::runtime_error {
 };
 
 /// While it lives, SIGINT and SIGTERM only set a flag that checkInterrupt() turns into
-/// Interrupted, so that a run can remove its staging directory before it exits.
+/// Interrupted, so that a run can remove its staging directory before it exits. Scopes may nest
+/// and overlap in threads: the outermost restores the handlers that were there before.
 class InterruptScope {
  public:
   InterruptScope();
   ~InterruptScope();
   InterruptScope(const InterruptScope&) = delete;
   InterruptScope& operator=(const InterruptScope&) = delete;
-
- private:
-  struct sigaction old_int_ {};
-  struct sigaction old_term_ {};
 };
 /// Throws Interrupted when a signal came since the scope began.
 void checkInterrupt();
