@@ -160,8 +160,8 @@ void run(const AudioSimOptions& o) {
       motor_log +=
           nlohmann::json({{"t", world.time()}, {"moving", world.isMoving()}}).dump() + "\n";
     }
-    // Once, at the first step that reaches --joints-at (0: the first step).
-    if (!commanded && !targets.empty() && world.time() + dt > o.joints_at) {
+    // Once, in the step that reaches --joints-at (0: the first step).
+    if (!commanded && !targets.empty() && world.time() + dt >= o.joints_at) {
       for (const auto& [joint, rad] : targets) world.setJointTarget(joint, rad);
       commanded = true;
     }
