@@ -16,7 +16,6 @@ import json
 import os
 import shutil
 import tempfile
-from pathlib import Path
 from typing import Any, Mapping, NamedTuple, Sequence, Union
 
 from . import _avsa

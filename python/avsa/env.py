@@ -8,7 +8,7 @@ attention asked for during the last step, which :class:`PaperPolicy` applies.
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Optional, Union
+from typing import Any, Callable, Optional
 
 import numpy as np
 

@@ -8,8 +8,6 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
-#include <cmath>
-#include <cstring>
 #include <fstream>
 #include <memory>
 #include <string>

@@ -60,11 +60,10 @@ def test_spaces_describe_the_observations():
 
 
 def test_deterministic_for_a_seed_over_200_steps():
-    policy_a = avsa.RandomPolicy(avsa.Env(FLUTE_VIOLIN, **SMALL), seed=5)
     env = avsa.Env(FLUTE_VIOLIN, step_s=0.05, **SMALL)
-    a = rollout(env, policy_a, 200, seed=11)
-    policy_b = avsa.RandomPolicy(env, seed=5)
-    b = rollout(avsa.Env(FLUTE_VIOLIN, step_s=0.05, **SMALL), policy_b, 200, seed=11)
+    a = rollout(env, avsa.RandomPolicy(env, seed=5), 200, seed=11)
+    b = rollout(avsa.Env(FLUTE_VIOLIN, step_s=0.05, **SMALL), avsa.RandomPolicy(env, seed=5), 200,
+                seed=11)
     assert len(a) == 201  # the flute/violin timeline lasts longer than 10 s
     assert a == b
     # Another seed changes the microphones' noise, so the observations differ.

@@ -14,6 +14,13 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+/// A gaze command's fields in action order (kActionNames), const or not.
+template <typename Command>
+auto gazeFields(Command& c) {
+  return std::array{&c.body_yaw,   &c.neck_pan,    &c.neck_tilt, &c.neck_roll,
+                    &c.camera_pan, &c.camera_tilt, &c.zoom};
+}
+
 /// The simulated robot as the loop sees it, except that motor commands are collected (the
 /// paper's proposal) instead of sent; what the loop reads in a step is kept for the observation.
 class GatedRobot final : public robot::RobotIO {
@@ -27,11 +34,9 @@ class GatedRobot final : public robot::RobotIO {
     return f;
   }
   void command(const robot::GazeCommand& c) override {
-    const std::array<std::optional<double>, kActionSize> fields = {
-        c.body_yaw, c.neck_pan, c.neck_tilt, c.neck_roll, c.camera_pan, c.camera_tilt, c.zoom};
-    for (int i = 0; i < kActionSize; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      if (fields[k]) proposed_[k] = *fields[k];
+    const auto fields = gazeFields(c);
+    for (std::size_t k = 0; k < kActionSize; ++k) {
+      if (*fields[k]) proposed_[k] = **fields[k];
     }
   }
   [[nodiscard]] robot::JointState jointState() const override { return robot_.jointState(); }
@@ -264,9 +269,7 @@ EnvironmentStep LoopEnvironment::step(const std::array<double, kActionSize>& act
   Episode& e = *episode_;
   if (e.done) throw Error("step: the episode has ended (terminated or truncated); call reset()");
   robot::GazeCommand cmd;
-  std::array<std::optional<double>*, kActionSize> fields = {
-      &cmd.body_yaw,   &cmd.neck_pan,    &cmd.neck_tilt, &cmd.neck_roll,
-      &cmd.camera_pan, &cmd.camera_tilt, &cmd.zoom};
+  const auto fields = gazeFields(cmd);
   bool any = false;
   for (std::size_t i = 0; i < kActionSize; ++i) {
     const double v = action[i];
