@@ -45,13 +45,16 @@ timeline:
   - stop: flute
   - wait_settled: {timeout_s: 10, still_s: 0.5}
   - key: "3"
-  # t = 4: the violin moves another 40 cm left and comes into view; the flute keeps the focus.
-  - move: {object: violin, by_cm: [-40, 0, 0], speed_cm_s: 40}
+  # t = 4: the violin moves another 30 cm left and comes into view on the right: a motion (0.6),
+  # but the flute, attended since its onset at about 6 s, is still at about 0.69 (> 0.6 - 0.02):
+  # the flute keeps the focus.
+  - move: {object: violin, by_cm: [-30, 0, 0], speed_cm_s: 40}
   - wait: 0.3
   - key: "4"
-  # t = 5: attention is updated: the moving violin wins over the habituated flute (about 2 s
-  # after the violin stopped); the robot turns to it.
-  - wait: 2.0
+  # t = 5: about 2 s later the violin moves the last 10 cm. The flute has faded and habituated
+  # to about 0.53 (exp(-4.8 s (1/30 + 1/10))): the motion (0.6) wins; the robot turns to it.
+  - wait: 1.5
+  - move: {object: violin, by_cm: [-10, 0, 0], speed_cm_s: 10}
   - wait_settled: {timeout_s: 10, still_s: 0.3}
   - key: "5"
   # t = 6: the flute plays again and wins the focus back.

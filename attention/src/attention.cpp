@@ -6,6 +6,9 @@
 #include <numeric>
 #include <ostream>
 
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -210,6 +213,7 @@ std::optional<std::string> SelectiveAttention::recogniseVisual(const VisualObser
              o.crop};
   const auto answer = teacher_.ask(q);
   if (!answer) return std::nullopt;
+  ++answers_;
   ShapeModel m;
   m.vertices = ordered(o.corners_left);
   for (std::size_t i = 0; i < m.vertices.size(); ++i) {
@@ -230,12 +234,40 @@ std::optional<std::string> SelectiveAttention::recogniseSound(const AuditoryObse
   std::snprintf(text, sizeof(text), "an unknown sound of %.1f Hz", o.f0_hz);
   const auto answer = teacher_.ask({Question::Kind::kSound, o.t, text, o.f0_hz, 0, {}});
   if (!answer) return std::nullopt;
+  ++answers_;
   kb_.addSound(*answer, {"", o.f0_hz, 0.03, o.harmonics});
   if (!kb_file_.empty()) kb_.save(kb_file_);
   return *answer;
 }
 
-int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r) {
+std::string toString(Stimulus::Kind k) {
+  switch (k) {
+    case Stimulus::Kind::kNew:
+      return "new";
+    case Stimulus::Kind::kMoved:
+      return "moved";
+    case Stimulus::Kind::kOnset:
+      return "onset";
+    case Stimulus::Kind::kOffset:
+      return "offset";
+    case Stimulus::Kind::kLearned:
+      return "learned";
+  }
+  return "?";
+}
+
+double SelectiveAttention::mahalanobis2(const Eigen::Vector3d& d, const Eigen::Matrix3d& s) const {
+  // A singular sum (two exact localisations) falls back to the default uncertainty.
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(s);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || s.determinant() <= 0.0) {
+    const double v = 2.0 * params_.default_sigma_m * params_.default_sigma_m;
+    return d.squaredNorm() / v;
+  }
+  return d.dot(ldlt.solve(d));
+}
+
+int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r,
+                              std::vector<Stimulus>& stimuli) {
   auto it = std::find_if(map_.objects.begin(), map_.objects.end(),
                          [&](const MapObject& o) { return o.name == r.name; });
   const bool is_new = it == map_.objects.end();
@@ -248,20 +280,29 @@ int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r) {
     o.salience = params_.strong;
     map_.objects.push_back(o);
     it = map_.objects.end() - 1;
+    stimuli.push_back({Stimulus::Kind::kNew, r.name, it->key});
   }
   MapObject& o = *it;
-  bool draws = false;  // the update draws (medium) attention: moved, or sounded
+  bool moved = false;
+  bool onset = false;
   if (r.v != nullptr) {
     const VisualObservation& v = *r.v;
     if (v.center_world) {
-      const bool at_rest = o.localised_by_vision && o.vision &&
-                           t - o.vision->t >= params_.rest_interval_s &&
-                           (*v.center_world - o.center_world).norm() < params_.rest_m;
-      const bool moved = o.localised_by_vision && !at_rest &&
-                         (*v.center_world - o.anchor_world).norm() > params_.moved_m;
-      draws = draws || moved;
-      if (moved || at_rest || !o.localised_by_vision) o.anchor_world = *v.center_world;
+      const Eigen::Matrix3d cov = v.center_covariance.value_or(
+          params_.default_sigma_m * params_.default_sigma_m * Eigen::Matrix3d::Identity());
+      const bool at_rest =
+          o.localised_by_vision && o.vision && t - o.vision->t >= params_.rest_interval_s &&
+          mahalanobis2(*v.center_world - o.center_world, cov + o.center_covariance) <
+              params_.rest_gate_chi2;
+      moved = o.localised_by_vision && !at_rest &&
+              mahalanobis2(*v.center_world - o.anchor_world, cov + o.anchor_covariance) >
+                  params_.motion_gate_chi2;
+      if (moved || at_rest || !o.localised_by_vision) {
+        o.anchor_world = *v.center_world;
+        o.anchor_covariance = cov;
+      }
       o.center_world = *v.center_world;
+      o.center_covariance = cov;
       o.localised_by_vision = true;
     }
     o.azimuth_deg = v.direction.h_deg;  // vision localises more accurately than audition
@@ -269,16 +310,28 @@ int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r) {
     o.vision = MapObject::Vision{t, v.direction, v.corners_left, v.corners_right};
   }
   if (r.a != nullptr) {
-    draws = draws || r.a->onset;
-    o.audio = MapObject::Audio{t, r.a->azimuth_deg, r.a->onset};
+    // The same sound back after a short gap is not a new onset (property (c)).
+    const bool resumed = o.audio && !o.audio->playing && o.audio->t_offset >= 0.0 &&
+                         r.a->t - o.audio->t_offset <= params_.reonset_s &&
+                         angleDiff(r.a->azimuth_deg, o.audio->azimuth_deg) <=
+                             params_.reonset_angle_deg;
+    onset = r.a->onset && !resumed;
+    const double t_offset = o.audio ? o.audio->t_offset : -1.0;
+    o.audio = MapObject::Audio{resumed ? o.audio->t : t, r.a->azimuth_deg, r.a->onset, t_offset};
     if (!o.localised_by_vision && r.v == nullptr) o.azimuth_deg = r.a->azimuth_deg;
   }
-  if (!is_new && draws) {  // Fig. 10, line 6: UpdateMap with medium attention
-    o.salience = params_.medium;
+  if (!is_new && (moved || onset)) {
+    // Fig. 10, line 6: UpdateMap with medium attention. A stimulus never lowers an object's
+    // attention (property (b)): an object above medium keeps its value, now as a fresh
+    // salience (dishabituated), so repeated onsets or sightings of a moving object cannot
+    // wear it down.
+    o.salience = std::max(attentionValue(o, t), params_.medium);
     o.t_updated = t;
-    o.habituation_s = 0.0;  // a new stimulus: dishabituation
+    o.habituation_s = 0.0;
     if (o.centre_since >= 0.0) o.centre_since = t;
   }
+  if (!is_new && moved) stimuli.push_back({Stimulus::Kind::kMoved, o.name, o.key});
+  if (!is_new && onset) stimuli.push_back({Stimulus::Kind::kOnset, o.name, o.key});
   return o.key;
 }
 
@@ -295,9 +348,14 @@ Decision SelectiveAttention::process(robot::Timestamp t,
   }
   // Evaluate features: inhibit what the map already holds, recognise the rest (Fig. 2).
   std::vector<Recognised> ro;
+  std::vector<std::string> learned;
   for (const auto& v : vision) {
     if (unchanged(v)) continue;
-    if (const auto name = recogniseVisual(v)) ro.push_back({*name, &v, nullptr});
+    const int answers = answers_;
+    if (const auto name = recogniseVisual(v)) {
+      ro.push_back({*name, &v, nullptr});
+      if (answers_ != answers) learned.push_back(*name);
+    }
   }
   for (const auto& a : audio) {
     if (!a.onset) {
@@ -308,14 +366,19 @@ Decision SelectiveAttention::process(robot::Timestamp t,
           if (particle == nullptr ||
               std::abs(a.f0_hz - particle->f0_hz) <= particle->tolerance * particle->f0_hz) {
             o.audio->playing = false;
+            o.audio->t_offset = a.t;
+            o.audio->azimuth_deg = a.azimuth_deg;  // where it was when it ended
             d.changed_keys.push_back(o.key);
+            d.stimuli.push_back({Stimulus::Kind::kOffset, o.name, o.key});
           }
         }
       }
       continue;
     }
+    const int answers = answers_;
     const auto name = recogniseSound(a);
     if (!name) continue;
+    if (answers_ != answers) learned.push_back(*name);
     // One object: an audio direction and a visual object that agree and are associated.
     auto same = std::find_if(ro.begin(), ro.end(), [&](const Recognised& r) {
       return r.name == *name && r.a == nullptr;
@@ -327,27 +390,39 @@ Decision SelectiveAttention::process(robot::Timestamp t,
       ro.push_back({*name, nullptr, &a});
     }
   }
-  for (const auto& r : ro) d.changed_keys.push_back(apply(t, r));
-  // UpdateAttention (Fig. 10, line 9): the highest attention value wins.
-  const MapObject* best = nullptr;
-  double best_a = params_.weak * std::exp(-t / params_.salience_decay_s);
+  for (const auto& r : ro) d.changed_keys.push_back(apply(t, r, d.stimuli));
+  for (const auto& name : learned) {
+    if (const auto* o = map_.find(name)) d.stimuli.push_back({Stimulus::Kind::kLearned, name, o->key});
+  }
+  // UpdateAttention (Fig. 10, line 9). Attention is drawn by stimuli to their objects: the
+  // focus may move only to an object that drew attention in this round (new, moved, sounded,
+  // learned; an offset draws none), the one of highest value, and only when that value beats
+  // the focused object's (or the weak centre's) by the switch margin. Between stimuli fading
+  // values never move it (property (a)), and a stimulus about one object never turns the
+  // robot to another.
   nlohmann::json values = nlohmann::json::object();
+  for (const auto& o : map_.objects) values[o.name] = attentionValue(o, t);
   const MapObject* current = map_.focus_key ? map_.byKey(*map_.focus_key) : nullptr;
-  const double current_a = current != nullptr ? attentionValue(*current, t) : 0.0;
-  for (const auto& o : map_.objects) {
-    const double a = attentionValue(o, t);
-    values[o.name] = a;
+  const double current_a = current != nullptr
+                               ? attentionValue(*current, t)
+                               : params_.weak * std::exp(-t / params_.salience_decay_s);
+  const MapObject* best = current;
+  double best_a = current_a + params_.switch_margin;
+  std::optional<Stimulus> cause;
+  for (const auto& s : d.stimuli) {
+    if (s.kind == Stimulus::Kind::kOffset) continue;
+    const MapObject* o = map_.byKey(s.key);
+    if (o == nullptr || o == current) continue;
+    const double a = attentionValue(*o, t);
     if (a > best_a) {
       best_a = a;
-      best = &o;
+      best = o;
+      cause = s;
     }
-  }
-  if (current != nullptr && best != nullptr && best != current &&
-      best_a < current_a + params_.switch_margin) {
-    best = current;  // hysteresis
   }
   if (best != nullptr) {
     const int key = best->key;
+    if (map_.focus_key != key) d.focus_cause = cause;
     for (auto& o : map_.objects) {
       if (o.key == key) {
         if (map_.focus_key != key) o.centre_since = t;
@@ -366,8 +441,14 @@ Decision SelectiveAttention::process(robot::Timestamp t,
                        d.changed_keys.end());
   nlohmann::json rows = nlohmann::json::array();
   for (int k : d.changed_keys) rows.push_back(rowJson(*map_.byKey(k)));
+  const auto stimulusJson = [](const Stimulus& s) {
+    return nlohmann::json{{"kind", toString(s.kind)}, {"object", s.object}, {"key", s.key}};
+  };
+  nlohmann::json stimuli = nlohmann::json::array();
+  for (const auto& s : d.stimuli) stimuli.push_back(stimulusJson(s));
   d.log = {{"t", t},
            {"trigger", trigger},
+           {"stimuli", stimuli},
            {"changed", rows},
            {"attention", values},
            {"focus", d.focus ? nlohmann::json({{"name", *d.focus},
@@ -376,6 +457,12 @@ Decision SelectiveAttention::process(robot::Timestamp t,
                                                {"v_deg", map_.focus.v_deg}})
                              : nlohmann::json(nullptr)},
            {"recognitions", recognitions_}};
+  if (d.focus_cause) {
+    d.log["focus_change"] = {{"from", current != nullptr ? nlohmann::json(current->name)
+                                                         : nlohmann::json(nullptr)},
+                             {"to", *d.focus},
+                             {"cause", stimulusJson(*d.focus_cause)}};
+  }
   return d;
 }
 

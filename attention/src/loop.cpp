@@ -89,6 +89,7 @@ StereoPerception StereoClusterPerception::perceive(const robot::StereoFrame& f,
     o.corners_right = s.right;
     if (s.has_depth) {
       o.center_world = s.centre_world;
+      o.center_covariance = s.centre_covariance_world;
       o.direction = robot::attentionAngles(report.fromWorld(s.centre_world));
     } else {  // the direction of the ray through the cluster's centroid
       cv::Point2d c(0, 0);

@@ -55,12 +55,26 @@ AuditoryObservation heard(double t, double f0, double az, bool onset = true) {
   return {t, onset, f0, {1, 2, 3}, az, 0.9};
 }
 
+/// A sighting with a stereo covariance of sigma_m per axis.
+VisualObservation seenWithin(double t, const std::vector<cv::Point2d>& shape, cv::Point2d at,
+                             Eigen::Vector3d report_cm, double sigma_m) {
+  VisualObservation v = seen(t, shape, at, std::move(report_cm));
+  v.center_covariance = sigma_m * sigma_m * Eigen::Matrix3d::Identity();
+  return v;
+}
+
+bool has(const Decision& d, Stimulus::Kind kind, const std::string& object) {
+  return std::any_of(d.stimuli.begin(), d.stimuli.end(), [&](const Stimulus& s) {
+    return s.kind == kind && s.object == object;
+  });
+}
+
 TEST(SelectiveAttention, FollowsTheFluteViolinNarrativeOfFig10) {
   DecliningTeacher teacher;
   GraphShapeRecognizer recognizer;
   SelectiveAttention att(paperKnowledge(), teacher, recognizer);
   std::vector<std::string> focus;
-  // t = 0: the violin visible on the right.
+  // t = 0: the violin visible on the right: new, strong.
   focus.push_back(
       *att.process(0.0, {seen(0.0, kSquare, {400, 300}, {27, -38, 183})}, {}, "vision").focus);
   // t = 1: the robot has turned to it; the violin plays.
@@ -71,16 +85,28 @@ TEST(SelectiveAttention, FollowsTheFluteViolinNarrativeOfFig10) {
   focus.push_back(*att.process(4.0, {seen(4.0, kSquare, {330, 240}, {-23, -38, 183})},
                                {heard(4.0, 262, -7, false)}, "vision")
                        .focus);
-  // t = 3: the invisible flute plays; after turning, it is seen.
+  // t = 3: the invisible flute plays (new: strong); after turning, it is seen.
   focus.push_back(*att.process(6.0, {}, {heard(6.0, 525, -35)}, "audio").focus);
   att.process(7.0, {seen(7.0, kTriangle, {320, 240}, {-123, -39, 183})}, {}, "vision");
-  // t = 4: the flute stops; the violin moves another 40 cm left into view.
-  focus.push_back(*att.process(9.0, {seen(9.0, kSquare, {420, 260}, {-63, -38, 183})},
-                               {heard(9.0, 525, -33, false)}, "vision")
-                       .focus);
-  // t = 5: attention is updated.
-  focus.push_back(*att.process(11.0, {}, {}, "update").focus);
-  // t = 6: the flute plays again.
+  // t = 4: the flute stops; the violin moves 30 cm left into view: a motion (0.6) against the
+  // flute's exp(-2.5 (1/30 + 1/10)) = 0.72.
+  const auto d4 = att.process(8.5, {seenWithin(8.5, kSquare, {420, 260}, {-53, -38, 183}, 0.005)},
+                              {heard(8.5, 525, -33, false)}, "vision");
+  EXPECT_TRUE(has(d4, Stimulus::Kind::kMoved, "violin"));
+  focus.push_back(*d4.focus);
+  // Between events nothing moves the focus, although by 10.9 s the violin's 0.6 exp(-2.4/30)
+  // = 0.554 exceeds the flute's exp(-4.9 (1/30 + 1/10)) = 0.520 by more than the margin.
+  const auto d45 = att.process(10.9, {}, {}, "update");
+  EXPECT_GT(d45.log["attention"]["violin"].get<double>(),
+            d45.log["attention"]["flute"].get<double>() + 0.02);
+  EXPECT_EQ(*d45.focus, "flute");
+  // t = 5: the violin moves the last 10 cm: the motion wins over the habituated flute (0.52).
+  const auto d5 = att.process(11.0, {seenWithin(11.0, kSquare, {440, 260}, {-63, -38, 183}, 0.005)}, {},
+                              "vision");
+  focus.push_back(*d5.focus);
+  ASSERT_TRUE(d5.focus_cause.has_value());
+  EXPECT_EQ(d5.focus_cause->kind, Stimulus::Kind::kMoved);
+  // t = 6: the flute plays again: its onset (0.6) against the violin's 0.6 exp(-2 (1/30 + 1/10)).
   focus.push_back(*att.process(13.0, {}, {heard(13.0, 525, -36)}, "audio").focus);
   EXPECT_THAT(focus, ::testing::ElementsAre("violin", "violin", "violin", "flute", "flute",
                                             "violin", "flute"));
@@ -92,7 +118,7 @@ TEST(SelectiveAttention, HabituationOutlastsTheFocusAndSlowMotionStillDrawsAtten
   GraphShapeRecognizer recognizer;
   SelectiveAttention att(paperKnowledge(), teacher, recognizer);
   // The violin is seen and attended for 8 s: exp(-8/30) exp(-8/10) = 0.34 left.
-  att.process(0.0, {seen(0.0, kSquare, {400, 300}, {27, -38, 183})}, {}, "vision");
+  att.process(0.0, {seenWithin(0.0, kSquare, {400, 300}, {27, -38, 183}, 0.005)}, {}, "vision");
   // The flute sounds: new, strong, it takes the focus.
   EXPECT_EQ(*att.process(8.0, {}, {heard(8.0, 525, -35)}, "audio").focus, "flute");
   const double violin_at_8 = att.attentionValue(*att.map().find("violin"), 8.0);
@@ -100,23 +126,167 @@ TEST(SelectiveAttention, HabituationOutlastsTheFocusAndSlowMotionStillDrawsAtten
   // Out of the focus the violin keeps its habituation: its value only fades on.
   const double violin_at_9 = att.attentionValue(*att.map().find("violin"), 9.0);
   EXPECT_NEAR(violin_at_9, violin_at_8 * std::exp(-1.0 / 30), 1e-9);
-  // The violin moves 1.9 cm per round: below the 8 cm threshold each time, but from where it
-  // last drew attention it passes 8 cm at the fifth step, which is a moving object (medium,
-  // dishabituated: 0.6).
   // Seen again in place (the robot turned: other pixels): at rest, nothing drawn.
-  att.process(9.0, {seen(9.0, kSquare, {380, 300}, {27, -38, 183})}, {}, "vision");
+  const auto rest =
+      att.process(9.0, {seenWithin(9.0, kSquare, {380, 300}, {27, -38, 183}, 0.005)}, {}, "vision");
+  EXPECT_TRUE(rest.stimuli.empty());
   EXPECT_NEAR(att.attentionValue(*att.map().find("violin"), 9.0), violin_at_9, 1e-9);
-  double value = 0.0;
-  for (int k = 1; k <= 5; ++k) {
+  // 1 cm per sighting with 5 mm per axis: each step alone is d^2 / (2 sigma^2) = 2 (far below
+  // the gate of 16.27), but from where the violin was at rest it passes the gate at 3 cm
+  // (18 > 16.27): a moving object (medium, dishabituated: 0.6).
+  for (int k = 1; k <= 3; ++k) {
     const double t = 9.0 + 0.1 * k;
-    att.process(t, {seen(t, kSquare, {400.0 - 3 * k, 300}, {27.0 - 1.9 * k, -38, 183})}, {},
-                "vision");
-    value = att.attentionValue(*att.map().find("violin"), t);
-    if (k < 5) {
-      EXPECT_LT(value, 0.4) << k;
-    }
+    const auto d = att.process(
+        t, {seenWithin(t, kSquare, {400.0 - 3 * k, 300}, {27.0 - 1.0 * k, -38, 183}, 0.005)}, {},
+        "vision");
+    EXPECT_EQ(has(d, Stimulus::Kind::kMoved, "violin"), k == 3) << k;
   }
-  EXPECT_NEAR(value, 0.6, 1e-9);
+  EXPECT_NEAR(att.attentionValue(*att.map().find("violin"), 9.3), 0.6, 1e-9);
+}
+
+TEST(SelectiveAttention, DecayBetweenEventsNeverMovesTheFocus) {
+  DecliningTeacher teacher;
+  GraphShapeRecognizer recognizer;
+  SelectiveAttention att(paperKnowledge(), teacher, recognizer);
+  att.process(0.0, {seenWithin(0.0, kSquare, {400, 300}, {27, -38, 183}, 0.005)}, {}, "vision");
+  // The flute sounds at 1 s: new, strong, the focus; it habituates, the violin only fades:
+  // the violin's exp(-t/30) exp(-1/10) passes the flute's exp(-(t-1)(1/30 + 1/10)) + 0.02 at
+  // about 1.9 s.
+  EXPECT_EQ(*att.process(1.0, {}, {heard(1.0, 525, -35)}, "audio").focus, "flute");
+  bool crossed = false;
+  for (int k = 1; k <= 300; ++k) {  // 30 s of rounds without a stimulus, some with sightings
+    const double t = 1.0 + 0.1 * k;
+    const std::vector<VisualObservation> v =
+        k % 2 == 0
+            ? std::vector<VisualObservation>{seenWithin(t, kSquare, {400, 300}, {27, -38, 183},
+                                                        0.005)}
+            : std::vector<VisualObservation>{};
+    const auto d = att.process(t, v, {}, k % 2 == 0 ? "vision: frame" : "update");
+    EXPECT_TRUE(d.stimuli.empty()) << t;
+    EXPECT_EQ(*d.focus, "flute") << t;
+    EXPECT_FALSE(d.focus_cause.has_value());
+    EXPECT_FALSE(d.log.contains("focus_change"));
+    crossed = crossed || d.log["attention"]["violin"].get<double>() >
+                             d.log["attention"]["flute"].get<double>() + 0.02;
+  }
+  EXPECT_TRUE(crossed);  // the values did cross: only the rule kept the focus
+  // An offset is an event but raises nothing: the focus stays.
+  EXPECT_EQ(*att.process(31.5, {}, {heard(31.5, 525, -35, false)}, "audio").focus, "flute");
+  // The next stimulus re-evaluates: the violin moves.
+  const auto d = att.process(
+      32.0, {seenWithin(32.0, kSquare, {380, 300}, {17, -38, 183}, 0.005)}, {}, "vision");
+  EXPECT_EQ(*d.focus, "violin");
+  ASSERT_TRUE(d.focus_cause.has_value());
+  EXPECT_EQ(d.focus_cause->kind, Stimulus::Kind::kMoved);
+  EXPECT_EQ(d.log["focus_change"]["from"], "flute");
+  EXPECT_EQ(d.log["focus_change"]["cause"]["kind"], "moved");
+  EXPECT_EQ(d.log["focus_change"]["cause"]["object"], "violin");
+}
+
+TEST(SelectiveAttention, AStimulusNeverLowersTheAttentionOfItsObject) {
+  DecliningTeacher teacher;
+  GraphShapeRecognizer recognizer;
+  SelectiveAttention att(paperKnowledge(), teacher, recognizer);
+  // A new object that keeps moving: every sighting 5 cm on (sigma 5 mm: each is a motion).
+  double before = 1.0;
+  for (int k = 0; k < 10; ++k) {
+    const double t = 0.2 * k;
+    const auto d = att.process(
+        t, {seenWithin(t, kSquare, {400.0 - 10 * k, 300}, {27.0 - 5 * k, -38, 183}, 0.005)}, {},
+        "vision");
+    const double after = att.attentionValue(*att.map().find("violin"), t);
+    if (k > 0) {
+      EXPECT_TRUE(has(d, Stimulus::Kind::kMoved, "violin")) << k;
+      EXPECT_GE(after, before - 1e-12) << k;
+    }
+    before = att.attentionValue(*att.map().find("violin"), t + 0.2);
+  }
+  // A sound that starts shortly after a new object appeared keeps its high value: the onsets
+  // of the violin (each after more than reonset_s of silence) never bring it down to medium.
+  att.process(2.0, {}, {heard(2.0, 262, -18)}, "audio");
+  for (int k = 1; k <= 5; ++k) {
+    const double t_off = 2.0 + 1.5 * k - 0.9;
+    att.process(t_off, {}, {heard(t_off, 262, -18, false)}, "audio");
+    const double t = 2.0 + 1.5 * k;
+    const double value_before = att.attentionValue(*att.map().find("violin"), t);
+    const auto d = att.process(t, {}, {heard(t, 262, -18)}, "audio");
+    EXPECT_TRUE(has(d, Stimulus::Kind::kOnset, "violin")) << k;
+    EXPECT_GE(att.attentionValue(*att.map().find("violin"), t), value_before - 1e-12) << k;
+    EXPECT_GE(att.attentionValue(*att.map().find("violin"), t), 0.6 - 1e-12) << k;
+  }
+}
+
+TEST(SelectiveAttention, ASoundBackAfterAShortGapIsOneSound) {
+  DecliningTeacher teacher;
+  GraphShapeRecognizer recognizer;
+  SelectiveAttention att(paperKnowledge(), teacher, recognizer);
+  att.process(0.0, {}, {heard(0.0, 262, 20)}, "audio");
+  att.process(1.0, {}, {heard(1.0, 262, 20, false)}, "audio");
+  // Back 0.3 s later from 4 degrees away: the same sound (no stimulus), playing again.
+  const auto back = att.process(1.3, {}, {heard(1.3, 262, 24)}, "audio");
+  EXPECT_TRUE(back.stimuli.empty());
+  EXPECT_TRUE(att.map().find("violin")->audio->playing);
+  EXPECT_DOUBLE_EQ(att.map().find("violin")->audio->t, 0.0);  // the onset it continues
+  // Silent again, and back after 0.8 s: a new onset.
+  att.process(2.0, {}, {heard(2.0, 262, 24, false)}, "audio");
+  EXPECT_TRUE(has(att.process(2.8, {}, {heard(2.8, 262, 24)}, "audio"), Stimulus::Kind::kOnset,
+                  "violin"));
+  // After 0.2 s but from 40 degrees away: another source of that pitch, a new onset.
+  att.process(3.0, {}, {heard(3.0, 262, 24, false)}, "audio");
+  EXPECT_TRUE(has(att.process(3.2, {}, {heard(3.2, 262, -16)}, "audio"), Stimulus::Kind::kOnset,
+                  "violin"));
+}
+
+TEST(SelectiveAttention, MotionIsAChiSquareTestOnTheLocalisationsCovariance) {
+  DecliningTeacher teacher;
+  GraphShapeRecognizer recognizer;
+  SelectiveAttention att(paperKnowledge(), teacher, recognizer);
+  // Depth uncertain (sigma 10 cm along z), lateral precise (5 mm): 15 cm in depth is noise
+  // (d^2 / (2 sigma_z^2) = 1.1), 3 cm sideways is motion (18).
+  const auto with = [](VisualObservation v) {
+    Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+    c.diagonal() << 0.005 * 0.005, 0.005 * 0.005, 0.10 * 0.10;
+    const Eigen::Matrix3d r = robot::ReportFrame::worldFromReportRotation();
+    v.center_covariance = r * c * r.transpose();
+    return v;
+  };
+  att.process(0.0, {with(seen(0.0, kSquare, {400, 300}, {0, 0, 200}))}, {}, "vision");
+  EXPECT_FALSE(has(att.process(0.5, {with(seen(0.5, kSquare, {401, 300}, {0, 0, 215}))}, {},
+                               "vision"),
+                   Stimulus::Kind::kMoved, "violin"));
+  EXPECT_TRUE(has(att.process(1.0, {with(seen(1.0, kSquare, {410, 300}, {3, 0, 215}))}, {},
+                              "vision"),
+                  Stimulus::Kind::kMoved, "violin"));
+}
+
+TEST(SelectiveAttention, EveryFocusChangeNamesTheStimulusThatCausedIt) {
+  ScriptedTeacher teacher({{Question::Kind::kSound, 700.0, 0, "bell"}});
+  GraphShapeRecognizer recognizer;
+  SelectiveAttention att(paperKnowledge(), teacher, recognizer);
+  std::vector<Decision> ds;
+  ds.push_back(att.process(0.0, {seen(0.0, kSquare, {400, 300}, {27, -38, 183})}, {}, "vision"));
+  ds.push_back(att.process(1.0, {}, {heard(1.0, 525, -35)}, "audio"));
+  ds.push_back(att.process(2.0, {}, {heard(2.0, 700, 40)}, "audio"));  // learned: a bell
+  ds.push_back(att.process(9.0, {}, {heard(9.0, 262, 20)}, "audio"));
+  int changes = 0;
+  std::optional<std::string> previous;
+  for (const auto& d : ds) {
+    if (d.focus != previous) {
+      ++changes;
+      ASSERT_TRUE(d.focus_cause.has_value()) << d.t;
+      EXPECT_TRUE(std::any_of(d.stimuli.begin(), d.stimuli.end(), [&](const Stimulus& s) {
+        return s.kind == d.focus_cause->kind && s.object == d.focus_cause->object;
+      }));
+      EXPECT_EQ(d.log["focus_change"]["to"], *d.focus);
+      EXPECT_EQ(d.focus_cause->object, *d.focus);  // here each change is toward its cause
+    } else {
+      EXPECT_FALSE(d.focus_cause.has_value());
+    }
+    previous = d.focus;
+  }
+  EXPECT_EQ(changes, 4);
+  EXPECT_TRUE(has(ds[2], Stimulus::Kind::kLearned, "bell"));
+  EXPECT_EQ(ds[2].focus_cause->kind, Stimulus::Kind::kNew);
 }
 
 TEST(SelectiveAttention, EveryDecisionIsAStructuredLogLine) {

@@ -25,7 +25,8 @@ std::vector<RecognisedObject> recogniseObjects(const AttributedGraph& image,
 
 std::vector<StereoObject> matchStereo(const std::vector<RecognisedObject>& left,
                                       const std::vector<RecognisedObject>& right,
-                                      const robot::CameraImage& lc, const robot::CameraImage& rc) {
+                                      const robot::CameraImage& lc, const robot::CameraImage& rc,
+                                      const StereoNoise& noise) {
   std::vector<StereoObject> out;
   const double baseline =
       (lc.world_from_camera.translation() - rc.world_from_camera.translation()).norm();
@@ -75,12 +76,36 @@ std::vector<StereoObject> matchStereo(const std::vector<RecognisedObject>& left,
       s.right = best_pts;
       s.has_depth = true;
       double dsum = 0.0;
+      std::vector<double> disparities;
       for (std::size_t i = 0; i < s.left.size(); ++i) {
         const double d = s.left[i].x - s.right[i].x;
         dsum += d;
-        const double z = k.fx * baseline / d;
-        const Eigen::Vector3d p((s.left[i].x - k.cx) * z / k.fx,
-                                (0.5 * (s.left[i].y + s.right[i].y) - k.cy) * z / k.fy, z);
+        disparities.push_back(d);
+        // The two rays' closest point (the midpoint method): Z = f B / d in the canonical rig,
+        // and still exact when the cameras are panned together, which turns their common
+        // baseline away from the image rows.
+        const Eigen::Vector3d ol = lc.world_from_camera.translation();
+        const Eigen::Vector3d orr = rc.world_from_camera.translation();
+        const Eigen::Vector3d dl = lc.world_from_camera.linear() *
+                                   lc.intrinsics.backproject({s.left[i].x, s.left[i].y});
+        const Eigen::Vector3d dr = rc.world_from_camera.linear() *
+                                   rc.intrinsics.backproject({s.right[i].x, s.right[i].y});
+        const Eigen::Vector3d w = ol - orr;
+        const double a = dl.dot(dl);
+        const double b = dl.dot(dr);
+        const double c = dr.dot(dr);
+        const double den = a * c - b * b;
+        Eigen::Vector3d p;
+        if (std::abs(den) > 1e-12 * a * c) {
+          const double sl = (b * dr.dot(w) - c * dl.dot(w)) / den;
+          const double sr = (a * dr.dot(w) - b * dl.dot(w)) / den;
+          const Eigen::Vector3d pw = 0.5 * (ol + sl * dl + orr + sr * dr);
+          p = lc.world_from_camera.inverse() * pw;
+        } else {
+          const double z = k.fx * baseline / d;
+          p = Eigen::Vector3d((s.left[i].x - k.cx) * z / k.fx,
+                              (0.5 * (s.left[i].y + s.right[i].y) - k.cy) * z / k.fy, z);
+        }
         s.corners_camera.push_back(p);
         s.corners_world.push_back(lc.world_from_camera * p);
         s.centre_camera += p;
@@ -88,10 +113,46 @@ std::vector<StereoObject> matchStereo(const std::vector<RecognisedObject>& left,
       s.centre_camera /= static_cast<double>(s.left.size());
       s.centre_world = lc.world_from_camera * s.centre_camera;
       s.mean_disparity = dsum / static_cast<double>(s.left.size());
+      const Eigen::Matrix3d r = lc.world_from_camera.linear();
+      s.centre_covariance_world =
+          r * stereoCentreCovariance(s.left, disparities, k, baseline, noise) * r.transpose();
     }
     out.push_back(s);
   }
   return out;
+}
+
+Eigen::Matrix3d stereoCentreCovariance(const std::vector<cv::Point2d>& left,
+                                       const std::vector<double>& disparity,
+                                       const robot::CameraIntrinsics& k, double baseline_m,
+                                       const StereoNoise& noise) {
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  const double s2 = noise.corner_sigma_px * noise.corner_sigma_px;
+  const Eigen::Vector3d input_var(s2, s2, 0.5 * s2);  // u_l, u_r, v (the mean of two rows)
+  const auto n = static_cast<double>(left.size());
+  for (std::size_t i = 0; i < left.size(); ++i) {
+    const double d = disparity[i];
+    const double z = k.fx * baseline_m / d;
+    const double xn = (left[i].x - k.cx) / k.fx;
+    const double yn = (left[i].y - k.cy) / k.fy;
+    centre += Eigen::Vector3d(xn * z, yn * z, z) / n;
+    // d(x, y, z) / d(u_l, u_r, v) with d = u_l - u_r and dZ/dd = -Z / d.
+    const double dz_dd = -z / d;
+    Eigen::Matrix3d j;
+    j << z / k.fx + xn * dz_dd, -xn * dz_dd, 0.0,  //
+        yn * dz_dd, -yn * dz_dd, z / k.fy,         //
+        dz_dd, -dz_dd, 0.0;
+    cov += j * input_var.asDiagonal() * j.transpose() / (n * n);
+  }
+  cov += noise.floor_sigma_m * noise.floor_sigma_m * Eigen::Matrix3d::Identity();
+  const double range = centre.norm();
+  if (range > 0.0) {
+    const Eigen::Vector3d ray = centre / range;
+    const double sp = range * noise.pose_sigma_deg * M_PI / 180.0;
+    cov += sp * sp * (Eigen::Matrix3d::Identity() - ray * ray.transpose());
+  }
+  return cov;
 }
 
 std::optional<Motion> estimateMotion(const std::vector<std::pair<double, Eigen::Vector3d>>& track) {

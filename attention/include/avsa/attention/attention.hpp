@@ -28,6 +28,9 @@ struct VisualObservation {
   std::vector<cv::Point2d> corners_left;        ///< image corners, pixels (x right, y down)
   std::vector<cv::Point2d> corners_right;       ///< empty when the right camera does not see it
   std::optional<Eigen::Vector3d> center_world;  ///< from stereo; empty without depth
+  /// Covariance of center_world (m^2, vision::StereoNoise); empty: an isotropic default
+  /// (AttentionParameters::default_sigma_m).
+  std::optional<Eigen::Matrix3d> center_covariance;
   robot::AttentionAngles direction;  ///< report-frame azimuth / elevation of its centre (deg)
   cv::Mat crop;                      ///< the cluster's image crop, shown to a teacher
 };
@@ -148,6 +151,8 @@ struct MapObject {
   int key = 0;
   Eigen::Vector3d center_world = Eigen::Vector3d::Zero();
   Eigen::Vector3d anchor_world = Eigen::Vector3d::Zero();  ///< centre when it last moved
+  Eigen::Matrix3d center_covariance = Eigen::Matrix3d::Zero();  ///< of center_world, m^2
+  Eigen::Matrix3d anchor_covariance = Eigen::Matrix3d::Zero();  ///< of anchor_world, m^2
   bool localised_by_vision = false;
   double azimuth_deg = 0.0;  ///< report-frame direction of the centre (or of the sound)
   double elevation_deg = 0.0;
@@ -166,9 +171,10 @@ struct MapObject {
     std::vector<cv::Point2d> corners_right;
   };
   struct Audio {
-    robot::Timestamp t = 0.0;
+    robot::Timestamp t = 0.0;  ///< the last onset
     double azimuth_deg = 0.0;
     bool playing = false;
+    robot::Timestamp t_offset = -1.0;  ///< the last offset (-1: none yet)
   };
   std::optional<Vision> vision;
   std::optional<Audio> audio;
@@ -190,26 +196,51 @@ struct AttentionParameters {
   double habituation_s = 10.0;     ///< tau_h: attention fades while an object stays the centre
   double fuse_angle_deg = 15.0;    ///< audio and vision of one object agree within this
   double unchanged_px = 2.0;       ///< inhibition: corners within this of the map's are no change
-  /// A centre this far from where the object was when it last drew attention (or was first
-  /// localised) is a moving object; above the stereo noise of a few centimetres at 2 m.
-  double moved_m = 0.08;
-  /// Seen again within this distance of its last sighting, at least rest_interval_s later, an
-  /// object is at rest: not moving now, and its anchor moves there (so that where a motion
-  /// ended does not count as motion later, when noise adds a few centimetres).
-  double rest_m = 0.03;
+  /// Motion is a statistical test: an object has moved when its stereo centre differs from
+  /// where it was when it last drew attention (the anchor) by more than the two localisations'
+  /// combined uncertainty allows: d^T (S_new + S_anchor)^-1 d above this chi-square quantile
+  /// (3 degrees of freedom, p = 0.999: 16.27). The anchor makes a slow motion add up.
+  double motion_gate_chi2 = 16.27;
+  /// Seen again at least rest_interval_s later and consistent with the last sighting (the same
+  /// statistic below the median of chi-square with 3 degrees of freedom, 2.37), an object is at
+  /// rest: not moving now, and the anchor moves there (so that where a motion ended does not
+  /// count as motion later, when noise adds to it).
+  double rest_gate_chi2 = 2.37;
   double rest_interval_s = 0.3;
+  /// The localisation uncertainty (m, per axis) of an observation that carries no covariance.
+  double default_sigma_m = 0.02;
+  /// An onset of an object that went silent at most this long before, from a direction within
+  /// reonset_angle_deg of the silenced sound, is the same sound coming back (a gap: motor noise,
+  /// a breath): it plays again but is no new stimulus.
+  double reonset_s = 0.5;
+  double reonset_angle_deg = 15.0;
   /// The focus moves to another object only when its attention exceeds the focused object's
-  /// by this much (hysteresis: two fading objects of equal value do not alternate).
+  /// by this much (hysteresis: two objects of nearly equal value do not alternate).
   double switch_margin = 0.02;
 };
+
+/// Something that happened to one object in a round: what may move the focus (docs/attention.md).
+struct Stimulus {
+  enum class Kind { kNew, kMoved, kOnset, kOffset, kLearned };
+  Kind kind = Kind::kNew;
+  std::string object;
+  int key = 0;
+};
+[[nodiscard]] std::string toString(Stimulus::Kind k);
 
 /// The outcome of one processing round.
 struct Decision {
   robot::Timestamp t = 0.0;
   std::string trigger;
   std::vector<int> changed_keys;
+  /// The stimuli of this round; the focus is re-evaluated (Fig. 10 line 9) only when one of
+  /// them draws attention (all but an offset): between events, fading values never move it.
+  std::vector<Stimulus> stimuli;
   std::optional<std::string> focus;
-  nlohmann::json log;  ///< the structured log line (time, trigger, changed rows, focus)
+  /// Set when the focus moved in this round: the stimulus that moved it (the one concerning the
+  /// new focus, or else the round's first).
+  std::optional<Stimulus> focus_cause;
+  nlohmann::json log;  ///< the structured log line (time, trigger, stimuli, rows, focus)
 };
 
 class SelectiveAttention {
@@ -238,7 +269,8 @@ class SelectiveAttention {
   std::optional<std::string> recogniseVisual(const VisualObservation& o);
   std::optional<std::string> recogniseSound(const AuditoryObservation& o);
   bool unchanged(const VisualObservation& o) const;
-  int apply(robot::Timestamp t, const Recognised& r);
+  int apply(robot::Timestamp t, const Recognised& r, std::vector<Stimulus>& stimuli);
+  [[nodiscard]] double mahalanobis2(const Eigen::Vector3d& d, const Eigen::Matrix3d& s) const;
 
   KnowledgeBase kb_;
   Teacher& teacher_;
@@ -249,6 +281,7 @@ class SelectiveAttention {
   bool initialised_ = false;
   int next_key_ = 1;
   int recognitions_ = 0;
+  int answers_ = 0;  ///< the teacher's answers so far
 };
 
 /// Vision events (Sect. 8.2): the first frame, the frame after the robot stops moving, and a

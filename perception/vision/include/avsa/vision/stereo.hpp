@@ -41,7 +41,29 @@ struct StereoObject {
   std::vector<Eigen::Vector3d> corners_world;
   Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();
   double mean_disparity = 0.0;  ///< px
+  /// Covariance of centre_world (m^2), first order from the corners' pixel noise, plus the
+  /// model floor and the head-pose uncertainty across the viewing ray (StereoNoise).
+  Eigen::Matrix3d centre_covariance_world = Eigen::Matrix3d::Zero();
 };
+
+/// What limits a stereo localisation: the corners' pixel noise (each image coordinate,
+/// independent), a floor for what the pinhole model leaves out, and the uncertainty of the
+/// camera's pose (kinematics, servo settling), which moves the whole object across the ray.
+struct StereoNoise {
+  double corner_sigma_px = 0.5;  ///< corner position per coordinate (quantisation, detector)
+  double floor_sigma_m = 0.005;  ///< isotropic model error
+  double pose_sigma_deg = 0.25;  ///< direction of the optical axis
+};
+
+/// The centre's covariance in the left optical frame (x right, y down, z depth) for corners
+/// `left` with disparities `disparity` (px): Z = f B / d, X = (u - cx) Z / f, Y = (v - cy) Z / f
+/// propagated to first order per corner (u_l, u_r, v independent; v is the mean of two rows),
+/// averaged over the corners, plus the floor and the pose term (sigma_pose Z)^2 (I - r r^T)
+/// across the unit ray r.
+Eigen::Matrix3d stereoCentreCovariance(const std::vector<cv::Point2d>& left,
+                                       const std::vector<double>& disparity,
+                                       const robot::CameraIntrinsics& k, double baseline_m,
+                                       const StereoNoise& noise = {});
 
 /// Second stage of Sect. 6.5: the objects recognised in the left image are matched with those
 /// of the same model in the right one by graph matching (the left object as model graph, the
@@ -50,7 +72,8 @@ struct StereoObject {
 std::vector<StereoObject> matchStereo(const std::vector<RecognisedObject>& left,
                                       const std::vector<RecognisedObject>& right,
                                       const robot::CameraImage& left_camera,
-                                      const robot::CameraImage& right_camera);
+                                      const robot::CameraImage& right_camera,
+                                      const StereoNoise& noise = {});
 
 /// Speed (m/s) and direction (unit vector) of an object from its positions at successive
 /// timestamps, by a least-squares line through them.
