@@ -65,5 +65,6 @@ timeline:
   - wait_settled: {timeout_s: 10, still_s: 0.5}
 expect:
   focus_sequence: [violin, violin, violin, flute, flute, violin, flute]
+  focus_changes: 4                        # none -> violin -> flute -> violin -> flute
   audio_error_deg: 5
   vision_error_cm: 5

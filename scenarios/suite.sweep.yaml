@@ -1,10 +1,26 @@
 # The scenario suite as a sweep (docs/sweeps.md): CI runs it with the local executor at
 # 320 x 240 without video (tests/tools/CMakeLists.txt, ScenarioSuite.EveryJobPasses), and every
-# job must meet its scenario's own expectations. The flute/violin scenario's expected focus
-# sequence is the paper's Table 1; the seeds change the sensor noise only, so each must give it.
-# Scenarios added to the suite go into `scenarios`.
+# job must meet its scenario's own expectations, each derived in the scenario's comments from
+# the rules of docs/attention.md before it was run. Each scenario runs with its own seed; the
+# flute/violin scenario's seeds 1 to 10 are suite_seeds.sweep.yaml. Scenarios that fail today
+# wait in suite/pending/ (each says why) and join this list when they pass.
 name: suite
 scenarios:
   - flute_violin.yaml
-seeds: {from: 1, to: 10}
+  - suite/mirrored.yaml
+  - suite/taught.yaml
+  - suite/silence_after.yaml
+  - suite/frame_rate_5hz.yaml
+  - suite/frame_rate_30hz.yaml
+  - suite/depth_1m.yaml
+  - suite/depth_2m5.yaml
+  - suite/depth_3m.yaml
+  - suite/octave_pair.yaml
+  - suite/fifth_pair.yaml
+  - suite/long_silences.yaml
+  - suite/third_sound_source.yaml
+  - suite/source_behind.yaml
+  - suite/new_object_moves_into_view.yaml
+  - suite/re_onsets.yaml
+  - suite/motion_at_2m.yaml
 flags: {size: 320x240, no_video: true}

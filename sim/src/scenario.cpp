@@ -520,7 +520,7 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
     s.timeline.push_back(a);
   }
   if (const auto n = root["expect"]) {
-    r.keys(n, "expect", {"focus_sequence", "audio_error_deg", "vision_error_cm"});
+    r.keys(n, "expect", {"focus_sequence", "audio_error_deg", "vision_error_cm", "focus_changes"});
     if (const auto f = n["focus_sequence"]) {
       if (!f.IsSequence()) r.fail(f, "expect.focus_sequence", "a list of object names");
       for (std::size_t i = 0; i < f.size(); ++i) {
@@ -540,6 +540,12 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
       s.expect.audio_error_deg = r.positive(n["audio_error_deg"], "expect.audio_error_deg");
     if (n["vision_error_cm"])
       s.expect.vision_error_cm = r.positive(n["vision_error_cm"], "expect.vision_error_cm");
+    if (n["focus_changes"]) {
+      const double c = r.number(n["focus_changes"], "expect.focus_changes");
+      if (c < 0 || c > 10000 || c != std::floor(c))
+        r.fail(n["focus_changes"], "expect.focus_changes", "an integer 0 to 10000");
+      s.expect.focus_changes = static_cast<int>(c);
+    }
   }
   return s;
 }

@@ -28,12 +28,14 @@ set_tests_properties(SweepSlurm.ArrayJobsGiveTheLocalExecutorsEvents PROPERTIES
                      SKIP_RETURN_CODE 77 TIMEOUT 300 ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
 
 # The scenario suite through the sweep's local executor: every job passes (a fresh directory
-# each time, so that no earlier build's results are resumed).
+# each time, so that no earlier build's results are resumed): the suite's scenarios, then the
+# flute/violin scenario's seeds 1 to 10.
 add_test(NAME ScenarioSuite.EveryJobPasses
-         COMMAND bash -c "rm -rf \"$1\" && \"$0\" sweep run \"$2\" --out \"$1\" --executor local && \"$0\" sweep report \"$1\""
-                 $<TARGET_FILE:avsa> ${CMAKE_BINARY_DIR}/scenario-suite ${CMAKE_SOURCE_DIR}/scenarios/suite.sweep.yaml)
+         COMMAND bash -c "rm -rf \"$1\" \"$1-seeds\" && \"$0\" sweep run \"$2\" --out \"$1\" --executor local && \"$0\" sweep report \"$1\" && \"$0\" sweep run \"$3\" --out \"$1-seeds\" --executor local && \"$0\" sweep report \"$1-seeds\""
+                 $<TARGET_FILE:avsa> ${CMAKE_BINARY_DIR}/scenario-suite ${CMAKE_SOURCE_DIR}/scenarios/suite.sweep.yaml
+                 ${CMAKE_SOURCE_DIR}/scenarios/suite_seeds.sweep.yaml)
 set_tests_properties(ScenarioSuite.EveryJobPasses PROPERTIES
-                     TIMEOUT 900 ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
+                     TIMEOUT 1500 ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
 
 # Hostile input end to end: bad files exit 1 naming file and field, never 3.
 avsa_add_test(avsa_bad_input_tests

@@ -75,6 +75,19 @@ double RunRecorder::truthAzimuthDeg(const std::string& object) const {
   return -robot::radToDeg(std::atan2(d.y(), d.x()));
 }
 
+double RunRecorder::truthLateralDeg(const std::string& object, double t) const {
+  Eigen::Isometry3d head = robot_.world().bodyPose("head");
+  for (auto it = head_history_.rbegin(); it != head_history_.rend(); ++it) {
+    if (it->first <= t + 1e-9) {
+      head = it->second;
+      break;
+    }
+  }
+  const Eigen::Vector3d u = (player_.objectWorld(object) - head.translation()).normalized();
+  const Eigen::Vector3d right = -head.linear().col(1);  // body frame: x forward, y left
+  return robot::radToDeg(std::asin(std::clamp(u.dot(right), -1.0, 1.0)));
+}
+
 std::optional<std::string> RunRecorder::soundingObject(double f0_hz) const {
   for (const auto& o : scenario_.objects) {
     if (!o.sound || !player_.playing(o.name)) continue;
@@ -210,6 +223,9 @@ void RunRecorder::onFrame(const robot::StereoFrame& frame, const std::optional<s
 
 void RunRecorder::onAudioFrames(const std::vector<audio::AnalysisFrame>& frames,
                                 double head_yaw_deg) {
+  const double now = robot_.now();
+  head_history_.emplace_back(now, robot_.world().bodyPose("head"));
+  while (head_history_.size() > 2 && head_history_[1].first < now - 5.0) head_history_.pop_front();
   for (const auto& f : frames) {
     // Spectrogram column up to 3 kHz. At most kMaxSpectrogramColumns are kept: when full,
     // neighbours merge by their maximum and each column then covers twice as many frames (the
@@ -262,8 +278,12 @@ void RunRecorder::onAudioEvent(const audio::AudioEvent& e,
     const double truth = truthAzimuthDeg(*obj);
     line["object"] = *obj;
     line["truth_deg"] = truth;
-    line["error_deg"] = angleDiff(o.azimuth_deg, truth);
-    event_errors_.push_back({e.t, *obj, o.azimuth_deg, truth, robot_.jointState().anyMoving()});
+    const double lateral = truthLateralDeg(*obj, e.t);
+    line["azimuth_error_deg"] = angleDiff(o.azimuth_deg, truth);
+    line["truth_lateral_deg"] = lateral;
+    line["error_deg"] = std::abs(e.h_alpha_deg - lateral);
+    event_errors_.push_back({e.t, *obj, o.azimuth_deg, truth, robot_.jointState().anyMoving(),
+                             e.h_alpha_deg, lateral});
     sound_h_since_key_[*obj] = o.azimuth_deg;
   }
   log(line);
@@ -272,6 +292,11 @@ void RunRecorder::onAudioEvent(const audio::AudioEvent& e,
 void RunRecorder::onDecision(const attention::Decision& d, const attention::AttentionMap& map) {
   ++decisions_;
   nlohmann::json line = d.log;
+  if (line.contains("focus_change")) {
+    nlohmann::json change = line["focus_change"];
+    change["t"] = d.t;
+    focus_changes_.push_back(change);
+  }
   line["type"] = "attention";
   log(line);
   const auto& rf = robot_.world().reportFrame();
@@ -533,14 +558,22 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
   // Audio direction errors.
   nlohmann::json ev = nlohmann::json::array();
   double max_event = 0.0;
+  double max_azimuth = 0.0;
   for (const auto& e : event_errors_) {
-    const double err = angleDiff(e.measured, e.truth);
+    // Like with like: the ear pair measures the lateral angle; the report-frame azimuth error
+    // (atan2, ignoring elevation) is kept beside it.
+    const double err = std::abs(e.lateral_measured - e.lateral_truth);
+    const double az_err = angleDiff(e.measured, e.truth);
     max_event = std::max(max_event, err);
+    max_azimuth = std::max(max_azimuth, az_err);
     ev.push_back({{"t", e.t},
                   {"object", e.object},
+                  {"lateral_deg", e.lateral_measured},
+                  {"truth_lateral_deg", e.lateral_truth},
+                  {"error_deg", err},
                   {"azimuth_deg", e.measured},
                   {"truth_deg", e.truth},
-                  {"error_deg", err},
+                  {"azimuth_error_deg", az_err},
                   {"robot_moving", e.moving}});
   }
   double sum_m = 0.0;
@@ -564,7 +597,9 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
     writeFileAtomically(dir_ / "audio_directions.csv", csv.str());
   }
   s["audio"] = {{"events", ev},
+                {"error_against", "lateral angle asin(u . e) of the ear axis e at the event"},
                 {"max_event_error_deg", max_event},
+                {"max_event_azimuth_error_deg", max_azimuth},
                 {"frames_moving", n_m},
                 {"frames_still", n_s},
                 {"mean_frame_error_moving_deg", n_m > 0 ? sum_m / n_m : 0.0},
@@ -582,6 +617,7 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
   s["wall_time_s"] = wall_s;
   s["real_time_factor"] = wall_s > 0 ? sim_s / wall_s : 0.0;
   s["attention_rounds"] = decisions_;
+  s["focus_changes"] = focus_changes_;
   const auto& tm = loop.timings();
   const double total = std::max(1e-9, tm.total());
   s["time_share"] = {{"physics", tm.physics_s / total},     {"acoustics", tm.acoustics_s / total},
@@ -608,6 +644,12 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
           !vision_errors_.empty() && max_vis <= *scenario_.expect.vision_error_cm,
           "max " + fmt1(max_vis) + " cm over " + std::to_string(vision_errors_.size()) +
               " localisations, bound " + fmt1(*scenario_.expect.vision_error_cm));
+  if (scenario_.expect.focus_changes) {
+    const auto got = static_cast<int>(focus_changes_.size());
+    check("focus changes", got == *scenario_.expect.focus_changes,
+          "got " + std::to_string(got) + ", expected " +
+              std::to_string(*scenario_.expect.focus_changes));
+  }
   s["checks"] = checks;
   s["passed"] = passed;
   log({{"type", "end"}, {"t", sim_s}, {"passed", passed}});

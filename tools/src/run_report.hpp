@@ -1,6 +1,7 @@
 #pragma once
 // What `avsa run` records while the loop runs and the report it writes afterwards
 // (events.jsonl, table1.md/csv, summary.json, PNGs, run.mp4, report.html).
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
@@ -59,8 +61,14 @@ class RunRecorder final : public attention::LoopObserver {
     double measured = 0.0;
     double truth = 0.0;
     bool moving = false;
+    double lateral_measured = 0.0;  ///< the ear pair's lateral angle (head frame, + right)
+    double lateral_truth = 0.0;
   };
   [[nodiscard]] double truthAzimuthDeg(const std::string& object) const;
+  /// What an ear pair measures: the lateral angle asin(u . e), u toward the source from the
+  /// head's centre, e the ear axis (to the right), with the head's pose at time t.
+  [[nodiscard]] double truthLateralDeg(const std::string& object, double t) const;
+  std::deque<std::pair<double, Eigen::Isometry3d>> head_history_;  ///< the last seconds
   [[nodiscard]] std::optional<std::string> soundingObject(double f0_hz) const;
   [[nodiscard]] cv::Mat overlay(const cv::Mat& rgb, const attention::StereoPerception* p,
                                 const attention::AttentionMap* map) const;
@@ -98,6 +106,7 @@ class RunRecorder final : public attention::LoopObserver {
   std::vector<nlohmann::json> first_localisation_;
   std::vector<std::string> localised_;  ///< objects already reported in first_localisation_
   int decisions_ = 0;
+  nlohmann::json focus_changes_ = nlohmann::json::array();  ///< t, from, to, cause
 };
 
 }  // namespace avsa::tools

@@ -683,8 +683,19 @@ struct Audition::Impl {
     s.track.ended = true;
     if (s.announced) {
       publish(s);
-      events.push_back({AudioEvent::Type::kOffset, s.track.offset_s, s.track.id, s.track.f0_hz,
-                        s.track.h_alpha_deg});
+      // The offset carries where the sound was when it ended (the head may have turned since
+      // the onset): the mean of the direction samples of its last 0.1 s.
+      double sum = 0.0;
+      int count = 0;
+      for (auto it = s.track.direction_track.rbegin(); it != s.track.direction_track.rend();
+           ++it) {
+        if (it->first > s.track.offset_s + 1e-9) continue;
+        if (it->first < s.track.offset_s - 0.1) break;
+        sum += it->second;
+        ++count;
+      }
+      const double h = count > 0 ? sum / count : s.track.h_alpha_deg;
+      events.push_back({AudioEvent::Type::kOffset, s.track.offset_s, s.track.id, s.track.f0_hz, h});
     }
   }
 

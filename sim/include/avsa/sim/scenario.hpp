@@ -61,6 +61,7 @@ struct ScenarioExpectations {
   std::vector<std::string> focus_sequence;  ///< focus at each key, in order
   std::optional<double> audio_error_deg;    ///< every audio event's direction error at most
   std::optional<double> vision_error_cm;    ///< every vision object centre's error at most
+  std::optional<int> focus_changes;  ///< the focus moves exactly this often (the first included)
 };
 
 /// A change of one field of a scenario file, as `avsa run --set PATH=VALUE` gives it: PATH is

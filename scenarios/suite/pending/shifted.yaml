@@ -1,0 +1,79 @@
+# PENDING: fails today at 320 x 240 (the suite's size), so not in the CI sweep yet:
+# vision: a flute centre 6.3 cm off at 320 x 240 (bound 5), as background_noise.yaml.
+# The flute/violin scenario with the whole layout 10 cm to the right and 17 cm farther
+# (violin at 37, -38, 200; flute at -113, -39, 200, 29 degrees left: out of view).
+# The expected foci are the flute/violin scenario's (Table 1), by the same rules (docs/attention.md):
+# t0 the violin is new (strong, 1.0); t1 its onset keeps it (the only object); t2 its motion keeps it;
+# t3 the flute is new by its sound (1.0 > the violin's 0.6 at most); t4 the violin's first motion
+# into view gives 0.6 against the flute's exp(-2.8 s (1/30 + 1/10)) = 0.69: the flute stays; t5 the
+# violin's second motion (0.6) beats the flute's exp(-4.8 s (1/30 + 1/10)) = 0.53; t6 the flute's
+# onset (0.6) beats the violin attended for about 1 s (0.6 exp(-1 s (1/30 + 1/10)) = 0.53).
+# Four focus changes: none -> violin -> flute -> violin -> flute.
+name: shifted
+model: ../../../models/flute_violin.xml        # the scene: robot, room, the two plates
+seed: 1
+sensors:
+  image: 640x480                          # per camera
+  frame_rate_hz: 10
+  quality: fast                           # fast | best
+  multisamples: 4                         # anti-aliasing: edges blurred as by a lens
+audio:
+  self_noise_dbfs: -60
+  motor_noise: true
+  head: sphere
+knowledge: ../../flute_violin.knowledge.yaml
+teacher:                                  # answers for what the knowledge does not cover
+  - {sound_hz: 262, name: violin}
+  - {sound_hz: 525, name: flute}
+objects:                                  # start positions: report frame, cm (x right, y up, z forward)
+  violin:
+    body: violin
+    position_cm: [37, -38, 200]
+    sound: {preset: violin, level_db_spl: 70}
+  flute:
+    body: flute
+    position_cm: [-113, -39, 200]         # outside the field of view at the start
+    sound: {preset: flute, level_db_spl: 70}
+timeline:
+  # t = 0: the violin is visible on the right; recognised, the robot turns to it.
+  - wait_settled: {timeout_s: 10, still_s: 0.5}
+  - key: "0"
+  # t = 1: the violin plays (audio and vision events).
+  - play: violin
+  - wait: 1.5
+  - key: "1"
+  - stop: violin
+  - wait: 0.5
+  # t = 1.1 .. 2: the violin moves 50 cm left; the robot follows it.
+  - move: {object: violin, by_cm: [-50, 0, 0], speed_cm_s: 20}
+  - wait_settled: {timeout_s: 10, still_s: 0.5}
+  - key: "2"
+  # t = 3: the invisible flute plays; the robot turns to the sound, then sees and centres it.
+  - play: flute
+  - wait: 1.5
+  - stop: flute
+  - wait_settled: {timeout_s: 10, still_s: 0.5}
+  - key: "3"
+  # t = 4: the violin moves another 30 cm left and comes into view on the right: a motion (0.6),
+  # but the flute, attended since its onset at about 6 s, is still at about 0.69 (> 0.6 - 0.02):
+  # the flute keeps the focus.
+  - move: {object: violin, by_cm: [-30, 0, 0], speed_cm_s: 40}
+  - wait: 0.3
+  - key: "4"
+  # t = 5: about 2 s later the violin moves the last 10 cm. The flute has faded and habituated
+  # to about 0.53 (exp(-4.8 s (1/30 + 1/10))): the motion (0.6) wins; the robot turns to it.
+  - wait: 1.5
+  - move: {object: violin, by_cm: [-10, 0, 0], speed_cm_s: 10}
+  - wait_settled: {timeout_s: 10, still_s: 0.3}
+  - key: "5"
+  # t = 6: the flute plays again and wins the focus back.
+  - play: flute
+  - wait: 1.0
+  - key: "6"
+  - stop: flute
+  - wait_settled: {timeout_s: 10, still_s: 0.5}
+expect:
+  focus_sequence: [violin, violin, violin, flute, flute, violin, flute]
+  focus_changes: 4
+  audio_error_deg: 5
+  vision_error_cm: 5
