@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <vector>
 
 #include "avsa/attention/loop.hpp"
@@ -153,6 +155,77 @@ TEST(GraphsOnRenders, RenderedSquaresAndTrianglesAtAnyRotationGiveTheirCornersWi
     }
   }
   EXPECT_EQ(images, 24);
+}
+
+}  // namespace
+}  // namespace avsa::attention
+
+namespace avsa::attention {
+namespace {
+
+KnowledgeBase squareKnowledge() {
+  const std::filesystem::path p = std::filesystem::temp_directory_path() / "avsa_kb_square.yaml";
+  std::ofstream(p) << R"(shapes:
+  - {name: square, vertices: [[0, 0], [14, 0], [14, 14], [0, 14]], edges: [[0, 1], [1, 2], [2, 3], [3, 0]]}
+objects:
+  - {name: violin, shape: square}
+)";
+  return KnowledgeBase::load(p);
+}
+
+bool moved(const Decision& d) {
+  return std::any_of(d.stimuli.begin(), d.stimuli.end(),
+                     [](const Stimulus& s) { return s.kind == Stimulus::Kind::kMoved; });
+}
+
+// The motion gate of docs/attention.md on rendered stereo: the plate at rest from 0.8 to 3.3 m
+// (the room's far wall is 3.4 m ahead of the cameras),
+// seen from three robot poses each (the gaze 6 degrees left of it, on it, 6 degrees right: the
+// plate at other pixels, the head and cameras elsewhere), is never a motion; moved 10 cm
+// sideways at 2 m it is, at the first sighting.
+TEST(MotionGateOnRenders, AtRestNeverMovedFromPointEightToThreePointThreeMetresTenCmAtTwoAlways) {
+  for (const int width : {320, 640}) {
+    sim::SimRobotConfig c = config();
+    c.image_width = width;
+    c.image_height = width * 3 / 4;
+    sim::SimRobot robot(kScene, c);
+    StereoClusterPerception perception;
+    GazeController gaze;
+    const auto& rf = robot.world().reportFrame();
+    robot.world().setMocapPose("flute", rf.toWorld({-3.0, 0.0, -2.0}));  // out of every view
+    for (const double z : {0.8, 1.2, 1.6, 2.0, 2.5, 3.0, 3.3}) {
+      DecliningTeacher teacher;
+      GraphShapeRecognizer recognizer;
+      SelectiveAttention att(squareKnowledge(), teacher, recognizer);
+      const Eigen::Vector3d plate(0.1, -0.12 * z, z + 0.005);
+      robot.world().setMocapPose("violin", rf.toWorld(plate));
+      int sightings = 0;
+      for (const double off_deg : {0.0, -6.0, 6.0, 0.0}) {
+        const double a = robot::degToRad(off_deg);
+        const Eigen::Vector3d target =
+            plate + Eigen::Vector3d(z * std::sin(a), 0.0, z * (std::cos(a) - 1.0));
+        robot.command(gaze.lookAt(rf.toWorld(target), robot.jointState()));
+        robot.advance(2.0);
+        const auto p = perception.perceive(robot.captureStereo(), rf);
+        const auto* o = square(p);
+        if (o == nullptr || !o->center_world) continue;
+        ++sightings;
+        // The unchanged-corner inhibition would skip a sighting from the same pixels: every
+        // sighting here is from another pose, so each reaches the motion test.
+        const Decision d = att.process(robot.now(), {*o}, {}, "vision");
+        EXPECT_FALSE(moved(d)) << width << " px, " << z << " m, gaze " << off_deg;
+      }
+      EXPECT_GE(sightings, 3) << width << " px, " << z << " m";
+      if (z == 2.0) {
+        robot.world().setMocapPose("violin", rf.toWorld(plate + Eigen::Vector3d(-0.10, 0, 0)));
+        robot.advance(0.05);
+        const auto p = perception.perceive(robot.captureStereo(), rf);
+        const auto* o = square(p);
+        ASSERT_NE(o, nullptr);
+        EXPECT_TRUE(moved(att.process(robot.now(), {*o}, {}, "vision"))) << width << " px";
+      }
+    }
+  }
 }
 
 }  // namespace
