@@ -2,12 +2,13 @@
 # 320 x 240 without video (tests/tools/CMakeLists.txt, ScenarioSuite.EveryJobPasses), and every
 # job must meet its scenario's own expectations, each derived in the scenario's comments from
 # the rules of docs/attention.md before it was run. Each scenario runs with its own seed; the
-# flute/violin scenario's seeds 1 to 10 are suite_seeds.sweep.yaml. Scenarios that fail today
-# wait in suite/pending/ (each says why) and join this list when they pass.
+# flute/violin scenario's seeds 1 to 10 are suite_seeds.sweep.yaml. A scenario that fails waits
+# in suite/pending/, saying why, and joins this list when it passes (none waits today).
 name: suite
 scenarios:
   - flute_violin.yaml
   - suite/mirrored.yaml
+  - suite/shifted.yaml
   - suite/taught.yaml
   - suite/silence_after.yaml
   - suite/frame_rate_5hz.yaml
@@ -23,4 +24,8 @@ scenarios:
   - suite/new_object_moves_into_view.yaml
   - suite/re_onsets.yaml
   - suite/motion_at_2m.yaml
+  - suite/background_noise.yaml
+  - suite/near_simultaneous.yaml
+  - suite/reverberant_room.yaml
+  - suite/sound_while_turning.yaml
 flags: {size: 320x240, no_video: true}

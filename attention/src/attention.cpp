@@ -71,8 +71,9 @@ AuditoryObservation fromAudioEvent(const audio::AudioEvent& e, const audio::Pitc
   o.onset = e.type == audio::AudioEvent::Type::kOnset;
   o.f0_hz = e.f0_hz;
   o.harmonics = track.harmonic_numbers;
-  // H_alpha is positive to the right, yaw positive to the left.
-  o.azimuth_deg = e.h_alpha_deg - head_yaw_deg;
+  // H_alpha is positive to the right, yaw positive to the left. The samples' own yaws, where
+  // audition had them, hold while the head turned during the sound.
+  o.azimuth_deg = e.azimuth_world_deg ? *e.azimuth_world_deg : e.h_alpha_deg - head_yaw_deg;
   o.confidence = track.confidence;
   return o;
 }

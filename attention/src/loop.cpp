@@ -168,7 +168,7 @@ void AttentionLoop::tick() {
   if (p_.audio) {
     StageTimer timer(timings_.audition_s);
     const bool moving = robot_.jointState().anyMoving();
-    const auto frames = audition_.feed(block, moving);
+    const auto frames = audition_.feed(block, moving, headYawDeg());
     if (observer_ != nullptr && !frames.empty()) observer_->onAudioFrames(frames, headYawDeg());
     heard = audioObservations(audition_.takeEvents());
   }

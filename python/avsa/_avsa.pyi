@@ -51,6 +51,7 @@ class AudioEvent:
     sound: int
     f0_hz: float
     h_alpha_deg: float
+    azimuth_world_deg: float | None
 
 class Sound:
     id: int
@@ -62,15 +63,19 @@ class Sound:
     confidence: float
     ended: bool
     direction_track: list[tuple[float, float]]
+    world_direction_track: list[tuple[float, float]]
+    azimuth_world_deg: float | None
 
 class Audition:
     """The streaming audition (Sect. 3.4 and 7); keyword arguments set AuditionParameters."""
     def __init__(self, **params: Any) -> None: ...
-    def feed(self, block: npt.NDArray[np.float32], motors_active: bool = False
+    def feed(self, block: npt.NDArray[np.float32], motors_active: bool = False,
+             head_yaw_deg: float | None = None
              ) -> tuple[list[AnalysisFrame], list[AudioEvent]]:
         """Feeds an (n, 4) float32 block (ext left, ext right, int left, int right), contiguous
         with the previous one; returns the frames it completed and the events since the last
-        call."""
+        call. With the head's yaw (degrees, positive left) directions are also kept in the
+        world frame (Sound.world_direction_track, AudioEvent.azimuth_world_deg)."""
     def finish(self) -> list[AudioEvent]:
         """Ends the stream: open sounds get their offsets (returned)."""
     @property

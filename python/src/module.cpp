@@ -147,6 +147,7 @@ audio::AuditionParameters auditionParameters(const py::kwargs& kw) {
   s.field("quiet_floor_dbfs", &audio::AuditionParameters::quiet_floor_dbfs);
   s.field("burst_adjacent_subbands", &audio::AuditionParameters::burst_adjacent_subbands);
   s.field("track_gap_s", &audio::AuditionParameters::track_gap_s);
+  s.field("track_hold_s", &audio::AuditionParameters::track_hold_s);
   s.field("min_track_s", &audio::AuditionParameters::min_track_s);
   s.known.emplace_back("head");
   if (kw.contains("head")) {
@@ -189,7 +190,7 @@ class PyAudition {
  public:
   explicit PyAudition(const py::kwargs& kw) : audition_(auditionParameters(kw)) {}
 
-  py::tuple feed(const py::handle& block, bool motors_active) {
+  py::tuple feed(const py::handle& block, bool motors_active, std::optional<double> head_yaw_deg) {
     if (!py::isinstance<py::array>(block)) badArgument("block", "an (n, 4) float32 array", block);
     const auto a = py::reinterpret_borrow<py::array>(block);
     if (!a.dtype().is(py::dtype::of<float>()) || a.ndim() != 2 || a.shape(1) != 4)
@@ -207,7 +208,7 @@ class PyAudition {
     std::vector<audio::AudioEvent> events;
     {
       py::gil_scoped_release release;
-      frames = audition_.feed(b, motors_active);
+      frames = audition_.feed(b, motors_active, head_yaw_deg);
       events = audition_.takeEvents();
     }
     next_sample_ += static_cast<std::int64_t>(n);
@@ -415,6 +416,7 @@ PYBIND11_MODULE(_avsa, m) {
       .def_readonly("sound", &audio::AudioEvent::track)
       .def_readonly("f0_hz", &audio::AudioEvent::f0_hz)
       .def_readonly("h_alpha_deg", &audio::AudioEvent::h_alpha_deg)
+      .def_readonly("azimuth_world_deg", &audio::AudioEvent::azimuth_world_deg)
       .def("__repr__", [](const audio::AudioEvent& e) {
         return std::string("AudioEvent(") +
                (e.type == audio::AudioEvent::Type::kOnset ? "onset" : "offset") +
@@ -430,10 +432,13 @@ PYBIND11_MODULE(_avsa, m) {
       .def_readonly("h_alpha_deg", &audio::PitchTrack::h_alpha_deg)
       .def_readonly("confidence", &audio::PitchTrack::confidence)
       .def_readonly("ended", &audio::PitchTrack::ended)
-      .def_readonly("direction_track", &audio::PitchTrack::direction_track);
+      .def_readonly("direction_track", &audio::PitchTrack::direction_track)
+      .def_readonly("world_direction_track", &audio::PitchTrack::world_direction_track)
+      .def_readonly("azimuth_world_deg", &audio::PitchTrack::azimuth_world_deg);
   py::class_<PyAudition>(m, "Audition")
       .def(py::init<const py::kwargs&>())
-      .def("feed", &PyAudition::feed, py::arg("block"), py::arg("motors_active") = false)
+      .def("feed", &PyAudition::feed, py::arg("block"), py::arg("motors_active") = false,
+           py::arg("head_yaw_deg") = std::nullopt)
       .def("finish", &PyAudition::finish)
       .def_property_readonly("sounds", &PyAudition::tracks)
       .def_property_readonly("cancellation_db", &PyAudition::cancellationDb)

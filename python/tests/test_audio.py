@@ -74,6 +74,29 @@ def test_streaming_audition_finds_the_violin(violin_wav):
     assert len(j["pitches"]) == 1 and abs(j["pitches"][0]["f0_hz"] - sound.f0_hz) < 1.0
 
 
+def test_the_head_yaw_puts_directions_in_the_world_frame(violin_wav):
+    # The head turned 30 degrees left (as if): the same sound, 30 degrees further right of the
+    # world's ahead than of the head's.
+    samples = wav_samples(violin_wav)
+    plain, turned = avsa.Audition(), avsa.Audition()
+    events = []
+    for s in range(0, len(samples), 480):
+        plain.feed(samples[s:s + 480], False)
+        _, e = turned.feed(samples[s:s + 480], False, head_yaw_deg=30.0)
+        events += e
+    events += turned.finish()
+    plain.finish()
+    (sound,) = turned.sounds
+    assert sound.azimuth_world_deg is not None
+    assert len(sound.world_direction_track) == len(sound.direction_track)
+    assert all(abs(w - (h - 30.0)) < 1e-9 for (_, h), (_, w) in
+               zip(sound.direction_track, sound.world_direction_track))
+    (onset,) = [e for e in events if e.type == "onset"]
+    assert abs(onset.azimuth_world_deg - (onset.h_alpha_deg - 30.0)) < 1e-9
+    assert abs(onset.h_alpha_deg - truth_h_alpha_deg()) < 5.0
+    assert plain.sounds[0].azimuth_world_deg is None
+
+
 def wav_samples(path):
     """The WAV's four channels as float32: avsa writes 32-bit float WAVs, which the stdlib wave
     module cannot read, so the RIFF chunks are parsed here."""

@@ -88,11 +88,21 @@ void SphereHead::phaseDelays(double f_hz, std::span<const double> incidences_rad
   if (out.size() != incidences_rad.size()) {
     throw Error("sphere head: phaseDelays needs one output per incidence");
   }
+  std::vector<std::complex<double>> h(out.size());
+  responses(f_hz, incidences_rad, h);
+  for (std::size_t i = 0; i < out.size(); ++i)
+    out[i] = unwrappedDelay(f_hz, incidences_rad[i], h[i]);
+}
+
+void SphereHead::responses(double f_hz, std::span<const double> incidences_rad,
+                           std::span<std::complex<double>> out) const {
+  if (out.size() != incidences_rad.size()) {
+    throw Error("sphere head: responses needs one output per incidence");
+  }
   const double mu = ka(f_hz);
   std::vector<std::complex<double>> h(out.size(), 1.0);
   if (mu >= 1e-9) sums(seriesCoefficients(mu), incidences_rad, h);
-  for (std::size_t i = 0; i < out.size(); ++i)
-    out[i] = unwrappedDelay(f_hz, incidences_rad[i], h[i]);
+  std::copy(h.begin(), h.end(), out.begin());
 }
 
 double SphereHead::unwrappedDelay(double f_hz, double incidence_rad, std::complex<double> h) const {

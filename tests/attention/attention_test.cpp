@@ -308,12 +308,16 @@ TEST(SelectiveAttention, AudioEventsBecomeReportFrameObservations) {
   audio::PitchTrack track;
   track.harmonic_numbers = {1, 2, 3};
   track.confidence = 0.8;
-  const audio::AudioEvent e{audio::AudioEvent::Type::kOnset, 3.0, 1, 525.0, -5.0};
+  audio::AudioEvent e{audio::AudioEvent::Type::kOnset, 3.0, 1, 525.0, -5.0, std::nullopt};
   // The head looks 30 degrees to the left: a sound 5 degrees left of the head is 35 left of ahead.
   const auto o = fromAudioEvent(e, track, 30.0);
   EXPECT_TRUE(o.onset);
   EXPECT_DOUBLE_EQ(o.azimuth_deg, -35.0);
   EXPECT_EQ(o.harmonics, track.harmonic_numbers);
+  // Measured while the head turned, the samples' own yaws give the world direction: it wins
+  // over the yaw at the time of the event.
+  e.azimuth_world_deg = -20.0;
+  EXPECT_DOUBLE_EQ(fromAudioEvent(e, track, 30.0).azimuth_deg, -20.0);
 }
 
 TEST(SelectiveAttention, GraphMatchingRecognisesTheShapesOfTheKnowledgeBase) {

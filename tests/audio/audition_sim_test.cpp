@@ -181,3 +181,49 @@ TEST(AuditionOnPropagator, BurstHeuristicKeepsEverythingWhileTheRobotIsStill) {
 
 }  // namespace
 }  // namespace avsa::audio
+
+namespace avsa::audio {
+namespace {
+
+// An octave pair starting 0.15 s apart (the violin, 262 Hz, 15 degrees right; the flute,
+// 525 Hz, 30 degrees left; 2 m, free of the room): every harmonic of the flute is one of the
+// violin's. Each is one sound (no split track, no second onset), and each onset's direction is
+// within 3 degrees of the truth, the flute's from the shared peaks with the violin explained
+// away (docs/audition.md, "Octave pairs"). Before, the flute came out at -42 degrees.
+TEST(AuditionOnPropagator, AnOctavePairStartingTogetherGivesTwoSoundsInTheirDirections) {
+  sim::World world(kScene);
+  const Eigen::Vector3d head = world.bodyPose("head").translation();
+  for (const auto& [body, az] : {std::pair<const char*, double>{"violin", 15.0}, {"flute", -30.0}}) {
+    Eigen::Vector3d p = head;
+    p.x() += 2.0 * std::cos(degToRad(az));
+    p.y() -= 2.0 * std::sin(degToRad(az));
+    world.setMocapPose(body, p);
+  }
+  sim::SoundSource flute;
+  flute.name = "flute";
+  flute.body = "flute";
+  flute.signal = sim::HarmonicTone::flute();
+  flute.level_db_spl = 80.0;
+  flute.start_s = 0.15;
+  sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {violin(80.0), flute});
+  prop.capture(world);
+  Audition audition;
+  audition.feed(prop.render(static_cast<std::size_t>(1.5 * 48000)), false);
+  audition.finish();
+  std::vector<AudioEvent> onsets;
+  for (const auto& e : audition.takeEvents()) {
+    if (e.type == AudioEvent::Type::kOnset) onsets.push_back(e);
+  }
+  ASSERT_EQ(onsets.size(), 2u);
+  for (const auto& e : onsets) {
+    const bool is_flute = std::abs(e.f0_hz - 525.0) < 10.0;
+    std::printf("%s onset at %.3f s: %.2f deg\n", is_flute ? "flute" : "violin", e.t,
+                e.h_alpha_deg);
+    EXPECT_NEAR(e.h_alpha_deg, is_flute ? -30.0 : 15.0, 3.0);
+    // Within three hops of its start (the half-power point of a 20 ms attack).
+    EXPECT_NEAR(e.t, is_flute ? 0.15 : 0.0, 3 * 360.0 / 48000 + 0.02);
+  }
+}
+
+}  // namespace
+}  // namespace avsa::audio

@@ -136,6 +136,8 @@ void applyRunOptions(sim::Scenario& scenario, const RunCliOptions& o) {
       throw Error("--until-key " + o.until_key + ": " + scenario.file.string() +
                   " has no key of that label in its timeline");
     if (scenario.expect.focus_sequence.size() > keys) scenario.expect.focus_sequence.resize(keys);
+    // The number of focus changes is the whole timeline's: a part of it has its own.
+    scenario.expect.focus_changes.reset();
   }
 }
 

@@ -3,6 +3,7 @@
 #include <fftw3.h>
 
 #include <algorithm>
+#include <limits>
 #include <array>
 #include <cmath>
 #include <mutex>
@@ -126,6 +127,8 @@ void AuditionParameters::validate() const {
   if (!(head_radius > 0.0)) fail("head_radius", "> 0 m");
   if (!(min_f0_hz > 0.0 && max_f0_hz > min_f0_hz)) fail("min_f0_hz/max_f0_hz", "0 < min < max");
   if (!(harmonic_tolerance > 0.0 && harmonic_tolerance < 0.2)) fail("harmonic_tolerance", "0..0.2");
+  if (!(track_gap_s > 0.0 && track_hold_s >= track_gap_s && track_hold_s <= 10.0))
+    fail("track_gap_s/track_hold_s", "0 < gap <= hold <= 10 s");
 }
 
 struct Audition::Impl {
@@ -159,15 +162,38 @@ struct Audition::Impl {
     std::vector<double> incidence(kAzimuths);
     for (int a = 0; a < kAzimuths; ++a) incidence[static_cast<std::size_t>(a)] = a * M_PI / 180.0;
     std::vector<double> delay(kAzimuths);
+    std::vector<std::complex<double>> response(kAzimuths);
+    ild_table.resize(itd_table.size());
     for (int fi = 0; fi < table_freqs; ++fi) {
-      head.phaseDelays(std::max(fi * kTableStepHz, 5.0), incidence, delay);
+      const double f = std::max(fi * kTableStepHz, 5.0);
+      head.phaseDelays(f, incidence, delay);
+      head.responses(f, incidence, response);
       for (int a = 0; a < kAzimuths; ++a) {
-        itd_table[static_cast<std::size_t>(fi * kAzimuths + a)] =
-            delay[static_cast<std::size_t>(a)] - delay[static_cast<std::size_t>(kAzimuths - 1 - a)];
+        const auto l = static_cast<std::size_t>(a);
+        const auto r = static_cast<std::size_t>(kAzimuths - 1 - a);
+        itd_table[static_cast<std::size_t>(fi * kAzimuths + a)] = delay[l] - delay[r];
+        ild_table[static_cast<std::size_t>(fi * kAzimuths + a)] =
+            std::abs(response[r]) / std::max(1e-12, std::abs(response[l]));
       }
     }
   }
   /// Interaural time difference (tau_L - tau_R, s) for azimuth h (deg, positive right).
+  /// |R| / |L| for a source at h_deg (1 without a head model): bilinear in the table.
+  double ild(double f, double h_deg) const {
+    if (params.head == HeadGeometry::kNone) return 1.0;
+    const double fx = std::clamp(f / kTableStepHz, 0.0, table_freqs - 1.001);
+    const double ax = std::clamp(h_deg + 90.0, 0.0, kAzimuths - 1.001);
+    const int f0 = static_cast<int>(fx);
+    const int a0 = static_cast<int>(ax);
+    const double wf = fx - f0;
+    const double wa = ax - a0;
+    const auto t = [&](int fi, int ai) {
+      return ild_table[static_cast<std::size_t>(fi * kAzimuths + ai)];
+    };
+    return (1 - wf) * ((1 - wa) * t(f0, a0) + wa * t(f0, a0 + 1)) +
+           wf * ((1 - wa) * t(f0 + 1, a0) + wa * t(f0 + 1, a0 + 1));
+  }
+
   double itd(double f, double h_deg) const {
     if (params.head == HeadGeometry::kNone) {
       return params.mic_spacing * std::sin(h_deg * M_PI / 180.0) /
@@ -264,6 +290,73 @@ struct Audition::Impl {
     d.h_alpha_deg = best_h;
     d.theta_deg = 90.0 - best_h;  // H_alpha = 90 - theta (DESIGN.md section 3)
     d.confidence = std::max(0.0, best / total);
+    d.harmonics_used = static_cast<int>(harmonics.size());
+    return d;
+  }
+
+  /// The direction of a sound whose peaks also hold another sound of known direction h_other
+  /// and expected amplitude `expected` at each peak (an octave pair). At each peak,
+  /// L = v + f and R = v s_v + f s_f with s = exp(i omega itd(f, h)): for a trial direction h
+  /// of this sound (s with the head's level ratio |R| / |L| as well),
+  /// f = (R - s_v L) / (s_f - s_v) cancels the other sound exactly and
+  /// v = L - f; the direction is the one whose v has the expected amplitudes (least squares,
+  /// 1-degree grid, parabolic refinement).
+  std::optional<Direction> directionBeside(const std::vector<Peak>& harmonics,
+                                           const std::vector<double>& expected,
+                                           const std::vector<std::complex<double>>& ratio,
+                                           double h_other) const {
+    if (harmonics.size() < 2 || harmonics.size() != expected.size()) return std::nullopt;
+    using C = std::complex<double>;
+    std::vector<C> left(harmonics.size());
+    std::vector<C> right(harmonics.size());
+    std::vector<C> s_other(harmonics.size());
+    double norm = 0.0;
+    for (std::size_t i = 0; i < harmonics.size(); ++i) {
+      const auto& p = harmonics[i];
+      left[i] = p.bin_left;
+      right[i] = p.bin_right;
+      // The other sound's measured R / L where its track has one, else the head model's.
+      s_other[i] = i < ratio.size() && std::abs(ratio[i]) > 0.0
+                       ? ratio[i]
+                       : std::polar(ild(p.f_hz, h_other), 2.0 * M_PI * p.f_hz * itd(p.f_hz, h_other));
+      norm += expected[i] * expected[i];
+    }
+    if (norm <= 0.0) return std::nullopt;
+    const auto cost = [&](double h) {
+      double c = 0.0;
+      for (std::size_t i = 0; i < harmonics.size(); ++i) {
+        const double f_hz = harmonics[i].f_hz;
+        const C s = std::polar(ild(f_hz, h), 2.0 * M_PI * f_hz * itd(f_hz, h));
+        const C den = s - s_other[i];
+        // Near the other sound's direction the two cannot be told apart at this peak.
+        if (std::abs(den) < 0.05) return std::numeric_limits<double>::infinity();
+        const C f = (right[i] - s_other[i] * left[i]) / den;
+        const double e = std::abs(left[i] - f) - expected[i];
+        c += e * e;
+      }
+      return c / norm;
+    };
+    double best_h = 0.0;
+    double best = std::numeric_limits<double>::infinity();
+    for (double h = -90.0; h <= 90.0; h += 1.0) {
+      const double c = cost(h);
+      if (c < best) {
+        best = c;
+        best_h = h;
+      }
+    }
+    if (!std::isfinite(best)) return std::nullopt;
+    if (best_h > -90.0 && best_h < 90.0) {
+      const double cl = cost(best_h - 1.0);
+      const double cr = cost(best_h + 1.0);
+      const double den = cl - 2.0 * best + cr;
+      if (std::isfinite(cl) && std::isfinite(cr) && den > 0.0)
+        best_h += std::clamp(0.5 * (cl - cr) / den, -0.5, 0.5);
+    }
+    Direction d;
+    d.h_alpha_deg = best_h;
+    d.theta_deg = 90.0 - best_h;
+    d.confidence = std::clamp(1.0 - best, 0.0, 1.0);
     d.harmonics_used = static_cast<int>(harmonics.size());
     return d;
   }
@@ -393,10 +486,70 @@ struct Audition::Impl {
       pk.amplitude = 0.5 * (l.amplitude + r.amplitude);
       pk.phase_left = l.phase;
       pk.phase_right = r.phase;
+      pk.bin = k;
+      pk.bin_left = {s[0][kk].real(), s[0][kk].imag()};
+      pk.bin_right = {s[1][kk].real(), s[1][kk].imag()};
       frame.peaks.push_back(pk);
     }
-    frame.pitches = pitches(frame.peaks);
+    std::vector<Shared> shared;
+    frame.pitches = pitches(frame.peaks, shared);
     for (auto& fp : frame.pitches) fp.direction = direction(fp.harmonics);
+    // Harmonics shared by an octave (or twelfth) pair belong to both sounds: the lower one's
+    // direction comes from its own harmonics only, and the upper one's from the shared peaks
+    // with the lower one's part explained away (directionBeside).
+    shared_lower.assign(frame.pitches.size(), false);
+    for (auto& sh : shared) {
+      FramePitch& lower = frame.pitches[sh.lower];
+      shared_lower[sh.lower] = true;
+      // The lower sound's own level at each shared harmonic from its last frames alone, when
+      // its track has them: a better prior than its neighbours' geometric mean.
+      const TrackState* t = nullptr;
+      for (const auto& o : open) {
+        if (std::abs(o.f0s.back().second - lower.f0_hz) <= params.harmonic_tolerance * lower.f0_hz)
+          t = &o;
+      }
+      // The measured relation holds only while the lower sound's own harmonics still show it
+      // (the head has not turned since): else the head model's.
+      bool fresh = false;
+      if (t != nullptr) {
+        std::vector<double> own_res;
+        for (std::size_t i = 0; i < lower.harmonics.size(); ++i) {
+          const int n = lower.harmonic_numbers[i];
+          if (n >= 64 || n % sh.m == 0) continue;
+          const auto c = t->clean_ratio[static_cast<std::size_t>(n)];
+          if (std::abs(c) > 0.0) own_res.push_back(transferResidual(lower.harmonics[i], c));
+        }
+        if (own_res.size() >= 2) {
+          const auto mid = own_res.begin() + static_cast<std::ptrdiff_t>(own_res.size() / 2);
+          std::nth_element(own_res.begin(), mid, own_res.end());
+          fresh = *mid < kSameResidual;
+        }
+      }
+      if (t != nullptr && fresh) {
+        std::size_t j = 0;
+        for (std::size_t i = 0; i < lower.harmonics.size() && j < sh.expected.size(); ++i) {
+          const int n = lower.harmonic_numbers[i];
+          if (n % sh.m != 0 || !sh.used[i]) continue;
+          const double clean = n < 64 ? t->clean_level[static_cast<std::size_t>(n)] : 0.0;
+          if (clean > 0.0) sh.expected[j] = clean;
+          if (n < 64) sh.ratio[j] = t->clean_ratio[static_cast<std::size_t>(n)];
+          ++j;
+        }
+      }
+      std::vector<Peak> own;
+      for (std::size_t i = 0; i < lower.harmonics.size(); ++i) {
+        if (lower.harmonic_numbers[i] % sh.m != 0) own.push_back(lower.harmonics[i]);
+      }
+      if (!own.empty()) lower.direction = direction(own);
+      // Without a fresh measured relation (the head turns) the head model alone does not
+      // separate the two under motor noise: the upper sound keeps the plain estimate.
+      if (lower.direction && fresh) {
+        FramePitch& upper = frame.pitches[sh.upper];
+        if (const auto d = directionBeside(upper.harmonics, sh.expected, sh.ratio,
+                                           lower.direction->h_alpha_deg))
+          upper.direction = d;
+      }
+    }
     return frame;
   }
 
@@ -451,7 +604,20 @@ struct Audition::Impl {
     c.score = matched * (1.0 - missing);
   }
 
-  std::vector<FramePitch> pitches(const std::vector<Peak>& peaks) const {
+  /// An upper pitch hidden on the harmonics n = m k of pitch `lower`, with the lower sound's
+  /// expected amplitude at each of them (from its neighbours n - 1 and n + 1).
+  struct Shared {
+    std::size_t lower = 0;
+    std::size_t upper = 0;
+    int m = 2;
+    std::vector<double> expected;
+    std::vector<bool> used;  ///< per harmonic of the lower pitch: shared (in expected's order)
+    std::vector<std::complex<double>> ratio;  ///< the lower sound's R / L at each (0: unknown)
+  };
+
+
+  std::vector<FramePitch> pitches(const std::vector<Peak>& peaks,
+                                  std::vector<Shared>& shared) const {
     std::vector<FramePitch> out;
     std::vector<bool> used(peaks.size(), false);
     const bool sorted = std::is_sorted(
@@ -488,10 +654,13 @@ struct Audition::Impl {
     // A second sound an octave (or a twelfth) above shares every one of its harmonics with the
     // lower one; it shows as excess energy on the lower pitch's harmonics n = m k.
     std::vector<FramePitch> hidden;
-    for (const auto& fp : out) {
+    for (std::size_t li = 0; li < out.size(); ++li) {
+      const FramePitch& fp = out[li];
       for (int m : {2, 3}) {
         double observed = 0.0;
         double expected = 0.0;
+        std::vector<double> expected_each;
+        std::vector<bool> used_each(fp.harmonic_numbers.size(), false);
         std::vector<Peak> hs;
         std::vector<int> ns;
         double f_sum = 0.0;
@@ -508,17 +677,34 @@ struct Audition::Impl {
           if (below <= 0.0 || above <= 0.0) continue;
           observed += fp.harmonics[i].amplitude;
           expected += std::sqrt(below * above);
+          // In the raw spectrum's units (directionBeside works on the bins): the peak's own
+          // ratio of bin magnitude to sinusoid amplitude.
+          const Peak& pk = fp.harmonics[i];
+          expected_each.push_back(std::sqrt(below * above) *
+                                  (pk.amplitude > 0.0 ? std::abs(pk.bin_left) / pk.amplitude : 0.0));
+          used_each[i] = true;
           hs.push_back(fp.harmonics[i]);
           ns.push_back(n / m);
           f_sum += fp.harmonics[i].amplitude * fp.harmonics[i].f_hz / (n / m);
           w_sum += fp.harmonics[i].amplitude;
         }
-        if (hs.size() >= 2 && observed > 1.5 * expected && w_sum > 0.0) {
+        // A sound already followed at m f0 needs less excess to go on than a new one to start
+        // (it is credited the shared harmonics as long as they carry more than the lower
+        // sound's share).
+        const double upper = m * fp.f0_hz;
+        const bool followed = std::any_of(open.begin(), open.end(), [&](const TrackState& t) {
+          return t.announced &&
+                 std::abs(t.f0s.back().second - upper) <= params.harmonic_tolerance * upper;
+        });
+        if (hs.size() >= 2 && w_sum > 0.0 &&
+            (observed > (followed ? 1.15 : 1.5) * expected || transferChanged(fp, m))) {
           FramePitch h;
           h.f0_hz = f_sum / w_sum;
           h.harmonics = hs;
           h.harmonic_numbers = ns;
           h.fundamental_present = ns.front() == 1;
+          shared.push_back({li, out.size() + hidden.size(), m, expected_each, used_each,
+                            std::vector<std::complex<double>>(expected_each.size(), 0.0)});
           hidden.push_back(h);
           break;
         }
@@ -555,8 +741,60 @@ struct Audition::Impl {
     double last_t = 0.0;
     double dir_num = 0.0;
     double dir_den = 0.0;
+    double world_num = 0.0;
+    double world_den = 0.0;
     bool announced = false;
+    /// Left-channel amplitude of each harmonic number in the last frame where no sound an
+    /// octave or a twelfth above shared it (0: none yet): what this sound alone puts there.
+    std::vector<double> clean_level = std::vector<double>(64, 0.0);
+    /// ... and its right / left ratio there (0: none yet): the head's transfer for this
+    /// sound's direction as measured, model errors included.
+    std::vector<std::complex<double>> clean_ratio = std::vector<std::complex<double>>(64, 0.0);
   };
+
+  /// The open track that continues pitch f0, if any.
+  const TrackState* trackFor(double f0) const {
+    for (const auto& o : open) {
+      if (std::abs(o.f0s.back().second - f0) <= params.harmonic_tolerance * f0) return &o;
+    }
+    return nullptr;
+  }
+
+  /// How far a peak's right / left relation is from the one its sound had alone (clean_ratio):
+  /// |R - c L| / (|c| |L|), about 0 for the same sound from the same place, large when a second
+  /// sound from elsewhere shares the peak.
+  static double transferResidual(const Peak& pk, std::complex<double> c) {
+    return std::abs(pk.bin_right - c * pk.bin_left) / (std::abs(c) * std::abs(pk.bin_left) + 1e-30);
+  }
+
+  /// A second sound on the harmonics n = m k of fp: there the ears' relation changed from what
+  /// fp's sound alone gave (its track's clean_ratio), on two or more of them, while on its own
+  /// harmonics it did not (so the head did not move). This finds a sound an octave up as soon
+  /// as it starts, even when it adds little energy (the excess test needs 1.5 times).
+  bool transferChanged(const FramePitch& fp, int m) const {
+    const TrackState* t = trackFor(fp.f0_hz);
+    if (t == nullptr) return false;
+    std::vector<double> own;
+    int changed = 0;
+    for (std::size_t i = 0; i < fp.harmonics.size(); ++i) {
+      const int n = fp.harmonic_numbers[i];
+      if (n >= 64) continue;
+      const auto c = t->clean_ratio[static_cast<std::size_t>(n)];
+      if (std::abs(c) == 0.0) continue;
+      const double r = transferResidual(fp.harmonics[i], c);
+      if (n % m != 0) {
+        own.push_back(r);
+      } else if (r > kChangedResidual) {
+        ++changed;
+      }
+    }
+    if (own.size() < 2 || changed < 2) return false;
+    const auto mid = own.begin() + static_cast<std::ptrdiff_t>(own.size() / 2);
+    std::nth_element(own.begin(), mid, own.end());
+    return *mid < kSameResidual;
+  }
+  static constexpr double kSameResidual = 0.1;
+  static constexpr double kChangedResidual = 0.25;
 
   void track(const AnalysisFrame& frame) {
     std::vector<bool> taken(open.size(), false);
@@ -587,24 +825,81 @@ struct Audition::Impl {
       for (int n : fp.harmonic_numbers) {
         if (n < 64) ++s.number_counts[static_cast<std::size_t>(n)];
       }
+      const auto pi = static_cast<std::size_t>(&fp - frame.pitches.data());
+      if (pi >= shared_lower.size() || !shared_lower[pi]) {
+        // What this sound alone gives at each harmonic. A value is renewed only where it still
+        // agrees with the last one, or everywhere when the sound's own relation moved as a
+        // whole (the head or the source moved): a second sound creeping in below the
+        // detection's thresholds must not become the reference.
+        std::vector<double> res;
+        for (std::size_t h = 0; h < fp.harmonics.size(); ++h) {
+          const int n = fp.harmonic_numbers[h];
+          const auto c = n < 64 ? s.clean_ratio[static_cast<std::size_t>(n)] : 0.0;
+          if (std::abs(c) > 0.0) res.push_back(transferResidual(fp.harmonics[h], c));
+        }
+        bool moved = res.empty();
+        if (!res.empty()) {
+          const auto mid = res.begin() + static_cast<std::ptrdiff_t>(res.size() / 2);
+          std::nth_element(res.begin(), mid, res.end());
+          moved = *mid >= kSameResidual;
+        }
+        for (std::size_t h = 0; h < fp.harmonics.size(); ++h) {
+          const int n = fp.harmonic_numbers[h];
+          if (n >= 64) continue;
+          const auto& pk = fp.harmonics[h];
+          auto& c = s.clean_ratio[static_cast<std::size_t>(n)];
+          if (std::abs(pk.bin_left) <= 0.0) continue;
+          if (!moved && std::abs(c) > 0.0 && transferResidual(pk, c) >= kSameResidual) continue;
+          s.clean_level[static_cast<std::size_t>(n)] = std::abs(pk.bin_left);
+          c = pk.bin_right / pk.bin_left;
+        }
+      }
       ++s.frames;
       s.last_t = frame.t;
       if (fp.direction) {
         s.dir_num += fp.direction->confidence * fp.direction->h_alpha_deg;
         s.dir_den += fp.direction->confidence;
         s.track.direction_track.emplace_back(frame.t, fp.direction->h_alpha_deg);
+        if (frame.head_yaw_deg) {
+          // H_alpha is positive to the right, the yaw positive to the left.
+          const double world = fp.direction->h_alpha_deg - *frame.head_yaw_deg;
+          s.world_num += fp.direction->confidence * world;
+          s.world_den += fp.direction->confidence;
+          s.track.world_direction_track.emplace_back(frame.t, world);
+        }
       }
       // The summary scans the whole track: while announced, refresh it every 16 frames.
       if (!s.announced || s.frames % 16 == 0) summarise(s);
       if (!s.announced && s.track.offset_s - s.track.onset_s >= params.min_track_s) {
         s.announced = true;
+          // The median of the samples so far: an onset's first frames can be dominated by
+        // another sound on shared harmonics (an octave) or by motor noise.
+        const auto median = [](const std::vector<std::pair<double, double>>& samples,
+                               std::optional<double> fallback) -> std::optional<double> {
+          if (samples.empty()) return fallback;
+          std::vector<double> v;
+          for (const auto& [t, h] : samples) v.push_back(h);
+          const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+          std::nth_element(v.begin(), mid, v.end());
+          return *mid;
+        };
         events.push_back({AudioEvent::Type::kOnset, s.track.onset_s, s.track.id, s.track.f0_hz,
-                          s.track.h_alpha_deg});
+                          *median(s.track.direction_track, s.track.h_alpha_deg),
+                          median(s.track.world_direction_track, s.track.azimuth_world_deg)});
       }
       publish(s);
     }
     for (std::size_t i = 0; i < open.size();) {
-      if (frame.t - open[i].last_t > params.track_gap_s) {
+      // A pitch masked by motor noise, or hidden under the harmonics of a sound an octave or
+      // a twelfth below it, is still sounding: its track holds for track_hold_s.
+      const double f = open[i].f0s.back().second;
+      const bool masked =
+          frame.motors_active ||
+          std::any_of(frame.pitches.begin(), frame.pitches.end(), [&](const FramePitch& p) {
+            return std::abs(2.0 * p.f0_hz - f) <= params.harmonic_tolerance * f ||
+                   std::abs(3.0 * p.f0_hz - f) <= params.harmonic_tolerance * f;
+          });
+      if (frame.t - open[i].last_t > (masked ? params.track_hold_s : params.track_gap_s)) {
         close(open[i]);
         open.erase(open.begin() + static_cast<std::ptrdiff_t>(i));
       } else {
@@ -642,6 +937,7 @@ struct Audition::Impl {
       if (3 * s.number_counts[static_cast<std::size_t>(n)] >= s.frames)
         s.track.harmonic_numbers.push_back(n);
     }
+    if (s.world_den > 0.0) s.track.azimuth_world_deg = s.world_num / s.world_den;
     if (s.dir_den > 0.0) {
       s.track.h_alpha_deg = s.dir_num / s.dir_den;
       s.track.confidence = s.dir_den / static_cast<double>(s.frames);
@@ -695,11 +991,24 @@ struct Audition::Impl {
         ++count;
       }
       const double h = count > 0 ? sum / count : s.track.h_alpha_deg;
-      events.push_back({AudioEvent::Type::kOffset, s.track.offset_s, s.track.id, s.track.f0_hz, h});
+      std::optional<double> world = s.track.azimuth_world_deg;
+      double wsum = 0.0;
+      int wcount = 0;
+      for (auto it = s.track.world_direction_track.rbegin();
+           it != s.track.world_direction_track.rend(); ++it) {
+        if (it->first > s.track.offset_s + 1e-9) continue;
+        if (it->first < s.track.offset_s - 0.1) break;
+        wsum += it->second;
+        ++wcount;
+      }
+      if (wcount > 0) world = wsum / wcount;
+      events.push_back(
+          {AudioEvent::Type::kOffset, s.track.offset_s, s.track.id, s.track.f0_hz, h, world});
     }
   }
 
-  std::vector<AnalysisFrame> feed(const AudioBlock& block, bool motors) {
+  std::vector<AnalysisFrame> feed(const AudioBlock& block, bool motors,
+                                  std::optional<double> head_yaw_deg) {
     if (block.first_sample != buffer_start + static_cast<std::int64_t>(buffer[0].size())) {
       if (buffer_start == 0 && buffer[0].empty()) {
         buffer_start = block.first_sample;
@@ -730,6 +1039,7 @@ struct Audition::Impl {
       const auto start = static_cast<std::size_t>(next_frame - buffer_start);
       const double t = (static_cast<double>(next_frame) + 0.5 * params.fft_size) / kFs;
       frames.push_back(analyse(start, t, motors));
+      frames.back().head_yaw_deg = head_yaw_deg;
       track(frames.back());
       next_frame += params.hop;
     }
@@ -763,6 +1073,7 @@ struct Audition::Impl {
   double quiet_bin_power = 0.0;
   int table_freqs = 0;
   std::vector<double> itd_table;
+  std::vector<double> ild_table;  ///< |R| / |L| of the sphere head, as itd_table
   std::array<std::vector<float>, 4> buffer;
   std::int64_t buffer_start = 0;
   std::int64_t next_frame = 0;
@@ -770,6 +1081,7 @@ struct Audition::Impl {
   double nc_after = 0.0;
   std::int64_t invalid_samples = 0;  ///< NaN, Inf or beyond +-1, replaced (feed)
   std::vector<TrackState> open;
+  std::vector<bool> shared_lower;  ///< per pitch of the frame just analysed: has an upper octave
   mutable std::vector<PitchTrack> all;  ///< announced tracks; open ones refreshed by published()
   mutable bool stale = false;
   std::vector<AudioEvent> events;
@@ -781,8 +1093,9 @@ Audition::~Audition() = default;
 Audition::Audition(Audition&&) noexcept = default;
 Audition& Audition::operator=(Audition&&) noexcept = default;
 
-std::vector<AnalysisFrame> Audition::feed(const robot::AudioBlock& block, bool motors_active) {
-  return impl_->feed(block, motors_active);
+std::vector<AnalysisFrame> Audition::feed(const robot::AudioBlock& block, bool motors_active,
+                                          std::optional<double> head_yaw_deg) {
+  return impl_->feed(block, motors_active, head_yaw_deg);
 }
 void Audition::finish() {
   impl_->finish();

@@ -29,6 +29,10 @@ class SphereHead {
   void phaseDelays(double f_hz, std::span<const double> incidences_rad,
                    std::span<double> out) const;
 
+  /// response() at many incidences of one frequency (the series' frequency terms once).
+  void responses(double f_hz, std::span<const double> incidences_rad,
+                 std::span<std::complex<double>> out) const;
+
   /// Interaural phase delay (seconds) between two antipodal ears for a source at `azimuth_rad`
   /// from the median plane toward the right ear (positive = source on the right, the left ear
   /// hears it later): phaseDelay(left) - phaseDelay(right).

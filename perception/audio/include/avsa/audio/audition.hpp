@@ -39,6 +39,9 @@ struct AuditionParameters {
   double quiet_floor_dbfs = -60.0;         ///< internal channels' self-noise until learned (RMS)
   int burst_adjacent_subbands = 20;        ///< "twenty adjacent subbands"
   double track_gap_s = 0.04;               ///< a pitch missing longer than this ends its track
+  /// ... unless motors run or a pitch an octave or a twelfth below sounds (it may be masked):
+  /// then it ends after this long.
+  double track_hold_s = 0.5;
   double min_track_s = 0.05;               ///< shorter tracks are dropped (no events)
   void validate() const;
 };
@@ -51,6 +54,11 @@ struct Peak {
   double phase_right = 0.0;
   double level_left = 0.0;  ///< amplitude on each channel
   double level_right = 0.0;
+  /// The spectra at the local maximum's bin, uninterpolated: linear in the sources, so that
+  /// two sounds sharing the peak can be told apart (the interpolation is not linear).
+  int bin = 0;
+  std::complex<double> bin_left;
+  std::complex<double> bin_right;
 };
 
 /// Direction of one pitch in one frame.
@@ -78,6 +86,7 @@ struct AnalysisFrame {
   std::vector<bool> ignored;  ///< per subband: ignored by the burst heuristic
   bool motors_active = false;
   std::vector<float> power_db;  ///< external power spectrum (dBFS), for the spectrogram
+  std::optional<double> head_yaw_deg;  ///< the head's yaw (positive left) when fed, if given
 };
 
 /// A pitch followed over frames: a sound.
@@ -91,6 +100,10 @@ struct PitchTrack {
   double confidence = 0.0;
   bool ended = false;
   std::vector<std::pair<double, double>> direction_track;  ///< (t, h_alpha) per frame
+  /// Fed with the head's yaw: each sample also in the world (report) frame, h_alpha - yaw, so
+  /// that the direction means one place while the head turns, and their weighted mean.
+  std::vector<std::pair<double, double>> world_direction_track;
+  std::optional<double> azimuth_world_deg;
 };
 
 struct AudioEvent {
@@ -99,7 +112,8 @@ struct AudioEvent {
   double t = 0.0;
   int track = 0;
   double f0_hz = 0.0;
-  double h_alpha_deg = 0.0;
+  double h_alpha_deg = 0.0;  ///< head frame: the track's mean (onset), its last 0.1 s (offset)
+  std::optional<double> azimuth_world_deg;  ///< the same in the world frame, when yaw was fed
 };
 
 /// The whole audition pipeline, streaming.
@@ -113,7 +127,10 @@ class Audition {
   /// Feeds a block (any length, contiguous with the previous one). `motors_active` says whether
   /// a motor ran during the block (JointState::anyMoving of the robot). Returns the frames
   /// completed by this block.
-  std::vector<AnalysisFrame> feed(const robot::AudioBlock& block, bool motors_active);
+  /// `head_yaw_deg` (body yaw + neck pan, positive left), when given, puts each direction
+  /// sample in the world frame as well (PitchTrack::world_direction_track).
+  std::vector<AnalysisFrame> feed(const robot::AudioBlock& block, bool motors_active,
+                                  std::optional<double> head_yaw_deg = std::nullopt);
   /// Ends the stream: open tracks get their offset.
   void finish();
 

@@ -1,7 +1,5 @@
-# PENDING: fails today at 320 x 240 (the suite's size), so not in the CI sweep yet:
-# vision: a flute centre 6.3 cm off at 320 x 240 (bound 5), as background_noise.yaml.
-# The flute/violin scenario with the whole layout 10 cm to the right and 17 cm farther
-# (violin at 37, -38, 200; flute at -113, -39, 200, 29 degrees left: out of view).
+# The flute/violin scenario in the shoebox room with image sources to order 3 (absorption 0.3):
+# reflections reach the ears, the foci do not change.
 # The expected foci are the flute/violin scenario's (Table 1), by the same rules (docs/attention.md):
 # t0 the violin is new (strong, 1.0); t1 its onset keeps it (the only object); t2 its motion keeps it;
 # t3 the flute is new by its sound (1.0 > the violin's 0.6 at most); t4 the violin's first motion
@@ -9,8 +7,10 @@
 # violin's second motion (0.6) beats the flute's exp(-4.8 s (1/30 + 1/10)) = 0.53; t6 the flute's
 # onset (0.6) beats the violin attended for about 1 s (0.6 exp(-1 s (1/30 + 1/10)) = 0.53).
 # Four focus changes: none -> violin -> flute -> violin -> flute.
-name: shifted
-model: ../../../models/flute_violin.xml        # the scene: robot, room, the two plates
+# The direction bound is the scenario's 5 degrees: reflections disturb single frames, and an
+# onset's direction is the median of its frames' directions (docs/audition.md).
+name: reverberant_room
+model: ../../models/flute_violin.xml        # the scene: robot, room, the two plates
 seed: 1
 sensors:
   image: 640x480                          # per camera
@@ -21,18 +21,19 @@ audio:
   self_noise_dbfs: -60
   motor_noise: true
   head: sphere
-knowledge: ../../flute_violin.knowledge.yaml
+  room_order: 3
+knowledge: ../flute_violin.knowledge.yaml
 teacher:                                  # answers for what the knowledge does not cover
   - {sound_hz: 262, name: violin}
   - {sound_hz: 525, name: flute}
 objects:                                  # start positions: report frame, cm (x right, y up, z forward)
   violin:
     body: violin
-    position_cm: [37, -38, 200]
+    position_cm: [27, -38, 183]
     sound: {preset: violin, level_db_spl: 70}
   flute:
     body: flute
-    position_cm: [-113, -39, 200]         # outside the field of view at the start
+    position_cm: [-123, -39, 183]         # outside the field of view at the start
     sound: {preset: flute, level_db_spl: 70}
 timeline:
   # t = 0: the violin is visible on the right; recognised, the robot turns to it.

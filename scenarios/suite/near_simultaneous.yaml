@@ -1,18 +1,14 @@
-# PENDING: fails today at 320 x 240 (the suite's size), so not in the CI sweep yet:
-# audio: the flute's onset direction is pulled toward the violin an octave below (6.3 degrees 
-# off, bound 5) and its track splits while the robot turns (harmonics shared by octaves, issue 
-# #15 item 3).
 # The violin (262 Hz, in view) and the flute (525 Hz, almost its octave, out of view) start
 # 0.15 s apart. Key 0: the violin is new. The violin's onset keeps it (the only object then); the
 # flute's onset makes a new object (1.0) above the violin's max(value, 0.6) < 0.98: the robot turns
 # to the flute, key 1, and stays there when both stop (offsets draw nothing), key 2. Two focus
 # changes.
 name: near_simultaneous
-model: ../../../models/flute_violin.xml
+model: ../../models/flute_violin.xml
 seed: 1
 sensors: {image: 640x480, frame_rate_hz: 10, quality: fast, multisamples: 4}
 audio: {self_noise_dbfs: -60, motor_noise: true, head: sphere}
-knowledge: ../../flute_violin.knowledge.yaml
+knowledge: ../flute_violin.knowledge.yaml
 teacher:
   - {sound_hz: 262, name: violin}
   - {sound_hz: 525, name: flute}

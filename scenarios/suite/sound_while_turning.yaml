@@ -1,16 +1,13 @@
-# PENDING: fails today at 320 x 240 (the suite's size), so not in the CI sweep yet:
-# audio: the violin's onset measured while the head turns is 13.7 degrees off in the lateral 
-# angle, and motor noise splits the flute's track into a second onset (issue #15 item 3).
 # A sound that starts while the robot turns. Key 0: the violin is new. The flute sounds out of
 # view on the left: new (1.0), the robot turns to it; 0.3 s later, with the motors running, the
 # violin plays: its onset gives it max(value, 0.6), below the flute's 1.0 - 0.02: the focus stays
 # on the flute, key 1, and after both stop, key 2. Two focus changes.
 name: sound_while_turning
-model: ../../../models/flute_violin.xml
+model: ../../models/flute_violin.xml
 seed: 1
 sensors: {image: 640x480, frame_rate_hz: 10, quality: fast, multisamples: 4}
 audio: {self_noise_dbfs: -60, motor_noise: true, head: sphere}
-knowledge: ../../flute_violin.knowledge.yaml
+knowledge: ../flute_violin.knowledge.yaml
 teacher:
   - {sound_hz: 262, name: violin}
   - {sound_hz: 525, name: flute}

@@ -1,7 +1,6 @@
-# PENDING: fails today at 320 x 240 (the suite's size), so not in the CI sweep yet:
-# audio: an onset 7.7 degrees off with image sources to order 3 (bound 5).
-# The flute/violin scenario in the shoebox room with image sources to order 3 (absorption 0.3):
-# reflections reach the ears, the foci do not change.
+# The flute/violin scenario with a fan: pink noise at 50 dB SPL from behind the robot on the
+# right, on all the time (20 dB below the instruments). Noise has no pitch: no sound events, no
+# object; the foci are unchanged.
 # The expected foci are the flute/violin scenario's (Table 1), by the same rules (docs/attention.md):
 # t0 the violin is new (strong, 1.0); t1 its onset keeps it (the only object); t2 its motion keeps it;
 # t3 the flute is new by its sound (1.0 > the violin's 0.6 at most); t4 the violin's first motion
@@ -9,10 +8,8 @@
 # violin's second motion (0.6) beats the flute's exp(-4.8 s (1/30 + 1/10)) = 0.53; t6 the flute's
 # onset (0.6) beats the violin attended for about 1 s (0.6 exp(-1 s (1/30 + 1/10)) = 0.53).
 # Four focus changes: none -> violin -> flute -> violin -> flute.
-# The direction bound is the scenario's 5 degrees: the auditory epipolar geometry takes the
-# direct sound's phase at the onset, before the first reflection (about 5 ms later) dominates.
-name: reverberant_room
-model: ../../../models/flute_violin.xml        # the scene: robot, room, the two plates
+name: background_noise
+model: ../../models/flute_violin.xml        # the scene: robot, room, the two plates
 seed: 1
 sensors:
   image: 640x480                          # per camera
@@ -23,12 +20,17 @@ audio:
   self_noise_dbfs: -60
   motor_noise: true
   head: sphere
-  room_order: 3
-knowledge: ../../flute_violin.knowledge.yaml
+knowledge: ../flute_violin.knowledge.yaml
 teacher:                                  # answers for what the knowledge does not cover
   - {sound_hz: 262, name: violin}
   - {sound_hz: 525, name: flute}
 objects:                                  # start positions: report frame, cm (x right, y up, z forward)
+  fan:
+    shape: disc
+    size_cm: 10
+    colour: white
+    position_cm: [150, 0, -100]
+    sound: {noise: pink, level_db_spl: 50}
   violin:
     body: violin
     position_cm: [27, -38, 183]
@@ -38,6 +40,7 @@ objects:                                  # start positions: report frame, cm (x
     position_cm: [-123, -39, 183]         # outside the field of view at the start
     sound: {preset: flute, level_db_spl: 70}
 timeline:
+  - play: fan
   # t = 0: the violin is visible on the right; recognised, the robot turns to it.
   - wait_settled: {timeout_s: 10, still_s: 0.5}
   - key: "0"
