@@ -291,10 +291,10 @@ int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r,
     if (v.center_world) {
       const Eigen::Matrix3d cov = v.center_covariance.value_or(
           params_.default_sigma_m * params_.default_sigma_m * Eigen::Matrix3d::Identity());
-      const bool at_rest =
-          o.localised_by_vision && o.vision && t - o.vision->t >= params_.rest_interval_s &&
-          mahalanobis2(*v.center_world - o.center_world, cov + o.center_covariance) <
-              params_.rest_gate_chi2;
+      const bool at_rest = o.localised_by_vision && o.vision &&
+                           t - o.vision->t >= params_.rest_interval_s &&
+                           mahalanobis2(*v.center_world - o.center_world,
+                                        cov + o.center_covariance) < params_.rest_gate_chi2;
       moved = o.localised_by_vision && !at_rest &&
               mahalanobis2(*v.center_world - o.anchor_world, cov + o.anchor_covariance) >
                   params_.motion_gate_chi2;
@@ -312,10 +312,10 @@ int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r,
   }
   if (r.a != nullptr) {
     // The same sound back after a short gap is not a new onset (property (c)).
-    const bool resumed = o.audio && !o.audio->playing && o.audio->t_offset >= 0.0 &&
-                         r.a->t - o.audio->t_offset <= params_.reonset_s &&
-                         angleDiff(r.a->azimuth_deg, o.audio->azimuth_deg) <=
-                             params_.reonset_angle_deg;
+    const bool resumed =
+        o.audio && !o.audio->playing && o.audio->t_offset >= 0.0 &&
+        r.a->t - o.audio->t_offset <= params_.reonset_s &&
+        angleDiff(r.a->azimuth_deg, o.audio->azimuth_deg) <= params_.reonset_angle_deg;
     onset = r.a->onset && !resumed;
     const double t_offset = o.audio ? o.audio->t_offset : -1.0;
     o.audio = MapObject::Audio{resumed ? o.audio->t : t, r.a->azimuth_deg, r.a->onset, t_offset};
@@ -393,7 +393,8 @@ Decision SelectiveAttention::process(robot::Timestamp t,
   }
   for (const auto& r : ro) d.changed_keys.push_back(apply(t, r, d.stimuli));
   for (const auto& name : learned) {
-    if (const auto* o = map_.find(name)) d.stimuli.push_back({Stimulus::Kind::kLearned, name, o->key});
+    if (const auto* o = map_.find(name))
+      d.stimuli.push_back({Stimulus::Kind::kLearned, name, o->key});
   }
   // UpdateAttention (Fig. 10, line 9). Attention is drawn by stimuli to their objects: the
   // focus may move only to an object that drew attention in this round (new, moved, sounded,
@@ -459,10 +460,10 @@ Decision SelectiveAttention::process(robot::Timestamp t,
                              : nlohmann::json(nullptr)},
            {"recognitions", recognitions_}};
   if (d.focus_cause) {
-    d.log["focus_change"] = {{"from", current != nullptr ? nlohmann::json(current->name)
-                                                         : nlohmann::json(nullptr)},
-                             {"to", *d.focus},
-                             {"cause", stimulusJson(*d.focus_cause)}};
+    d.log["focus_change"] = {
+        {"from", current != nullptr ? nlohmann::json(current->name) : nlohmann::json(nullptr)},
+        {"to", *d.focus},
+        {"cause", stimulusJson(*d.focus_cause)}};
   }
   return d;
 }

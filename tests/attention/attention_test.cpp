@@ -64,9 +64,8 @@ VisualObservation seenWithin(double t, const std::vector<cv::Point2d>& shape, cv
 }
 
 bool has(const Decision& d, Stimulus::Kind kind, const std::string& object) {
-  return std::any_of(d.stimuli.begin(), d.stimuli.end(), [&](const Stimulus& s) {
-    return s.kind == kind && s.object == object;
-  });
+  return std::any_of(d.stimuli.begin(), d.stimuli.end(),
+                     [&](const Stimulus& s) { return s.kind == kind && s.object == object; });
 }
 
 TEST(SelectiveAttention, FollowsTheFluteViolinNarrativeOfFig10) {
@@ -101,8 +100,8 @@ TEST(SelectiveAttention, FollowsTheFluteViolinNarrativeOfFig10) {
             d45.log["attention"]["flute"].get<double>() + 0.02);
   EXPECT_EQ(*d45.focus, "flute");
   // t = 5: the violin moves the last 10 cm: the motion wins over the habituated flute (0.52).
-  const auto d5 = att.process(11.0, {seenWithin(11.0, kSquare, {440, 260}, {-63, -38, 183}, 0.005)}, {},
-                              "vision");
+  const auto d5 = att.process(11.0, {seenWithin(11.0, kSquare, {440, 260}, {-63, -38, 183}, 0.005)},
+                              {}, "vision");
   focus.push_back(*d5.focus);
   ASSERT_TRUE(d5.focus_cause.has_value());
   EXPECT_EQ(d5.focus_cause->kind, Stimulus::Kind::kMoved);
@@ -157,10 +156,9 @@ TEST(SelectiveAttention, DecayBetweenEventsNeverMovesTheFocus) {
   for (int k = 1; k <= 300; ++k) {  // 30 s of rounds without a stimulus, some with sightings
     const double t = 1.0 + 0.1 * k;
     const std::vector<VisualObservation> v =
-        k % 2 == 0
-            ? std::vector<VisualObservation>{seenWithin(t, kSquare, {400, 300}, {27, -38, 183},
-                                                        0.005)}
-            : std::vector<VisualObservation>{};
+        k % 2 == 0 ? std::vector<VisualObservation>{seenWithin(t, kSquare, {400, 300},
+                                                               {27, -38, 183}, 0.005)}
+                   : std::vector<VisualObservation>{};
     const auto d = att.process(t, v, {}, k % 2 == 0 ? "vision: frame" : "update");
     EXPECT_TRUE(d.stimuli.empty()) << t;
     EXPECT_EQ(*d.focus, "flute") << t;
@@ -173,8 +171,8 @@ TEST(SelectiveAttention, DecayBetweenEventsNeverMovesTheFocus) {
   // An offset is an event but raises nothing: the focus stays.
   EXPECT_EQ(*att.process(31.5, {}, {heard(31.5, 525, -35, false)}, "audio").focus, "flute");
   // The next stimulus re-evaluates: the violin moves.
-  const auto d = att.process(
-      32.0, {seenWithin(32.0, kSquare, {380, 300}, {17, -38, 183}, 0.005)}, {}, "vision");
+  const auto d = att.process(32.0, {seenWithin(32.0, kSquare, {380, 300}, {17, -38, 183}, 0.005)},
+                             {}, "vision");
   EXPECT_EQ(*d.focus, "violin");
   ASSERT_TRUE(d.focus_cause.has_value());
   EXPECT_EQ(d.focus_cause->kind, Stimulus::Kind::kMoved);
@@ -229,12 +227,12 @@ TEST(SelectiveAttention, ASoundBackAfterAShortGapIsOneSound) {
   EXPECT_DOUBLE_EQ(att.map().find("violin")->audio->t, 0.0);  // the onset it continues
   // Silent again, and back after 0.8 s: a new onset.
   att.process(2.0, {}, {heard(2.0, 262, 24, false)}, "audio");
-  EXPECT_TRUE(has(att.process(2.8, {}, {heard(2.8, 262, 24)}, "audio"), Stimulus::Kind::kOnset,
-                  "violin"));
+  EXPECT_TRUE(
+      has(att.process(2.8, {}, {heard(2.8, 262, 24)}, "audio"), Stimulus::Kind::kOnset, "violin"));
   // After 0.2 s but from 40 degrees away: another source of that pitch, a new onset.
   att.process(3.0, {}, {heard(3.0, 262, 24, false)}, "audio");
-  EXPECT_TRUE(has(att.process(3.2, {}, {heard(3.2, 262, -16)}, "audio"), Stimulus::Kind::kOnset,
-                  "violin"));
+  EXPECT_TRUE(
+      has(att.process(3.2, {}, {heard(3.2, 262, -16)}, "audio"), Stimulus::Kind::kOnset, "violin"));
 }
 
 TEST(SelectiveAttention, MotionIsAChiSquareTestOnTheLocalisationsCovariance) {
@@ -251,12 +249,12 @@ TEST(SelectiveAttention, MotionIsAChiSquareTestOnTheLocalisationsCovariance) {
     return v;
   };
   att.process(0.0, {with(seen(0.0, kSquare, {400, 300}, {0, 0, 200}))}, {}, "vision");
-  EXPECT_FALSE(has(att.process(0.5, {with(seen(0.5, kSquare, {401, 300}, {0, 0, 215}))}, {},
-                               "vision"),
-                   Stimulus::Kind::kMoved, "violin"));
-  EXPECT_TRUE(has(att.process(1.0, {with(seen(1.0, kSquare, {410, 300}, {3, 0, 215}))}, {},
-                              "vision"),
-                  Stimulus::Kind::kMoved, "violin"));
+  EXPECT_FALSE(
+      has(att.process(0.5, {with(seen(0.5, kSquare, {401, 300}, {0, 0, 215}))}, {}, "vision"),
+          Stimulus::Kind::kMoved, "violin"));
+  EXPECT_TRUE(
+      has(att.process(1.0, {with(seen(1.0, kSquare, {410, 300}, {3, 0, 215}))}, {}, "vision"),
+          Stimulus::Kind::kMoved, "violin"));
 }
 
 TEST(SelectiveAttention, EveryFocusChangeNamesTheStimulusThatCausedIt) {

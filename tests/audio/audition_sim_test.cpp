@@ -193,7 +193,8 @@ namespace {
 TEST(AuditionOnPropagator, AnOctavePairStartingTogetherGivesTwoSoundsInTheirDirections) {
   sim::World world(kScene);
   const Eigen::Vector3d head = world.bodyPose("head").translation();
-  for (const auto& [body, az] : {std::pair<const char*, double>{"violin", 15.0}, {"flute", -30.0}}) {
+  for (const auto& [body, az] :
+       {std::pair<const char*, double>{"violin", 15.0}, {"flute", -30.0}}) {
     Eigen::Vector3d p = head;
     p.x() += 2.0 * std::cos(degToRad(az));
     p.y() -= 2.0 * std::sin(degToRad(az));

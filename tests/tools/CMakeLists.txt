@@ -36,6 +36,13 @@ add_test(NAME ScenarioSuite.EveryJobPasses
                  ${CMAKE_SOURCE_DIR}/scenarios/suite_seeds.sweep.yaml)
 set_tests_properties(ScenarioSuite.EveryJobPasses PROPERTIES
                      TIMEOUT 1500 ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
+# The flute/violin scenario in every processing mode (event and every frame, 320 x 240 and
+# 640 x 480, 5 to 30 Hz): the same foci in each.
+add_test(NAME ScenarioSuite.EveryProcessingModePasses
+         COMMAND bash -c "rm -rf \"$1\" && \"$0\" sweep run \"$2\" --out \"$1\" --executor local && \"$0\" sweep report \"$1\""
+                 $<TARGET_FILE:avsa> ${CMAKE_BINARY_DIR}/scenario-modes ${CMAKE_SOURCE_DIR}/scenarios/modes.sweep.yaml)
+set_tests_properties(ScenarioSuite.EveryProcessingModePasses PROPERTIES
+                     TIMEOUT 1500 ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
 
 # Hostile input end to end: bad files exit 1 naming file and field, never 3.
 avsa_add_test(avsa_bad_input_tests

@@ -11,8 +11,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -163,8 +165,37 @@ TEST(FluteViolinScenario, NoiseCancellationLowersTheDirectionErrorWhileTheRobotT
       a["mean_frame_error_moving_deg"].get<double>(), a["frames_moving"].get<int>(),
       b["mean_frame_error_moving_deg"].get<double>(), b["frames_moving"].get<int>());
   EXPECT_GT(a["frames_moving"].get<int>(), 50);
-  EXPECT_LT(a["mean_frame_error_moving_deg"].get<double>(),
-            b["mean_frame_error_moving_deg"].get<double>());
+  // Compared on the same frames: those both runs heard while the robot moved (the ones only
+  // the cancelling run hears through the noise are the hard ones, and would bias its mean).
+  const auto moving = [](const fs::path& csv) {
+    std::map<std::string, double> errors;  // "t,object" -> error
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);  // header: t,object,measured_deg,truth_deg,error_deg,robot_moving
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+      if (f.size() == 6 && f[5] == "1") errors[f[0] + "," + f[1]] = std::stod(f[4]);
+    }
+    return errors;
+  };
+  const auto ea = moving(with.dir / "audio_directions.csv");
+  const auto eb = moving(without.dir / "audio_directions.csv");
+  double sa = 0.0;
+  double sb = 0.0;
+  int common = 0;
+  for (const auto& [k, e] : eb) {
+    if (const auto it = ea.find(k); it != ea.end()) {
+      sa += it->second;
+      sb += e;
+      ++common;
+    }
+  }
+  std::printf("on the %d frames both heard: %.2f deg with cancellation, %.2f without\n", common,
+              sa / std::max(common, 1), sb / std::max(common, 1));
+  EXPECT_GT(common, 50);
+  EXPECT_LT(sa / common, sb / common);
   // More of the sound is heard through the motor noise, too.
   EXPECT_GT(a["frames_moving"].get<int>(), b["frames_moving"].get<int>());
   EXPECT_GT(a["cancellation_db"].get<double>(), 3.0);

@@ -282,8 +282,8 @@ void RunRecorder::onAudioEvent(const audio::AudioEvent& e,
     line["azimuth_error_deg"] = angleDiff(o.azimuth_deg, truth);
     line["truth_lateral_deg"] = lateral;
     line["error_deg"] = std::abs(e.h_alpha_deg - lateral);
-    event_errors_.push_back({e.t, *obj, o.azimuth_deg, truth, robot_.jointState().anyMoving(),
-                             e.h_alpha_deg, lateral});
+    event_errors_.push_back(
+        {e.t, *obj, o.azimuth_deg, truth, robot_.jointState().anyMoving(), e.h_alpha_deg, lateral});
     sound_h_since_key_[*obj] = o.azimuth_deg;
   }
   log(line);

@@ -3,9 +3,9 @@
 #include <fftw3.h>
 
 #include <algorithm>
-#include <limits>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <numeric>
 
@@ -316,9 +316,10 @@ struct Audition::Impl {
       left[i] = p.bin_left;
       right[i] = p.bin_right;
       // The other sound's measured R / L where its track has one, else the head model's.
-      s_other[i] = i < ratio.size() && std::abs(ratio[i]) > 0.0
-                       ? ratio[i]
-                       : std::polar(ild(p.f_hz, h_other), 2.0 * M_PI * p.f_hz * itd(p.f_hz, h_other));
+      s_other[i] =
+          i < ratio.size() && std::abs(ratio[i]) > 0.0
+              ? ratio[i]
+              : std::polar(ild(p.f_hz, h_other), 2.0 * M_PI * p.f_hz * itd(p.f_hz, h_other));
       norm += expected[i] * expected[i];
     }
     if (norm <= 0.0) return std::nullopt;
@@ -615,7 +616,6 @@ struct Audition::Impl {
     std::vector<std::complex<double>> ratio;  ///< the lower sound's R / L at each (0: unknown)
   };
 
-
   std::vector<FramePitch> pitches(const std::vector<Peak>& peaks,
                                   std::vector<Shared>& shared) const {
     std::vector<FramePitch> out;
@@ -680,8 +680,9 @@ struct Audition::Impl {
           // In the raw spectrum's units (directionBeside works on the bins): the peak's own
           // ratio of bin magnitude to sinusoid amplitude.
           const Peak& pk = fp.harmonics[i];
-          expected_each.push_back(std::sqrt(below * above) *
-                                  (pk.amplitude > 0.0 ? std::abs(pk.bin_left) / pk.amplitude : 0.0));
+          expected_each.push_back(
+              std::sqrt(below * above) *
+              (pk.amplitude > 0.0 ? std::abs(pk.bin_left) / pk.amplitude : 0.0));
           used_each[i] = true;
           hs.push_back(fp.harmonics[i]);
           ns.push_back(n / m);
@@ -872,7 +873,7 @@ struct Audition::Impl {
       if (!s.announced || s.frames % 16 == 0) summarise(s);
       if (!s.announced && s.track.offset_s - s.track.onset_s >= params.min_track_s) {
         s.announced = true;
-          // The median of the samples so far: an onset's first frames can be dominated by
+        // The median of the samples so far: an onset's first frames can be dominated by
         // another sound on shared harmonics (an octave) or by motor noise.
         const auto median = [](const std::vector<std::pair<double, double>>& samples,
                                std::optional<double> fallback) -> std::optional<double> {
@@ -983,8 +984,7 @@ struct Audition::Impl {
       // the onset): the mean of the direction samples of its last 0.1 s.
       double sum = 0.0;
       int count = 0;
-      for (auto it = s.track.direction_track.rbegin(); it != s.track.direction_track.rend();
-           ++it) {
+      for (auto it = s.track.direction_track.rbegin(); it != s.track.direction_track.rend(); ++it) {
         if (it->first > s.track.offset_s + 1e-9) continue;
         if (it->first < s.track.offset_s - 0.1) break;
         sum += it->second;

@@ -157,10 +157,10 @@ std::vector<StereoObject> matchStereo(const std::vector<RecognisedObject>& left,
         // baseline away from the image rows.
         const Eigen::Vector3d ol = lc.world_from_camera.translation();
         const Eigen::Vector3d orr = rc.world_from_camera.translation();
-        const Eigen::Vector3d dl = lc.world_from_camera.linear() *
-                                   lc.intrinsics.backproject({s.left[i].x, s.left[i].y});
-        const Eigen::Vector3d dr = rc.world_from_camera.linear() *
-                                   rc.intrinsics.backproject({s.right[i].x, s.right[i].y});
+        const Eigen::Vector3d dl =
+            lc.world_from_camera.linear() * lc.intrinsics.backproject({s.left[i].x, s.left[i].y});
+        const Eigen::Vector3d dr =
+            rc.world_from_camera.linear() * rc.intrinsics.backproject({s.right[i].x, s.right[i].y});
         const Eigen::Vector3d w = ol - orr;
         const double a = dl.dot(dl);
         const double b = dl.dot(dr);

@@ -150,7 +150,7 @@ struct MapObject {
   std::string name;
   int key = 0;
   Eigen::Vector3d center_world = Eigen::Vector3d::Zero();
-  Eigen::Vector3d anchor_world = Eigen::Vector3d::Zero();  ///< centre when it last moved
+  Eigen::Vector3d anchor_world = Eigen::Vector3d::Zero();       ///< centre when it last moved
   Eigen::Matrix3d center_covariance = Eigen::Matrix3d::Zero();  ///< of center_world, m^2
   Eigen::Matrix3d anchor_covariance = Eigen::Matrix3d::Zero();  ///< of anchor_world, m^2
   bool localised_by_vision = false;

@@ -3,8 +3,8 @@
 // -> events -> selective attention -> gaze -> motors, in lockstep on the robot's clock.
 #include <deque>
 #include <optional>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
