@@ -228,3 +228,57 @@ TEST(AuditionOnPropagator, AnOctavePairStartingTogetherGivesTwoSoundsInTheirDire
 
 }  // namespace
 }  // namespace avsa::audio
+
+namespace avsa::audio {
+namespace {
+
+// A source 20 dB below another while the body turns 40 degrees under its motor noise: the
+// quiet violin (60 dB SPL) stays one sound (one onset), as does the flute (80 dB SPL). Before
+// the track hold, motor noise split the quiet one into several re-onsets.
+TEST(AuditionOnPropagator, AQuietSourceStaysOneSoundThroughATurn) {
+  sim::World world(kScene);
+  const Eigen::Vector3d head = world.bodyPose("head").translation();
+  for (const auto& [body, az] : {std::pair<const char*, double>{"violin", 20.0}, {"flute", -25.0}}) {
+    Eigen::Vector3d p = head;
+    p.x() += 2.0 * std::cos(degToRad(az));
+    p.y() -= 2.0 * std::sin(degToRad(az));
+    world.setMocapPose(body, p);
+  }
+  sim::SoundSource flute;
+  flute.name = "flute";
+  flute.body = "flute";
+  flute.signal = sim::HarmonicTone::flute();
+  flute.level_db_spl = 80.0;
+  sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {violin(60.0), flute});
+  prop.capture(world);
+  Audition audition;
+  std::vector<AudioEvent> events;
+  const double dt = world.timestep();
+  for (int i = 1; i * dt <= 2.0 + 1e-9; ++i) {
+    if (std::abs(i * dt - 0.5) < dt / 2) {
+      robot::GazeCommand c;
+      c.body_yaw = degToRad(40.0);
+      world.command(c);
+    }
+    world.step(dt);
+    prop.capture(world, world.takeStopperHits());
+    if (i % 10 == 0) {
+      audition.feed(prop.render(480), world.isMoving());
+      for (const auto& e : audition.takeEvents()) events.push_back(e);
+    }
+  }
+  audition.finish();
+  for (const auto& e : audition.takeEvents()) events.push_back(e);
+  int violin_onsets = 0;
+  int flute_onsets = 0;
+  for (const auto& e : events) {
+    if (e.type != AudioEvent::Type::kOnset) continue;
+    if (std::abs(e.f0_hz - 262.0) < 8.0) ++violin_onsets;
+    if (std::abs(e.f0_hz - 525.0) < 15.0) ++flute_onsets;
+  }
+  EXPECT_EQ(violin_onsets, 1);
+  EXPECT_EQ(flute_onsets, 1);
+}
+
+}  // namespace
+}  // namespace avsa::audio

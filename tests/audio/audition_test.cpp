@@ -3,9 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 
 #include "avsa/robot/error.hpp"
@@ -288,6 +290,72 @@ TEST(Audition, NonContiguousBlocksAreRejected) {
   b.first_sample = 5000;
   EXPECT_THAT([&] { a.feed(b, false); },
               ::testing::ThrowsMessage<Error>(::testing::HasSubstr("contiguous")));
+}
+
+}  // namespace
+}  // namespace avsa::audio
+
+namespace avsa::audio {
+namespace {
+
+/// The events of a synthesised recording fed in 10 ms blocks, the motors said to run or not.
+std::vector<AudioEvent> eventsOf(const AudioBlock& b, bool motors, AuditionParameters p = {},
+                                 std::optional<double> head_yaw_deg = std::nullopt) {
+  Audition a(p);
+  AudioBlock chunk;
+  std::vector<AudioEvent> out;
+  for (std::size_t s = 0; s < b.frames(); s += 480) {
+    const std::size_t n = std::min<std::size_t>(480, b.frames() - s);
+    chunk.first_sample = static_cast<std::int64_t>(s);
+    for (std::size_t c = 0; c < 4; ++c)
+      chunk.channels[c].assign(b.channels[c].begin() + static_cast<std::ptrdiff_t>(s),
+                               b.channels[c].begin() + static_cast<std::ptrdiff_t>(s + n));
+    a.feed(chunk, motors, head_yaw_deg);
+    for (const auto& e : a.takeEvents()) out.push_back(e);
+  }
+  a.finish();
+  for (const auto& e : a.takeEvents()) out.push_back(e);
+  return out;
+}
+
+int onsets(const std::vector<AudioEvent>& events) {
+  return static_cast<int>(std::count_if(events.begin(), events.end(), [](const AudioEvent& e) {
+    return e.type == AudioEvent::Type::kOnset;
+  }));
+}
+
+TEST(Audition, AGapWhileTheMotorsRunIsOneSoundAnUnmaskedGapTwo) {
+  // The violin silent for 0.2 s: with the motors running the pitch may only be masked (the
+  // track holds track_hold_s = 0.5 s), with them still the sound has ended.
+  const auto b = synthesise(
+      {{262.0, kViolin, 0.1, 0.5, 2e-4}, {262.0, kViolin, 0.7, 1.1, 2e-4}}, 1.4);
+  EXPECT_EQ(onsets(eventsOf(b, true)), 1);
+  EXPECT_EQ(onsets(eventsOf(b, false)), 2);
+  // Longer than the hold: two sounds either way.
+  const auto c = synthesise(
+      {{262.0, kViolin, 0.1, 0.5, 2e-4}, {262.0, kViolin, 1.2, 1.6, 2e-4}}, 1.9);
+  EXPECT_EQ(onsets(eventsOf(c, true)), 2);
+}
+
+TEST(Audition, AnOffsetCarriesTheDirectionWhereTheSoundEnded) {
+  // One sound that moves from 20 degrees right to 20 degrees left halfway (free field): its
+  // onset says where it started, its offset where it ended, not the mean of the two.
+  AuditionParameters p;
+  p.head = HeadGeometry::kNone;
+  const double itd = 0.18 * std::sin(20.0 * M_PI / 180.0) / 340.0;
+  const auto b = synthesise({{262.0, kViolin, 0.1, 0.6, itd}, {262.0, kViolin, 0.6, 1.1, -itd}},
+                            1.3);
+  const auto events = eventsOf(b, false, p, 10.0);
+  ASSERT_EQ(onsets(events), 1);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_NEAR(events[0].h_alpha_deg, 20.0, 2.0);
+  EXPECT_NEAR(events[1].h_alpha_deg, -20.0, 2.0);
+  // With the head's yaw given (10 degrees, positive left) the same in the world frame:
+  // H_alpha - yaw, since H_alpha is positive to the right.
+  ASSERT_TRUE(events[0].azimuth_world_deg.has_value());
+  ASSERT_TRUE(events[1].azimuth_world_deg.has_value());
+  EXPECT_NEAR(*events[0].azimuth_world_deg, events[0].h_alpha_deg - 10.0, 1e-9);
+  EXPECT_NEAR(*events[1].azimuth_world_deg, events[1].h_alpha_deg - 10.0, 1e-9);
 }
 
 }  // namespace
