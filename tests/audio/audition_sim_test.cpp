@@ -27,6 +27,28 @@ sim::SoundSource violin(double level = 80.0) {
   return s;
 }
 
+sim::SoundSource flute(double level, double start_s = 0.0) {
+  sim::SoundSource s;
+  s.name = "flute";
+  s.body = "flute";
+  s.signal = sim::HarmonicTone::flute();
+  s.level_db_spl = level;
+  s.start_s = start_s;
+  return s;
+}
+
+/// Puts the violin and the flute 2 m from the head at these azimuths (deg, positive right).
+void placeAround(sim::World& world, double violin_deg, double flute_deg) {
+  const Eigen::Vector3d head = world.bodyPose("head").translation();
+  for (const auto& [body, az] :
+       {std::pair<const char*, double>{"violin", violin_deg}, {"flute", flute_deg}}) {
+    Eigen::Vector3d p = head;
+    p.x() += 2.0 * std::cos(degToRad(az));
+    p.y() -= 2.0 * std::sin(degToRad(az));
+    world.setMocapPose(body, p);
+  }
+}
+
 /// Azimuth (deg, positive right) of a world point in the head's frame.
 double headAzimuth(const sim::World& w, const Eigen::Vector3d& p) {
   const Eigen::Isometry3d head = w.bodyPose("head");
@@ -192,21 +214,8 @@ namespace {
 // away (docs/audition.md, "Octave pairs"). Before, the flute came out at -42 degrees.
 TEST(AuditionOnPropagator, AnOctavePairStartingTogetherGivesTwoSoundsInTheirDirections) {
   sim::World world(kScene);
-  const Eigen::Vector3d head = world.bodyPose("head").translation();
-  for (const auto& [body, az] :
-       {std::pair<const char*, double>{"violin", 15.0}, {"flute", -30.0}}) {
-    Eigen::Vector3d p = head;
-    p.x() += 2.0 * std::cos(degToRad(az));
-    p.y() -= 2.0 * std::sin(degToRad(az));
-    world.setMocapPose(body, p);
-  }
-  sim::SoundSource flute;
-  flute.name = "flute";
-  flute.body = "flute";
-  flute.signal = sim::HarmonicTone::flute();
-  flute.level_db_spl = 80.0;
-  flute.start_s = 0.15;
-  sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {violin(80.0), flute});
+  placeAround(world, 15.0, -30.0);
+  sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {violin(80.0), flute(80.0, 0.15)});
   prop.capture(world);
   Audition audition;
   audition.feed(prop.render(static_cast<std::size_t>(1.5 * 48000)), false);
@@ -237,19 +246,8 @@ namespace {
 // the track hold, motor noise split the quiet one into several re-onsets.
 TEST(AuditionOnPropagator, AQuietSourceStaysOneSoundThroughATurn) {
   sim::World world(kScene);
-  const Eigen::Vector3d head = world.bodyPose("head").translation();
-  for (const auto& [body, az] : {std::pair<const char*, double>{"violin", 20.0}, {"flute", -25.0}}) {
-    Eigen::Vector3d p = head;
-    p.x() += 2.0 * std::cos(degToRad(az));
-    p.y() -= 2.0 * std::sin(degToRad(az));
-    world.setMocapPose(body, p);
-  }
-  sim::SoundSource flute;
-  flute.name = "flute";
-  flute.body = "flute";
-  flute.signal = sim::HarmonicTone::flute();
-  flute.level_db_spl = 80.0;
-  sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {violin(60.0), flute});
+  placeAround(world, 20.0, -25.0);
+  sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {violin(60.0), flute(80.0)});
   prop.capture(world);
   Audition audition;
   std::vector<AudioEvent> events;

@@ -152,9 +152,10 @@ std::string describe(const std::vector<PitchTrack>& t) {
   return out;
 }
 
-std::vector<PitchTrack> run(const AudioBlock& b, AuditionParameters p = {},
-                            std::size_t block = 4096) {
-  Audition a(p);
+/// Feeds b to a in blocks of `block` samples; `each` gets the audition after every block.
+template <typename Each>
+void feedInBlocks(Audition& a, const AudioBlock& b, std::size_t block, bool motors,
+                  std::optional<double> head_yaw_deg, Each each) {
   AudioBlock chunk;
   for (std::size_t s = 0; s < b.frames(); s += block) {
     const std::size_t n = std::min(block, b.frames() - s);
@@ -162,9 +163,16 @@ std::vector<PitchTrack> run(const AudioBlock& b, AuditionParameters p = {},
     for (std::size_t c = 0; c < 4; ++c)
       chunk.channels[c].assign(b.channels[c].begin() + static_cast<std::ptrdiff_t>(s),
                                b.channels[c].begin() + static_cast<std::ptrdiff_t>(s + n));
-    a.feed(chunk, false);
+    a.feed(chunk, motors, head_yaw_deg);
+    each(a);
   }
   a.finish();
+}
+
+std::vector<PitchTrack> run(const AudioBlock& b, AuditionParameters p = {},
+                            std::size_t block = 4096) {
+  Audition a(p);
+  feedInBlocks(a, b, block, false, std::nullopt, [](Audition&) {});
   return a.tracks();
 }
 
@@ -302,19 +310,12 @@ namespace {
 std::vector<AudioEvent> eventsOf(const AudioBlock& b, bool motors, AuditionParameters p = {},
                                  std::optional<double> head_yaw_deg = std::nullopt) {
   Audition a(p);
-  AudioBlock chunk;
   std::vector<AudioEvent> out;
-  for (std::size_t s = 0; s < b.frames(); s += 480) {
-    const std::size_t n = std::min<std::size_t>(480, b.frames() - s);
-    chunk.first_sample = static_cast<std::int64_t>(s);
-    for (std::size_t c = 0; c < 4; ++c)
-      chunk.channels[c].assign(b.channels[c].begin() + static_cast<std::ptrdiff_t>(s),
-                               b.channels[c].begin() + static_cast<std::ptrdiff_t>(s + n));
-    a.feed(chunk, motors, head_yaw_deg);
-    for (const auto& e : a.takeEvents()) out.push_back(e);
-  }
-  a.finish();
-  for (const auto& e : a.takeEvents()) out.push_back(e);
+  const auto take = [&](Audition& x) {
+    for (const auto& e : x.takeEvents()) out.push_back(e);
+  };
+  feedInBlocks(a, b, 480, motors, head_yaw_deg, take);
+  take(a);
   return out;
 }
 
@@ -327,13 +328,13 @@ int onsets(const std::vector<AudioEvent>& events) {
 TEST(Audition, AGapWhileTheMotorsRunIsOneSoundAnUnmaskedGapTwo) {
   // The violin silent for 0.2 s: with the motors running the pitch may only be masked (the
   // track holds track_hold_s = 0.5 s), with them still the sound has ended.
-  const auto b = synthesise(
-      {{262.0, kViolin, 0.1, 0.5, 2e-4}, {262.0, kViolin, 0.7, 1.1, 2e-4}}, 1.4);
+  const auto b =
+      synthesise({{262.0, kViolin, 0.1, 0.5, 2e-4}, {262.0, kViolin, 0.7, 1.1, 2e-4}}, 1.4);
   EXPECT_EQ(onsets(eventsOf(b, true)), 1);
   EXPECT_EQ(onsets(eventsOf(b, false)), 2);
   // Longer than the hold: two sounds either way.
-  const auto c = synthesise(
-      {{262.0, kViolin, 0.1, 0.5, 2e-4}, {262.0, kViolin, 1.2, 1.6, 2e-4}}, 1.9);
+  const auto c =
+      synthesise({{262.0, kViolin, 0.1, 0.5, 2e-4}, {262.0, kViolin, 1.2, 1.6, 2e-4}}, 1.9);
   EXPECT_EQ(onsets(eventsOf(c, true)), 2);
 }
 
@@ -343,8 +344,8 @@ TEST(Audition, AnOffsetCarriesTheDirectionWhereTheSoundEnded) {
   AuditionParameters p;
   p.head = HeadGeometry::kNone;
   const double itd = 0.18 * std::sin(20.0 * M_PI / 180.0) / 340.0;
-  const auto b = synthesise({{262.0, kViolin, 0.1, 0.6, itd}, {262.0, kViolin, 0.6, 1.1, -itd}},
-                            1.3);
+  const auto b =
+      synthesise({{262.0, kViolin, 0.1, 0.6, itd}, {262.0, kViolin, 0.6, 1.1, -itd}}, 1.3);
   const auto events = eventsOf(b, false, p, 10.0);
   ASSERT_EQ(onsets(events), 1);
   ASSERT_EQ(events.size(), 2u);

@@ -52,9 +52,10 @@ TEST(SpectralFloor, EqualsTheOrderStatisticOfEveryWindowWithTiesAndShortSpectra)
   double mean = 0.0;
   for (double v : f) mean += v * 0.105 / static_cast<double>(f.size());
   const double expected = 1.0 / 33 + 1.0 / 32 + 1.0 / 31 + 1.0 / 30;
-  std::printf("spectral floor: %d bins equal the brute force; rank statistic mean %.4f, "
-              "expected %.4f\n",
-              compared, mean, expected);
+  std::printf(
+      "spectral floor: %d bins equal the brute force; rank statistic mean %.4f, "
+      "expected %.4f\n",
+      compared, mean, expected);
   EXPECT_NEAR(mean, expected, 0.005);
 }
 

@@ -177,10 +177,8 @@ struct Audition::Impl {
       }
     }
   }
-  /// Interaural time difference (tau_L - tau_R, s) for azimuth h (deg, positive right).
-  /// |R| / |L| for a source at h_deg (1 without a head model): bilinear in the table.
-  double ild(double f, double h_deg) const {
-    if (params.head == HeadGeometry::kNone) return 1.0;
+  /// A table over (frequency, azimuth) read at f, h_deg: bilinear.
+  double lookup(const std::vector<double>& table, double f, double h_deg) const {
     const double fx = std::clamp(f / kTableStepHz, 0.0, table_freqs - 1.001);
     const double ax = std::clamp(h_deg + 90.0, 0.0, kAzimuths - 1.001);
     const int f0 = static_cast<int>(fx);
@@ -188,28 +186,24 @@ struct Audition::Impl {
     const double wf = fx - f0;
     const double wa = ax - a0;
     const auto t = [&](int fi, int ai) {
-      return ild_table[static_cast<std::size_t>(fi * kAzimuths + ai)];
+      return table[static_cast<std::size_t>(fi * kAzimuths + ai)];
     };
     return (1 - wf) * ((1 - wa) * t(f0, a0) + wa * t(f0, a0 + 1)) +
            wf * ((1 - wa) * t(f0 + 1, a0) + wa * t(f0 + 1, a0 + 1));
   }
 
+  /// |R| / |L| for a source at h_deg (1 without a head model).
+  double ild(double f, double h_deg) const {
+    return params.head == HeadGeometry::kNone ? 1.0 : lookup(ild_table, f, h_deg);
+  }
+
+  /// Interaural time difference (tau_L - tau_R, s) for azimuth h (deg, positive right).
   double itd(double f, double h_deg) const {
     if (params.head == HeadGeometry::kNone) {
       return params.mic_spacing * std::sin(h_deg * M_PI / 180.0) /
              params.speed_of_sound;  // Eq. (18)
     }
-    const double fx = std::clamp(f / kTableStepHz, 0.0, table_freqs - 1.001);
-    const double ax = std::clamp(h_deg + 90.0, 0.0, kAzimuths - 1.001);
-    const int f0 = static_cast<int>(fx);
-    const int a0 = static_cast<int>(ax);
-    const double wf = fx - f0;
-    const double wa = ax - a0;
-    const auto t = [&](int fi, int ai) {
-      return itd_table[static_cast<std::size_t>(fi * kAzimuths + ai)];
-    };
-    return (1 - wf) * ((1 - wa) * t(f0, a0) + wa * t(f0, a0 + 1)) +
-           wf * ((1 - wa) * t(f0 + 1, a0) + wa * t(f0 + 1, a0 + 1));
+    return lookup(itd_table, f, h_deg);
   }
 
   std::optional<Direction> direction(const std::vector<Peak>& harmonics) const {
