@@ -178,12 +178,12 @@ bool moved(const Decision& d) {
                      [](const Stimulus& s) { return s.kind == Stimulus::Kind::kMoved; });
 }
 
-// The motion gate of docs/attention.md on rendered stereo: the plate at rest from 0.8 to 3.3 m
-// (the room's far wall is 3.4 m ahead of the cameras),
+// The motion gate of docs/attention.md on rendered stereo: the plate at rest from 0.8 to 3.5 m
+// (20 degrees to the right: the room's far wall is 3.4 m straight ahead of the cameras),
 // seen from three robot poses each (the gaze 6 degrees left of it, on it, 6 degrees right: the
 // plate at other pixels, the head and cameras elsewhere), is never a motion; moved 10 cm
 // sideways at 2 m it is, at the first sighting.
-TEST(MotionGateOnRenders, AtRestNeverMovedFromPointEightToThreePointThreeMetresTenCmAtTwoAlways) {
+TEST(MotionGateOnRenders, AtRestNeverMovedFromPointEightToThreeAndAHalfMetresTenCmAtTwoAlways) {
   for (const int width : {320, 640}) {
     sim::SimRobotConfig c = config();
     c.image_width = width;
@@ -193,11 +193,13 @@ TEST(MotionGateOnRenders, AtRestNeverMovedFromPointEightToThreePointThreeMetresT
     GazeController gaze;
     const auto& rf = robot.world().reportFrame();
     robot.world().setMocapPose("flute", rf.toWorld({-3.0, 0.0, -2.0}));  // out of every view
-    for (const double z : {0.8, 1.2, 1.6, 2.0, 2.5, 3.0, 3.3}) {
+    for (const double z : {0.8, 1.2, 1.6, 2.0, 2.5, 3.0, 3.5}) {
       DecliningTeacher teacher;
       GraphShapeRecognizer recognizer;
       SelectiveAttention att(squareKnowledge(), teacher, recognizer);
-      const Eigen::Vector3d plate(0.1, -0.12 * z, z + 0.005);
+      // 20 degrees to the right, so that 3.5 m fits before the far wall (3.4 m straight ahead).
+      const double az = robot::degToRad(20.0);
+      const Eigen::Vector3d plate(z * std::sin(az), -0.12 * z, z * std::cos(az) + 0.005);
       robot.world().setMocapPose("violin", rf.toWorld(plate));
       int sightings = 0;
       for (const double off_deg : {0.0, -6.0, 6.0, 0.0}) {
