@@ -288,13 +288,13 @@ struct Audition::Impl {
     return d;
   }
 
-  /// The direction of a sound whose peaks also hold another sound of known direction h_other
-  /// and expected amplitude `expected` at each peak (an octave pair). At each peak,
-  /// L = v + f and R = v s_v + f s_f with s = exp(i omega itd(f, h)): for a trial direction h
-  /// of this sound (s with the head's level ratio |R| / |L| as well),
-  /// f = (R - s_v L) / (s_f - s_v) cancels the other sound exactly and
-  /// v = L - f; the direction is the one whose v has the expected amplitudes (least squares,
-  /// 1-degree grid, parabolic refinement).
+  /// The direction of a sound whose peaks also hold another sound (an octave pair) of known
+  /// right / left ratio c at each peak (`ratio`, measured from its frames alone; where unknown,
+  /// the head model's for its direction h_other) and expected amplitude `expected`. At each
+  /// peak (raw bins) L = v + f and R = c v + s f with s = ILD(f, h) exp(i omega ITD(f, h)) for a
+  /// trial direction h of this sound: f = (R - c L) / (s - c) cancels the other sound exactly
+  /// and v = L - f; the direction is the one whose v has the expected amplitudes (least
+  /// squares, 1-degree grid, parabolic refinement).
   std::optional<Direction> directionBeside(const std::vector<Peak>& harmonics,
                                            const std::vector<double>& expected,
                                            const std::vector<std::complex<double>>& ratio,
@@ -498,11 +498,7 @@ struct Audition::Impl {
       shared_lower[sh.lower] = true;
       // The lower sound's own level at each shared harmonic from its last frames alone, when
       // its track has them: a better prior than its neighbours' geometric mean.
-      const TrackState* t = nullptr;
-      for (const auto& o : open) {
-        if (std::abs(o.f0s.back().second - lower.f0_hz) <= params.harmonic_tolerance * lower.f0_hz)
-          t = &o;
-      }
+      const TrackState* t = trackFor(lower.f0_hz);
       // The measured relation holds only while the lower sound's own harmonics still show it
       // (the head has not turned since): else the head model's.
       bool fresh = false;
