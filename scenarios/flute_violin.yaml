@@ -57,7 +57,9 @@ timeline:
   - move: {object: violin, by_cm: [-10, 0, 0], speed_cm_s: 10}
   - wait_settled: {timeout_s: 10, still_s: 0.3}
   - key: "5"
-  # t = 6: the flute plays again and wins the focus back.
+  # t = 6: 1 s later the flute plays again: its onset (0.6) against the violin, whose last
+  # motion was about 1.5 s before (0.6 exp(-1.5 s (1/30 + 1/10)) = 0.49): the flute wins.
+  - wait: 1.0
   - play: flute
   - wait: 1.0
   - key: "6"

@@ -6,7 +6,8 @@
 # t3 the flute is new by its sound (1.0 > the violin's 0.6 at most); t4 the violin's first motion
 # into view gives 0.6 against the flute's exp(-2.8 s (1/30 + 1/10)) = 0.69: the flute stays; t5 the
 # violin's second motion (0.6) beats the flute's exp(-4.8 s (1/30 + 1/10)) = 0.53; t6 the flute's
-# onset (0.6) beats the violin attended for about 1 s (0.6 exp(-1 s (1/30 + 1/10)) = 0.53).
+# onset (0.6), 1 s after the violin came to rest, beats the violin, attended since its last
+# motion about 1.5 s before (0.6 exp(-1.5 s (1/30 + 1/10)) = 0.49).
 # Four focus changes: none -> violin -> flute -> violin -> flute.
 name: background_noise
 model: ../../models/flute_violin.xml        # the scene: robot, room, the two plates
@@ -72,7 +73,9 @@ timeline:
   - move: {object: violin, by_cm: [-10, 0, 0], speed_cm_s: 10}
   - wait_settled: {timeout_s: 10, still_s: 0.3}
   - key: "5"
-  # t = 6: the flute plays again and wins the focus back.
+  # t = 6: 1 s later the flute plays again: its onset (0.6) against the violin, whose last
+  # motion was about 1.5 s before (0.6 exp(-1.5 s (1/30 + 1/10)) = 0.49): the flute wins.
+  - wait: 1.0
   - play: flute
   - wait: 1.0
   - key: "6"

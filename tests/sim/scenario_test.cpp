@@ -125,7 +125,7 @@ TEST(ScenarioOverride, BadOverridesGetTheFilesFieldErrorsNamingTheSet) {
   EXPECT_THAT(overrideError({"timeline.3.wait=-1"}),
               HasSubstr("--set timeline.3.wait=-1: timeline[3].wait: expected a positive number"));
   EXPECT_THAT(overrideError({"timeline.40.wait=1"}),
-              HasSubstr("--set timeline.40.wait=1: timeline is a list of 27 entries"));
+              HasSubstr("--set timeline.40.wait=1: timeline is a list of 28 entries"));
   EXPECT_THAT(overrideError({"name.first=x"}), HasSubstr("name is a single value"));
   EXPECT_THAT(overrideError({"objects.flute.position_cm=[1, 2"}),
               HasSubstr("the value is not valid YAML"));

@@ -342,7 +342,7 @@ TEST(BoundedResources, ALongRunKeepsItsSpectrogramBoundedAndWritesItsReport) {
   // 60 s more than the scenario: more spectrogram frames than are kept (48 s), so columns merge.
   const fs::path out = dir() / "long";
   const auto r = avsa("run " + kScenario + " --out " + out.string() +
-                      " --size 160x120 --no-video --set 'timeline.26={wait: 60}'");
+                      " --size 160x120 --no-video --set 'timeline.28={wait: 60}'");
   EXPECT_TRUE(r.status == 0 || r.status == 2) << r.output;
   EXPECT_THAT(r.output, testing::Not(HasSubstr("internal error")));
   std::ifstream in(out / "summary.json");
