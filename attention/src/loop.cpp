@@ -117,15 +117,6 @@ AttentionLoop::AttentionLoop(robot::RobotIO& robot, SelectiveAttention& attentio
   next_frame_t_ = robot_.now();
 }
 
-double AttentionLoop::headYawDegAt(double t) const {
-  if (yaw_history_.empty()) return headYawDeg();
-  // The last tick at or before t (ticks are audio blocks, 10 ms).
-  auto it = std::upper_bound(yaw_history_.begin(), yaw_history_.end(), t,
-                             [](double v, const auto& p) { return v < p.first; });
-  if (it == yaw_history_.begin()) return it->second;
-  return std::prev(it)->second;
-}
-
 double AttentionLoop::headYawDeg() const {
   const auto q = robot_.jointState();
   return robot::radToDeg(q[Joint::kBodyYaw] + q[Joint::kNeckPan]);
@@ -134,9 +125,10 @@ double AttentionLoop::headYawDeg() const {
 std::vector<AuditoryObservation> AttentionLoop::audioObservations(
     const std::vector<audio::AudioEvent>& events) {
   std::vector<AuditoryObservation> out;
+  // Audition has each direction sample in the world frame already (fed with the yaw); the
+  // yaw now is only the fallback of an event without one.
+  const double yaw = headYawDeg();
   for (const auto& e : events) {
-    // The head's yaw when the sound was measured, not now: the head may turn in between.
-    const double yaw = headYawDegAt(e.t);
     const auto& tracks = audition_.tracks();
     const auto it = std::find_if(tracks.begin(), tracks.end(),
                                  [&](const audio::PitchTrack& k) { return k.id == e.track; });
@@ -162,9 +154,6 @@ void AttentionLoop::tick() {
     StageTimer timer(timings_.acoustics_s);
     block = robot_.readAudio();
   }
-  yaw_history_.emplace_back(t, headYawDeg());
-  while (yaw_history_.size() > 2 && yaw_history_[1].first < t - kYawHistoryS)
-    yaw_history_.pop_front();
   if (p_.audio) {
     StageTimer timer(timings_.audition_s);
     const bool moving = robot_.jointState().anyMoving();

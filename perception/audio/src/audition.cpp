@@ -131,6 +131,32 @@ void AuditionParameters::validate() const {
     fail("track_gap_s/track_hold_s", "0 < gap <= hold <= 10 s");
 }
 
+namespace {
+
+/// The median of v (the upper one of an even count).
+double medianOf(std::vector<double> v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+/// The mean of the (t, value) samples with t_end - span <= t <= t_end; nothing if none.
+std::optional<double> meanOfLast(const std::vector<std::pair<double, double>>& samples,
+                                 double t_end, double span) {
+  double sum = 0.0;
+  int count = 0;
+  for (auto it = samples.rbegin(); it != samples.rend(); ++it) {
+    if (it->first > t_end + 1e-9) continue;
+    if (it->first < t_end - span) break;
+    sum += it->second;
+    ++count;
+  }
+  if (count == 0) return std::nullopt;
+  return sum / count;
+}
+
+}  // namespace
+
 struct Audition::Impl {
   explicit Impl(AuditionParameters p) : params(p), window(hannWindow(p.fft_size)) {
     params.validate();
@@ -501,21 +527,8 @@ struct Audition::Impl {
       const TrackState* t = trackFor(lower.f0_hz);
       // The measured relation holds only while the lower sound's own harmonics still show it
       // (the head has not turned since): else the head model's.
-      bool fresh = false;
-      if (t != nullptr) {
-        std::vector<double> own_res;
-        for (std::size_t i = 0; i < lower.harmonics.size(); ++i) {
-          const int n = lower.harmonic_numbers[i];
-          if (n >= 64 || n % sh.m == 0) continue;
-          const auto c = t->clean_ratio[static_cast<std::size_t>(n)];
-          if (std::abs(c) > 0.0) own_res.push_back(transferResidual(lower.harmonics[i], c));
-        }
-        if (own_res.size() >= 2) {
-          const auto mid = own_res.begin() + static_cast<std::ptrdiff_t>(own_res.size() / 2);
-          std::nth_element(own_res.begin(), mid, own_res.end());
-          fresh = *mid < kSameResidual;
-        }
-      }
+      const auto own_residual = t != nullptr ? medianResidual(lower, *t, sh.m, 2) : std::nullopt;
+      const bool fresh = own_residual && *own_residual < kSameResidual;
       if (t != nullptr && fresh) {
         std::size_t j = 0;
         for (std::size_t i = 0; i < lower.harmonics.size() && j < sh.expected.size(); ++i) {
@@ -765,24 +778,31 @@ struct Audition::Impl {
   bool transferChanged(const FramePitch& fp, int m) const {
     const TrackState* t = trackFor(fp.f0_hz);
     if (t == nullptr) return false;
-    std::vector<double> own;
     int changed = 0;
     for (std::size_t i = 0; i < fp.harmonics.size(); ++i) {
       const int n = fp.harmonic_numbers[i];
-      if (n >= 64) continue;
+      if (n >= 64 || n % m != 0) continue;
       const auto c = t->clean_ratio[static_cast<std::size_t>(n)];
-      if (std::abs(c) == 0.0) continue;
-      const double r = transferResidual(fp.harmonics[i], c);
-      if (n % m != 0) {
-        own.push_back(r);
-      } else if (r > kChangedResidual) {
-        ++changed;
-      }
+      if (std::abs(c) > 0.0 && transferResidual(fp.harmonics[i], c) > kChangedResidual) ++changed;
     }
-    if (own.size() < 2 || changed < 2) return false;
-    const auto mid = own.begin() + static_cast<std::ptrdiff_t>(own.size() / 2);
-    std::nth_element(own.begin(), mid, own.end());
-    return *mid < kSameResidual;
+    if (changed < 2) return false;
+    const auto own = medianResidual(fp, *t, m, 2);
+    return own && *own < kSameResidual;
+  }
+
+  /// The median of transferResidual over fp's harmonics that have a reference in t, leaving
+  /// out the multiples of `skip_multiples_of` (0: none); nothing with fewer than `at_least`.
+  static std::optional<double> medianResidual(const FramePitch& fp, const TrackState& t,
+                                              int skip_multiples_of, std::size_t at_least) {
+    std::vector<double> res;
+    for (std::size_t i = 0; i < fp.harmonics.size(); ++i) {
+      const int n = fp.harmonic_numbers[i];
+      if (n >= 64 || (skip_multiples_of > 0 && n % skip_multiples_of == 0)) continue;
+      const auto c = t.clean_ratio[static_cast<std::size_t>(n)];
+      if (std::abs(c) > 0.0) res.push_back(transferResidual(fp.harmonics[i], c));
+    }
+    if (res.size() < at_least) return std::nullopt;
+    return medianOf(std::move(res));
   }
   static constexpr double kSameResidual = 0.1;
   static constexpr double kChangedResidual = 0.25;
@@ -822,18 +842,8 @@ struct Audition::Impl {
         // agrees with the last one, or everywhere when the sound's own relation moved as a
         // whole (the head or the source moved): a second sound creeping in below the
         // detection's thresholds must not become the reference.
-        std::vector<double> res;
-        for (std::size_t h = 0; h < fp.harmonics.size(); ++h) {
-          const int n = fp.harmonic_numbers[h];
-          const auto c = n < 64 ? s.clean_ratio[static_cast<std::size_t>(n)] : 0.0;
-          if (std::abs(c) > 0.0) res.push_back(transferResidual(fp.harmonics[h], c));
-        }
-        bool moved = res.empty();
-        if (!res.empty()) {
-          const auto mid = res.begin() + static_cast<std::ptrdiff_t>(res.size() / 2);
-          std::nth_element(res.begin(), mid, res.end());
-          moved = *mid >= kSameResidual;
-        }
+        const auto whole = medianResidual(fp, s, 0, 1);
+        const bool moved = !whole || *whole >= kSameResidual;
         for (std::size_t h = 0; h < fp.harmonics.size(); ++h) {
           const int n = fp.harmonic_numbers[h];
           if (n >= 64) continue;
@@ -870,9 +880,7 @@ struct Audition::Impl {
           if (samples.empty()) return fallback;
           std::vector<double> v;
           for (const auto& [t, h] : samples) v.push_back(h);
-          const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-          std::nth_element(v.begin(), mid, v.end());
-          return *mid;
+          return medianOf(std::move(v));
         };
         events.push_back({AudioEvent::Type::kOnset, s.track.onset_s, s.track.id, s.track.f0_hz,
                           *median(s.track.direction_track, s.track.h_alpha_deg),
@@ -972,26 +980,10 @@ struct Audition::Impl {
       publish(s);
       // The offset carries where the sound was when it ended (the head may have turned since
       // the onset): the mean of the direction samples of its last 0.1 s.
-      double sum = 0.0;
-      int count = 0;
-      for (auto it = s.track.direction_track.rbegin(); it != s.track.direction_track.rend(); ++it) {
-        if (it->first > s.track.offset_s + 1e-9) continue;
-        if (it->first < s.track.offset_s - 0.1) break;
-        sum += it->second;
-        ++count;
-      }
-      const double h = count > 0 ? sum / count : s.track.h_alpha_deg;
-      std::optional<double> world = s.track.azimuth_world_deg;
-      double wsum = 0.0;
-      int wcount = 0;
-      for (auto it = s.track.world_direction_track.rbegin();
-           it != s.track.world_direction_track.rend(); ++it) {
-        if (it->first > s.track.offset_s + 1e-9) continue;
-        if (it->first < s.track.offset_s - 0.1) break;
-        wsum += it->second;
-        ++wcount;
-      }
-      if (wcount > 0) world = wsum / wcount;
+      const double h =
+          meanOfLast(s.track.direction_track, s.track.offset_s, 0.1).value_or(s.track.h_alpha_deg);
+      const auto last_world = meanOfLast(s.track.world_direction_track, s.track.offset_s, 0.1);
+      const std::optional<double> world = last_world ? last_world : s.track.azimuth_world_deg;
       events.push_back(
           {AudioEvent::Type::kOffset, s.track.offset_s, s.track.id, s.track.f0_hz, h, world});
     }

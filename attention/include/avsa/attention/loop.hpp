@@ -1,10 +1,8 @@
 #pragma once
 // The closed loop of DESIGN.md section 1 on any robot::RobotIO: sensors -> vision and audition
 // -> events -> selective attention -> gaze -> motors, in lockstep on the robot's clock.
-#include <deque>
 #include <optional>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -114,10 +112,6 @@ class AttentionLoop {
              std::vector<AuditoryObservation> audio, const std::string& trigger);
   void gazeAtFocus(double t);
   [[nodiscard]] double headYawDeg() const;
-  /// The head's yaw at time t from the ticks of the last kYawHistoryS seconds.
-  [[nodiscard]] double headYawDegAt(double t) const;
-  static constexpr double kYawHistoryS = 5.0;
-  std::deque<std::pair<double, double>> yaw_history_;  ///< (t, head yaw in degrees) per tick
   std::vector<AuditoryObservation> audioObservations(const std::vector<audio::AudioEvent>& events);
 
   robot::RobotIO& robot_;
