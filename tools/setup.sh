@@ -27,7 +27,7 @@ packages=(
   # reliability: libFuzzer (clang-14 and its runtime), the loaded-machine run of the suite
   clang-14 libclang-rt-14-dev stress-ng
   # the Python module (pybind11) and its tests and example, for Debian's /usr/bin/python3
-  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python-matplotlib-data
 )
 
 missing=()

@@ -111,6 +111,44 @@ TEST(Cli, VisionFindsTheCornersOfASquareAndWritesThemAsJson) {
   fs::remove_all(dir);
 }
 
+// A photograph (Debian's matplotlib-data ships grace_hopper.jpg), at 640 x 480: the stages'
+// outputs stay within what the image can hold and the work bound is not reached (it took
+// 429 s when graph extraction was quadratic; the test bounds sizes, never the time).
+TEST(Cli, VisionOnAPhotographGivesABoundedGraph) {
+  const fs::path photo = "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg";
+  ASSERT_TRUE(fs::exists(photo)) << "tools/setup.sh installs python-matplotlib-data";
+  const fs::path dir = tempDir();
+  cv::Mat img = cv::imread(photo.string());
+  cv::resize(img, img, cv::Size(640, 480), 0, 0, cv::INTER_AREA);
+  cv::imwrite((dir / "photo.png").string(), img);
+  const auto r =
+      runAvsa("vision " + (dir / "photo.png").string() + " --json " + (dir / "v.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir / "v.json");
+  const auto j = nlohmann::json::parse(in);
+  const auto& g = j["graph"];
+  const int corners = static_cast<int>(j["corners"].size());
+  std::printf(
+      "photograph 640x480: %d corners, graph %d vertices (%d corners, %d edge maxima), %d "
+      "contours, %d polygons\n",
+      corners, g["vertices"].get<int>(), g["corners"].get<int>(), g["edge_maxima"].get<int>(),
+      g["contours"].get<int>(), g["polygons"].get<int>());
+  // A textured photograph has corners (the face, the uniform's insignia), far fewer than one
+  // per 100 pixels.
+  EXPECT_GT(corners, 50);
+  EXPECT_LT(corners, 640 * 480 / 100);
+  EXPECT_EQ(g["dropped_vertices"].get<int>(), 0);
+  EXPECT_FALSE(g["steps_exhausted"].get<bool>());
+  // Graph vertices are corners, edge maxima and free contour ends: at most two per contour
+  // beyond the corners and maxima, and no more corners than the cell model found.
+  EXPECT_LE(g["corners"].get<int>(), corners);
+  EXPECT_LE(g["vertices"].get<int>(),
+            g["corners"].get<int>() + g["edge_maxima"].get<int>() + 2 * g["contours"].get<int>());
+  EXPECT_GE(g["contours"].get<int>(), g["vertices"].get<int>() / 2);
+  EXPECT_LT(g["vertices"].get<int>(), 4000);
+  fs::remove_all(dir);
+}
+
 TEST(Cli, AudioFindsTheViolinsPitchAndDirectionInAnAudioSimRecording) {
   const fs::path dir = tempDir();
   const std::string wav = (dir / "v.wav").string();

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+
+#include <opencv2/imgproc.hpp>
 
 #include "synthetic.hpp"
 
@@ -163,6 +166,48 @@ TEST(GraphExtraction, ARoundHoleIsOneClosedChainWithOneEdgeMaximum) {
     const double r = std::hypot(c.pixels[0].x - 100.2, c.pixels[0].y - 99.7);
     EXPECT_NEAR(c.length, 2 * M_PI * r, 0.12 * 2 * M_PI * r);
   }
+}
+
+// Blurred, contrast-stretched noise: thousands of blobs, a corner or an edge maximum every few
+// pixels. The work bound keeps the strongest vertices and says how many it dropped; a spent
+// step budget ends following and says so; within the bound the graph is what it always was.
+TEST(GraphExtraction, AFrameOfThousandsOfBlobsStopsAtTheDocumentedBoundAndSaysSo) {
+  cv::RNG rng(7);
+  cv::Mat noise(240, 320, CV_8UC1);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.5);
+  noise.convertTo(noise, CV_8U, 6.0, -6.0 * 128.0 + 128.0);
+  CellModel model;
+  const auto cells = model.process(noise);
+  std::printf("%zu corners in 320 x 240 of blobs\n", cells.corners.size());
+  ASSERT_GT(cells.corners.size(), 600u);
+  const auto unbounded = extractGraph(cells, model.parameters());
+  EXPECT_FALSE(unbounded.truncated());
+
+  GraphExtractionParameters p;
+  p.max_vertices = 300;
+  const auto bounded = extractGraph(cells, model.parameters(), p);
+  int corners_and_maxima = 0;
+  for (const auto& v : bounded.graph.vertices) corners_and_maxima += v.type <= 1 ? 1 : 0;
+  EXPECT_LE(corners_and_maxima, 300);
+  // Corners come first, strongest first: the 300 kept are corners; the other corners and
+  // every edge maximum are dropped.
+  EXPECT_GE(bounded.dropped_vertices, static_cast<int>(cells.corners.size()) - 300);
+  EXPECT_TRUE(bounded.truncated());
+  for (const auto& v : bounded.graph.vertices) {
+    if (v.type != 0) continue;
+    bool among_strongest = false;
+    for (std::size_t i = 0; i < 300; ++i)
+      among_strongest = among_strongest ||
+                        (cells.corners[i].x == v.position.x && cells.corners[i].y == v.position.y);
+    EXPECT_TRUE(among_strongest) << v.position;
+  }
+
+  GraphExtractionParameters none;
+  none.max_steps_per_pixel = 0;
+  const auto stopped = extractGraph(cells, model.parameters(), none);
+  EXPECT_TRUE(stopped.steps_exhausted);
+  EXPECT_TRUE(stopped.contours.empty());
 }
 
 TEST(CornerPolygons, SidesSplitByEdgeMaximaCloseAndDanglingContoursArePeeled) {

@@ -189,7 +189,19 @@ cv::Mat RunRecorder::mapPlot(const attention::AttentionMap& map, int size) const
 void RunRecorder::onFrame(const robot::StereoFrame& frame, const std::optional<std::string>& event,
                           const attention::StereoPerception* perception) {
   last_left_ = frame.left.rgb;
-  if (perception != nullptr) last_perception_ = *perception;
+  if (perception != nullptr) {
+    last_perception_ = *perception;
+    if (perception->left_graph.truncated() || perception->right_graph.truncated()) {
+      // The graph bound (GraphExtractionParameters::max_vertices, max_steps_per_pixel) kept the
+      // frame's time bounded by dropping its weakest vertices or contours.
+      if (truncated_frames_++ == 0)
+        spdlog::warn(
+            "frame at t = {:.3f} s: graph extraction reached its work bound ({} + {} "
+            "vertices dropped); the weakest parts of the graph are missing",
+            frame.t, perception->left_graph.dropped_vertices,
+            perception->right_graph.dropped_vertices);
+    }
+  }
   if (event) {
     int depth = 0;
     if (perception != nullptr)
@@ -611,7 +623,8 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
   for (const auto& v : vision_errors_) max_vis = std::max(max_vis, v["error_cm"].get<double>());
   s["vision"] = {{"centre_errors", vision_errors_},
                  {"max_centre_error_cm", max_vis},
-                 {"events_total", loop.visionEvents()}};
+                 {"events_total", loop.visionEvents()},
+                 {"truncated_frames", truncated_frames_}};
   s["first_localisation"] = first_localisation_;
   s["sim_time_s"] = sim_s;
   s["wall_time_s"] = wall_s;

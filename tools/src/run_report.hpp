@@ -106,6 +106,7 @@ class RunRecorder final : public attention::LoopObserver {
   std::vector<nlohmann::json> first_localisation_;
   std::vector<std::string> localised_;  ///< objects already reported in first_localisation_
   int decisions_ = 0;
+  int truncated_frames_ = 0;  ///< frames whose graph extraction reached its work bound
   nlohmann::json focus_changes_ = nlohmann::json::array();  ///< t, from, to, cause
 };
 

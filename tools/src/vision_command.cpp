@@ -77,6 +77,15 @@ void run(const VisionOptions& o) {
                  c.scale);
   }
   const auto graph = vision::extractGraph(r, params);
+  const vision::GraphExtractionParameters graph_params;
+  if (graph.truncated()) {
+    spdlog::warn(
+        "{}: graph extraction reached its work bound ({} vertices at most, {} steps per "
+        "pixel): {} weakest vertices dropped{}",
+        o.image, graph_params.max_vertices, graph_params.max_steps_per_pixel,
+        graph.dropped_vertices, graph.steps_exhausted ? ", contour following stopped early" : "");
+  }
+  const auto polygons = vision::cornerPolygons(graph.graph);
   // The symbolic representation of Fig. 6b: edge, end vertices, their positions, length, mean C.
   std::printf("graph: %zu vertices, %zu contours\n  Vi Vj (xi, yi) (xj, yj) len score\n",
               graph.graph.vertices.size(), graph.contours.size());
@@ -86,7 +95,7 @@ void run(const VisionOptions& o) {
     std::printf("  %2d %2d (%4.0f, %4.0f) (%4.0f, %4.0f) %4.0f %7.2f\n", c.a, c.b, a.x, a.y, b.x,
                 b.y, c.length, c.mean_c);
   }
-  for (const auto& poly : vision::cornerPolygons(graph.graph)) {
+  for (const auto& poly : polygons) {
     std::printf("polygon of %zu corners:", poly.size());
     for (const auto& p : poly) std::printf(" (%.1f, %.1f)", p.x, p.y);
     std::printf("\n");
@@ -137,6 +146,19 @@ void run(const VisionOptions& o) {
           {{"x", c.x}, {"y", c.y}, {"strength", c.strength}, {"scale", c.scale}});
     }
     j["matches"] = matches;
+    int corners_in_graph = 0;
+    int edge_maxima = 0;
+    for (const auto& v : graph.graph.vertices) {
+      corners_in_graph += v.type == 0 ? 1 : 0;
+      edge_maxima += v.type == 1 ? 1 : 0;
+    }
+    j["graph"] = {{"vertices", graph.graph.vertices.size()},
+                  {"corners", corners_in_graph},
+                  {"edge_maxima", edge_maxima},
+                  {"contours", graph.contours.size()},
+                  {"polygons", polygons.size()},
+                  {"dropped_vertices", graph.dropped_vertices},
+                  {"steps_exhausted", graph.steps_exhausted}};
     writeFileAtomically(o.json, j.dump(2) + "\n");
   }
 }

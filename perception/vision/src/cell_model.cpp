@@ -6,8 +6,11 @@
 #include <atomic>
 #include <cmath>
 #include <complex>
+#include <cstdlib>
 #include <mutex>
 #include <thread>
+
+#include <sys/mman.h>
 
 #include <opencv2/imgproc.hpp>
 
@@ -26,8 +29,8 @@ std::mutex& plannerMutex() {
   return m;
 }
 
-struct FftwfFree {
-  void operator()(void* p) const { fftwf_free(p); }
+struct Free {
+  void operator()(void* p) const { std::free(p); }
 };
 struct FftwfPlanDestroy {
   void operator()(fftwf_plan_s* p) const {
@@ -35,13 +38,38 @@ struct FftwfPlanDestroy {
     fftwf_destroy_plan(p);
   }
 };
-using ComplexBuffer = std::unique_ptr<fftwf_complex, FftwfFree>;
+using ComplexBuffer = std::unique_ptr<fftwf_complex, Free>;
+using HugeBlock = std::unique_ptr<float, Free>;
 using Plan = std::unique_ptr<fftwf_plan_s, FftwfPlanDestroy>;
 
+/// Memory for the front end's buffers (some 300 MB at 640 x 480): blocks of 2 MiB or more are
+/// 2 MiB aligned and advised as transparent huge pages, so that touching them the first time
+/// costs one page fault per 2 MiB rather than per 4 KiB (the first 640 x 480 frame took 0.5 s,
+/// 0.45 s of it in page faults). Smaller ones are 64-byte aligned (FFTW's SIMD needs 32).
+void* allocBuffer(std::size_t bytes) {
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  const std::size_t align = bytes >= kHuge ? kHuge : 64;
+  const std::size_t rounded = (std::max<std::size_t>(bytes, 1) + align - 1) / align * align;
+  void* p = std::aligned_alloc(align, rounded);
+  if (p == nullptr) throw Error("vision: out of memory for the cell model's buffers");
+  if (align == kHuge) ::madvise(p, rounded, MADV_HUGEPAGE);  // advice only: may be ignored
+  return p;
+}
+
 ComplexBuffer allocComplex(std::size_t n) {
-  auto* p = static_cast<fftwf_complex*>(fftwf_malloc(sizeof(fftwf_complex) * n));
-  if (p == nullptr) throw Error("vision: out of memory for FFT buffers");
-  return ComplexBuffer(p);
+  return ComplexBuffer(static_cast<fftwf_complex*>(allocBuffer(sizeof(fftwf_complex) * n)));
+}
+
+/// `count` maps of rows x cols floats in one block, which `owner` keeps.
+std::vector<cv::Mat> mapsInOneBlock(std::size_t count, int rows, int cols,
+                                    std::vector<HugeBlock>& owner) {
+  // Each map starts on a 64-byte boundary.
+  const std::size_t per = (static_cast<std::size_t>(rows * cols) + 15) / 16 * 16;
+  owner.emplace_back(static_cast<float*>(allocBuffer(per * count * sizeof(float))));
+  std::vector<cv::Mat> maps;
+  for (std::size_t i = 0; i < count; ++i)
+    maps.emplace_back(rows, cols, CV_32F, owner.back().get() + i * per);
+  return maps;
 }
 
 /// Smallest n' >= n of the form 2^a 3^b 5^c with a >= 2 and c <= 1. Multiples of 4 keep every
@@ -353,6 +381,16 @@ struct CellModel::Impl {
     const auto nb = static_cast<std::size_t>(std::max(fw, fh) * kBlock);
     spectra.clear();
     images.clear();
+    // The maps of the old size go with their blocks.
+    cells.clear();
+    e_sigma.clear();
+    c_scale.clear();
+    e_scale.clear();
+    best.clear();
+    best_scale = cv::Mat();
+    best_e = cv::Mat();
+    e_fine = cv::Mat();
+    blocks.clear();
     fft_workers.clear();
     {
       const std::lock_guard<std::mutex> lock(plannerMutex());
@@ -477,11 +515,8 @@ struct CellModel::Impl {
     // Buffers persist between frames of one size: allocating them per frame costs more than
     // the arithmetic (page faults).
     while (images.size() < channels.size()) images.push_back(allocComplex(n));
-    cells.resize(channels.size());
-    for (auto& per_channel : cells) {
-      per_channel.resize(static_cast<std::size_t>(nk));
-      for (auto& m : per_channel) m.create(region_h, region_w, CV_32F);
-    }
+    while (cells.size() < channels.size())
+      cells.push_back(mapsInOneBlock(static_cast<std::size_t>(nk), region_h, region_w, blocks));
     // Forward transforms of the reflection-padded channels.
     parallelFor(static_cast<int>(channels.size()), [&](int t, int c) {
       FftWorker& fwk = fft_workers[static_cast<std::size_t>(t)];
@@ -629,13 +664,17 @@ struct CellModel::Impl {
     CellModelResult r;
     r.c_avg = cv::Mat::zeros(height, width, CV_32F);
     r.e_avg = cv::Mat::zeros(height, width, CV_32F);
-    best_scale.create(height, width, CV_32F);
+    if (best.empty()) {
+      best = mapsInOneBlock(2, height, width, blocks);
+      best_scale = best[0];
+      best_e = best[1];
+    }
     best_scale.setTo(0.0f);
-    best_e.create(height, width, CV_32F);
     best_e.setTo(0.0f);
     // End-stopped cells of every (channel, scale), in parallel.
     const int n_ch = static_cast<int>(cells.size());
-    e_sigma.resize(static_cast<std::size_t>(n_ch * s));
+    if (e_sigma.size() < static_cast<std::size_t>(n_ch * s))
+      e_sigma = mapsInOneBlock(static_cast<std::size_t>(n_ch * s), height, width, blocks);
     scratch.resize(static_cast<std::size_t>(workers));
     parallelFor(n_ch * s, [&](int t, int job) {
       endStopped(cells[static_cast<std::size_t>(job / s)], job % s,
@@ -643,11 +682,9 @@ struct CellModel::Impl {
     });
     // Eq. (8), (10), (11), (12), (13) in bands of rows, in parallel; for each row the scales in
     // order, as one pass over the maps would.
-    c_scale.resize(static_cast<std::size_t>(s));
-    e_scale.resize(static_cast<std::size_t>(s));
-    for (int j = 0; j < s; ++j) {
-      c_scale[static_cast<std::size_t>(j)].create(height, width, CV_32F);
-      e_scale[static_cast<std::size_t>(j)].create(height, width, CV_32F);
+    if (c_scale.empty()) {
+      c_scale = mapsInOneBlock(static_cast<std::size_t>(s), height, width, blocks);
+      e_scale = mapsInOneBlock(static_cast<std::size_t>(s), height, width, blocks);
     }
     constexpr int kBandRows = 16;
     parallelFor((height + kBandRows - 1) / kBandRows, [&](int t, int band) {
@@ -721,7 +758,9 @@ struct CellModel::Impl {
   std::vector<cv::Mat> e_scale;  ///< E^all_sigma per scale
   cv::Mat best_scale;
   cv::Mat best_e;
+  std::vector<cv::Mat> best;  ///< best_scale and best_e in one block
   cv::Mat e_fine;
+  std::vector<HugeBlock> blocks;  ///< the memory of the maps above, for this image size
 };
 
 CellModel::CellModel(CellModelParameters params) : impl_(std::make_unique<Impl>(params)) {}

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -34,22 +37,79 @@ class Extractor {
         near_(3.0 * cp.sigma(cp.scales - 1)),
         owner_(cells.c_avg.size(), CV_32S, cv::Scalar(-1)),
         visited_(cells.c_avg.size(), CV_32S, cv::Scalar(0)),
-        head_(cells.c_avg.size(), CV_32S, cv::Scalar(-1)) {
+        head_(cells.c_avg.size(), CV_32S, cv::Scalar(-1)),
+        mark_(cells.c_avg.size(), CV_32S, cv::Scalar(0)),
+        steps_left_(static_cast<long long>(p.max_steps_per_pixel) * cells.c_avg.total()) {
+    // Corners first (strongest first, as the cell model orders them), then edge maxima, up to
+    // max_vertices in all.
+    const std::size_t cap = static_cast<std::size_t>(p_.max_vertices);
     for (const auto& k : cells.corners) {
+      if (vertices_.size() >= cap) {
+        ++dropped_;
+        continue;
+      }
       addVertex({k.x, k.y},
                 {static_cast<int>(std::lround(k.x)), static_cast<int>(std::lround(k.y))}, 0);
     }
+    // Pixels within 3 px of a corner: a per-pixel mask rather than a search of every corner
+    // for every candidate.
+    cv::Mat near_corner(c_.size(), CV_8U, cv::Scalar(0));
+    for (const auto& v : vertices_) {
+      for (int y = static_cast<int>(std::floor(v.position.y - 3.0));
+           y <= static_cast<int>(std::ceil(v.position.y + 3.0)); ++y) {
+        for (int x = static_cast<int>(std::floor(v.position.x - 3.0));
+             x <= static_cast<int>(std::ceil(v.position.x + 3.0)); ++x) {
+          if (inside({x, y}) && std::hypot(v.position.x - x, v.position.y - y) <= 3.0)
+            near_corner.at<std::uint8_t>(y, x) = 1;
+        }
+      }
+    }
     // Local edge maxima (Sect. 5.1): strict 8-neighbourhood maxima of C_avg^all above T_C,
     // away from the corners (whose own neighbourhoods they would duplicate).
+    std::vector<cv::Point> maxima;
     for (int y = 1; y < c_.rows - 1; ++y) {
       for (int x = 1; x < c_.cols - 1; ++x) {
         const float v = c_.at<float>(y, x);
         if (v <= p_.edge_threshold || owner_.at<int>(y, x) >= 0) continue;
         bool max = true;
         for (const auto& d : kDirs) max = max && v > c_.at<float>(y + d.y, x + d.x);
-        if (!max || nearCorner({x, y}, 3.0)) continue;
-        addVertex({static_cast<double>(x), static_cast<double>(y)}, {x, y}, 1);
+        if (!max || near_corner.at<std::uint8_t>(y, x) != 0) continue;
+        maxima.emplace_back(x, y);
       }
+    }
+    const std::size_t room = cap - std::min(cap, vertices_.size());
+    if (maxima.size() > room) {
+      // Keep the strongest, still added in raster order (the order decides pixel ownership).
+      std::vector<float> strength;
+      for (const auto& m : maxima) strength.push_back(c_.at<float>(m));
+      std::vector<float> sorted = strength;
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(room),
+                       sorted.end(), std::greater<>());
+      const float cut = room == 0 ? std::numeric_limits<float>::infinity() : sorted[room - 1];
+      std::vector<cv::Point> kept;
+      std::size_t at_cut = 0;  // ties at the cut: the first in raster order
+      for (std::size_t i = 0; i < maxima.size(); ++i) {
+        if (strength[i] < cut) continue;
+        if (strength[i] == cut && ++at_cut > room) continue;
+        if (kept.size() < room) kept.push_back(maxima[i]);
+      }
+      dropped_ += static_cast<int>(maxima.size() - kept.size());
+      maxima = std::move(kept);
+    }
+    for (const auto& m : maxima) {
+      if (owner_.at<int>(m) >= 0) continue;  // captured by an earlier maximum's radius
+      addVertex({static_cast<double>(m.x), static_cast<double>(m.y)}, m, 1);
+    }
+    // Corners by grid cell of side connect_ (connectCorners looks up only the cells around a
+    // contour's pixel).
+    cell_ = static_cast<int>(std::ceil(connect_ + 1.0));  // a corner's pixel is 0.5 px from it
+    grid_w_ = c_.cols / cell_ + 1;
+    grid_.assign(static_cast<std::size_t>(grid_w_ * (c_.rows / cell_ + 1)), {});
+    for (int v = 0; v < static_cast<int>(vertices_.size()); ++v) {
+      const auto& vx = vertices_[static_cast<std::size_t>(v)];
+      if (vx.type != 0) continue;
+      grid_[static_cast<std::size_t>(vx.pixel.y / cell_ * grid_w_ + vx.pixel.x / cell_)].push_back(
+          v);
     }
   }
 
@@ -87,13 +147,6 @@ class Extractor {
     return c_.at<float>(p);
   }
 
-  bool nearCorner(cv::Point p, double r) const {
-    for (const auto& v : vertices_) {
-      if (v.type == 0 && std::hypot(v.position.x - p.x, v.position.y - p.y) <= r) return true;
-    }
-    return false;
-  }
-
   int addVertex(cv::Point2d pos, cv::Point px, int type) {
     const int id = static_cast<int>(vertices_.size());
     vertices_.push_back({pos, px, type});
@@ -112,6 +165,10 @@ class Extractor {
   /// neighbours at 135, 180 and 225 degrees; stops at the border, on revisiting, below T, or on
   /// reaching another vertex; a free end is kept only if longer than L.
   void follow(int v, int d, std::vector<Contour>& out) {
+    if (steps_left_ <= 0) {
+      exhausted_ = true;
+      return;
+    }
     const cv::Point start = vertices_[static_cast<std::size_t>(v)].pixel;
     std::vector<cv::Point> seg = {start};
     // Pixels of this contour carry this call's stamp (a set per call cost a third of the time
@@ -122,6 +179,10 @@ class Extractor {
     cv::Point p = start + kDirs[d];
     int end = -1;
     while (true) {
+      if (--steps_left_ < 0) {
+        exhausted_ = true;  // the frame's budget is spent: this contour is not finished
+        return;
+      }
       if (at(p) < 0.0f) break;  // border
       if (visited_.at<int>(p) == stamp) break;
       if (at(p) < p_.stop_threshold) break;
@@ -258,19 +319,26 @@ class Extractor {
     std::vector<Contour> out;
     for (auto& c : in) {
       std::vector<std::pair<std::size_t, int>> splits;  // (pixel index, corner)
-      for (int v = 0; v < static_cast<int>(vertices_.size()); ++v) {
-        if (vertices_[static_cast<std::size_t>(v)].type != 0) continue;
-        const auto& pos = vertices_[static_cast<std::size_t>(v)].position;
-        // Local minima of the distance along the contour, within reach, away from the ends
-        // that already are this corner.
-        for (std::size_t i = 1; i + 1 < c.pixels.size(); ++i) {
-          const auto dist = [&](std::size_t k) {
-            return std::hypot(c.pixels[k].x - pos.x, c.pixels[k].y - pos.y);
-          };
-          const double di = dist(i);
-          if (di > connect_ || di > dist(i - 1) || di >= dist(i + 1)) continue;
-          if ((c.a == v && i < 6) || (c.b == v && i + 6 > c.pixels.size())) continue;
-          splits.emplace_back(i, v);
+      // Local minima of the distance to a corner along the contour, within reach, away from
+      // the ends that already are this corner; the corners near a pixel come from the grid.
+      for (std::size_t i = 1; i + 1 < c.pixels.size(); ++i) {
+        const cv::Point q = c.pixels[i];
+        for (int gy = std::max(0, q.y / cell_ - 1); gy <= (q.y / cell_ + 1); ++gy) {
+          for (int gx = std::max(0, q.x / cell_ - 1); gx <= std::min(grid_w_ - 1, q.x / cell_ + 1);
+               ++gx) {
+            const auto g = static_cast<std::size_t>(gy * grid_w_ + gx);
+            if (g >= grid_.size()) continue;
+            for (int v : grid_[g]) {
+              const auto& pos = vertices_[static_cast<std::size_t>(v)].position;
+              const auto dist = [&](std::size_t k) {
+                return std::hypot(c.pixels[k].x - pos.x, c.pixels[k].y - pos.y);
+              };
+              const double di = dist(i);
+              if (di > connect_ || di > dist(i - 1) || di >= dist(i + 1)) continue;
+              if ((c.a == v && i < 6) || (c.b == v && i + 6 > c.pixels.size())) continue;
+              splits.emplace_back(i, v);
+            }
+          }
         }
       }
       if (splits.empty()) {
@@ -312,83 +380,162 @@ class Extractor {
 
   /// Edge maxima joined to a corner by a contour shorter than 3 sigma_max lie in the corner's
   /// own response (acute corners have ridge maxima beside them): they merge into the corner.
+  /// In passes: each maximum merges into the corner of its first such contour; a contour
+  /// between two merged maxima may make a further pass (a chain of maxima beside one corner).
   std::vector<Contour> contractNearMaxima(std::vector<Contour> in) {
-    bool changed = true;
-    while (changed) {
-      changed = false;
+    std::vector<int> into(vertices_.size(), -1);
+    while (true) {
+      std::vector<int> targets;
       for (const auto& c : in) {
         if (c.b < 0 || c.length >= near_) continue;
+        const int ta = vertices_[static_cast<std::size_t>(c.a)].type;
+        const int tb = vertices_[static_cast<std::size_t>(c.b)].type;
         int corner = -1;
         int maximum = -1;
-        if (vertices_[static_cast<std::size_t>(c.a)].type == 0 &&
-            vertices_[static_cast<std::size_t>(c.b)].type == 1) {
+        if (ta == 0 && tb == 1) {
           corner = c.a;
           maximum = c.b;
-        } else if (vertices_[static_cast<std::size_t>(c.b)].type == 0 &&
-                   vertices_[static_cast<std::size_t>(c.a)].type == 1) {
+        } else if (tb == 0 && ta == 1) {
           corner = c.b;
           maximum = c.a;
         }
-        if (corner < 0) continue;
-        std::vector<Contour> out;
-        for (auto x : in) {
-          if (x.a == maximum) x.a = corner;
-          if (x.b == maximum) x.b = corner;
-          if (x.a == corner && x.b == corner && x.length < 2.0 * near_)
-            continue;  // the contracted edge
-          x.pixels.front() = vertices_[static_cast<std::size_t>(x.a)].pixel;
-          if (x.b >= 0) x.pixels.back() = vertices_[static_cast<std::size_t>(x.b)].pixel;
-          finish(x);
-          out.push_back(x);
-        }
-        in = removeDoubles(std::move(out));
-        changed = true;
-        break;
+        if (corner < 0 || into[static_cast<std::size_t>(maximum)] >= 0) continue;
+        into[static_cast<std::size_t>(maximum)] = corner;
+        targets.push_back(corner);
       }
+      if (targets.empty()) return in;
+      std::vector<bool> target(vertices_.size(), false);
+      for (int t : targets) target[static_cast<std::size_t>(t)] = true;
+      std::vector<Contour> out;
+      for (auto& x : in) {
+        const int a = x.a >= 0 && into[static_cast<std::size_t>(x.a)] >= 0
+                          ? into[static_cast<std::size_t>(x.a)]
+                          : x.a;
+        const int b = x.b >= 0 && into[static_cast<std::size_t>(x.b)] >= 0
+                          ? into[static_cast<std::size_t>(x.b)]
+                          : x.b;
+        if (a == b && target[static_cast<std::size_t>(a)] && x.length < 2.0 * near_)
+          continue;  // a contracted edge
+        if (a != x.a || b != x.b) {
+          x.a = a;
+          x.b = b;
+          x.pixels.front() = vertices_[static_cast<std::size_t>(a)].pixel;
+          if (b >= 0) x.pixels.back() = vertices_[static_cast<std::size_t>(b)].pixel;
+          finish(x);
+        }
+        out.push_back(std::move(x));
+      }
+      // Merged maxima are gone; a later pass starts from unmerged ones only.
+      for (auto& t : into) t = t >= 0 ? -2 : t;
+      in = removeDoubles(std::move(out));
     }
-    return in;
   }
 
   /// An edge maximum with two contours is a point on one contour: merge them; an edge maximum
   /// on a closed chain (one contour from it back to it) stays, closing the chain (Fig. 6).
+  /// Each merge updates the vertices' contour lists and checks the merged contour against the
+  /// contours between the same two vertices only (the others were checked before): linear in
+  /// the contour pixels.
   std::vector<Contour> dissolveEdgeMaxima(std::vector<Contour> in) {
-    bool changed = true;
-    while (changed) {
-      changed = false;
-      for (int v = 0; v < static_cast<int>(vertices_.size()) && !changed; ++v) {
-        if (vertices_[static_cast<std::size_t>(v)].type != 1) continue;
-        std::vector<std::size_t> inc;
-        for (std::size_t i = 0; i < in.size(); ++i) {
-          if (in[i].a == v || in[i].b == v) inc.push_back(i);
-        }
-        if (inc.size() != 2 || in[inc[0]].a == in[inc[0]].b || in[inc[1]].a == in[inc[1]].b ||
-            in[inc[0]].b < 0 || in[inc[1]].b < 0) {
+    std::vector<bool> alive(in.size(), true);
+    std::vector<std::vector<int>> inc(vertices_.size());
+    const auto attach = [&](int i) {
+      const Contour& c = in[static_cast<std::size_t>(i)];
+      inc[static_cast<std::size_t>(c.a)].push_back(i);
+      if (c.b >= 0 && c.b != c.a) inc[static_cast<std::size_t>(c.b)].push_back(i);
+    };
+    for (int i = 0; i < static_cast<int>(in.size()); ++i) attach(i);
+    const auto incident = [&](int v) {
+      auto& l = inc[static_cast<std::size_t>(v)];
+      l.erase(std::remove_if(l.begin(), l.end(),
+                             [&](int i) { return !alive[static_cast<std::size_t>(i)]; }),
+              l.end());
+      return l;
+    };
+    std::set<int> pending;  // edge maxima to look at, in vertex order as a full rescan would
+    for (int v = 0; v < static_cast<int>(vertices_.size()); ++v) {
+      if (vertices_[static_cast<std::size_t>(v)].type == 1) pending.insert(v);
+    }
+    const auto kill = [&](int i) {
+      alive[static_cast<std::size_t>(i)] = false;
+      const Contour& c = in[static_cast<std::size_t>(i)];
+      for (int e : {c.a, c.b}) {
+        if (e >= 0 && vertices_[static_cast<std::size_t>(e)].type == 1) pending.insert(e);
+      }
+    };
+    bool merged_any = false;
+    while (!pending.empty()) {
+      const int v = *pending.begin();
+      pending.erase(pending.begin());
+      const std::vector<int> l = incident(v);
+      if (l.size() != 2) continue;
+      const Contour& x0 = in[static_cast<std::size_t>(l[0])];
+      const Contour& y0 = in[static_cast<std::size_t>(l[1])];
+      if (x0.a == x0.b || y0.a == y0.b || x0.b < 0 || y0.b < 0) continue;
+      Contour x = x0;
+      Contour y = y0;
+      if (x.a == v) {
+        std::reverse(x.pixels.begin(), x.pixels.end());
+        std::swap(x.a, x.b);
+      }
+      if (y.b == v) {
+        std::reverse(y.pixels.begin(), y.pixels.end());
+        std::swap(y.a, y.b);
+      }
+      Contour m;
+      m.a = x.a;
+      m.b = y.b;
+      m.pixels = std::move(x.pixels);
+      m.pixels.insert(m.pixels.end(), y.pixels.begin() + 1, y.pixels.end());
+      finish(m);
+      kill(l[0]);
+      kill(l[1]);
+      pending.erase(v);
+      merged_any = true;
+      // The merged contour against those between the same vertices: the weaker of a pair
+      // sharing half its pixels goes (removeDoubles' rule).
+      bool keep = true;
+      for (int k : incident(m.a)) {
+        const Contour& o = in[static_cast<std::size_t>(k)];
+        if (o.b < 0 || std::minmax(o.a, o.b) != std::minmax(m.a, m.b)) continue;
+        const bool m_stronger = m.mean_c > o.mean_c;
+        const Contour& weak = m_stronger ? o : m;
+        const Contour& strong = m_stronger ? m : o;
+        if (2 * sharedPixels(weak, strong) < std::min(weak.pixels.size(), strong.pixels.size()))
           continue;
+        if (!m_stronger) {
+          keep = false;
+          break;
         }
-        Contour x = in[inc[0]];
-        Contour y = in[inc[1]];
-        if (x.a == v) {
-          std::reverse(x.pixels.begin(), x.pixels.end());
-          std::swap(x.a, x.b);
+        kill(k);
+      }
+      if (!keep) continue;
+      alive.push_back(true);
+      in.push_back(std::move(m));
+      attach(static_cast<int>(in.size()) - 1);
+    }
+    if (!merged_any) return in;
+    std::vector<Contour> out;
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      if (alive[i]) out.push_back(std::move(in[i]));
+    }
+    return removeDoubles(std::move(out));
+  }
+
+  /// Pixels of `c` within a pixel of `k`.
+  std::size_t sharedPixels(const Contour& c, const Contour& k) {
+    const int stamp = ++mark_stamp_;
+    for (const auto& q : k.pixels) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const cv::Point r(q.x + dx, q.y + dy);
+          if (inside(r)) mark_.at<int>(r) = stamp;
         }
-        if (y.b == v) {
-          std::reverse(y.pixels.begin(), y.pixels.end());
-          std::swap(y.a, y.b);
-        }
-        Contour m;
-        m.a = x.a;
-        m.b = y.b;
-        m.pixels = x.pixels;
-        m.pixels.insert(m.pixels.end(), y.pixels.begin() + 1, y.pixels.end());
-        finish(m);
-        in.erase(in.begin() + static_cast<std::ptrdiff_t>(std::max(inc[0], inc[1])));
-        in.erase(in.begin() + static_cast<std::ptrdiff_t>(std::min(inc[0], inc[1])));
-        in.push_back(m);
-        in = removeDoubles(std::move(in));
-        changed = true;
       }
     }
-    return in;
+    std::size_t n = 0;
+    for (const auto& q : c.pixels) n += inside(q) && mark_.at<int>(q) == stamp ? 1 : 0;
+    return n;
   }
 
   ExtractedGraph build(std::vector<Contour> contours) {
@@ -424,6 +571,8 @@ class Extractor {
                                std::atan2(qb.y - pb.y, qb.x - pb.x)});
     }
     g.contours = std::move(contours);
+    g.dropped_vertices = dropped_;
+    g.steps_exhausted = exhausted_;
     return g;
   }
 
@@ -441,6 +590,14 @@ class Extractor {
   };
   std::vector<Cover> cover_;
   std::vector<std::size_t> shared_;
+  cv::Mat mark_;  ///< sharedPixels(): the stamp of the last contour marked around each pixel
+  int mark_stamp_ = 0;
+  long long steps_left_;  ///< contour-following steps left in this frame
+  bool exhausted_ = false;
+  int dropped_ = 0;
+  int cell_ = 1;  ///< corner grid: cell side (px), width in cells, corners per cell
+  int grid_w_ = 1;
+  std::vector<std::vector<int>> grid_;
   std::vector<Vertex> vertices_;
 };
 
@@ -463,38 +620,61 @@ std::vector<std::vector<cv::Point2d>> cornerPolygons(const AttributedGraph& grap
     return graph.vertices[static_cast<std::size_t>(v)].type == 0;
   };
   // Corner graph: from each corner through non-corner vertices to the corners they reach.
+  // Each connected part of non-corner vertices joins every corner beside it to every other;
+  // the parts are found once (one search from each corner was quadratic on photographs).
   std::vector<std::set<int>> cadj(n);
-  for (int c = 0; c < static_cast<int>(n); ++c) {
-    if (!is_corner(c)) continue;
-    for (int first : adj[static_cast<std::size_t>(c)]) {
-      std::vector<int> stack = {first};
-      std::set<int> seen = {c};
-      while (!stack.empty()) {
-        const int v = stack.back();
-        stack.pop_back();
-        if (!seen.insert(v).second) continue;
-        if (is_corner(v)) {
-          cadj[static_cast<std::size_t>(c)].insert(v);
-          cadj[static_cast<std::size_t>(v)].insert(c);
-          continue;
+  std::vector<int> part_of(n, -1);
+  for (int s0 = 0; s0 < static_cast<int>(n); ++s0) {
+    if (is_corner(s0) || part_of[static_cast<std::size_t>(s0)] >= 0) continue;
+    std::set<int> beside;
+    std::vector<int> stack = {s0};
+    part_of[static_cast<std::size_t>(s0)] = s0;
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      for (int w : adj[static_cast<std::size_t>(v)]) {
+        if (is_corner(w)) {
+          beside.insert(w);
+        } else if (part_of[static_cast<std::size_t>(w)] < 0) {
+          part_of[static_cast<std::size_t>(w)] = s0;
+          stack.push_back(w);
         }
-        for (int w : adj[static_cast<std::size_t>(v)]) stack.push_back(w);
+      }
+    }
+    for (int c : beside) {
+      for (int d : beside) {
+        if (c != d) cadj[static_cast<std::size_t>(c)].insert(d);
       }
     }
   }
-  // 2-core: peel corners with fewer than two neighbours.
-  std::vector<bool> alive(n, false);
-  for (int c = 0; c < static_cast<int>(n); ++c) alive[static_cast<std::size_t>(c)] = is_corner(c);
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (std::size_t c = 0; c < n; ++c) {
-      if (!alive[c]) continue;
-      int deg = 0;
-      for (int w : cadj[c]) deg += alive[static_cast<std::size_t>(w)] ? 1 : 0;
-      if (deg < 2) {
-        alive[c] = false;
-        changed = true;
+  for (int c = 0; c < static_cast<int>(n); ++c) {
+    if (!is_corner(c)) continue;
+    for (int w : adj[static_cast<std::size_t>(c)]) {
+      if (is_corner(w) && w != c) {
+        cadj[static_cast<std::size_t>(c)].insert(w);
+        cadj[static_cast<std::size_t>(w)].insert(c);
       }
+    }
+  }
+  // 2-core: peel corners with fewer than two neighbours (a queue: each corner once).
+  std::vector<bool> alive(n, false);
+  std::vector<int> degree(n, 0);
+  std::vector<int> peel;
+  for (int c = 0; c < static_cast<int>(n); ++c) {
+    if (!is_corner(c)) continue;
+    alive[static_cast<std::size_t>(c)] = true;
+    degree[static_cast<std::size_t>(c)] =
+        static_cast<int>(cadj[static_cast<std::size_t>(c)].size());
+    if (degree[static_cast<std::size_t>(c)] < 2) peel.push_back(c);
+  }
+  while (!peel.empty()) {
+    const int c = peel.back();
+    peel.pop_back();
+    if (!alive[static_cast<std::size_t>(c)]) continue;
+    alive[static_cast<std::size_t>(c)] = false;
+    for (int w : cadj[static_cast<std::size_t>(c)]) {
+      if (alive[static_cast<std::size_t>(w)] && --degree[static_cast<std::size_t>(w)] < 2)
+        peel.push_back(w);
     }
   }
   std::vector<std::vector<cv::Point2d>> out;

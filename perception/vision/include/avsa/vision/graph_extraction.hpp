@@ -20,6 +20,12 @@ struct GraphExtractionParameters {
   /// Corners connect to contours closer than this many sigma_avg (the paper's d sigma_avg with
   /// d = 1: the end-stopped cells' d = 0.6 is tuned for corner responses, not for this reach).
   double connect_sigmas = 1.0;
+  /// Work bound per frame (docs/vision.md, "Graph extraction"): at most this many vertices
+  /// (corners and edge maxima; the strongest are kept, corners first) ...
+  int max_vertices = 4000;
+  /// ... and at most this many contour-following steps per image pixel. Every stage after
+  /// following is linear in the contour pixels, so these two bound the time of a frame.
+  int max_steps_per_pixel = 16;
 };
 
 struct Contour {
@@ -34,6 +40,10 @@ struct Contour {
 struct ExtractedGraph {
   AttributedGraph graph;  ///< edge i is contours[i]
   std::vector<Contour> contours;
+  int dropped_vertices = 0;      ///< corners and edge maxima beyond max_vertices (weakest first)
+  bool steps_exhausted = false;  ///< contour following stopped at max_steps_per_pixel
+  /// Whether the frame hit a work bound (the graph then lacks its weakest parts).
+  [[nodiscard]] bool truncated() const { return dropped_vertices > 0 || steps_exhausted; }
 };
 
 /// Extracts the graph of one image from the cell model's maps and corners.
