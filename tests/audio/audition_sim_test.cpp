@@ -201,6 +201,47 @@ TEST(AuditionOnPropagator, BurstHeuristicKeepsEverythingWhileTheRobotIsStill) {
   EXPECT_EQ(ignored, 0);
 }
 
+// While the head turns every harmonic's interaural relation changes with it, the higher ones
+// faster: that is no second sound an octave or a twelfth up (a 262 Hz violin gave 524 and
+// 787 Hz onsets during a 40-degree turn, and 524 Hz is the flute's pitch).
+TEST(AuditionOnPropagator, ASoundThroughATurnHasNoOctaveOrTwelfthAboveIt) {
+  for (const double start_deg : {35.0, -20.0}) {
+    sim::World world(kScene);
+    placeAround(world, start_deg, 170.0);  // the flute, silent here, out of the way
+    sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {violin(70.0)});
+    prop.capture(world);
+    Audition audition;
+    std::vector<AudioEvent> events;
+    const double dt = world.timestep();
+    for (int i = 1; i * dt <= 2.5 + 1e-9; ++i) {
+      if (std::abs(i * dt - 0.6) < dt / 2) {
+        robot::GazeCommand c;
+        c.body_yaw = degToRad(start_deg > 0 ? 40.0 : -40.0);
+        world.command(c);
+      }
+      world.step(dt);
+      prop.capture(world, world.takeStopperHits());
+      if (i % 10 == 0) {
+        audition.feed(prop.render(480), world.isMoving());
+        for (const auto& e : audition.takeEvents()) events.push_back(e);
+      }
+    }
+    audition.finish();
+    for (const auto& e : audition.takeEvents()) events.push_back(e);
+    int onsets = 0;
+    int above = 0;
+    for (const auto& e : events) {
+      if (e.type != AudioEvent::Type::kOnset) continue;
+      ++onsets;
+      if (e.f0_hz > 1.5 * 262.0) ++above;
+    }
+    std::printf("violin from %.0f degrees through a 40-degree turn: %d onsets, %d above it\n",
+                start_deg, onsets, above);
+    EXPECT_EQ(onsets, 1) << start_deg;
+    EXPECT_EQ(above, 0) << start_deg;
+  }
+}
+
 }  // namespace
 }  // namespace avsa::audio
 

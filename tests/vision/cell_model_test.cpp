@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
 
 #include "avsa/robot/error.hpp"
 #include "synthetic.hpp"
@@ -149,6 +151,94 @@ TEST(EndStoppedCorners, PolygonsAtAnyRotationAndScaleOnGreyAndColourWithNoise) {
     }
   }
   EXPECT_EQ(images, 5 * 3 * 8 * 2);
+}
+
+/// A regular n-gon of circumradius r, rotated by a (radians).
+Shape regularPolygon(int n, double r, double a) {
+  std::vector<cv::Point2d> v;
+  for (int k = 0; k < n; ++k)
+    v.emplace_back(r * std::cos(a + 2 * M_PI * k / n), r * std::sin(a + 2 * M_PI * k / n));
+  return testing::polygon(v);
+}
+
+// The end-stopped peak lies inside a corner (60 degrees: 1.05 px, 90: 0.52, 120: 0.03, along
+// the bisector); Foerstner's estimate from the odd cells puts the point on the vertex.
+TEST(EndStoppedCorners, OnePointPerCornerWithinAFifthOfAPixelOnRenderedPolygons) {
+  CellModel model;
+  std::mt19937 gen(2024);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const int n : {3, 4, 5, 6}) {
+    double sum = 0.0;
+    double worst = 0.0;
+    int count = 0;
+    for (int trial = 0; trial < 8; ++trial) {
+      const Shape s =
+          testing::transformed(regularPolygon(n, 30 + 30 * unit(gen), 0.0), 360 * unit(gen), 1.0,
+                               {120 + 6 * unit(gen), 120 + 6 * unit(gen)});
+      const auto r = model.process(testing::render({240, 240}, {s}, {40, 40, 40}, {200, 200, 200}));
+      ASSERT_EQ(r.corners.size(), s.corners.size()) << n << "-gon, trial " << trial;
+      for (const auto& t : s.corners) {
+        double best = 1e9;
+        for (const auto& c : r.corners) best = std::min(best, std::hypot(c.x - t.x, c.y - t.y));
+        sum += best;
+        worst = std::max(worst, best);
+        ++count;
+      }
+    }
+    std::printf("%d-gon corners (%.0f degrees): mean error %.3f px, worst %.3f px over %d\n", n,
+                180.0 - 360.0 / n, sum / count, worst, count);
+    EXPECT_LE(sum / count, 0.2) << n;
+    EXPECT_LE(worst, 0.35) << n;
+  }
+}
+
+// An X-junction's two to four end-stopped maxima (one inside each quadrant, about 1.3 px off)
+// meet at its saddle and become one point; no two points closer than corner_separation.
+TEST(EndStoppedCorners, OnePointPerChessboardSaddleWithinHalfAPixel) {
+  CellModel model;
+  for (const double angle : {0.0, 17.0, 33.0, 45.0, 71.0}) {
+    const double a = angle * M_PI / 180.0;
+    const double sq = 18.0 + angle / 6.0;
+    const cv::Point2d o(160.3, 120.6);
+    const cv::Point2d u(std::cos(a), std::sin(a));
+    const cv::Point2d v(-std::sin(a), std::cos(a));
+    std::vector<Shape> squares;
+    for (int i = -3; i < 3; ++i) {
+      for (int j = -3; j < 3; ++j) {
+        if ((i + j) % 2 != 0) continue;
+        std::vector<cv::Point2d> q;
+        for (const auto& [di, dj] : {std::pair{0, 0}, {1, 0}, {1, 1}, {0, 1}})
+          q.push_back(o + sq * ((i + di) * u + (j + dj) * v));
+        squares.push_back({{q}, q});
+      }
+    }
+    const auto r =
+        model.process(testing::render({320, 240}, squares, {30, 30, 30}, {220, 220, 220}));
+    double worst = 0.0;
+    for (int i = -2; i <= 2; ++i) {
+      for (int j = -2; j <= 2; ++j) {
+        const cv::Point2d saddle = o + sq * (i * u + j * v);
+        int near = 0;
+        double best = 1e9;
+        for (const auto& c : r.corners) {
+          const double d = std::hypot(c.x - saddle.x, c.y - saddle.y);
+          near += d < sq / 3 ? 1 : 0;
+          best = std::min(best, d);
+        }
+        EXPECT_EQ(near, 1) << "saddle " << i << ", " << j << " at " << angle << " degrees";
+        worst = std::max(worst, best);
+      }
+    }
+    std::printf("chessboard at %.0f degrees: 25 saddles, worst error %.3f px, %zu points\n", angle,
+                worst, r.corners.size());
+    EXPECT_LE(worst, 0.5);
+    for (std::size_t i = 0; i < r.corners.size(); ++i) {
+      for (std::size_t k = i + 1; k < r.corners.size(); ++k) {
+        EXPECT_GE(std::hypot(r.corners[i].x - r.corners[k].x, r.corners[i].y - r.corners[k].y),
+                  model.parameters().corner_separation);
+      }
+    }
+  }
 }
 
 TEST(EndStoppedCorners, RoundedCornersAndLowContrastAreFoundTextureIsNot) {

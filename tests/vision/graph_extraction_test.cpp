@@ -180,7 +180,7 @@ TEST(GraphExtraction, AFrameOfThousandsOfBlobsStopsAtTheDocumentedBoundAndSaysSo
   CellModel model;
   const auto cells = model.process(noise);
   std::printf("%zu corners in 320 x 240 of blobs\n", cells.corners.size());
-  ASSERT_GT(cells.corners.size(), 600u);
+  ASSERT_GT(cells.corners.size(), 400u);
   const auto unbounded = extractGraph(cells, model.parameters());
   EXPECT_FALSE(unbounded.truncated());
 

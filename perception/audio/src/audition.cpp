@@ -513,7 +513,7 @@ struct Audition::Impl {
       frame.peaks.push_back(pk);
     }
     std::vector<Shared> shared;
-    frame.pitches = pitches(frame.peaks, shared);
+    frame.pitches = pitches(frame.peaks, shared, motors);
     for (auto& fp : frame.pitches) fp.direction = direction(fp.harmonics);
     // Harmonics shared by an octave (or twelfth) pair belong to both sounds: the lower one's
     // direction comes from its own harmonics only, and the upper one's from the shared peaks
@@ -619,8 +619,10 @@ struct Audition::Impl {
     std::vector<std::complex<double>> ratio;  ///< the lower sound's R / L at each (0: unknown)
   };
 
-  std::vector<FramePitch> pitches(const std::vector<Peak>& peaks,
-                                  std::vector<Shared>& shared) const {
+  /// `motors`: the head moves, so every harmonic's interaural relation changes with it and
+  /// a changed relation no longer shows a second sound (only excess energy does).
+  std::vector<FramePitch> pitches(const std::vector<Peak>& peaks, std::vector<Shared>& shared,
+                                  bool motors) const {
     std::vector<FramePitch> out;
     std::vector<bool> used(peaks.size(), false);
     const bool sorted = std::is_sorted(
@@ -701,7 +703,8 @@ struct Audition::Impl {
                  std::abs(t.f0s.back().second - upper) <= params.harmonic_tolerance * upper;
         });
         if (hs.size() >= 2 && w_sum > 0.0 &&
-            (observed > (followed ? 1.15 : 1.5) * expected || transferChanged(fp, m))) {
+            (observed > (followed ? 1.15 : 1.5) * expected ||
+             (!motors && transferChanged(fp, m)))) {
           FramePitch h;
           h.f0_hz = f_sum / w_sum;
           h.harmonics = hs;
@@ -842,8 +845,12 @@ struct Audition::Impl {
         // agrees with the last one, or everywhere when the sound's own relation moved as a
         // whole (the head or the source moved): a second sound creeping in below the
         // detection's thresholds must not become the reference.
+        // While the motors run every relation drifts with the head (higher harmonics faster),
+        // and all are renewed: a reference held back from a drifting harmonic would make a
+        // sound an octave up out of the head's own turn (a 262 Hz violin gave 524 and 787 Hz
+        // "sounds" during a 30-degree turn).
         const auto whole = medianResidual(fp, s, 0, 1);
-        const bool moved = !whole || *whole >= kSameResidual;
+        const bool moved = frame.motors_active || !whole || *whole >= kSameResidual;
         for (std::size_t h = 0; h < fp.harmonics.size(); ++h) {
           const int n = fp.harmonic_numbers[h];
           if (n >= 64) continue;

@@ -202,6 +202,12 @@ AVSA_ROW_LOOP void magnitudeRow(const fftwf_complex* __restrict v, float scale,
   for (int x = 0; x < n; ++x) out[x] = scale * std::sqrt(v[x][0] * v[x][0] + v[x][1] * v[x][1]);
 }
 
+/// out[x] = scale Im(v[x]) for x < n: the odd simple cell (Eq. 1's imaginary part).
+AVSA_ROW_LOOP void imaginaryRow(const fftwf_complex* __restrict v, float scale,
+                                float* __restrict out, int n) {
+  for (int x = 0; x < n; ++x) out[x] = scale * v[x][1];
+}
+
 /// count (at most kBlock) runs of `length` values, run c starting at src + c and stepping by
 /// stride, into dst + c * dst_stride, one after the other: up to kBlock columns of a row-major
 /// grid become contiguous.
@@ -240,6 +246,9 @@ void CellModelParameters::validate() const {
   if (!(intensity_scale > 0.0)) fail("intensity_scale", "a positive number");
   if (!(corner_threshold >= 0.0)) fail("corner_threshold", "a non-negative number");
   if (border_margin < 0) fail("border_margin", "a non-negative number of pixels");
+  if (subpixel_radius < 0 || subpixel_radius > 32) fail("subpixel_radius", "0..32 px");
+  if (!(corner_separation >= 0.0 && corner_separation <= 32.0))
+    fail("corner_separation", "0..32 px");
 }
 
 GaborKernel::GaborKernel(double sigma, double theta, double one_norm) {
@@ -383,6 +392,7 @@ struct CellModel::Impl {
     images.clear();
     // The maps of the old size go with their blocks.
     cells.clear();
+    odd_fine.clear();
     e_sigma.clear();
     c_scale.clear();
     e_scale.clear();
@@ -469,7 +479,7 @@ struct CellModel::Impl {
   /// transforms it; then only the region's rows, in blocks, each gathered, transformed and
   /// turned into magnitudes while in cache.
   void inverseMagnitude(const fftwf_complex* img, const fftwf_complex* ker, FftWorker& f, int x0,
-                        int y0, cv::Mat& mag) const {
+                        int y0, cv::Mat& mag, cv::Mat* odd) const {
     fftwf_complex* grid = f.grid.get();
     fftwf_complex* line = f.line.get();
     for (int kx = 0; kx < fw; ++kx) {
@@ -486,6 +496,10 @@ struct CellModel::Impl {
       for (int r = 0; r < bh; ++r) {
         magnitudeRow(rows + static_cast<std::size_t>(r * fw + x0), scale, mag.ptr<float>(by + r),
                      mag.cols);
+        if (odd != nullptr) {
+          imaginaryRow(rows + static_cast<std::size_t>(r * fw + x0), scale, odd->ptr<float>(by + r),
+                       mag.cols);
+        }
       }
     }
   }
@@ -515,8 +529,12 @@ struct CellModel::Impl {
     // Buffers persist between frames of one size: allocating them per frame costs more than
     // the arithmetic (page faults).
     while (images.size() < channels.size()) images.push_back(allocComplex(n));
-    while (cells.size() < channels.size())
+    const int n_or = params.orientations;
+    while (cells.size() < channels.size()) {
       cells.push_back(mapsInOneBlock(static_cast<std::size_t>(nk), region_h, region_w, blocks));
+      odd_fine.push_back(
+          mapsInOneBlock(static_cast<std::size_t>(n_or), region_h, region_w, blocks));
+    }
     // Forward transforms of the reflection-padded channels.
     parallelFor(static_cast<int>(channels.size()), [&](int t, int c) {
       FftWorker& fwk = fft_workers[static_cast<std::size_t>(t)];
@@ -534,8 +552,10 @@ struct CellModel::Impl {
     parallelFor(static_cast<int>(channels.size()) * nk, [&](int t, int job) {
       const auto c = static_cast<std::size_t>(job / nk);
       const auto k = static_cast<std::size_t>(job % nk);
+      // The finest scale's odd cells too: the sub-pixel corner estimate uses them.
       inverseMagnitude(images[c].get(), spectra[k].get(), fft_workers[static_cast<std::size_t>(t)],
-                       pad - margin, pad - margin, cells[c][k]);
+                       pad - margin, pad - margin, cells[c][k],
+                       static_cast<int>(k) < n_or ? &odd_fine[c][k] : nullptr);
     });
     return cells;
   }
@@ -627,6 +647,114 @@ struct CellModel::Impl {
         bx + (dxx < 0 ? std::clamp(0.5 * (at(bx - 1, by) - at(bx + 1, by)) / dxx, -0.5, 0.5) : 0.0);
     c.y =
         by + (dyy < 0 ? std::clamp(0.5 * (at(bx, by - 1) - at(bx, by + 1)) / dyy, -0.5, 0.5) : 0.0);
+  }
+
+  /// Foerstner's corner estimate: the point nearest, in least squares, to the edge lines
+  /// through every pixel of a disc, sum g g^T (x - q) = 0, with each pixel's gradient from the
+  /// finest odd simple cells, g = sum_i O_i n_i (n_i the carrier direction of orientation i;
+  /// 2/N times that for a derivative filter), summed over the channels. It is the vertex of an
+  /// L and the saddle of an X, where the end-stopped peak lies inside an L by up to a pixel
+  /// (docs/vision.md). Iterated on a disc re-centred at each estimate; kept only where the disc
+  /// holds two edge directions (the smaller eigenvalue at least 5 % of the larger) and the
+  /// estimate stays within `reach` of the peak.
+  void foerstner(Corner& c, int reach) const {
+    const int w = params.subpixel_radius;
+    const int n_or = params.orientations;
+    std::vector<double> cs(static_cast<std::size_t>(n_or));
+    std::vector<double> sn(static_cast<std::size_t>(n_or));
+    for (int i = 0; i < n_or; ++i) {
+      cs[static_cast<std::size_t>(i)] = std::cos(i * M_PI / n_or);
+      sn[static_cast<std::size_t>(i)] = std::sin(i * M_PI / n_or);
+    }
+    constexpr double kResidualPx2 = 4.0;  // (2 px)^2: the Cauchy weights' scale
+    double x = c.x;
+    double y = c.y;
+    for (int it = 0; it < 6; ++it) {
+      const int xi = static_cast<int>(std::lround(x));
+      const int yi = static_cast<int>(std::lround(y));
+      double a = 0.0;
+      double b = 0.0;
+      double d = 0.0;
+      double rx = 0.0;
+      double ry = 0.0;
+      for (int py = std::max(yi - w, -margin); py <= std::min(yi + w, height + margin - 1); ++py) {
+        for (int px = std::max(xi - w, -margin); px <= std::min(xi + w, width + margin - 1); ++px) {
+          if ((px - x) * (px - x) + (py - y) * (py - y) > static_cast<double>(w * w)) continue;
+          for (const auto& odd : odd_fine) {
+            double gx = 0.0;
+            double gy = 0.0;
+            for (int i = 0; i < n_or; ++i) {
+              const double o = odd[static_cast<std::size_t>(i)].at<float>(py + margin, px + margin);
+              gx += o * cs[static_cast<std::size_t>(i)];
+              gy += o * sn[static_cast<std::size_t>(i)];
+            }
+            // After the first pass, Cauchy weights on the distance of the estimate from this
+            // pixel's edge line: edges that do not pass through the corner (a parallel side
+            // a few pixels away) stop pulling at it.
+            const double g2 = gx * gx + gy * gy;
+            double wq = 1.0;
+            if (it > 0 && g2 > 0.0) {
+              const double r = (gx * (x - px) + gy * (y - py)) / std::sqrt(g2);
+              wq = 1.0 / (1.0 + r * r / kResidualPx2);
+            }
+            a += wq * gx * gx;
+            b += wq * gx * gy;
+            d += wq * gy * gy;
+            rx += wq * (gx * gx * px + gx * gy * py);
+            ry += wq * (gx * gy * px + gy * gy * py);
+          }
+        }
+      }
+      const double det = a * d - b * b;
+      const double half = 0.5 * (a + d);
+      const double lo = half - std::sqrt(std::max(0.0, half * half - det));
+      const double hi = a + d - lo;
+      if (!(det > 0.0) || lo < 0.05 * hi) return;  // one edge direction: no corner to locate
+      const double nx = (d * rx - b * ry) / det;
+      const double ny = (a * ry - b * rx) / det;
+      if (std::hypot(nx - c.x, ny - c.y) > reach) return;
+      const bool settled = it > 0 && std::hypot(nx - x, ny - y) < 0.01;
+      x = nx;
+      y = ny;
+      if (settled) break;
+    }
+    c.x = x;
+    c.y = y;
+  }
+
+  /// Strongest first, a corner within corner_separation of a stronger one is the same corner.
+  std::vector<Corner> separated(std::vector<Corner> in) const {
+    std::sort(in.begin(), in.end(),
+              [](const Corner& p, const Corner& q) { return p.strength > q.strength; });
+    const double sep = params.corner_separation;
+    if (sep <= 0.0) return in;
+    // Kept corners by grid cell of side sep: each candidate looks at the 3 x 3 cells around it.
+    const int gw = static_cast<int>(width / sep) + 3;
+    const int gh = static_cast<int>(height / sep) + 3;
+    std::vector<std::vector<std::size_t>> grid(static_cast<std::size_t>(gw * gh));
+    const auto cell = [&](double v, int n) {
+      return std::clamp(static_cast<int>(std::floor(v / sep)) + 1, 0, n - 1);
+    };
+    std::vector<Corner> out;
+    for (const Corner& c : in) {
+      const int cx = cell(c.x, gw);
+      const int cy = cell(c.y, gh);
+      bool near = false;
+      for (int gy = std::max(0, cy - 1); gy <= std::min(gh - 1, cy + 1) && !near; ++gy) {
+        for (int gx = std::max(0, cx - 1); gx <= std::min(gw - 1, cx + 1) && !near; ++gx) {
+          for (std::size_t k : grid[static_cast<std::size_t>(gy * gw + gx)]) {
+            if (std::hypot(out[k].x - c.x, out[k].y - c.y) < sep) {
+              near = true;
+              break;
+            }
+          }
+        }
+      }
+      if (near) continue;
+      grid[static_cast<std::size_t>(cy * gw + cx)].push_back(out.size());
+      out.push_back(c);
+    }
+    return out;
   }
 
   std::vector<cv::Mat> channelsOf(const cv::Mat& image) {
@@ -729,12 +857,17 @@ struct CellModel::Impl {
     }
     r.corners = localMaxima(r.e_avg, params.corner_threshold, params.border_margin);
     // Detect on the average of all scales, localise on the finest: the peak of a coarse
-    // end-stopped cell lies inside an acute corner by a distance that grows with sigma.
+    // end-stopped cell lies inside an acute corner by a distance that grows with sigma; then
+    // Foerstner's estimate from the odd cells, which puts it on the corner itself.
     const int reach = static_cast<int>(std::ceil(params.d * params.sigma(s - 1)));
-    for (Corner& c : r.corners) refineOnFinestScale(c, reach);
     for (Corner& c : r.corners) {
-      c.scale = best_scale.at<float>(static_cast<int>(std::lround(c.y)),
-                                     static_cast<int>(std::lround(c.x)));
+      refineOnFinestScale(c, reach);
+      if (params.subpixel_radius > 0) foerstner(c, reach);
+    }
+    r.corners = separated(std::move(r.corners));
+    for (Corner& c : r.corners) {
+      c.scale = best_scale.at<float>(std::clamp(static_cast<int>(std::lround(c.y)), 0, height - 1),
+                                     std::clamp(static_cast<int>(std::lround(c.x)), 0, width - 1));
     }
     return r;
   }
@@ -752,6 +885,8 @@ struct CellModel::Impl {
   std::vector<ComplexBuffer> images;
   std::vector<FftWorker> fft_workers;
   std::vector<std::vector<cv::Mat>> cells;
+  /// The odd simple cells of the finest scale per channel and orientation (with margin).
+  std::vector<std::vector<cv::Mat>> odd_fine;
   std::vector<cv::Mat> e_sigma;
   std::vector<Scratch> scratch;
   std::vector<cv::Mat> c_scale;  ///< C^all_sigma per scale (Eq. 10, 11)

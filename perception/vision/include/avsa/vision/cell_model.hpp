@@ -28,6 +28,12 @@ struct CellModelParameters {
   double corner_threshold = 20.0;  ///< T_E (Sect. 5.1)
   bool colour = true;              ///< add the red-green and blue-yellow channels (Eq. 10, 11)
   int border_margin = 3;           ///< no corners this close to the image border (px)
+  /// Sub-pixel corners: Foerstner's estimate from the finest odd simple cells over a disc of
+  /// this radius (px; 0 keeps the end-stopped peak). docs/vision.md, "Corners".
+  int subpixel_radius = 9;
+  /// One point per corner: of corners closer than this (px) after sub-pixel refinement, the
+  /// strongest stays (the two to four maxima of an X-junction meet at its saddle).
+  double corner_separation = 3.0;
 
   /// sigma_j for j < scales.
   [[nodiscard]] double sigma(int j) const { return sigma0 + j * delta_sigma; }
@@ -61,9 +67,11 @@ struct Corner {
 };
 
 struct CellModelResult {
-  cv::Mat c_avg;                ///< C_avg^all, CV_32F, image size (Eq. 13)
-  cv::Mat e_avg;                ///< E_avg^all, CV_32F, image size (Eq. 12)
-  std::vector<Corner> corners;  ///< local maxima of E_avg^all above T_E, strongest first
+  cv::Mat c_avg;  ///< C_avg^all, CV_32F, image size (Eq. 13)
+  cv::Mat e_avg;  ///< E_avg^all, CV_32F, image size (Eq. 12)
+  /// Local maxima of E_avg^all above T_E, localised to sub-pixel, at most one within
+  /// corner_separation; strongest first.
+  std::vector<Corner> corners;
   /// With keep_per_scale: C^all_sigma and E^all_sigma per scale, and C_{sigma,theta} of the grey
   /// channel per scale and orientation ([j][i]).
   std::vector<cv::Mat> c_per_scale;
