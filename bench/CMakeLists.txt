@@ -9,7 +9,9 @@ target_link_libraries(avsa_bench_acoustics PRIVATE avsa_sim benchmark::benchmark
 target_compile_definitions(avsa_bench_acoustics PRIVATE AVSA_MODELS_DIR="${AVSA_MODELS_DIR}")
 
 add_executable(avsa_bench_vision vision_bench.cpp)
-target_link_libraries(avsa_bench_vision PRIVATE avsa_vision opencv_imgproc benchmark::benchmark avsa_warnings)
+target_link_libraries(avsa_bench_vision PRIVATE avsa_vision avsa_sim opencv_imgproc opencv_imgcodecs
+                                                opencv_features2d benchmark::benchmark avsa_warnings)
+target_compile_definitions(avsa_bench_vision PRIVATE AVSA_MODELS_DIR="${AVSA_MODELS_DIR}")
 
 add_executable(avsa_bench_audition audition_bench.cpp)
 target_link_libraries(avsa_bench_audition PRIVATE avsa_audio avsa_sim benchmark::benchmark avsa_warnings)

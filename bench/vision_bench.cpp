@@ -2,13 +2,29 @@
 // orientations), our Gabor bank alone (FFT), the same Gabor bank with cv::filter2D (baseline;
 // OpenCV switches to its DFT path for kernels this large), and cv::cornerHarris for reference,
 // in the same run. Goal: full front end at 320x240 <= 12 ms, Gabor bank >= 10x filter2D.
+// Corner detectors on a photograph textured on a plane (tests/common/textured_plane.hpp), seen
+// from five robot poses: time per 640 x 480 image and repeatability at 1.5 px under the four
+// viewpoint changes, pooled, every detector at equal counts (ours, cv::cornerHarris,
+// cv::goodFeaturesToTrack, cv::FAST).
 //
 //   build/release/bench/avsa_bench_vision
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
 #include <opencv2/imgproc.hpp>
 
+#include "../tests/common/baseline_detectors.hpp"
+#include "../tests/common/textured_plane.hpp"
 #include "avsa/vision/cell_model.hpp"
+#include "avsa/vision/evaluation.hpp"
 #include "ratio_reporter.hpp"
 #include "scene_image.hpp"
 
@@ -68,6 +84,78 @@ void BM_CornerHarris(benchmark::State& state) {
   }
 }
 
+using Detector = std::function<std::vector<cv::Point2d>(const cv::Mat&, int)>;
+
+/// The rendered views, made once per run (in a directory removed when the run ends).
+struct PlaneViews {
+  std::vector<avsa::testing::TexturedPlaneViews> views;
+  std::vector<int> counts;  ///< our corner count above T_E in each first view
+  std::string error;
+};
+
+const PlaneViews& planeViews() {
+  static const std::unique_ptr<PlaneViews> data = [] {
+    auto d = std::make_unique<PlaneViews>();
+    const auto dir =
+        std::filesystem::temp_directory_path() / ("avsa_bench_plane_" + std::to_string(::getpid()));
+    try {
+      const auto scene = avsa::testing::writeTexturedPlaneScene(dir, avsa::testing::kPhotograph);
+      avsa::vision::CellModel model;
+      for (const auto& [yaw, tilt] :
+           {std::pair{10.0, 0.0}, {15.0, 8.0}, {20.0, 5.0}, {-12.0, -6.0}}) {
+        d->views.push_back(avsa::testing::renderTexturedPlane(scene, 640, 480, yaw, tilt));
+        d->counts.push_back(static_cast<int>(model.process(d->views.back().a.rgb).corners.size()));
+      }
+    } catch (const std::exception& e) {
+      d->error = e.what();
+    }
+    std::filesystem::remove_all(dir);
+    return d;
+  }();
+  return *data;
+}
+
+/// Time per image, and the pooled repeatability as a counter.
+void detectorOnPlane(benchmark::State& state, const Detector& detect) {
+  const auto& p = planeViews();
+  if (!p.error.empty()) {
+    state.SkipWithError(p.error.c_str());
+    return;
+  }
+  int matched = 0;
+  int common = 0;
+  for (std::size_t i = 0; i < p.views.size(); ++i) {
+    const auto& v = p.views[i];
+    const auto r = avsa::vision::repeatability(
+        detect(v.a.rgb, p.counts[i]), detect(v.b.rgb, p.counts[i]),
+        avsa::vision::planeHomography(v.a, v.b, v.plane_point, v.plane_normal), {640, 480},
+        {640, 480}, 1.5, 10.0);
+    matched += r.matched;
+    common += std::min(r.in_a, r.in_b);
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(detect(p.views[0].a.rgb, p.counts[0]).size());
+  state.counters["repeatability"] = common > 0 ? static_cast<double>(matched) / common : 0.0;
+  state.counters["points"] = p.counts[0];
+}
+
+void BM_CornersOursOnPlane(benchmark::State& state) {
+  avsa::vision::CellModelParameters ranked;
+  ranked.corner_threshold /= 4;  // rank among the maxima above T_E / 4, as the tests do
+  avsa::vision::CellModel model(ranked);
+  detectorOnPlane(state, [&](const cv::Mat& img, int n) {
+    return avsa::testing::cellModelPoints(model, img, n);
+  });
+}
+void BM_CornersHarrisOnPlane(benchmark::State& state) {
+  detectorOnPlane(state, avsa::testing::harrisPoints);
+}
+void BM_CornersShiTomasiOnPlane(benchmark::State& state) {
+  detectorOnPlane(state, avsa::testing::shiTomasiPoints);
+}
+void BM_CornersFastOnPlane(benchmark::State& state) {
+  detectorOnPlane(state, avsa::testing::fastPoints);
+}
+
 void sizes(benchmark::internal::Benchmark* b) {
   b->Args({320, 240})
       ->Args({640, 480})
@@ -80,11 +168,16 @@ BENCHMARK(BM_CellModelFull)->Apply(sizes);
 BENCHMARK(BM_GaborBankFft)->Apply(sizes);
 BENCHMARK(BM_GaborBankFilter2D)->Apply(sizes);
 BENCHMARK(BM_CornerHarris)->Apply(sizes);
+BENCHMARK(BM_CornersOursOnPlane)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CornersHarrisOnPlane)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CornersShiTomasiOnPlane)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CornersFastOnPlane)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  return avsa::bench::runWithRatios(
-      argc, argv,
-      {{"BM_GaborBankFft", "BM_GaborBankFilter2D"}, {"BM_CellModelFull", "BM_CornerHarris"}});
+  return avsa::bench::runWithRatios(argc, argv,
+                                    {{"BM_GaborBankFft", "BM_GaborBankFilter2D"},
+                                     {"BM_CellModelFull", "BM_CornerHarris"},
+                                     {"BM_CornersOursOnPlane", "BM_CornersHarrisOnPlane"}});
 }

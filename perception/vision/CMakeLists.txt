@@ -4,6 +4,7 @@ add_library(avsa_vision
   src/graph_extraction.cpp
   src/stereo.cpp
   src/object_model.cpp
+  src/evaluation.cpp
 )
 add_library(avsa::vision ALIAS avsa_vision)
 target_include_directories(avsa_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

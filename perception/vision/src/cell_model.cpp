@@ -655,8 +655,8 @@ struct CellModel::Impl {
   /// 2/N times that for a derivative filter), summed over the channels. It is the vertex of an
   /// L and the saddle of an X, where the end-stopped peak lies inside an L by up to a pixel
   /// (docs/vision.md). Iterated on a disc re-centred at each estimate; kept only where the disc
-  /// holds two edge directions (the smaller eigenvalue at least 5 % of the larger) and the
-  /// estimate stays within `reach` of the peak.
+  /// holds two edge directions (the smaller eigenvalue at least 5 % of the larger), the edge
+  /// lines meet in a point (below) and the estimate stays within `reach` of the peak.
   void foerstner(Corner& c, int reach) const {
     const int w = params.subpixel_radius;
     const int n_or = params.orientations;
@@ -667,6 +667,8 @@ struct CellModel::Impl {
       sn[static_cast<std::size_t>(i)] = std::sin(i * M_PI / n_or);
     }
     constexpr double kResidualPx2 = 4.0;  // (2 px)^2: the Cauchy weights' scale
+    double spread = 0.0;  // sum of w |g|^2 r^2: how far the edge lines pass from the estimate
+    double mass = 0.0;
     double x = c.x;
     double y = c.y;
     for (int it = 0; it < 6; ++it) {
@@ -677,6 +679,8 @@ struct CellModel::Impl {
       double d = 0.0;
       double rx = 0.0;
       double ry = 0.0;
+      spread = 0.0;
+      mass = 0.0;
       for (int py = std::max(yi - w, -margin); py <= std::min(yi + w, height + margin - 1); ++py) {
         for (int px = std::max(xi - w, -margin); px <= std::min(xi + w, width + margin - 1); ++px) {
           if ((px - x) * (px - x) + (py - y) * (py - y) > static_cast<double>(w * w)) continue;
@@ -692,11 +696,10 @@ struct CellModel::Impl {
             // pixel's edge line: edges that do not pass through the corner (a parallel side
             // a few pixels away) stop pulling at it.
             const double g2 = gx * gx + gy * gy;
-            double wq = 1.0;
-            if (it > 0 && g2 > 0.0) {
-              const double r = (gx * (x - px) + gy * (y - py)) / std::sqrt(g2);
-              wq = 1.0 / (1.0 + r * r / kResidualPx2);
-            }
+            const double r = g2 > 0.0 ? (gx * (x - px) + gy * (y - py)) / std::sqrt(g2) : 0.0;
+            const double wq = it > 0 ? 1.0 / (1.0 + r * r / kResidualPx2) : 1.0;
+            spread += wq * g2 * r * r;
+            mass += wq * g2;
             a += wq * gx * gx;
             b += wq * gx * gy;
             d += wq * gy * gy;
@@ -718,6 +721,13 @@ struct CellModel::Impl {
       y = ny;
       if (settled) break;
     }
+    // The edge lines of a corner meet in a point: their weighted RMS distance from it is
+    // 0.90 px (median; at most 1.0) on rendered polygons and chessboards, where it is only the
+    // blur of the cells; on photographed texture it is 1.5 px (median; 1.05 at the 10th
+    // percentile), lines of several structures, and the estimate moved between two views of
+    // the same point (repeatability 0.82 against 0.91 with the peak). There the peak stays.
+    constexpr double kMaxLineRmsPx = 1.1;
+    if (!(mass > 0.0) || std::sqrt(spread / mass) > kMaxLineRmsPx) return;
     c.x = x;
     c.y = y;
   }
@@ -861,14 +871,13 @@ struct CellModel::Impl {
     // Foerstner's estimate from the odd cells, which puts it on the corner itself.
     const int reach = static_cast<int>(std::ceil(params.d * params.sigma(s - 1)));
     for (Corner& c : r.corners) {
+      // The scale where E_avg^all peaks (a refined point can land where no scale responds).
+      c.scale = best_scale.at<float>(static_cast<int>(std::lround(c.y)),
+                                     static_cast<int>(std::lround(c.x)));
       refineOnFinestScale(c, reach);
       if (params.subpixel_radius > 0) foerstner(c, reach);
     }
     r.corners = separated(std::move(r.corners));
-    for (Corner& c : r.corners) {
-      c.scale = best_scale.at<float>(std::clamp(static_cast<int>(std::lround(c.y)), 0, height - 1),
-                                     std::clamp(static_cast<int>(std::lround(c.x)), 0, width - 1));
-    }
     return r;
   }
 
