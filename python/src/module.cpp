@@ -180,6 +180,8 @@ vision::CellModelParameters cellParameters(const py::kwargs& kw) {
   s.field("corner_threshold", &vision::CellModelParameters::corner_threshold);
   s.field("colour", &vision::CellModelParameters::colour);
   s.field("border_margin", &vision::CellModelParameters::border_margin);
+  s.field("subpixel_radius", &vision::CellModelParameters::subpixel_radius);
+  s.field("corner_separation", &vision::CellModelParameters::corner_separation);
   s.finish();
   p.validate();
   return p;

@@ -68,6 +68,40 @@ TEST(StereoOnRenders, DepthWithinTwoPercentToTwoMetresFivePercentAtThreeLateralW
   }
 }
 
+// At the default render quality (RenderQuality::fast(): no shadows, 4x multisampling), 18
+// placements per depth spanning one pixel of disparity (z + k z^2 / (18 f B)), each at one of
+// three lateral offsets: the disparity comes from sub-pixel corners, not whole or half pixels.
+// Worst depth error at most 1 % from 1 to 2 m and 2.5 % at 3 m (without multisampling the
+// rendered plate moves in whole pixels: 1.7 %, 2.6 %, 3.4 %, 4.9 %).
+TEST(StereoOnRenders, SubPixelDisparityWorstDepthErrorOnePercentToTwoMetres) {
+  sim::SimRobot robot(kScene);  // 640 x 480, RenderQuality::fast()
+  StereoClusterPerception perception;
+  const auto& rf = robot.world().reportFrame();
+  const auto probe = robot.captureStereo();
+  const double fb = probe.left.intrinsics.fx * (probe.left.world_from_camera.translation() -
+                                                probe.right.world_from_camera.translation())
+                                                   .norm();
+  for (const double z0 : {1.0, 1.5, 2.0, 3.0}) {
+    double worst = 0.0;
+    for (int k = 0; k < 18; ++k) {
+      const double z = z0 + k * z0 * z0 / (18.0 * fb);
+      const double lateral = 0.1 * (k % 3 - 1);
+      const Eigen::Vector3d centre = rf.toWorld({lateral, -0.05, z + 0.005});
+      robot.world().setMocapPose("violin", centre);
+      robot.advance(0.01);
+      const auto p = perception.perceive(robot.captureStereo(), rf);
+      const auto* o = square(p);
+      ASSERT_NE(o, nullptr) << z;
+      ASSERT_TRUE(o->center_world.has_value()) << z;
+      const double got = rf.fromWorld(*o->center_world).z();
+      worst = std::max(worst, std::abs(got - z) / z);
+    }
+    std::printf("plate at %.1f m + one pixel of disparity in 18 steps: worst depth error %.2f %%\n",
+                z0, 100.0 * worst);
+    EXPECT_LE(worst, z0 <= 2.0 ? 0.01 : 0.025) << z0;
+  }
+}
+
 TEST(StereoOnRenders, AnObjectSeenByTheLeftCameraOnlyHasNoDepth) {
   sim::SimRobot robot(kScene, config());
   StereoClusterPerception perception;

@@ -171,12 +171,23 @@ TEST_F(RendererTest, StereoDisparityIsFocalTimesBaselineOverDepth) {
     // A small square straight ahead of the camera midpoint: its front face at depth z.
     world_.setMocapPose("violin", mid + Eigen::Vector3d(z + kHalfThickness, 0.0, 0.0));
     const auto frame = renderer.renderStereo(world_, 640, 480);
+    // The plate's centroid weighted by its coverage of each pixel (the default quality
+    // multisamples, so edge pixels are partly plate): darkness below the background's level,
+    // within 2 px of the dark pixels.
     const auto centroid_u = [](const cv::Mat& rgb) {
       cv::Mat gray;
       cv::Mat mask;
       cv::cvtColor(rgb, gray, cv::COLOR_RGB2GRAY);
       cv::threshold(gray, mask, 100, 255, cv::THRESH_BINARY_INV);
-      const cv::Moments m = cv::moments(mask, true);
+      cv::Mat near;
+      cv::dilate(mask, near, cv::Mat(), {-1, -1}, 2);
+      cv::Mat ring = near & ~mask;
+      const double background = cv::mean(gray, ring)[0];
+      cv::Mat dark;
+      gray.convertTo(dark, CV_32F, -1.0, background);
+      dark = cv::max(dark, 0.0);
+      dark.setTo(0.0, ~near);
+      const cv::Moments m = cv::moments(dark, false);
       return m.m10 / m.m00;
     };
     const double disparity = centroid_u(frame.left.rgb) - centroid_u(frame.right.rgb);

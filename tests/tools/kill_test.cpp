@@ -23,6 +23,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// At 320 x 240, the suite's size: at 160 x 120 the violin's bottom corners lie 11 px from the
+// image border, inside the 2 sigma_max (11.5 px) within which the loop treats a cluster as cut
+// by the border (docs/loop.md), so key 0 sees nothing.
 const std::string kScenario = AVSA_SCENARIOS_DIR "/flute_violin.yaml";
 
 pid_t startRun(const fs::path& out) {
@@ -33,7 +36,7 @@ pid_t startRun(const fs::path& out) {
     std::freopen("/dev/null", "w", stdout);
     std::freopen("/dev/null", "w", stderr);
     ::execl(AVSA_CLI, AVSA_CLI, "run", kScenario.c_str(), "--out", o.c_str(), "--until-key", "1",
-            "--size", "160x120", "--no-video", static_cast<char*>(nullptr));
+            "--size", "320x240", "--no-video", static_cast<char*>(nullptr));
     ::_exit(127);
   }
   return pid;

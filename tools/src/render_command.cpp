@@ -121,7 +121,7 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("--info", opts->info,
                   "Also write the cameras' intrinsics and poses to this JSON file");
   cmd->add_option("--quality", opts->quality,
-                  "fast (no shadows, no multisampling) or best (4096 shadow map, 4x MSAA)")
+                  "fast (no shadows, 4x MSAA) or best (4096 shadow map, 4x MSAA)")
       ->capture_default_str();
   cmd->add_option("--joint", opts->joints,
                   "Pose a joint before rendering, NAME=DEGREES (repeatable), e.g. body_yaw=30");

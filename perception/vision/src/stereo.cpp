@@ -1,11 +1,8 @@
 #include "avsa/vision/stereo.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
-
-#include <opencv2/imgproc.hpp>
 
 namespace avsa::vision {
 
@@ -26,64 +23,6 @@ std::vector<RecognisedObject> recogniseObjects(const AttributedGraph& image,
   return out;
 }
 
-namespace {
-
-cv::Mat grey32(const cv::Mat& rgb) {
-  cv::Mat g;
-  if (rgb.channels() == 3) {
-    cv::cvtColor(rgb, g, cv::COLOR_RGB2GRAY);
-  } else {
-    g = rgb;
-  }
-  cv::Mat f;
-  g.convertTo(f, CV_32F);
-  return f;
-}
-
-/// The right corner moved along its row to where the image around it best matches the image
-/// around the left corner (sum of squared differences of the mean-removed 9 x 9 patches,
-/// bilinear, 1/4 px steps within 1.5 px, parabolic refinement): the disparity to a fraction of
-/// a pixel, from the images themselves rather than from two corner detections whose errors
-/// need not agree. Unchanged when the patch leaves the image or the minimum is at the search's
-/// edge.
-cv::Point2d refineAlongRow(const cv::Mat& left, const cv::Mat& right, cv::Point2d l,
-                           cv::Point2d r) {
-  constexpr int kHalf = 4;
-  constexpr double kRange = 1.5;
-  constexpr double kStep = 0.25;
-  const cv::Size size(2 * kHalf + 1, 2 * kHalf + 1);
-  const auto inside = [&](const cv::Mat& img, cv::Point2d p) {
-    return p.x - kHalf - 2 >= 0 && p.y - kHalf - 2 >= 0 && p.x + kHalf + 2 < img.cols &&
-           p.y + kHalf + 2 < img.rows;
-  };
-  if (!inside(left, l) || !inside(right, r - cv::Point2d(kRange, 0)) ||
-      !inside(right, r + cv::Point2d(kRange, 0)))
-    return r;
-  cv::Mat a;
-  cv::getRectSubPix(left, size, cv::Point2f(static_cast<float>(l.x), static_cast<float>(l.y)), a);
-  a -= cv::mean(a)[0];
-  constexpr int kSteps = static_cast<int>(2 * kRange / kStep) + 1;
-  std::array<double, kSteps> cost{};
-  cv::Mat b;
-  for (int i = 0; i < kSteps; ++i) {
-    const double dx = -kRange + i * kStep;
-    cv::getRectSubPix(right, size,
-                      cv::Point2f(static_cast<float>(r.x + dx), static_cast<float>(r.y)), b);
-    b -= cv::mean(b)[0];
-    cost[static_cast<std::size_t>(i)] = cv::norm(a, b, cv::NORM_L2SQR);
-  }
-  const auto best = static_cast<int>(std::min_element(cost.begin(), cost.end()) - cost.begin());
-  if (best == 0 || best == kSteps - 1) return r;
-  const double cl = cost[static_cast<std::size_t>(best - 1)];
-  const double c0 = cost[static_cast<std::size_t>(best)];
-  const double cr = cost[static_cast<std::size_t>(best + 1)];
-  const double den = cl - 2.0 * c0 + cr;
-  const double off = den > 0.0 ? std::clamp(0.5 * (cl - cr) / den, -0.5, 0.5) : 0.0;
-  return {r.x - kRange + (best + off) * kStep, r.y};
-}
-
-}  // namespace
-
 std::vector<StereoObject> matchStereo(const std::vector<RecognisedObject>& left,
                                       const std::vector<RecognisedObject>& right,
                                       const robot::CameraImage& lc, const robot::CameraImage& rc,
@@ -93,8 +32,6 @@ std::vector<StereoObject> matchStereo(const std::vector<RecognisedObject>& left,
       (lc.world_from_camera.translation() - rc.world_from_camera.translation()).norm();
   const auto& k = lc.intrinsics;
   std::vector<bool> used(right.size(), false);
-  cv::Mat left_grey;  // made when the first pair needs them
-  cv::Mat right_grey;
   for (const auto& l : left) {
     StereoObject s;
     s.model = l.model;
@@ -136,14 +73,10 @@ std::vector<StereoObject> matchStereo(const std::vector<RecognisedObject>& left,
     }
     if (!best_pts.empty()) {
       used[best_r] = true;
-      if (left_grey.empty()) {
-        left_grey = grey32(lc.rgb);
-        right_grey = grey32(rc.rgb);
-      }
-      if (!left_grey.empty() && !right_grey.empty()) {
-        for (std::size_t i = 0; i < best_pts.size(); ++i)
-          best_pts[i] = refineAlongRow(left_grey, right_grey, s.left[i], best_pts[i]);
-      }
+      // The disparity is that of the sub-pixel corners (Foerstner's estimate, docs/vision.md):
+      // a patch search along the row on top of them, which the peak-located corners needed,
+      // made the worst depth error 0.88 -> 1.02 % at 3 m and 1.09 -> 1.39 % over a pixel of
+      // disparity in 18 steps.
       s.right = best_pts;
       s.has_depth = true;
       double dsum = 0.0;

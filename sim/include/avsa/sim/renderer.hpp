@@ -4,7 +4,7 @@
 // Cost on Mesa llvmpipe (DESIGN.md section 8; `bench/avsa_bench_render` prints it on the machine at
 // hand): shadows and multisampling dominate. A 640 x 480 frame with MuJoCo's default 4096 shadow
 // map and 4x multisampling takes several times as long as one with both off. RenderQuality::fast()
-// (no shadows, no multisampling) is the default; best() is for figures and videos.
+// (no shadows, 4x multisampling) is the default; best() is for figures and videos.
 #include <memory>
 #include <string_view>
 #include <thread>
@@ -19,7 +19,10 @@ struct RenderQuality {
   int shadow_map_size = 4096;  ///< texels per side of the shadow map (used when shadows are on)
   int multisamples = 0;        ///< MSAA samples of the off-screen buffer; 0 = off
 
-  static RenderQuality fast() { return {}; }
+  /// No shadows, 4x multisampling: a camera integrates light over each pixel's area; without
+  /// it an axis-aligned edge moves in whole pixels and stereo loses its sub-pixel disparity
+  /// (docs/rendering.md).
+  static RenderQuality fast() { return {false, 4096, 4}; }
   static RenderQuality best() { return {true, 4096, 4}; }
 };
 
