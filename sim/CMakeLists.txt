@@ -5,10 +5,11 @@ add_library(avsa_sim
   src/acoustics.cpp
   src/head_filters.cpp
   src/scenario.cpp
+  src/camera_model.cpp
 )
 add_library(avsa::sim ALIAS avsa_sim)
 target_include_directories(avsa_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_sim
   PUBLIC avsa_robot
   PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA PkgConfig::FFTW3
-          spdlog::spdlog)
+          spdlog::spdlog opencv_imgproc)

@@ -341,8 +341,20 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
     s.seed = static_cast<std::uint64_t>(seed);
   }
   s.robot.acoustics.seed = s.seed;
+  s.robot.camera_seed = s.seed;
   if (const auto n = root["sensors"]) {
-    r.keys(n, "sensors", {"image", "frame_rate_hz", "quality", "multisamples", "audio_block_s"});
+    r.keys(n, "sensors",
+           {"image", "frame_rate_hz", "quality", "multisamples", "audio_block_s", "camera"});
+    if (const auto c = n["camera"]) {  // the sensor model (docs/rendering.md, "Camera model")
+      r.keys(c, "sensors.camera", {"exposure", "read_noise", "shot_noise", "exposure_time_s"});
+      auto& m = s.robot.camera;
+      if (c["exposure"]) m.exposure = r.number(c["exposure"], "sensors.camera.exposure");
+      if (c["read_noise"]) m.read_noise = r.number(c["read_noise"], "sensors.camera.read_noise");
+      if (c["shot_noise"]) m.shot_noise = r.number(c["shot_noise"], "sensors.camera.shot_noise");
+      if (c["exposure_time_s"])
+        m.exposure_time_s = r.number(c["exposure_time_s"], "sensors.camera.exposure_time_s");
+      if (const auto p = m.check()) r.fail(c[p->field], "sensors.camera." + p->field, p->expected);
+    }
     if (n["image"])
       s.robot.image_width = parseSize(r, n["image"], "sensors.image", &s.robot.image_height);
     if (n["frame_rate_hz"])

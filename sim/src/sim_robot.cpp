@@ -10,7 +10,10 @@ SimRobot::SimRobot(const std::filesystem::path& model_file, const SimRobotConfig
     : config_(config),
       world_(model_file),
       renderer_(world_, config.quality),
-      acoustics_(world_, config.acoustics, config.sounds) {
+      acoustics_(world_, config.acoustics, config.sounds),
+      // Two independent streams from one seed (splitmix64's increment apart).
+      left_sensor_(config.camera, config.camera_seed),
+      right_sensor_(config.camera, config.camera_seed + 0x9e3779b97f4a7c15ULL) {
   acoustics_.capture(world_);
   renderer_.checkSize(world_, config.image_width,
                       config.image_height);  // fail early, not at the first frame
@@ -39,7 +42,12 @@ robot::AudioBlock SimRobot::readAudio() {
 }
 
 robot::StereoFrame SimRobot::captureStereo() {
-  return renderer_.renderStereo(world_, config_.image_width, config_.image_height, frames_++);
+  auto frame = renderer_.renderStereo(world_, config_.image_width, config_.image_height, frames_++);
+  if (config_.camera.active()) {
+    left_sensor_.apply(frame.left, frame.t);
+    right_sensor_.apply(frame.right, frame.t);
+  }
+  return frame;
 }
 
 }  // namespace avsa::sim

@@ -111,6 +111,12 @@ TEST(ScenarioOverride, BadOverridesGetTheFilesFieldErrorsNamingTheSet) {
   const std::string file = kShipped.string();
   EXPECT_EQ(overrideError({"audio.room_order=9"}),
             file + ": --set audio.room_order=9: audio.room_order: expected an integer 0 to 6");
+  EXPECT_EQ(overrideError({"sensors.camera.read_noise=-1"}),
+            file +
+                ": --set sensors.camera.read_noise=-1: sensors.camera.read_noise: expected 0 "
+                "to 64 grey levels");
+  EXPECT_THAT(overrideError({"sensors.camera.gain=2"}),
+              HasSubstr("sensors.camera.gain: expected one of the known keys"));
   EXPECT_EQ(overrideError({"objects.flute.position_cm.1=up"}),
             file +
                 ": --set objects.flute.position_cm.1=up: objects.flute.position_cm[1]: expected "

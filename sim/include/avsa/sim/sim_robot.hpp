@@ -7,6 +7,7 @@
 
 #include "avsa/robot/robot_io.hpp"
 #include "avsa/sim/acoustics.hpp"
+#include "avsa/sim/camera_model.hpp"
 #include "avsa/sim/renderer.hpp"
 #include "avsa/sim/world.hpp"
 
@@ -16,6 +17,8 @@ struct SimRobotConfig {
   int image_width = 640;  ///< NTSC 640 x 480 by default (DESIGN.md section 4)
   int image_height = 480;
   RenderQuality quality = RenderQuality::fast();
+  CameraModel camera;             ///< the sensor on both cameras (default: none)
+  std::uint64_t camera_seed = 1;  ///< seeds both cameras' noise (each its own stream)
   AcousticConfig acoustics;
   std::vector<SoundSource> sounds;
 };
@@ -45,6 +48,8 @@ class SimRobot final : public robot::RobotIO {
   World world_;
   Renderer renderer_;
   AcousticPropagator acoustics_;
+  CameraSensor left_sensor_;
+  CameraSensor right_sensor_;
   std::uint64_t frames_ = 0;
 };
 
