@@ -3,12 +3,12 @@
 // the views is known exactly.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include "../common/baseline_detectors.hpp"
+#include "../common/temp_dir.hpp"
 #include "../common/textured_plane.hpp"
 #include "avsa/vision/evaluation.hpp"
 
@@ -16,12 +16,6 @@ namespace avsa::vision {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path tempDir() {
-  const auto d = fs::temp_directory_path() / ("avsa_plane_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
 
 // Repeatability at 1.5 px (points more than 10 px inside both views) under four viewpoint
 // changes (body yaw and neck tilt), every detector at equal point counts: its n strongest in
@@ -31,7 +25,7 @@ fs::path tempDir() {
 // Harris's.
 TEST(CornersOnRenders, RepeatabilityUnderViewpointChangesAtLeastHarrissAtEqualCounts) {
   ASSERT_TRUE(fs::exists(testing::kPhotograph)) << "tools/setup.sh installs python-matplotlib-data";
-  const fs::path dir = tempDir();
+  const fs::path dir = test::processTempDir("avsa_plane");
   const auto scene = testing::writeTexturedPlaneScene(dir, testing::kPhotograph);
   CellModel model;
   CellModelParameters ranked_params;
@@ -71,7 +65,6 @@ TEST(CornersOnRenders, RepeatabilityUnderViewpointChangesAtLeastHarrissAtEqualCo
   std::printf("pooled repeatability: ours %.3f (%d of %d), Harris %.3f (%d of %d)\n", ours_pooled,
               ours_all.matched, ours_all.in_a, harris_pooled, harris_all.matched, harris_all.in_a);
   EXPECT_GE(ours_pooled, harris_pooled);
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <thread>
 
+#include "../common/temp_dir.hpp"
 #include "avsa/robot/error.hpp"
 
 namespace avsa::drivers {
@@ -25,8 +26,7 @@ using ::testing::HasSubstr;
 
 /// A raw S32 4-channel capture file: sample n of device channel c is (4 n + c) 1000.
 fs::path rawInput() {
-  const fs::path p =
-      fs::temp_directory_path() / ("avsa_alsa_" + std::to_string(::getpid()) + ".raw");
+  const fs::path p = avsa::test::processTempDir("avsa_alsa") / "capture.raw";
   std::ofstream f(p, std::ios::binary);
   for (std::int32_t n = 0; n < 4800; ++n) {
     for (std::int32_t c = 0; c < 4; ++c) {

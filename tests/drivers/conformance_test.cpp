@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "../common/temp_dir.hpp"
 #include "avsa/drivers/hardware_robot.hpp"
 #include "avsa/robot/session.hpp"
 #include "avsa/sim/sim_robot.hpp"
@@ -114,9 +115,7 @@ void clock(robot::RobotIO& io, const Check& check) {
 // --- the backends ---
 
 fs::path tmp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("avsa_conformance_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d / name;
+  return avsa::test::processTempDir("avsa_conformance") / name;
 }
 
 std::unique_ptr<sim::SimRobot> simRobot() {

@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "../common/temp_dir.hpp"
 #include "avsa/attention/loop.hpp"
 #include "avsa/robot/error.hpp"
 
@@ -23,9 +24,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 fs::path dir() {
-  const fs::path d = fs::temp_directory_path() / ("avsa_hw_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  return avsa::test::processTempDir("avsa_hw");
 }
 
 /// A black square on a light wall, shifted by `dx` px (the right camera sees it further left).

@@ -9,6 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "../common/temp_dir.hpp"
 #include "avsa/robot/error.hpp"
 
 namespace avsa::drivers {
@@ -20,9 +21,7 @@ using ::testing::HasSubstr;
 /// A video whose frame at time t shows a white bar at x = 10 + 100 t (so a frame's content
 /// tells its time), `fps` frames per second for one second.
 fs::path writeVideo(const std::string& name, double fps) {
-  const fs::path dir = fs::temp_directory_path() / ("avsa_video_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path p = dir / name;
+  const fs::path p = avsa::test::processTempDir("avsa_video") / name;
   cv::VideoWriter w(p.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, {160, 120});
   EXPECT_TRUE(w.isOpened());
   for (int k = 0; k < static_cast<int>(fps); ++k) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/temp_dir.hpp"
 #include "avsa/attention/knowledge.hpp"
 #include "avsa/drivers/modbus_motors.hpp"
 #include "avsa/drivers/visca.hpp"
@@ -23,12 +24,7 @@ namespace fs = std::filesystem;
 
 /// A private scratch folder for this process (inputs are files to the readers).
 const fs::path& scratch() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("avsa_fuzz_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
+  return avsa::test::processTempDir("avsa_fuzz");
 }
 
 fs::path put(const std::string& name, const std::uint8_t* data, std::size_t size) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "../common/temp_dir.hpp"
 #include "avsa/robot/error.hpp"
 
 namespace avsa::robot {
@@ -73,8 +74,7 @@ class FakeRobot final : public RobotIO {
 };
 
 fs::path tempDir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("avsa_session_" + std::to_string(::getpid())) / name;
+  const fs::path d = avsa::test::processTempDir("avsa_session") / name;
   fs::remove_all(d);
   return d;
 }

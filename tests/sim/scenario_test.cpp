@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "../common/temp_dir.hpp"
 #include "avsa/robot/error.hpp"
 
 namespace avsa::sim {
@@ -21,9 +22,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 fs::path writeScenario(const std::string& name, const std::string& text) {
-  const fs::path d = fs::temp_directory_path() / ("avsa_scenario_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  const fs::path f = d / name;
+  const fs::path f = avsa::test::processTempDir("avsa_scenario") / name;
   std::ofstream(f) << "model: " << AVSA_MODELS_DIR << "/flute_violin.xml\n" << text;
   return f;
 }

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/temp_dir.hpp"
 #include "run_cli.hpp"
 
 namespace {
@@ -37,13 +38,7 @@ Result avsa(const std::string& args) {
 }
 
 fs::path dir() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("avsa_bad_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
+  return avsa::test::processTempDir("avsa_bad");
 }
 
 fs::path write(const std::string& name, const std::string& bytes) {

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include "../common/temp_dir.hpp"
 
 namespace {
 
@@ -33,7 +34,7 @@ struct Run {
 
 Run runScenario(const std::string& name, const std::string& extra) {
   Run r;
-  r.dir = fs::temp_directory_path() / ("avsa_scenario_" + std::to_string(::getpid())) / name;
+  r.dir = avsa::test::processTempDir("avsa_scenario") / name;
   const std::string cmd = std::string(AVSA_CLI) + " run " + AVSA_SCENARIOS_DIR +
                           "/flute_violin.yaml --out " + r.dir.string() + " " + extra + " 2>&1";
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(cmd.c_str(), "r"), ::pclose);
@@ -211,8 +212,7 @@ TEST(FluteViolinScenario, OtherSeedsGiveTheSameFocusSequenceAndTheSameSeedTheSam
   // Determinism: the same seed twice gives the same event log, byte for byte.
   const auto a = runScenario("again_a", "--no-video --seed 2");
   std::ifstream fa(a.dir / "events.jsonl");
-  std::ifstream fb(fs::temp_directory_path() / ("avsa_scenario_" + std::to_string(::getpid())) /
-                   "seed2" / "events.jsonl");
+  std::ifstream fb(avsa::test::processTempDir("avsa_scenario") / "seed2" / "events.jsonl");
   const std::string sa((std::istreambuf_iterator<char>(fa)), std::istreambuf_iterator<char>());
   const std::string sb((std::istreambuf_iterator<char>(fb)), std::istreambuf_iterator<char>());
   EXPECT_FALSE(sa.empty());
@@ -220,7 +220,7 @@ TEST(FluteViolinScenario, OtherSeedsGiveTheSameFocusSequenceAndTheSameSeedTheSam
 }
 
 TEST(FluteViolinScenario, AReplayOfTheRecordedSessionMakesTheSameDecisions) {
-  const fs::path base = fs::temp_directory_path() / ("avsa_scenario_" + std::to_string(::getpid()));
+  const fs::path base = avsa::test::processTempDir("avsa_scenario");
   const fs::path session = base / "session";
   fs::remove_all(session);
   const auto live =

@@ -19,6 +19,7 @@
 #include <string>
 #include <thread>
 
+#include "../common/temp_dir.hpp"
 #include "avsa/robot/error.hpp"
 #include "run_cli.hpp"
 #include "sweep.hpp"
@@ -33,11 +34,7 @@ using testing::HasSubstr;
 const std::string kScenario = AVSA_SCENARIOS_DIR "/flute_violin.yaml";
 
 fs::path tempDir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("avsa_sweep_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return avsa::test::processTempDir("avsa_sweep_" + name);
 }
 
 fs::path writeFile(const fs::path& p, const std::string& text) {
