@@ -201,6 +201,32 @@ TEST(AuditionOnPropagator, BurstHeuristicKeepsEverythingWhileTheRobotIsStill) {
   EXPECT_EQ(ignored, 0);
 }
 
+/// Every audio event of `duration_s` of `prop`'s sound while the body turns to
+/// `body_yaw_deg` from `turn_at_s` on, fed in 10-step blocks as the loop does.
+std::vector<AudioEvent> eventsThroughATurn(sim::World& world, sim::AcousticPropagator& prop,
+                                           double duration_s, double turn_at_s,
+                                           double body_yaw_deg) {
+  Audition audition;
+  std::vector<AudioEvent> events;
+  const double dt = world.timestep();
+  for (int i = 1; i * dt <= duration_s + 1e-9; ++i) {
+    if (std::abs(i * dt - turn_at_s) < dt / 2) {
+      robot::GazeCommand c;
+      c.body_yaw = degToRad(body_yaw_deg);
+      world.command(c);
+    }
+    world.step(dt);
+    prop.capture(world, world.takeStopperHits());
+    if (i % 10 == 0) {
+      audition.feed(prop.render(480), world.isMoving());
+      for (const auto& e : audition.takeEvents()) events.push_back(e);
+    }
+  }
+  audition.finish();
+  for (const auto& e : audition.takeEvents()) events.push_back(e);
+  return events;
+}
+
 // While the head turns every harmonic's interaural relation changes with it, the higher ones
 // faster: that is no second sound an octave or a twelfth up (a 262 Hz violin gave 524 and
 // 787 Hz onsets during a 40-degree turn, and 524 Hz is the flute's pitch).
@@ -210,24 +236,7 @@ TEST(AuditionOnPropagator, ASoundThroughATurnHasNoOctaveOrTwelfthAboveIt) {
     placeAround(world, start_deg, 170.0);  // the flute, silent here, out of the way
     sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {violin(70.0)});
     prop.capture(world);
-    Audition audition;
-    std::vector<AudioEvent> events;
-    const double dt = world.timestep();
-    for (int i = 1; i * dt <= 2.5 + 1e-9; ++i) {
-      if (std::abs(i * dt - 0.6) < dt / 2) {
-        robot::GazeCommand c;
-        c.body_yaw = degToRad(start_deg > 0 ? 40.0 : -40.0);
-        world.command(c);
-      }
-      world.step(dt);
-      prop.capture(world, world.takeStopperHits());
-      if (i % 10 == 0) {
-        audition.feed(prop.render(480), world.isMoving());
-        for (const auto& e : audition.takeEvents()) events.push_back(e);
-      }
-    }
-    audition.finish();
-    for (const auto& e : audition.takeEvents()) events.push_back(e);
+    const auto events = eventsThroughATurn(world, prop, 2.5, 0.6, start_deg > 0 ? 40.0 : -40.0);
     int onsets = 0;
     int above = 0;
     for (const auto& e : events) {
@@ -290,24 +299,7 @@ TEST(AuditionOnPropagator, AQuietSourceStaysOneSoundThroughATurn) {
   placeAround(world, 20.0, -25.0);
   sim::AcousticPropagator prop(world, sim::AcousticConfig{}, {violin(60.0), flute(80.0)});
   prop.capture(world);
-  Audition audition;
-  std::vector<AudioEvent> events;
-  const double dt = world.timestep();
-  for (int i = 1; i * dt <= 2.0 + 1e-9; ++i) {
-    if (std::abs(i * dt - 0.5) < dt / 2) {
-      robot::GazeCommand c;
-      c.body_yaw = degToRad(40.0);
-      world.command(c);
-    }
-    world.step(dt);
-    prop.capture(world, world.takeStopperHits());
-    if (i % 10 == 0) {
-      audition.feed(prop.render(480), world.isMoving());
-      for (const auto& e : audition.takeEvents()) events.push_back(e);
-    }
-  }
-  audition.finish();
-  for (const auto& e : audition.takeEvents()) events.push_back(e);
+  const auto events = eventsThroughATurn(world, prop, 2.0, 0.5, 40.0);
   int violin_onsets = 0;
   int flute_onsets = 0;
   for (const auto& e : events) {
