@@ -241,6 +241,27 @@ TEST(EndStoppedCorners, OnePointPerChessboardSaddleWithinHalfAPixel) {
   }
 }
 
+// One model, a colour image and then a grey one of the same size: the grey one's result is a
+// fresh model's (the colour channels' maps stay allocated but take no part).
+TEST(CellModel, AGreyImageAfterAColourOneOfTheSameSizeIsAFreshModelsResult) {
+  const Shape s = testing::transformed(testing::rectangle(60, 40), 20.0, 1.0, {80.3, 60.7});
+  const cv::Mat colour = testing::render({160, 120}, {s}, {200, 60, 40}, {60, 110, 190});
+  cv::Mat grey;
+  cv::cvtColor(testing::render({160, 120}, {s}, {40, 40, 40}, {200, 200, 200}), grey,
+               cv::COLOR_RGB2GRAY);
+  CellModel reused;
+  const auto first = reused.process(colour);
+  ASSERT_EQ(first.corners.size(), 4u);
+  const auto again = reused.process(grey);
+  const auto fresh = CellModel().process(grey);
+  ASSERT_EQ(again.corners.size(), fresh.corners.size());
+  for (std::size_t i = 0; i < fresh.corners.size(); ++i) {
+    EXPECT_EQ(again.corners[i].x, fresh.corners[i].x);
+    EXPECT_EQ(again.corners[i].y, fresh.corners[i].y);
+  }
+  EXPECT_EQ(cv::norm(again.e_avg, fresh.e_avg, cv::NORM_INF), 0.0);
+}
+
 TEST(EndStoppedCorners, RoundedCornersAndLowContrastAreFoundTextureIsNot) {
   CellModel model;
   // A rounded square (corner radius 3 px), at two rotations.

@@ -8,6 +8,7 @@
 #include <complex>
 #include <cstdlib>
 #include <mutex>
+#include <span>
 #include <thread>
 
 #include <sys/mman.h>
@@ -521,7 +522,9 @@ struct CellModel::Impl {
 
   /// C_{sigma_j, theta_i} of every channel (Eq. 2), each with a margin around the image.
   /// Index: [channel][j * N + i].
-  const std::vector<std::vector<cv::Mat>>& complexCells(const std::vector<cv::Mat>& channels) {
+  /// The maps of the channels in use (a grey image after a colour one of the same size uses
+  /// the first channel's only; the others' blocks stay for the next colour image).
+  std::span<const std::vector<cv::Mat>> complexCells(const std::vector<cv::Mat>& channels) {
     const int nk = static_cast<int>(kernels.size());
     const auto n = static_cast<std::size_t>(fw * fh);
     const int region_w = width + 2 * margin;
@@ -535,6 +538,7 @@ struct CellModel::Impl {
       odd_fine.push_back(
           mapsInOneBlock(static_cast<std::size_t>(n_or), region_h, region_w, blocks));
     }
+    active = channels.size();
     // Forward transforms of the reflection-padded channels.
     parallelFor(static_cast<int>(channels.size()), [&](int t, int c) {
       FftWorker& fwk = fft_workers[static_cast<std::size_t>(t)];
@@ -557,7 +561,7 @@ struct CellModel::Impl {
                        pad - margin, pad - margin, cells[c][k],
                        static_cast<int>(k) < n_or ? &odd_fine[c][k] : nullptr);
     });
-    return cells;
+    return {cells.data(), active};
   }
 
   /// Per-worker maps of the end-stopped stage, allocated once per image size.
@@ -684,7 +688,8 @@ struct CellModel::Impl {
       for (int py = std::max(yi - w, -margin); py <= std::min(yi + w, height + margin - 1); ++py) {
         for (int px = std::max(xi - w, -margin); px <= std::min(xi + w, width + margin - 1); ++px) {
           if ((px - x) * (px - x) + (py - y) * (py - y) > static_cast<double>(w * w)) continue;
-          for (const auto& odd : odd_fine) {
+          for (std::size_t ch = 0; ch < active; ++ch) {
+            const auto& odd = odd_fine[ch];
             double gx = 0.0;
             double gy = 0.0;
             for (int i = 0; i < n_or; ++i) {
@@ -795,7 +800,7 @@ struct CellModel::Impl {
   }
 
   CellModelResult process(const cv::Mat& image, bool keep) {
-    const auto& cells = complexCells(channelsOf(image));
+    const auto cells = complexCells(channelsOf(image));
     const int n_or = params.orientations;
     const int s = params.scales;
     const int half = std::max(1, (s + 1) / 2);
@@ -896,6 +901,7 @@ struct CellModel::Impl {
   std::vector<std::vector<cv::Mat>> cells;
   /// The odd simple cells of the finest scale per channel and orientation (with margin).
   std::vector<std::vector<cv::Mat>> odd_fine;
+  std::size_t active = 0;  ///< channels of the current image (cells and odd_fine may hold more)
   std::vector<cv::Mat> e_sigma;
   std::vector<Scratch> scratch;
   std::vector<cv::Mat> c_scale;  ///< C^all_sigma per scale (Eq. 10, 11)
@@ -922,7 +928,7 @@ const CellModelParameters& CellModel::parameters() const {
 
 std::vector<std::vector<cv::Mat>> CellModel::complexCells(const cv::Mat& rgb) {
   Impl& m = *impl_;
-  const auto& cells = m.complexCells(m.channelsOf(rgb));
+  const auto cells = m.complexCells(m.channelsOf(rgb));
   std::vector<std::vector<cv::Mat>> out;
   for (const auto& channel : cells) {
     std::vector<cv::Mat> maps;

@@ -3,8 +3,14 @@
 # the flute (no map update from 5.4 s on, at 320 x 240 and at 640 x 480), so its second motion
 # (t5) is never a stimulus: foci [violin, violin, violin, flute, flute, flute, flute], two focus
 # changes. Read noise 3 alone passes; so does suite/camera_noise.yaml (a camera's usual noise).
-# To find: which stage loses the square (corners under noise, the polygon recogniser's angles,
-# or the unchanged test against the view before the turn).
+# Why: not the corners (still the plates' 4 + 3 in a noisy frame) but the edges: noise of 10
+# grey levels puts C_avg^all above T_C = 10 (an edge of 5.6 grey levels) all over the wall, so
+# contour following makes chains through the noise that join the square's corners to the
+# triangle's and to noise vertices; cornerPolygons then returns one 8-corner cluster, which the
+# knowledge base does not know (the teacher is asked "an unknown shape with 8 corners" from
+# 8.5 s on). To do: an edge threshold from the image's own noise level (as Canny's automatic
+# thresholds do), or contours between corners that must follow an edge (mean C above T_C), as
+# free ends already must.
 # The flute/violin scenario through a camera sensor: exposure, read and photon noise, motion
 # blur while the cameras rotate. The rules decide the foci from events, and vision events
 # come when the robot stops (no blur then); noise of 6 to 9 grey levels makes no corner (a
