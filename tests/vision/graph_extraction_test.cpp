@@ -180,24 +180,25 @@ TEST(GraphExtraction, AFrameOfThousandsOfBlobsStopsAtTheDocumentedBoundAndSaysSo
   CellModel model;
   const auto cells = model.process(noise);
   std::printf("%zu corners in 320 x 240 of blobs\n", cells.corners.size());
-  ASSERT_GT(cells.corners.size(), 400u);
+  GraphExtractionParameters p;
+  p.max_vertices = 300;
+  // The bound must bite on the corners alone for what follows to hold.
+  ASSERT_GT(cells.corners.size(), static_cast<std::size_t>(p.max_vertices));
   const auto unbounded = extractGraph(cells, model.parameters());
   EXPECT_FALSE(unbounded.truncated());
 
-  GraphExtractionParameters p;
-  p.max_vertices = 300;
   const auto bounded = extractGraph(cells, model.parameters(), p);
   int corners_and_maxima = 0;
   for (const auto& v : bounded.graph.vertices) corners_and_maxima += v.type <= 1 ? 1 : 0;
-  EXPECT_LE(corners_and_maxima, 300);
+  EXPECT_LE(corners_and_maxima, p.max_vertices);
   // Corners come first, strongest first: the 300 kept are corners; the other corners and
   // every edge maximum are dropped.
-  EXPECT_GE(bounded.dropped_vertices, static_cast<int>(cells.corners.size()) - 300);
+  EXPECT_GE(bounded.dropped_vertices, static_cast<int>(cells.corners.size()) - p.max_vertices);
   EXPECT_TRUE(bounded.truncated());
   for (const auto& v : bounded.graph.vertices) {
     if (v.type != 0) continue;
     bool among_strongest = false;
-    for (std::size_t i = 0; i < 300; ++i)
+    for (std::size_t i = 0; i < static_cast<std::size_t>(p.max_vertices); ++i)
       among_strongest = among_strongest ||
                         (cells.corners[i].x == v.position.x && cells.corners[i].y == v.position.y);
     EXPECT_TRUE(among_strongest) << v.position;

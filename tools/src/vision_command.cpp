@@ -76,8 +76,8 @@ void run(const VisionOptions& o) {
     spdlog::info("  corner ({:.2f}, {:.2f}) strength {:.1f} scale {:.2f}", c.x, c.y, c.strength,
                  c.scale);
   }
-  const auto graph = vision::extractGraph(r, params);
   const vision::GraphExtractionParameters graph_params;
+  const auto graph = vision::extractGraph(r, params, graph_params);
   if (graph.truncated()) {
     spdlog::warn(
         "{}: graph extraction reached its work bound ({} vertices at most, {} steps per "

@@ -45,8 +45,9 @@ using Plan = std::unique_ptr<fftwf_plan_s, FftwfPlanDestroy>;
 
 /// Memory for the front end's buffers (some 300 MB at 640 x 480): blocks of 2 MiB or more are
 /// 2 MiB aligned and advised as transparent huge pages, so that touching them the first time
-/// costs one page fault per 2 MiB rather than per 4 KiB (the first 640 x 480 frame took 0.5 s,
-/// 0.45 s of it in page faults). Smaller ones are 64-byte aligned (FFTW's SIMD needs 32).
+/// costs one page fault per 2 MiB rather than per 4 KiB (measured once with a timer around the
+/// first 640 x 480 frame: 0.54 s, 0.4 s of it page faults; 0.14-0.40 s after). Smaller ones are
+/// 64-byte aligned (FFTW's SIMD needs 32).
 void* allocBuffer(std::size_t bytes) {
   constexpr std::size_t kHuge = std::size_t{2} << 20;
   const std::size_t align = bytes >= kHuge ? kHuge : 64;
@@ -727,10 +728,11 @@ struct CellModel::Impl {
       if (settled) break;
     }
     // The edge lines of a corner meet in a point: their weighted RMS distance from it is
-    // 0.90 px (median; at most 1.0) on rendered polygons and chessboards, where it is only the
-    // blur of the cells; on photographed texture it is 1.5 px (median; 1.05 at the 10th
-    // percentile), lines of several structures, and the estimate moved between two views of
-    // the same point (repeatability 0.82 against 0.91 with the peak). There the peak stays.
+    // (printed once from the tests' images) 0.90 px (median; at most 1.0) on rendered polygons and
+    // chessboards, where it is only the blur of the cells; on photographed texture it is 1.5 px
+    // (median; 1.05 at the 10th percentile), lines of several structures, and the estimate moved
+    // between two views of the same point (repeatability 0.82 against 0.91 with the peak). There
+    // the peak stays.
     constexpr double kMaxLineRmsPx = 1.1;
     if (!(mass > 0.0) || std::sqrt(spread / mass) > kMaxLineRmsPx) return;
     c.x = x;

@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <functional>
-#include <limits>
 #include <map>
+#include <numeric>
 #include <set>
 
 namespace avsa::vision {
@@ -79,20 +78,17 @@ class Extractor {
     }
     const std::size_t room = cap - std::min(cap, vertices_.size());
     if (maxima.size() > room) {
-      // Keep the strongest, still added in raster order (the order decides pixel ownership).
-      std::vector<float> strength;
-      for (const auto& m : maxima) strength.push_back(c_.at<float>(m));
-      std::vector<float> sorted = strength;
-      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(room),
-                       sorted.end(), std::greater<>());
-      const float cut = room == 0 ? std::numeric_limits<float>::infinity() : sorted[room - 1];
+      // Keep the strongest (ties: the first in raster order), still added in raster order
+      // (the order decides pixel ownership).
+      std::vector<std::size_t> order(maxima.size());
+      std::iota(order.begin(), order.end(), std::size_t{0});
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) {
+        return c_.at<float>(maxima[i]) > c_.at<float>(maxima[j]);
+      });
+      order.resize(room);
+      std::sort(order.begin(), order.end());
       std::vector<cv::Point> kept;
-      std::size_t at_cut = 0;  // ties at the cut: the first in raster order
-      for (std::size_t i = 0; i < maxima.size(); ++i) {
-        if (strength[i] < cut) continue;
-        if (strength[i] == cut && ++at_cut > room) continue;
-        if (kept.size() < room) kept.push_back(maxima[i]);
-      }
+      for (std::size_t i : order) kept.push_back(maxima[i]);
       dropped_ += static_cast<int>(maxima.size() - kept.size());
       maxima = std::move(kept);
     }
@@ -100,11 +96,12 @@ class Extractor {
       if (owner_.at<int>(m) >= 0) continue;  // captured by an earlier maximum's radius
       addVertex({static_cast<double>(m.x), static_cast<double>(m.y)}, m, 1);
     }
-    // Corners by grid cell of side connect_ (connectCorners looks up only the cells around a
+    // Corners by grid cell of side connect_ + 1 (connectCorners looks up only the cells around a
     // contour's pixel).
     cell_ = static_cast<int>(std::ceil(connect_ + 1.0));  // a corner's pixel is 0.5 px from it
     grid_w_ = c_.cols / cell_ + 1;
-    grid_.assign(static_cast<std::size_t>(grid_w_ * (c_.rows / cell_ + 1)), {});
+    grid_h_ = c_.rows / cell_ + 1;
+    grid_.assign(static_cast<std::size_t>(grid_w_ * grid_h_), {});
     for (int v = 0; v < static_cast<int>(vertices_.size()); ++v) {
       const auto& vx = vertices_[static_cast<std::size_t>(v)];
       if (vx.type != 0) continue;
@@ -323,12 +320,11 @@ class Extractor {
       // the ends that already are this corner; the corners near a pixel come from the grid.
       for (std::size_t i = 1; i + 1 < c.pixels.size(); ++i) {
         const cv::Point q = c.pixels[i];
-        for (int gy = std::max(0, q.y / cell_ - 1); gy <= (q.y / cell_ + 1); ++gy) {
+        for (int gy = std::max(0, q.y / cell_ - 1); gy <= std::min(grid_h_ - 1, q.y / cell_ + 1);
+             ++gy) {
           for (int gx = std::max(0, q.x / cell_ - 1); gx <= std::min(grid_w_ - 1, q.x / cell_ + 1);
                ++gx) {
-            const auto g = static_cast<std::size_t>(gy * grid_w_ + gx);
-            if (g >= grid_.size()) continue;
-            for (int v : grid_[g]) {
+            for (int v : grid_[static_cast<std::size_t>(gy * grid_w_ + gx)]) {
               const auto& pos = vertices_[static_cast<std::size_t>(v)].position;
               const auto dist = [&](std::size_t k) {
                 return std::hypot(c.pixels[k].x - pos.x, c.pixels[k].y - pos.y);
@@ -383,9 +379,10 @@ class Extractor {
   /// In passes: each maximum merges into the corner of its first such contour; a contour
   /// between two merged maxima may make a further pass (a chain of maxima beside one corner).
   std::vector<Contour> contractNearMaxima(std::vector<Contour> in) {
-    std::vector<int> into(vertices_.size(), -1);
     while (true) {
-      std::vector<int> targets;
+      std::vector<int> into(vertices_.size(), -1);  // this pass's merges: maximum -> corner
+      std::vector<bool> target(vertices_.size(), false);
+      bool merged = false;
       for (const auto& c : in) {
         if (c.b < 0 || c.length >= near_) continue;
         const int ta = vertices_[static_cast<std::size_t>(c.a)].type;
@@ -401,11 +398,10 @@ class Extractor {
         }
         if (corner < 0 || into[static_cast<std::size_t>(maximum)] >= 0) continue;
         into[static_cast<std::size_t>(maximum)] = corner;
-        targets.push_back(corner);
+        target[static_cast<std::size_t>(corner)] = true;
+        merged = true;
       }
-      if (targets.empty()) return in;
-      std::vector<bool> target(vertices_.size(), false);
-      for (int t : targets) target[static_cast<std::size_t>(t)] = true;
+      if (!merged) return in;
       std::vector<Contour> out;
       for (auto& x : in) {
         const int a = x.a >= 0 && into[static_cast<std::size_t>(x.a)] >= 0
@@ -425,8 +421,6 @@ class Extractor {
         }
         out.push_back(std::move(x));
       }
-      // Merged maxima are gone; a later pass starts from unmerged ones only.
-      for (auto& t : into) t = t >= 0 ? -2 : t;
       in = removeDoubles(std::move(out));
     }
   }
@@ -597,6 +591,7 @@ class Extractor {
   int dropped_ = 0;
   int cell_ = 1;  ///< corner grid: cell side (px), width in cells, corners per cell
   int grid_w_ = 1;
+  int grid_h_ = 1;
   std::vector<std::vector<int>> grid_;
   std::vector<Vertex> vertices_;
 };
