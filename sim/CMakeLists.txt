@@ -3,6 +3,7 @@ add_library(avsa_sim
   src/renderer.cpp
   src/sim_robot.cpp
   src/acoustics.cpp
+  src/room_reverb.cpp
   src/head_filters.cpp
   src/scenario.cpp
   src/camera_model.cpp
@@ -11,5 +12,5 @@ add_library(avsa::sim ALIAS avsa_sim)
 target_include_directories(avsa_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_sim
   PUBLIC avsa_robot
-  PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA PkgConfig::FFTW3
+  PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA PkgConfig::FFTW3 fftw3f_threads
           spdlog::spdlog opencv_imgproc)

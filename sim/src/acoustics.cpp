@@ -5,12 +5,14 @@
 #include <complex>
 #include <cstdio>
 #include <map>
+#include <optional>
 
 #include "avsa/robot/error.hpp"
 #include "avsa/robot/sphere_head.hpp"
 #include "avsa/robot/wav.hpp"
 #include "dsp.hpp"
 #include "head_filters.hpp"
+#include "room_reverb.hpp"
 
 namespace avsa::sim {
 namespace {
@@ -71,7 +73,6 @@ struct PathRun {
   const dsp::FractionalDelayKernel* kernel;
   double delay0, delay1;  // samples, at the segment's two control points
   double gain0, gain1;
-  bool lagrange;     // cubic Lagrange instead of the sinc (reflections)
   const float* fir;  // reversed head FIR, or null for a path without one
   float* hist;       // doubled ring of the FIR input
   int hist_pos;
@@ -79,14 +80,13 @@ struct PathRun {
 
 /// Adds one path's sound over [n0, n0 + len) to out: fractional delay and gain interpolated
 /// linearly over the control segment (sample i is at i_seg + i of it), then the head FIR.
-/// Direct paths read the history through the sinc, reflections through cubic Lagrange.
 /// Multiversioned with its dot products inlined: the innermost loop of the propagator.
 AVSA_SIM_MULTIVERSIONED
 void accumulatePath(PathRun& p, std::int64_t i_seg, std::int64_t n0, std::size_t len, double* out) {
   // len <= kControl: render() never lets a range cross a control segment.
   // Read positions in ring coordinates from the segment's start (fits an int, and a sample's
-  // position does not depend on where a block starts); independent per sample, so this and
-  // the Lagrange pass below vectorise, and only the history reads are scalar.
+  // position does not depend on where a block starts); independent per sample, so this
+  // vectorises, and only the history reads are scalar.
   double frac[kControl];
   int index[kControl];
   double gain[kControl];
@@ -108,22 +108,6 @@ void accumulatePath(PathRun& p, std::int64_t i_seg, std::int64_t n0, std::size_t
     // x86-64.
     index[i] = static_cast<int>(frac[i]);
     frac[i] -= static_cast<double>(index[i]);
-  }
-  if (p.lagrange) {
-    std::array<std::array<float, kControl>, 4> x;
-    for (std::size_t i = 0; i < len; ++i) {
-      const float* h = &p.ring[static_cast<std::size_t>((index[i] - 1) & kRingMask)];
-      for (std::size_t k = 0; k < 4; ++k) x[k][i] = h[k];
-    }
-    for (std::size_t i = 0; i < len; ++i) {
-      // Single precision: a reflection's fraction to 6e-8 of a sample is plenty, and it
-      // doubles the vector width.
-      const float v =
-          static_cast<float>(gain[i]) *
-          dsp::lagrange3({x[0][i], x[1][i], x[2][i], x[3][i]}, static_cast<float>(frac[i]));
-      out[i] += v;
-    }
-    return;
   }
   for (std::size_t i = 0; i < len; ++i) {
     const auto base = index[i] - kSincTaps / 2 + 1;
@@ -155,6 +139,62 @@ HarmonicTone HarmonicTone::violin() {
 
 double AcousticConfig::coverLossDb(double f) const {
   return cover_tl_db + 10.0 * std::log10(1.0 + (f / cover_tl_corner_hz) * (f / cover_tl_corner_hz));
+}
+
+std::array<OctaveBands, 6> RoomConfig::uniformAbsorption(double alpha) {
+  std::array<OctaveBands, 6> a{};
+  for (auto& wall : a) wall.fill(alpha);
+  return a;
+}
+
+double RoomConfig::volume() const {
+  const Eigen::Vector3d l = max_corner - min_corner;
+  return l.x() * l.y() * l.z();
+}
+
+double RoomConfig::surfaceArea() const {
+  const Eigen::Vector3d l = max_corner - min_corner;
+  return 2.0 * (l.x() * l.y() + l.y() * l.z() + l.x() * l.z());
+}
+
+double RoomConfig::meanAbsorption(std::size_t band) const {
+  const Eigen::Vector3d l = max_corner - min_corner;
+  // Walls -x, +x are y by z; -y, +y are x by z; floor and ceiling x by y.
+  const std::array<double, 6> area{l.y() * l.z(), l.y() * l.z(), l.x() * l.z(),
+                                   l.x() * l.z(), l.x() * l.y(), l.x() * l.y()};
+  double sum = 0.0;
+  for (std::size_t w = 0; w < 6; ++w) sum += area[w] * absorption[w][band];
+  return sum / surfaceArea();
+}
+
+double eyringRt60(const RoomConfig& room, std::size_t band, double c) {
+  const double v = room.volume();
+  const double alpha = room.meanAbsorption(band);
+  // Air: m = alpha_air / (10 log10 e) per metre of energy.
+  const double m = room.air.enabled ? airAbsorptionDbPerM(kOctaveBandsHz[band], room.air) /
+                                          (10.0 / std::log(10.0))
+                                    : 0.0;
+  const double loss = -room.surfaceArea() * std::log1p(-std::min(alpha, 1.0)) + 4.0 * m * v;
+  return 24.0 * std::log(10.0) * v / (c * loss);
+}
+
+double airAbsorptionDbPerM(double f, const AirAbsorption& air) {
+  // ISO 9613-1:1993, Eq. (3) to (5) and Annex B's saturation pressure.
+  constexpr double kRefKpa = 101.325;
+  constexpr double kT0 = 293.15;   // reference temperature, K
+  constexpr double kT01 = 273.16;  // triple-point isotherm, K
+  const double t = air.temperature_c + 273.15;
+  const double pa = air.pressure_kpa / kRefKpa;
+  const double psat = std::pow(10.0, -6.8346 * std::pow(kT01 / t, 1.261) + 4.6151);
+  const double h = air.humidity_percent * psat / pa;  // molar concentration of water vapour, %
+  const double fr_o = pa * (24.0 + 4.04e4 * h * (0.02 + h) / (0.391 + h));
+  const double fr_n = pa * std::pow(t / kT0, -0.5) *
+                      (9.0 + 280.0 * h * std::exp(-4.170 * (std::cbrt(kT0 / t) - 1.0)));
+  const double f2 = f * f;
+  return 8.686 * f2 *
+         (1.84e-11 / pa * std::sqrt(t / kT0) +
+          std::pow(t / kT0, -2.5) * (0.01275 * std::exp(-2239.1 / t) / (fr_o + f2 / fr_o) +
+                                     0.1068 * std::exp(-3352.0 / t) / (fr_n + f2 / fr_n)));
 }
 
 double splToAmplitude(double db_spl, double full_scale_db_spl) {
@@ -197,14 +237,6 @@ struct AcousticPropagator::Impl {
     std::vector<float> ring = std::vector<float>(2 * kRing, 0.0f);  // doubled for contiguous reads
   };
 
-  struct Image {
-    double beta = 1.0;  // product of the walls' pressure reflection coefficients
-    bool direct = true;
-    // The mirror as an affine map x -> offset + scale .* x (scale is +-1 per axis).
-    Eigen::Vector3d scale = Eigen::Vector3d::Ones();
-    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-  };
-
   struct Ctrl {
     double delay = 0.0;  // samples
     double gain = 0.0;
@@ -213,9 +245,7 @@ struct AcousticPropagator::Impl {
 
   struct Path {
     int source = 0;
-    int image = 0;
     int side = 0;  // 0 left, 1 right
-    bool direct = true;
     bool fir = false;
     Ctrl c0, c1;
     std::vector<float> coeffs;  // reversed FIR for this segment
@@ -285,24 +315,20 @@ struct AcousticPropagator::Impl {
         s.events.push_back({std::llround(s.spec.stop_s * kFs), false});
       sources.push_back(std::move(s));
     }
-    buildImages();
     for (int s = 0; s < static_cast<int>(sources.size()); ++s) {
-      for (int im = 0; im < static_cast<int>(images.size()); ++im) {
-        for (int side = 0; side < 2; ++side) {
-          Path p;
-          p.source = s;
-          p.image = im;
-          p.side = side;
-          p.direct = images[static_cast<std::size_t>(im)].direct;
-          p.fir = bank && p.direct;
-          if (p.fir) {
-            p.coeffs.assign(kFirTaps, 0.0f);
-            p.hist.assign(2 * kFirTaps, 0.0f);
-          }
-          paths.push_back(std::move(p));
+      for (int side = 0; side < 2; ++side) {
+        Path p;
+        p.source = s;
+        p.side = side;
+        p.fir = bank != nullptr;
+        if (p.fir) {
+          p.coeffs.assign(kFirTaps, 0.0f);
+          p.hist.assign(2 * kFirTaps, 0.0f);
         }
+        paths.push_back(std::move(p));
       }
     }
+    reverbs.resize(sources.size());
     const double tl = std::pow(10.0, -cfg.cover_tl_db / 20.0);
     for (int side = 0; side < 2; ++side) {
       tl_outside[side] = dsp::Biquad::firstOrderLowPass(tl, cfg.cover_tl_corner_hz, kFs);
@@ -342,12 +368,27 @@ struct AcousticPropagator::Impl {
       fail("self_noise_dbfs", "a level <= 0 dBFS (or -inf for none)");
     }
     if (cfg.room.enabled) {
-      if (cfg.room.max_order < 0 || cfg.room.max_order > 8) fail("room.max_order", "0..8");
-      for (double a : cfg.room.absorption) {
-        if (!(a >= 0.0 && a <= 1.0)) fail("room.absorption", "values in 0..1");
+      const RoomConfig& room = cfg.room;
+      if (room.max_order < 0 || room.max_order > RoomConfig::kMaxOrder)
+        fail("room.max_order", "0.." + std::to_string(RoomConfig::kMaxOrder));
+      for (const auto& wall : room.absorption) {
+        for (double a : wall) {
+          if (!(a >= 0.0 && a <= 1.0)) fail("room.absorption", "values in 0..1");
+        }
       }
-      if (!((cfg.room.max_corner - cfg.room.min_corner).minCoeff() > 0.0)) {
+      if (!room.min_corner.allFinite() || !room.max_corner.allFinite() ||
+          !((room.max_corner - room.min_corner).minCoeff() > 0.0)) {
         fail("room.max_corner", "a corner above min_corner on every axis");
+      }
+      if (!(room.update_distance_m > 0.0 && room.update_distance_m <= 1.0))
+        fail("room.update_distance_m", "0 < d <= 1 m");
+      if (room.air.enabled) {
+        if (!(room.air.temperature_c >= -50.0 && room.air.temperature_c <= 60.0))
+          fail("room.air.temperature_c", "-50..60 degrees C");
+        if (!(room.air.humidity_percent >= 0.0 && room.air.humidity_percent <= 100.0))
+          fail("room.air.humidity_percent", "0..100 %");
+        if (!(room.air.pressure_kpa >= 10.0 && room.air.pressure_kpa <= 200.0))
+          fail("room.air.pressure_kpa", "10..200 kPa");
       }
     }
     for (const char* site : kMicSites) (void)world.sitePose(site);
@@ -374,51 +415,6 @@ struct AcousticPropagator::Impl {
           fail(where + ": vibrato_depth", "0 <= depth < 0.5");
       }
     }
-  }
-
-  void buildImages() {
-    const int n = cfg.room.enabled ? cfg.room.max_order : 0;
-    images.push_back(Image{});
-    if (n == 0) return;
-    std::array<double, 6> beta{};
-    for (int w = 0; w < 6; ++w)
-      beta[static_cast<std::size_t>(w)] =
-          std::sqrt(1.0 - cfg.room.absorption[static_cast<std::size_t>(w)]);
-    for (int px = 0; px < 2; ++px)
-      for (int py = 0; py < 2; ++py)
-        for (int pz = 0; pz < 2; ++pz)
-          for (int qx = -n; qx <= n; ++qx)
-            for (int qy = -n; qy <= n; ++qy)
-              for (int qz = -n; qz <= n; ++qz) {
-                const std::array<int, 3> p{px, py, pz};
-                const std::array<int, 3> q{qx, qy, qz};
-                int order = 0;
-                double g = 1.0;
-                for (int a = 0; a < 3; ++a) {
-                  // Allen & Berkley: |q - p| reflections off the low wall, |q| off the high wall.
-                  const int low =
-                      std::abs(q[static_cast<std::size_t>(a)] - p[static_cast<std::size_t>(a)]);
-                  const int high = std::abs(q[static_cast<std::size_t>(a)]);
-                  order += low + high;
-                  g *= std::pow(beta[static_cast<std::size_t>(2 * a)], low) *
-                       std::pow(beta[static_cast<std::size_t>(2 * a + 1)], high);
-                }
-                if (order == 0 || order > n) continue;
-                Image im{g, false};
-                for (int a = 0; a < 3; ++a) {
-                  // Allen & Berkley's image: lo + 2 q len + (1 - 2 p)(x - lo).
-                  const auto ua = static_cast<std::size_t>(a);
-                  const double lo = cfg.room.min_corner[a];
-                  const double len = cfg.room.max_corner[a] - lo;
-                  im.scale[a] = 1 - 2 * p[ua];
-                  im.offset[a] = lo + 2.0 * q[ua] * len - im.scale[a] * lo;
-                }
-                images.push_back(im);
-              }
-  }
-
-  Eigen::Vector3d imagePosition(const Eigen::Vector3d& x, const Image& im) const {
-    return im.offset + im.scale.cwiseProduct(x);
   }
 
   /// The i with snaps[i].t <= t < snaps[i + 1].t, for front().t < t < back().t. Captures are
@@ -472,16 +468,15 @@ struct AcousticPropagator::Impl {
   /// previous control point's tau, which is off by |d tau / dt| x 1 ms, so the position by v
   /// times that (4e-4 samples at 1 m/s with the head turning).
   Eigen::Vector3d emittedFrom(Path& p, const Snapshot& g, const Eigen::Vector3d& receiver) const {
-    const Image& im = images[static_cast<std::size_t>(p.image)];
     const auto s = static_cast<std::size_t>(p.source);
     Eigen::Vector3d src;
     if (p.tau >= 0.0) {
-      src = imagePosition(sourcePositionAt(s, g.t - p.tau), im);
+      src = sourcePositionAt(s, g.t - p.tau);
     } else {
-      src = imagePosition(g.sources[s], im);
+      src = g.sources[s];
       for (int it = 0; it < 2; ++it) {
         const double tau = (src - receiver).norm() / cfg.speed_of_sound;
-        src = imagePosition(sourcePositionAt(s, g.t - tau), im);
+        src = sourcePositionAt(s, g.t - tau);
       }
     }
     p.tau = (src - receiver).norm() / cfg.speed_of_sound;
@@ -544,7 +539,6 @@ struct AcousticPropagator::Impl {
   }
 
   Ctrl pathCtrl(Path& p, const Snapshot& g, const std::array<Eigen::Vector3d, 2>& ears) const {
-    const Image& im = images[static_cast<std::size_t>(p.image)];
     const Eigen::Vector3d receiver =
         cfg.head == HeadModel::kSphere ? g.head : g.mics[static_cast<std::size_t>(p.side)];
     const Eigen::Vector3d src = emittedFrom(p, g, receiver);
@@ -555,17 +549,14 @@ struct AcousticPropagator::Impl {
       const double r = v.norm();
       const Eigen::Vector3d& normal = ears[static_cast<std::size_t>(p.side)];
       const double cos_theta = std::clamp(v.dot(normal) / r, -1.0, 1.0);
-      if (p.fir) out.theta = std::acos(cos_theta);  // the head filter's angle
-      // Direct path: bulk delay + residual FIR. Reflections: the sphere's low-frequency
-      // arrival time only (no head shadow), which keeps a room of order 3 affordable.
-      const double head_delay =
-          p.fir ? bank->bulkDelay(out.theta) : -1.5 * head.radius() / c * cos_theta;
-      out.delay = (r / c + head_delay) * kFs;
-      out.gain = im.beta / r;
+      out.theta = std::acos(cos_theta);  // the head filter's angle
+      // Bulk delay + residual FIR.
+      out.delay = (r / c + bank->bulkDelay(out.theta)) * kFs;
+      out.gain = 1.0 / r;
     } else {
       const double r = (src - g.mics[static_cast<std::size_t>(p.side)]).norm();
       out.delay = r / c * kFs;
-      out.gain = im.beta / r;
+      out.gain = 1.0 / r;
     }
     const double min_delay = kSincTaps / 2 + 2;
     if (out.delay < min_delay) {
@@ -745,6 +736,45 @@ struct AcousticPropagator::Impl {
     return x;
   }
 
+  ReverbGeometry reverbGeometry(std::size_t source, const Snapshot& g) const {
+    ReverbGeometry r;
+    r.source = g.sources[source];
+    if (cfg.head == HeadModel::kSphere) {
+      r.receivers = {g.head, g.head};
+      r.ears = earAxes(g);
+    } else {
+      r.receivers = {g.mics[0], g.mics[1]};
+    }
+    return r;
+  }
+
+  /// The room's reflections of every source over [n0, n1) (within one of its blocks) into
+  /// `outside`; each source's history ring already holds its samples up to n1.
+  void addReflections(std::int64_t n0, std::int64_t n1) {
+    constexpr int kB = RoomReverb::kBlock;
+    const auto len = static_cast<std::size_t>(n1 - n0);
+    const std::int64_t k = n0 / kB;
+    const auto at = static_cast<std::size_t>(n0 - k * kB);
+    std::optional<Snapshot> g;
+    for (std::size_t s = 0; s < sources.size(); ++s) {
+      if (n0 % kB == 0) {
+        if (!g) g = geometryAt(static_cast<double>(n0) / kFs);
+        const ReverbGeometry rg = reverbGeometry(s, *g);
+        if (!reverbs[s])
+          reverbs[s] = std::make_unique<RoomReverb>(
+              cfg, cfg.head == HeadModel::kSphere ? &head : nullptr, 500 + 2 * s, rg);
+        reverbs[s]->beginBlock(k, rg);
+      }
+      const float* x = &sources[s].ring[static_cast<std::size_t>(n0 & kRingMask)];
+      reverbs[s]->push(x, len);
+      for (int side = 0; side < 2; ++side) {
+        const float* r = reverbs[s]->output(side) + at;
+        auto& o = outside[static_cast<std::size_t>(side)];
+        for (std::size_t i = 0; i < len; ++i) o[i] += r[i];
+      }
+    }
+  }
+
   void processRange(std::int64_t n0, std::int64_t n1, AudioBlock& block, std::size_t offset) {
     const auto len = static_cast<std::size_t>(n1 - n0);
     const std::int64_t seg_start = segment * kControl;
@@ -763,7 +793,6 @@ struct AcousticPropagator::Impl {
                   p.c1.delay,
                   p.c0.gain,
                   p.c1.gain,
-                  !p.direct,
                   p.fir ? p.coeffs.data() : nullptr,
                   p.hist.data(),
                   p.hist_pos};
@@ -771,6 +800,7 @@ struct AcousticPropagator::Impl {
                      outside[static_cast<std::size_t>(p.side)].data());
       p.hist_pos = run.hist_pos;
     }
+    if (cfg.room.enabled && cfg.room.max_order > 0) addReflections(n0, n1);
     const bool motors_on = cfg.motors.enabled;
     for (std::size_t i = 0; i < len; ++i) {
       const std::int64_t n = n0 + static_cast<std::int64_t>(i);
@@ -817,7 +847,7 @@ struct AcousticPropagator::Impl {
   std::unique_ptr<HeadFilterBank> bank;
   dsp::FractionalDelayKernel kernel;
   std::vector<Source> sources;
-  std::vector<Image> images;
+  std::vector<std::unique_ptr<RoomReverb>> reverbs;  // per source, from the first block
   std::vector<Path> paths;
   std::array<Motor, kJointCount> motors;
   std::array<dsp::Biquad, 2> tl_outside;
@@ -874,7 +904,9 @@ robot::AudioBlock AcousticPropagator::render(std::size_t frames) {
   const std::int64_t end = m.next + static_cast<std::int64_t>(frames);
   while (n < end) {
     const std::int64_t k = n / kControl;
-    const std::int64_t seg_end = std::min(end, (k + 1) * kControl);
+    // Ranges end at control points and at the room's blocks.
+    const std::int64_t block_end = (n / RoomReverb::kBlock + 1) * RoomReverb::kBlock;
+    const std::int64_t seg_end = std::min({end, (k + 1) * kControl, block_end});
     m.enterSegment(k);
     m.processRange(n, seg_end, block, static_cast<std::size_t>(n - m.next));
     n = seg_end;

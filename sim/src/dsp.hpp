@@ -195,17 +195,17 @@ class PinkFilter {
   double scale_ = 1.0;
 };
 
-/// Band-limited fractional delay: a Kaiser-windowed sinc of kTaps taps (cut-off 0.9 x Nyquist,
-/// beta 7), tabulated at kPhases fractional offsets, each phase normalised to unit DC gain.
-/// Reading at position p uses samples floor(p) - kTaps/2 + 1 .. floor(p) + kTaps/2.
-class FractionalDelayKernel {
+/// Band-limited fractional delay: a Kaiser-windowed sinc of Taps taps (cut-off `cutoff` x
+/// Nyquist, Kaiser `beta`), tabulated at Phases fractional offsets, each phase normalised to unit
+/// DC gain. Reading at position p uses samples floor(p) - Taps/2 + 1 .. floor(p) + Taps/2.
+template <int Taps, int Phases>
+class KaiserSincKernel {
  public:
-  static constexpr int kTaps = 16;
-  static constexpr int kPhases = 1024;
+  static constexpr int kTaps = Taps;
+  static constexpr int kPhases = Phases;
 
-  FractionalDelayKernel() : table_(static_cast<std::size_t>((kPhases + 1) * kTaps)) {
-    const double cutoff = 0.9;
-    const double beta = 7.0;
+  explicit KaiserSincKernel(double cutoff = 0.9, double beta = 7.0)
+      : table_(static_cast<std::size_t>((kPhases + 1) * kTaps)) {
     const double half = kTaps / 2.0;
     for (int ph = 0; ph <= kPhases; ++ph) {
       const double frac = static_cast<double>(ph) / kPhases;
@@ -236,15 +236,8 @@ class FractionalDelayKernel {
   std::vector<float> table_;
 };
 
-/// Cubic (4-point) Lagrange interpolation between x[1] and x[2] at fraction f in [0, 1):
-/// exact for cubics; for a sine at 0.1 fs its amplitude error is below 0.03 dB, at 0.2 fs 0.4 dB.
-inline float lagrange3(const std::array<float, 4>& x, float f) {
-  const float fm1 = f - 1.0f;
-  const float fm2 = f - 2.0f;
-  const float fp1 = f + 1.0f;
-  return -f * fm1 * fm2 / 6.0f * x[0] + fp1 * fm1 * fm2 / 2.0f * x[1] -
-         fp1 * f * fm2 / 2.0f * x[2] + fp1 * f * fm1 / 6.0f * x[3];
-}
+/// The direct paths' reader: 16 taps, cut-off 0.9 x Nyquist, beta 7.
+using FractionalDelayKernel = KaiserSincKernel<16, 1024>;
 
 /// Marks a hot loop to be compiled for AVX2 and for the x86-64 baseline, chosen at load time
 /// (GCC function multiversioning); the inline helpers it calls are compiled into each version.

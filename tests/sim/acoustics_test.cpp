@@ -365,7 +365,8 @@ TEST(AcousticPropagator, FloorReflectionArrivesAtTheImageSourceDelay) {
   AcousticConfig cfg = quietConfig(HeadModel::kNone);
   cfg.room.enabled = true;
   cfg.room.max_order = 1;
-  cfg.room.absorption = {1.0, 1.0, 1.0, 1.0, 0.0, 1.0};  // only the floor reflects
+  cfg.room.absorption = RoomConfig::uniformAbsorption(1.0);
+  cfg.room.absorption[4].fill(0.0);  // only the floor reflects
   AcousticPropagator prop(world, cfg, {s});
   prop.capture(world);
   const AudioBlock b = prop.render(4800);
@@ -433,7 +434,7 @@ TEST(AcousticPropagator, BadInputNamesTheSourceAndField) {
               testing::ThrowsMessage<Error>(testing::HasSubstr("expected 48000 Hz")));
   AcousticConfig bad;
   bad.room.enabled = true;
-  bad.room.absorption[2] = 1.5;
+  bad.room.absorption[2][3] = 1.5;
   EXPECT_THAT([&] { AcousticPropagator(world, bad, {}); },
               testing::ThrowsMessage<Error>(testing::HasSubstr("room.absorption")));
 }

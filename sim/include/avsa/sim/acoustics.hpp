@@ -69,15 +69,50 @@ struct SoundSource {
 
 enum class HeadModel { kNone, kSphere };
 
-/// A shoebox room (axis-aligned, world frame) for image sources.
+/// Centre frequencies (Hz) of the octave bands in which the room's surfaces and the air absorb.
+inline constexpr std::array<double, 7> kOctaveBandsHz = {125, 250, 500, 1000, 2000, 4000, 8000};
+/// One value per octave band of kOctaveBandsHz.
+using OctaveBands = std::array<double, kOctaveBandsHz.size()>;
+
+/// Air absorption by ISO 9613-1 (off: the air is lossless).
+struct AirAbsorption {
+  bool enabled = false;
+  double temperature_c = 20.0;
+  double humidity_percent = 50.0;
+  double pressure_kpa = 101.325;
+};
+
+/// Pure-tone attenuation of air (ISO 9613-1:1993, Eq. (3) to (5)), dB per metre.
+[[nodiscard]] double airAbsorptionDbPerM(double f_hz, const AirAbsorption& air);
+
+/// A shoebox room (axis-aligned, world frame): Allen and Berkley image sources up to max_order
+/// and, optionally, a stochastic late tail matched to their decay (docs/acoustics.md, "Room").
 struct RoomConfig {
+  static constexpr int kMaxOrder = 20;
   bool enabled = false;
   Eigen::Vector3d min_corner{-4.0, -3.5, 0.0};
   Eigen::Vector3d max_corner{3.5, 3.5, 3.0};
   int max_order = 3;
-  /// Energy absorption per wall: -x, +x, -y, +y, floor (-z), ceiling (+z).
-  std::array<double, 6> absorption{0.3, 0.3, 0.3, 0.3, 0.3, 0.3};
+  /// Energy absorption per surface (-x, +x, -y, +y, floor (-z), ceiling (+z)) per octave band.
+  std::array<OctaveBands, 6> absorption = uniformAbsorption(0.3);
+  AirAbsorption air;
+  /// Continue the image sources with a noise tail that decays as they do (else the response
+  /// ends where the image sources of max_order stop being complete).
+  bool late_tail = false;
+  /// The reflections are recomputed when a source or a microphone has moved this far since
+  /// they were last computed (they cross-fade over 5.3 ms).
+  double update_distance_m = 0.005;
+
+  [[nodiscard]] static std::array<OctaveBands, 6> uniformAbsorption(double alpha);
+  /// Area-weighted mean absorption of band b (Eyring's alpha bar).
+  [[nodiscard]] double meanAbsorption(std::size_t band) const;
+  [[nodiscard]] double volume() const;
+  [[nodiscard]] double surfaceArea() const;
 };
+
+/// Eyring's reverberation time of the room in band b (s): 24 ln(10) V / (c (-S ln(1 - alpha
+/// bar) + 4 m V)), m the air's energy attenuation per metre (0 when the air is lossless).
+[[nodiscard]] double eyringRt60(const RoomConfig& room, std::size_t band, double speed_of_sound);
 
 struct MotorNoiseConfig {
   bool enabled = true;

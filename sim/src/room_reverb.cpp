@@ -1,0 +1,596 @@
+#include "room_reverb.hpp"
+
+#include <fftw3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+
+#include "avsa/robot/error.hpp"
+#include "avsa/robot/types.hpp"
+#include "dsp.hpp"
+
+namespace avsa::sim {
+namespace {
+
+constexpr double kFs = robot::AudioBlock::kSampleRate;
+constexpr int kP = RoomReverb::kBlock;
+constexpr int kF = 2 * kP;     // partition FFT size
+constexpr int kBins = kP + 1;  // of a kF-point real FFT
+constexpr int kSmear = 2048;   // room kept for the crossovers' zero-phase smear (43 ms)
+constexpr int kFadeIn = 120;   // the tail's raised-cosine onset, 2.5 ms
+constexpr double kMaxTailS = 4.0;
+constexpr double kLn1e6 = 13.815510557964274;  // ln(10^6): 60 dB of energy
+constexpr std::size_t kBands = kOctaveBandsHz.size();
+using Kernel = dsp::KaiserSincKernel<32, 2048>;
+using cf = std::complex<float>;
+
+void makePlannerThreadSafe() {
+  static std::once_flag once;
+  std::call_once(once, [] { fftwf_make_planner_thread_safe(); });
+}
+
+struct FftwFree {
+  void operator()(void* p) const { fftwf_free(p); }
+};
+struct PlanFree {
+  void operator()(fftwf_plan_s* p) const { fftwf_destroy_plan(p); }
+};
+using Plan = std::unique_ptr<fftwf_plan_s, PlanFree>;
+
+/// An FFTW-aligned array (plans made on one such array run on any other).
+template <typename T>
+class Aligned {
+ public:
+  Aligned() = default;
+  explicit Aligned(std::size_t n)
+      : p_(static_cast<T*>(fftwf_malloc(sizeof(T) * std::max<std::size_t>(n, 1)))), n_(n) {
+    if (!p_) throw std::bad_alloc();
+    std::fill_n(p_.get(), n, T{});
+  }
+  T* data() const { return p_.get(); }
+  std::size_t size() const { return n_; }
+  T& operator[](std::size_t i) const { return p_.get()[i]; }
+  void zero() const { std::fill_n(p_.get(), n_, T{}); }
+
+ private:
+  std::unique_ptr<T, FftwFree> p_;
+  std::size_t n_ = 0;
+};
+
+fftwf_complex* fc(cf* p) {
+  return reinterpret_cast<fftwf_complex*>(p);
+}
+
+/// A real FFT pair of size n on scratch arrays.
+struct RealFft {
+  int n = 0;
+  Aligned<float> time;
+  Aligned<cf> freq;
+  Plan fwd, inv;
+  explicit RealFft(int size)
+      : n(size),
+        time(static_cast<std::size_t>(size)),
+        freq(static_cast<std::size_t>(size / 2 + 1)) {
+    makePlannerThreadSafe();
+    fwd.reset(fftwf_plan_dft_r2c_1d(n, time.data(), fc(freq.data()), FFTW_ESTIMATE));
+    inv.reset(fftwf_plan_dft_c2r_1d(n, fc(freq.data()), time.data(), FFTW_ESTIMATE));
+    if (!fwd || !inv) throw Error("acoustics: room: cannot plan an FFT of " + std::to_string(n));
+  }
+  void forward(const float* in, cf* out) const {
+    fftwf_execute_dft_r2c(fwd.get(), const_cast<float*>(in), fc(out));
+  }
+  void inverse(cf* in, float* out) const { fftwf_execute_dft_c2r(inv.get(), fc(in), out); }
+  [[nodiscard]] std::size_t bins() const { return static_cast<std::size_t>(n / 2 + 1); }
+};
+
+int nextPow2(int n) {
+  int p = 1;
+  while (p < n) p *= 2;
+  return p;
+}
+
+/// Complementary octave-band crossovers: W_b(f) = cos^2 of the log2 distance to band b's centre
+/// (times pi / 2) between adjacent centres, flat outside the outer centres; sum_b W_b = 1.
+std::vector<std::vector<float>> bandWeights(int fft_size) {
+  const auto bins = static_cast<std::size_t>(fft_size / 2 + 1);
+  std::vector<std::vector<float>> w(kBands, std::vector<float>(bins, 0.0f));
+  for (std::size_t k = 0; k < bins; ++k) {
+    const double f = static_cast<double>(k) * kFs / fft_size;
+    if (f <= kOctaveBandsHz.front()) {
+      w.front()[k] = 1.0f;
+      continue;
+    }
+    if (f >= kOctaveBandsHz.back()) {
+      w.back()[k] = 1.0f;
+      continue;
+    }
+    const double x = std::log2(f / kOctaveBandsHz.front());
+    const auto b = static_cast<std::size_t>(x);
+    const double c = std::cos(0.5 * M_PI * (x - static_cast<double>(b)));
+    w[b][k] = static_cast<float>(c * c);
+    w[b + 1][k] = static_cast<float>(1.0 - c * c);
+  }
+  return w;
+}
+
+struct ImageSource {
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  OctaveBands wall{};  ///< product of the walls' pressure reflection coefficients
+  int order = 0;
+};
+
+/// Allen & Berkley's images of orders lo..hi.
+std::vector<ImageSource> imageSources(const RoomConfig& room, int lo, int hi) {
+  std::array<OctaveBands, 6> beta{};
+  for (std::size_t w = 0; w < 6; ++w)
+    for (std::size_t b = 0; b < kBands; ++b) beta[w][b] = std::sqrt(1.0 - room.absorption[w][b]);
+  std::vector<ImageSource> out;
+  for (int px = 0; px < 2; ++px)
+    for (int py = 0; py < 2; ++py)
+      for (int pz = 0; pz < 2; ++pz)
+        for (int qx = -hi; qx <= hi; ++qx)
+          for (int qy = -hi; qy <= hi; ++qy)
+            for (int qz = -hi; qz <= hi; ++qz) {
+              const std::array<int, 3> p{px, py, pz};
+              const std::array<int, 3> q{qx, qy, qz};
+              std::array<int, 3> low{};
+              std::array<int, 3> high{};
+              int order = 0;
+              for (std::size_t a = 0; a < 3; ++a) {
+                // |q - p| reflections off the low wall, |q| off the high wall.
+                low[a] = std::abs(q[a] - p[a]);
+                high[a] = std::abs(q[a]);
+                order += low[a] + high[a];
+              }
+              if (order < lo || order > hi || order == 0) continue;
+              ImageSource im;
+              im.order = order;
+              im.wall.fill(1.0);
+              for (std::size_t a = 0; a < 3; ++a) {
+                for (std::size_t b = 0; b < kBands; ++b)
+                  im.wall[b] *=
+                      std::pow(beta[2 * a][b], low[a]) * std::pow(beta[2 * a + 1][b], high[a]);
+                // The image: lo + 2 q len + (1 - 2 p)(x - lo).
+                const auto ia = static_cast<Eigen::Index>(a);
+                const double l0 = room.min_corner[ia];
+                const double len = room.max_corner[ia] - l0;
+                im.scale[ia] = 1 - 2 * p[a];
+                im.offset[ia] = l0 + 2.0 * q[a] * len - im.scale[ia] * l0;
+              }
+              out.push_back(im);
+            }
+  return out;
+}
+
+}  // namespace
+
+struct RoomReverb::Impl {
+  RoomConfig room;
+  double c = 340.0;
+  const robot::SphereHead* head = nullptr;
+  std::vector<ImageSource> images;
+  OctaveBands air_db_per_m{};
+  std::vector<OctaveBands> head_gain;  // |H(f_b, theta)| per degree 0..180
+  Kernel kernel{0.9, 8.0};
+
+  int tail_start = 0;   // samples: the image sources stop, the tail starts
+  int early_parts = 0;  // partitions 0..early_parts-1 follow the image sources
+  int parts = 0;        // all partitions
+  ReverbTailFit fit;
+  std::array<std::array<std::vector<float>, kBands>, 2>
+      tail_early;  // tail in [tail_start, early end)
+
+  RealFft part_fft{kF};
+  std::unique_ptr<RealFft> early_fft;
+  std::vector<std::vector<float>> early_w;
+  std::array<Aligned<float>, kBands> bands;  // band impulse trains of one receiver
+  Aligned<cf> spectrum;
+
+  // Partition spectra [side][j] (scaled by 1 / kF), the previous early ones for a cross-fade,
+  // and the response's first block for the direct convolution.
+  std::array<std::vector<Aligned<cf>>, 2> h;
+  std::array<std::vector<Aligned<cf>>, 2> h_old;
+  std::array<std::vector<float>, 2> h0, h0_old;
+  std::array<int, 2> h0_from{kP, kP}, h0_old_from{kP, kP};
+
+  std::vector<Aligned<cf>> fdl;  // input spectra, slot k mod parts
+  Aligned<float> in;             // x[(k - 2) P, (k + 1) P)
+  std::array<std::vector<float>, 2> out;
+  Aligned<cf> acc, acc_tail;
+  Aligned<float> y, y_old;
+  std::int64_t block = -1;
+  std::size_t filled = 0;
+  bool fading = false;
+  bool built = false;
+  ReverbGeometry last;
+  int images_used = 0;
+  int updates = 0;
+
+  Impl(const AcousticConfig& cfg, const robot::SphereHead* sphere, std::uint64_t stream,
+       const ReverbGeometry& g)
+      : room(cfg.room),
+        c(cfg.speed_of_sound),
+        head(sphere),
+        images(imageSources(cfg.room, 1, cfg.room.max_order)),
+        spectrum(1),
+        in(3 * kP),
+        acc(kBins),
+        acc_tail(kBins),
+        y(kF),
+        y_old(kF) {
+    for (std::size_t b = 0; b < kBands; ++b)
+      air_db_per_m[b] = room.air.enabled ? airAbsorptionDbPerM(kOctaveBandsHz[b], room.air) : 0.0;
+    if (head != nullptr) {
+      head_gain.resize(181);
+      for (int d = 0; d <= 180; ++d)
+        for (std::size_t b = 0; b < kBands; ++b)
+          head_gain[static_cast<std::size_t>(d)][b] =
+              std::abs(head->response(kOctaveBandsHz[b], d * M_PI / 180.0));
+    }
+    // The image sources are complete up to the first arrival of an image of a higher order.
+    double first = std::numeric_limits<double>::infinity();
+    for (const auto& im : imageSources(room, room.max_order + 1, room.max_order + 2)) {
+      for (const auto& r : g.receivers)
+        first = std::min(first, (im.offset + im.scale.cwiseProduct(g.source) - r).norm());
+    }
+    tail_start = std::max(kP, static_cast<int>(first / c * kFs));
+    early_parts = (tail_start + Kernel::kTaps / 2 + kP - 1) / kP + 1;
+    const int early_len = early_parts * kP;
+    early_fft = std::make_unique<RealFft>(nextPow2(early_len + kSmear));
+    early_w = bandWeights(early_fft->n);
+    for (auto& b : bands) b = Aligned<float>(static_cast<std::size_t>(early_fft->n));
+    spectrum = Aligned<cf>(early_fft->bins());
+    fitTail(g);
+    int tail_end = early_len;
+    if (room.late_tail) {
+      double longest = 0.0;
+      for (double t : fit.rt60_s) longest = std::max(longest, t);
+      tail_end = std::max(early_len,
+                          static_cast<int>(std::min(tail_start / kFs + longest, kMaxTailS) * kFs));
+    }
+    parts = (tail_end + kP - 1) / kP;
+    for (int side = 0; side < 2; ++side) {
+      auto& hs = h[static_cast<std::size_t>(side)];
+      auto& ho = h_old[static_cast<std::size_t>(side)];
+      for (int j = 0; j < parts; ++j) hs.emplace_back(kBins);
+      for (int j = 0; j < early_parts; ++j) ho.emplace_back(kBins);
+      h0[static_cast<std::size_t>(side)].assign(kP, 0.0f);
+      h0_old[static_cast<std::size_t>(side)].assign(kP, 0.0f);
+      out[static_cast<std::size_t>(side)].assign(kP, 0.0f);
+    }
+    for (int j = 0; j < parts; ++j) fdl.emplace_back(kBins);
+    if (room.late_tail) buildTail(cfg, stream, g, tail_end);
+  }
+
+  /// Band gains of one image at distance r, with the head's shadow at incidence cos_theta on the
+  /// receiver's ear when there is a head and `shadow` is set.
+  OctaveBands imageGains(const ImageSource& im, double r, double cos_theta, bool shadow) const {
+    OctaveBands g{};
+    const double* hg = nullptr;
+    if (head != nullptr && shadow) {
+      const double deg = std::acos(std::clamp(cos_theta, -1.0, 1.0)) * 180.0 / M_PI;
+      hg = head_gain[static_cast<std::size_t>(std::lround(deg))].data();
+    }
+    for (std::size_t b = 0; b < kBands; ++b) {
+      g[b] = im.wall[b] / r;
+      if (air_db_per_m[b] > 0.0) g[b] *= std::pow(10.0, -air_db_per_m[b] * r / 20.0);
+      if (hg != nullptr) g[b] *= hg[b];
+    }
+    return g;
+  }
+
+  /// The tail's decay and level per band, from the image sources' energy between half the tail
+  /// start and the tail start (a straight line through the log energy of 5 ms bins), or Eyring's
+  /// where there are too few image sources to fit (max_order < 6, or a fit that does not decay).
+  std::array<double, kBands> slope{};  // ln energy per second
+  std::array<double, kBands> level{};  // energy per second at tail_start (unit source)
+  void fitTail(const ReverbGeometry& g) {
+    const double t1 = tail_start / kFs;
+    const double t0 = 0.5 * t1;
+    constexpr double kBin = 0.005;
+    const auto nbins = static_cast<std::size_t>(std::max(1.0, std::floor((t1 - t0) / kBin)));
+    std::vector<OctaveBands> energy(nbins, OctaveBands{});
+    int count = 0;
+    for (const auto& im : images) {
+      const double r = (im.offset + im.scale.cwiseProduct(g.source) - g.receivers[0]).norm();
+      const double t = r / c;
+      if (t < t0 || t >= t1) continue;
+      const auto bin = std::min(nbins - 1, static_cast<std::size_t>((t - t0) / kBin));
+      const OctaveBands gains = imageGains(im, r, 0.0, false);  // the diffuse field at the head
+      for (std::size_t b = 0; b < kBands; ++b) energy[bin][b] += gains[b] * gains[b];
+      ++count;
+    }
+    fit.start_s = t1;
+    bool fitted = room.max_order >= 6 && count >= 50;
+    const double width = static_cast<double>(nbins) * kBin;
+    for (std::size_t b = 0; b < kBands; ++b) {
+      double sx = 0, sy = 0, sxx = 0, sxy = 0, total = 0;
+      int n = 0;
+      for (std::size_t i = 0; i < nbins; ++i) {
+        total += energy[i][b];
+        if (!(energy[i][b] > 0.0)) continue;
+        const double x = t0 + (static_cast<double>(i) + 0.5) * kBin;
+        const double yv = std::log(energy[i][b] / kBin);
+        sx += x;
+        sy += yv;
+        sxx += x * x;
+        sxy += x * yv;
+        ++n;
+      }
+      double s = 0.0;
+      if (n >= 4) s = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+      if (!(n >= 4 && s < 0.0)) fitted = false;
+      slope[b] = s;
+      // Mean energy rate over the window, carried to tail_start along the decay.
+      level[b] = total / width;
+    }
+    fit.from_images = fitted;
+    for (std::size_t b = 0; b < kBands; ++b) {
+      if (!fitted) {
+        const double rt = eyringRt60(room, b, c);
+        slope[b] =
+            std::isfinite(rt) && rt > 0.0 ? -kLn1e6 / rt : -std::numeric_limits<double>::infinity();
+      }
+      const double mid = 0.5 * (t0 + t1);
+      if (level[b] > 0.0) {
+        level[b] *= std::exp(slope[b] * (t1 - mid));
+      } else if (std::isfinite(slope[b])) {
+        // Diffuse theory: images of density 1 / V arrive at 4 pi c^3 t^2 / V per second, each
+        // with energy decayed by exp(slope t) / (c t)^2.
+        level[b] = 4.0 * M_PI * c / room.volume() * std::exp(slope[b] * t1);
+      }
+      fit.rt60_s[b] = std::isfinite(slope[b]) && slope[b] < 0.0 ? -kLn1e6 / slope[b] : 0.0;
+    }
+  }
+  void buildTail(const AcousticConfig& cfg, std::uint64_t stream, const ReverbGeometry& g,
+                 int tail_end) {
+    const int early_len = early_parts * kP;
+    const int t_begin = std::max(0, early_len - kSmear);  // the buffer's first sample
+    const RealFft fft(nextPow2(tail_end - t_begin + 2 * kSmear));
+    const auto weights = bandWeights(fft.n);
+    const auto n = static_cast<std::size_t>(fft.n);
+    // Diffuse-field coherence between the ears, sin(k d) / (k d) at the band centres.
+    const double d = (g.receivers[0] - g.receivers[1]).norm() > 0.0
+                         ? (g.receivers[0] - g.receivers[1]).norm()
+                         : 2.0 * (head ? head->radius() : 0.09);
+    dsp::Rng left_rng(cfg.seed, stream);
+    dsp::Rng right_rng(cfg.seed, stream + 1);
+    const auto len = static_cast<std::size_t>(tail_end - tail_start);
+    std::vector<float> nl(len), nr(len);
+    for (std::size_t i = 0; i < len; ++i) {
+      nl[i] = static_cast<float>(left_rng.gaussian());
+      nr[i] = static_cast<float>(right_rng.gaussian());
+    }
+    std::vector<Aligned<float>> buf;
+    for (std::size_t b = 0; b < kBands; ++b) buf.emplace_back(n);
+    Aligned<cf> sum(fft.bins());
+    Aligned<cf> spec(fft.bins());
+    Aligned<float> resp(n);
+    for (int side = 0; side < 2; ++side) {
+      for (std::size_t b = 0; b < kBands; ++b) {
+        const double kd = 2.0 * M_PI * kOctaveBandsHz[b] / c * d;
+        const double gamma = std::sin(kd) / kd;
+        const double other = std::sqrt(std::max(0.0, 1.0 - gamma * gamma));
+        auto& early = tail_early[static_cast<std::size_t>(side)][b];
+        early.assign(static_cast<std::size_t>(std::max(0, early_len - tail_start)), 0.0f);
+        buf[b].zero();
+        for (std::size_t i = 0; i < len; ++i) {
+          const double t = static_cast<double>(i) / kFs;
+          const double fade =
+              i < kFadeIn ? 0.5 - 0.5 * std::cos(M_PI * static_cast<double>(i) / kFadeIn) : 1.0;
+          const double a = std::sqrt(level[b] / kFs) * std::exp(0.5 * slope[b] * t) * fade;
+          const double noise = side == 0 ? nl[i] : gamma * nl[i] + other * nr[i];
+          const auto v = static_cast<float>(a * noise);
+          const auto at = static_cast<std::size_t>(tail_start) + i;
+          if (at < static_cast<std::size_t>(early_len))
+            early[at - static_cast<std::size_t>(tail_start)] = v;
+          buf[b][at - static_cast<std::size_t>(t_begin)] = v;
+        }
+      }
+      sum.zero();
+      for (std::size_t b = 0; b < kBands; ++b) {
+        fft.forward(buf[b].data(), spec.data());
+        for (std::size_t k = 0; k < fft.bins(); ++k) sum[k] += weights[b][k] * spec[k];
+      }
+      fft.inverse(sum.data(), resp.data());
+      const float scale = 1.0f / static_cast<float>(fft.n);
+      for (int j = early_parts; j < parts; ++j) {
+        float* t = part_fft.time.data();
+        std::fill_n(t, kF, 0.0f);
+        for (int i = 0; i < kP; ++i) {
+          const auto at = static_cast<std::size_t>(j * kP + i - t_begin);
+          t[i] = at < n ? resp[at] * scale / kF : 0.0f;
+        }
+        part_fft.forward(t, h[static_cast<std::size_t>(side)][static_cast<std::size_t>(j)].data());
+      }
+    }
+  }
+
+  /// The image sources' part of the response (partitions 0..early_parts-1) for geometry g.
+  void buildEarly(const ReverbGeometry& g) {
+    const auto n = static_cast<std::size_t>(early_fft->n);
+    const int early_len = early_parts * kP;
+    int used = 0;
+    for (int side = 0; side < 2; ++side) {
+      const auto s = static_cast<std::size_t>(side);
+      for (auto& b : bands) b.zero();
+      const Eigen::Vector3d& rx = g.receivers[s];
+      for (const auto& im : images) {
+        const Eigen::Vector3d v = im.offset + im.scale.cwiseProduct(g.source) - rx;
+        const double r = v.norm();
+        double cos_theta = 0.0;
+        double delay = r / c;
+        if (head != nullptr) {
+          cos_theta = v.dot(g.ears[s]) / r;
+          delay += -1.5 * head->radius() / c * cos_theta;  // the sphere's low-frequency arrival
+        }
+        const double at = delay * kFs;
+        if (!(at < tail_start)) continue;
+        ++used;
+        const OctaveBands gains = imageGains(im, r, cos_theta, true);
+        const double whole = std::floor(at);
+        const float* taps = kernel.taps(at - whole);
+        const auto base = static_cast<long>(whole) - Kernel::kTaps / 2 + 1;
+        for (int j = 0; j < Kernel::kTaps; ++j) {
+          const long idx = base + j;
+          if (idx < 0 || idx >= static_cast<long>(n)) continue;
+          for (std::size_t b = 0; b < kBands; ++b)
+            bands[b][static_cast<std::size_t>(idx)] += static_cast<float>(gains[b]) * taps[j];
+        }
+      }
+      for (std::size_t b = 0; b < kBands; ++b) {
+        const auto& early = tail_early[s][b];
+        for (std::size_t i = 0; i < early.size(); ++i)
+          bands[b][static_cast<std::size_t>(tail_start) + i] += early[i];
+      }
+      for (std::size_t k = 0; k < early_fft->bins(); ++k) spectrum[k] = 0.0f;
+      for (std::size_t b = 0; b < kBands; ++b) {
+        early_fft->forward(bands[b].data(), early_fft->freq.data());
+        for (std::size_t k = 0; k < early_fft->bins(); ++k)
+          spectrum[k] += early_w[b][k] * early_fft->freq[k];
+      }
+      float* resp = early_fft->time.data();
+      early_fft->inverse(spectrum.data(), resp);
+      const float scale = 1.0f / static_cast<float>(n);
+      // The first block is convolved directly; the crossovers' smear far below the response's
+      // peak (-100 dB) is left out of it, which keeps that convolution short.
+      float peak = 0.0f;
+      for (int i = 0; i < early_len; ++i) peak = std::max(peak, std::abs(resp[i]));
+      auto& first = h0[s];
+      h0_from[s] = kP;
+      for (int i = 0; i < kP; ++i) {
+        first[static_cast<std::size_t>(i)] = resp[i] * scale;
+        if (h0_from[s] == kP && std::abs(resp[i]) > 1e-5f * peak) h0_from[s] = i;
+      }
+      for (int j = 1; j < early_parts; ++j) {
+        float* t = part_fft.time.data();
+        std::fill_n(t, kF, 0.0f);
+        for (int i = 0; i < kP; ++i) t[i] = resp[j * kP + i] * scale / kF;
+        part_fft.forward(t, h[s][static_cast<std::size_t>(j)].data());
+      }
+    }
+    images_used = used / 2;
+    ++updates;
+  }
+
+  double moved(const ReverbGeometry& g) const {
+    double m = (g.source - last.source).norm();
+    for (std::size_t s = 0; s < 2; ++s) {
+      m = std::max(m, (g.receivers[s] - last.receivers[s]).norm());
+      if (head != nullptr) m = std::max(m, head->radius() * (g.ears[s] - last.ears[s]).norm());
+    }
+    return m;
+  }
+
+  /// sum_j H_j X_{k-j} over partitions j0..j1-1 into a.
+  void accumulate(const std::vector<Aligned<cf>>& hs, int j0, int j1, cf* a) const {
+    for (int j = j0; j < j1; ++j) {
+      const std::int64_t slot = ((block - j) % parts + parts) % parts;
+      const cf* x = fdl[static_cast<std::size_t>(slot)].data();
+      const cf* hj = hs[static_cast<std::size_t>(j)].data();
+      for (int k = 0; k < kBins; ++k) {
+        // The product by hand: operator* calls out of line for C99's NaN recovery.
+        a[k] += cf(hj[k].real() * x[k].real() - hj[k].imag() * x[k].imag(),
+                   hj[k].real() * x[k].imag() + hj[k].imag() * x[k].real());
+      }
+    }
+  }
+
+  void begin(std::int64_t k, const ReverbGeometry& g) {
+    if (k != block + 1) throw Error("acoustics: room: blocks out of order (a bug)");
+    block = k;
+    filled = 0;
+    if (k > 0) {
+      std::memmove(in.data(), in.data() + kP, sizeof(float) * 2 * kP);
+      std::fill_n(in.data() + 2 * kP, kP, 0.0f);
+      part_fft.forward(in.data(), fdl[static_cast<std::size_t>((k - 1) % parts)].data());
+    }
+    fading = false;
+    if (!built || moved(g) >= room.update_distance_m) {
+      if (built) {
+        for (std::size_t s = 0; s < 2; ++s) {
+          for (int j = 1; j < early_parts; ++j)
+            std::copy_n(h[s][static_cast<std::size_t>(j)].data(), kBins,
+                        h_old[s][static_cast<std::size_t>(j)].data());
+          h0_old[s] = h0[s];
+          h0_old_from[s] = h0_from[s];
+        }
+        fading = true;
+      }
+      buildEarly(g);
+      last = g;
+      built = true;
+    }
+    for (std::size_t s = 0; s < 2; ++s) {
+      acc_tail.zero();
+      accumulate(h[s], early_parts, parts, acc_tail.data());
+      std::copy_n(acc_tail.data(), kBins, acc.data());
+      accumulate(h[s], 1, early_parts, acc.data());
+      part_fft.inverse(acc.data(), y.data());
+      auto& o = out[s];
+      if (fading) {
+        accumulate(h_old[s], 1, early_parts, acc_tail.data());
+        part_fft.inverse(acc_tail.data(), y_old.data());
+        for (int i = 0; i < kP; ++i) {
+          const float w = (static_cast<float>(i) + 0.5f) / kP;
+          o[static_cast<std::size_t>(i)] = (1.0f - w) * y_old[kP + i] + w * y[kP + i];
+        }
+      } else {
+        std::copy_n(y.data() + kP, kP, o.data());
+      }
+    }
+  }
+
+  void pushSamples(const float* x, std::size_t len) {
+    if (filled + len > kP) throw Error("acoustics: room: a range crosses a block (a bug)");
+    std::copy_n(x, len, in.data() + 2 * kP + filled);
+    for (std::size_t s = 0; s < 2; ++s) {
+      for (std::size_t i = 0; i < len; ++i) {
+        const std::size_t at = 2 * kP + filled + i;
+        float v = 0.0f;
+        for (int m = h0_from[s]; m < kP; ++m)
+          v += h0[s][static_cast<std::size_t>(m)] * in[at - static_cast<std::size_t>(m)];
+        if (fading) {
+          float old = 0.0f;
+          for (int m = h0_old_from[s]; m < kP; ++m)
+            old += h0_old[s][static_cast<std::size_t>(m)] * in[at - static_cast<std::size_t>(m)];
+          const float w = (static_cast<float>(filled + i) + 0.5f) / kP;
+          v = (1.0f - w) * old + w * v;
+        }
+        out[s][filled + i] += v;
+      }
+    }
+    filled += len;
+  }
+};
+
+RoomReverb::RoomReverb(const AcousticConfig& cfg, const robot::SphereHead* head,
+                       std::uint64_t stream, const ReverbGeometry& initial)
+    : impl_(std::make_unique<Impl>(cfg, head, stream, initial)) {}
+RoomReverb::~RoomReverb() = default;
+RoomReverb::RoomReverb(RoomReverb&&) noexcept = default;
+RoomReverb& RoomReverb::operator=(RoomReverb&&) noexcept = default;
+
+void RoomReverb::beginBlock(std::int64_t k, const ReverbGeometry& g) {
+  impl_->begin(k, g);
+}
+void RoomReverb::push(const float* x, std::size_t len) {
+  impl_->pushSamples(x, len);
+}
+const float* RoomReverb::output(int side) const {
+  return impl_->out[static_cast<std::size_t>(side)].data();
+}
+const ReverbTailFit& RoomReverb::tail() const {
+  return impl_->fit;
+}
+int RoomReverb::imagesUsed() const {
+  return impl_->images_used;
+}
+int RoomReverb::updates() const {
+  return impl_->updates;
+}
+
+}  // namespace avsa::sim
