@@ -1,6 +1,7 @@
 // Real-time factor of the acoustic propagator: 2 harmonic sources (the flute and violin
 // presets) moving at 0.5 m/s, 4 microphones, sphere head, motor noise of a turning body, in free
-// field and in a shoebox room of order 3. Each iteration simulates 1 s of audio; the physics
+// field, in a shoebox room of order 3, and in one of order 12 with octave-band walls, air
+// absorption and the late tail. Each iteration simulates 1 s of audio; the physics
 // steps are excluded from the timing (manual timing of the captures and the rendering only:
 // PauseTiming/ResumeTiming around every 1 ms step would cost CPU-clock system calls that land in
 // the measurement), the geometry captures and the rendering are included. Counter x_realtime =
@@ -19,11 +20,22 @@ namespace {
 
 const char* const kScene = AVSA_MODELS_DIR "/flute_violin.xml";
 
-void runAcoustics(benchmark::State& state, int room_order) {
+void runAcoustics(benchmark::State& state, int room_order, bool real_room = false) {
   avsa::sim::World world(kScene);
   avsa::sim::AcousticConfig cfg;
   cfg.room.enabled = room_order > 0;
   cfg.room.max_order = room_order;
+  if (real_room) {
+    // Octave-band walls (plaster, a carpeted floor, an absorbing ceiling), air at 20 C and
+    // 50 %, and the late tail.
+    cfg.room.absorption = avsa::sim::RoomConfig::uniformAbsorption(0.0);
+    for (std::size_t w = 0; w < 4; ++w)
+      cfg.room.absorption[w] = {0.02, 0.02, 0.03, 0.04, 0.05, 0.05, 0.05};
+    cfg.room.absorption[4] = {0.08, 0.24, 0.57, 0.69, 0.71, 0.73, 0.73};
+    cfg.room.absorption[5] = {0.30, 0.45, 0.60, 0.70, 0.75, 0.80, 0.80};
+    cfg.room.air.enabled = true;
+    cfg.room.late_tail = true;
+  }
   std::vector<avsa::sim::SoundSource> sources(2);
   sources[0].name = "violin";
   sources[0].body = "violin";
@@ -71,8 +83,16 @@ void BM_AcousticsRoomOrder3(benchmark::State& state) {
   runAcoustics(state, 3);
 }
 
+void BM_AcousticsRoomOrder12OctaveBandsTail(benchmark::State& state) {
+  runAcoustics(state, 12, true);
+}
+
 BENCHMARK(BM_AcousticsFreeField)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseManualTime();
 BENCHMARK(BM_AcousticsRoomOrder3)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseManualTime();
+BENCHMARK(BM_AcousticsRoomOrder12OctaveBandsTail)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
+    ->UseManualTime();
 
 }  // namespace
 

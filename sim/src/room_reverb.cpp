@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <map>
 #include <mutex>
 
 #include "avsa/robot/error.hpp"
@@ -165,6 +167,13 @@ std::vector<ImageSource> imageSources(const RoomConfig& room, int lo, int hi) {
   return out;
 }
 
+/// out[i] = sum_t hr[t] x[i + t] for t < taps: a short FIR, multiversioned with its dot product
+/// inlined.
+AVSA_SIM_MULTIVERSIONED
+void firRun(const float* hr, int taps, const float* x, std::size_t len, float* out) {
+  for (std::size_t i = 0; i < len; ++i) out[i] = taps > 0 ? dsp::dot(hr, x + i, taps) : 0.0f;
+}
+
 }  // namespace
 
 struct RoomReverb::Impl {
@@ -173,6 +182,7 @@ struct RoomReverb::Impl {
   const robot::SphereHead* head = nullptr;
   std::vector<ImageSource> images;
   OctaveBands air_db_per_m{};
+  OctaveBands air_np_per_m{};          // the same in nepers of pressure: ln(10) / 20 x dB
   std::vector<OctaveBands> head_gain;  // |H(f_b, theta)| per degree 0..180
   Kernel kernel{0.9, 8.0};
 
@@ -184,16 +194,29 @@ struct RoomReverb::Impl {
       tail_early;  // tail in [tail_start, early end)
 
   RealFft part_fft{kF};
-  std::unique_ptr<RealFft> early_fft;
-  std::vector<std::vector<float>> early_w;
-  std::array<Aligned<float>, kBands> bands;  // band impulse trains of one receiver
-  Aligned<cf> spectrum;
+  /// The band shaping's transforms by size (a response as long as the farthest image needs).
+  struct BandFft {
+    RealFft fft;
+    std::vector<std::vector<float>> weights;
+    std::array<Aligned<float>, kBands> bands;  // band impulse trains of one receiver
+    Aligned<cf> spectrum;
+    explicit BandFft(int n) : fft(n), weights(bandWeights(n)), spectrum(fft.bins()) {
+      for (auto& b : bands) b = Aligned<float>(static_cast<std::size_t>(n));
+    }
+  };
+  std::map<int, std::unique_ptr<BandFft>> band_ffts;
+  struct Arrival {
+    double at;  // samples
+    OctaveBands gains;
+  };
+  std::array<std::vector<Arrival>, 2> arrivals;
+  int active = 1, active_old = 1;  // partitions 0..active-1 of the image sources are non-zero
 
   // Partition spectra [side][j] (scaled by 1 / kF), the previous early ones for a cross-fade,
   // and the response's first block for the direct convolution.
   std::array<std::vector<Aligned<cf>>, 2> h;
   std::array<std::vector<Aligned<cf>>, 2> h_old;
-  std::array<std::vector<float>, 2> h0, h0_old;
+  std::array<std::vector<float>, 2> h0, h0_old;  // reversed: h0[kP - 1 - m] is tap m
   std::array<int, 2> h0_from{kP, kP}, h0_old_from{kP, kP};
 
   std::vector<Aligned<cf>> fdl;  // input spectra, slot k mod parts
@@ -215,14 +238,15 @@ struct RoomReverb::Impl {
         c(cfg.speed_of_sound),
         head(sphere),
         images(imageSources(cfg.room, 1, cfg.room.max_order)),
-        spectrum(1),
         in(3 * kP),
         acc(kBins),
         acc_tail(kBins),
         y(kF),
         y_old(kF) {
-    for (std::size_t b = 0; b < kBands; ++b)
+    for (std::size_t b = 0; b < kBands; ++b) {
       air_db_per_m[b] = room.air.enabled ? airAbsorptionDbPerM(kOctaveBandsHz[b], room.air) : 0.0;
+      air_np_per_m[b] = air_db_per_m[b] * std::log(10.0) / 20.0;
+    }
     if (head != nullptr) {
       head_gain.resize(181);
       for (int d = 0; d <= 180; ++d)
@@ -230,19 +254,29 @@ struct RoomReverb::Impl {
           head_gain[static_cast<std::size_t>(d)][b] =
               std::abs(head->response(kOctaveBandsHz[b], d * M_PI / 180.0));
     }
-    // The image sources are complete up to the first arrival of an image of a higher order.
+    // The image sources are complete up to the first arrival of an image of a higher order:
+    // with a tail, it takes over there. Without one, every image up to max_order is kept, and
+    // the response has room for the longest one wherever the source and the receivers move in
+    // the room (a distance changes by at most twice the diagonal).
     double first = std::numeric_limits<double>::infinity();
     for (const auto& im : imageSources(room, room.max_order + 1, room.max_order + 2)) {
       for (const auto& r : g.receivers)
         first = std::min(first, (im.offset + im.scale.cwiseProduct(g.source) - r).norm());
     }
     tail_start = std::max(kP, static_cast<int>(first / c * kFs));
-    early_parts = (tail_start + Kernel::kTaps / 2 + kP - 1) / kP + 1;
+    int reach = tail_start;
+    if (!room.late_tail) {
+      double longest = 0.0;
+      for (const auto& im : images) {
+        for (const auto& r : g.receivers)
+          longest = std::max(longest, (im.offset + im.scale.cwiseProduct(g.source) - r).norm());
+      }
+      const double diagonal = (room.max_corner - room.min_corner).norm();
+      const double head_lead = head != nullptr ? 1.5 * head->radius() : 0.0;
+      reach = static_cast<int>((longest + 2.0 * diagonal + head_lead) / c * kFs);
+    }
+    early_parts = (reach + Kernel::kTaps / 2) / kP + 2;
     const int early_len = early_parts * kP;
-    early_fft = std::make_unique<RealFft>(nextPow2(early_len + kSmear));
-    early_w = bandWeights(early_fft->n);
-    for (auto& b : bands) b = Aligned<float>(static_cast<std::size_t>(early_fft->n));
-    spectrum = Aligned<cf>(early_fft->bins());
     fitTail(g);
     int tail_end = early_len;
     if (room.late_tail) {
@@ -276,75 +310,60 @@ struct RoomReverb::Impl {
     }
     for (std::size_t b = 0; b < kBands; ++b) {
       g[b] = im.wall[b] / r;
-      if (air_db_per_m[b] > 0.0) g[b] *= std::pow(10.0, -air_db_per_m[b] * r / 20.0);
+      if (air_db_per_m[b] > 0.0) g[b] *= std::exp(-air_np_per_m[b] * r);
       if (hg != nullptr) g[b] *= hg[b];
     }
     return g;
   }
 
-  /// The tail's decay and level per band, from the image sources' energy between half the tail
-  /// start and the tail start (a straight line through the log energy of 5 ms bins), or Eyring's
-  /// where there are too few image sources to fit (max_order < 6, or a fit that does not decay).
+  /// The tail's decay and level per band from the image sources that arrive between half the
+  /// tail start and the tail start. The decay: the images' mean energy loss per second,
+  /// ln((wall x air gain)^2) / t (a diffuse field, where scattering gives every ray the mean
+  /// reflection rate: Eyring's decay for equal walls, Millington and Sette's for unequal ones);
+  /// the level: their energy per second over the last quarter of that span. With fewer than 30
+  /// images there (low orders), Eyring's decay and, without images, diffuse theory's level.
   std::array<double, kBands> slope{};  // ln energy per second
   std::array<double, kBands> level{};  // energy per second at tail_start (unit source)
   void fitTail(const ReverbGeometry& g) {
     const double t1 = tail_start / kFs;
     const double t0 = 0.5 * t1;
-    constexpr double kBin = 0.005;
-    const auto nbins = static_cast<std::size_t>(std::max(1.0, std::floor((t1 - t0) / kBin)));
-    std::vector<OctaveBands> energy(nbins, OctaveBands{});
+    const double t_level = 0.75 * t1;
+    OctaveBands loss{};
+    OctaveBands late{};
     int count = 0;
     for (const auto& im : images) {
       const double r = (im.offset + im.scale.cwiseProduct(g.source) - g.receivers[0]).norm();
       const double t = r / c;
       if (t < t0 || t >= t1) continue;
-      const auto bin = std::min(nbins - 1, static_cast<std::size_t>((t - t0) / kBin));
       const OctaveBands gains = imageGains(im, r, 0.0, false);  // the diffuse field at the head
-      for (std::size_t b = 0; b < kBands; ++b) energy[bin][b] += gains[b] * gains[b];
+      for (std::size_t b = 0; b < kBands; ++b) {
+        loss[b] += std::log(std::max(gains[b] * r, 1e-300) * std::max(gains[b] * r, 1e-300)) / t;
+        if (t >= t_level) late[b] += gains[b] * gains[b];
+      }
       ++count;
     }
     fit.start_s = t1;
-    bool fitted = room.max_order >= 6 && count >= 50;
-    const double width = static_cast<double>(nbins) * kBin;
+    fit.from_images = count >= 30;
     for (std::size_t b = 0; b < kBands; ++b) {
-      double sx = 0, sy = 0, sxx = 0, sxy = 0, total = 0;
-      int n = 0;
-      for (std::size_t i = 0; i < nbins; ++i) {
-        total += energy[i][b];
-        if (!(energy[i][b] > 0.0)) continue;
-        const double x = t0 + (static_cast<double>(i) + 0.5) * kBin;
-        const double yv = std::log(energy[i][b] / kBin);
-        sx += x;
-        sy += yv;
-        sxx += x * x;
-        sxy += x * yv;
-        ++n;
-      }
-      double s = 0.0;
-      if (n >= 4) s = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-      if (!(n >= 4 && s < 0.0)) fitted = false;
-      slope[b] = s;
-      // Mean energy rate over the window, carried to tail_start along the decay.
-      level[b] = total / width;
-    }
-    fit.from_images = fitted;
-    for (std::size_t b = 0; b < kBands; ++b) {
-      if (!fitted) {
+      if (fit.from_images) {
+        slope[b] = loss[b] / count;
+      } else {
         const double rt = eyringRt60(room, b, c);
         slope[b] =
             std::isfinite(rt) && rt > 0.0 ? -kLn1e6 / rt : -std::numeric_limits<double>::infinity();
       }
-      const double mid = 0.5 * (t0 + t1);
-      if (level[b] > 0.0) {
-        level[b] *= std::exp(slope[b] * (t1 - mid));
+      if (late[b] > 0.0) {
+        level[b] = late[b] / (t1 - t_level) * std::exp(slope[b] * (t1 - 0.5 * (t_level + t1)));
       } else if (std::isfinite(slope[b])) {
         // Diffuse theory: images of density 1 / V arrive at 4 pi c^3 t^2 / V per second, each
-        // with energy decayed by exp(slope t) / (c t)^2.
+        // with energy exp(slope t) / (c t)^2.
         level[b] = 4.0 * M_PI * c / room.volume() * std::exp(slope[b] * t1);
       }
-      fit.rt60_s[b] = std::isfinite(slope[b]) && slope[b] < 0.0 ? -kLn1e6 / slope[b] : 0.0;
+      if (!(slope[b] < -1e-9)) level[b] = 0.0;  // nothing absorbs: no decay to continue
+      fit.rt60_s[b] = level[b] > 0.0 ? -kLn1e6 / slope[b] : 0.0;
     }
   }
+
   void buildTail(const AcousticConfig& cfg, std::uint64_t stream, const ReverbGeometry& g,
                  int tail_end) {
     const int early_len = early_parts * kP;
@@ -411,12 +430,10 @@ struct RoomReverb::Impl {
 
   /// The image sources' part of the response (partitions 0..early_parts-1) for geometry g.
   void buildEarly(const ReverbGeometry& g) {
-    const auto n = static_cast<std::size_t>(early_fft->n);
-    const int early_len = early_parts * kP;
-    int used = 0;
-    for (int side = 0; side < 2; ++side) {
-      const auto s = static_cast<std::size_t>(side);
-      for (auto& b : bands) b.zero();
+    const int cutoff = room.late_tail ? tail_start : early_parts * kP - Kernel::kTaps;
+    double last_at = 0.0;
+    for (std::size_t s = 0; s < 2; ++s) {
+      arrivals[s].clear();
       const Eigen::Vector3d& rx = g.receivers[s];
       for (const auto& im : images) {
         const Eigen::Vector3d v = im.offset + im.scale.cwiseProduct(g.source) - rx;
@@ -428,51 +445,72 @@ struct RoomReverb::Impl {
           delay += -1.5 * head->radius() / c * cos_theta;  // the sphere's low-frequency arrival
         }
         const double at = delay * kFs;
-        if (!(at < tail_start)) continue;
-        ++used;
-        const OctaveBands gains = imageGains(im, r, cos_theta, true);
-        const double whole = std::floor(at);
-        const float* taps = kernel.taps(at - whole);
+        if (!(at < cutoff)) continue;
+        arrivals[s].push_back({at, imageGains(im, r, cos_theta, true)});
+        last_at = std::max(last_at, at);
+      }
+    }
+    // Partitions up to the last arrival, its sinc and a block of the crossovers' smear.
+    const int need =
+        room.late_tail ? early_parts
+                       : std::min(early_parts, static_cast<int>(last_at + Kernel::kTaps) / kP + 2);
+    const int len = need * kP;
+    auto& slot = band_ffts[nextPow2(len + kSmear)];
+    if (!slot) slot = std::make_unique<BandFft>(nextPow2(len + kSmear));
+    BandFft& bf = *slot;
+    const auto n = static_cast<std::size_t>(bf.fft.n);
+    for (std::size_t s = 0; s < 2; ++s) {
+      for (auto& b : bf.bands) b.zero();
+      for (const Arrival& a : arrivals[s]) {
+        const double whole = std::floor(a.at);
+        const float* taps = kernel.taps(a.at - whole);
         const auto base = static_cast<long>(whole) - Kernel::kTaps / 2 + 1;
-        for (int j = 0; j < Kernel::kTaps; ++j) {
-          const long idx = base + j;
-          if (idx < 0 || idx >= static_cast<long>(n)) continue;
-          for (std::size_t b = 0; b < kBands; ++b)
-            bands[b][static_cast<std::size_t>(idx)] += static_cast<float>(gains[b]) * taps[j];
+        const long j0 = std::max(0L, -base);
+        const long j1 = std::min<long>(Kernel::kTaps, static_cast<long>(n) - base);
+        for (std::size_t b = 0; b < kBands; ++b) {
+          const auto g = static_cast<float>(a.gains[b]);
+          float* dst = bf.bands[b].data() + base;
+          for (long j = j0; j < j1; ++j) dst[j] += g * taps[j];
         }
       }
       for (std::size_t b = 0; b < kBands; ++b) {
         const auto& early = tail_early[s][b];
         for (std::size_t i = 0; i < early.size(); ++i)
-          bands[b][static_cast<std::size_t>(tail_start) + i] += early[i];
+          bf.bands[b][static_cast<std::size_t>(tail_start) + i] += early[i];
       }
-      for (std::size_t k = 0; k < early_fft->bins(); ++k) spectrum[k] = 0.0f;
+      bf.spectrum.zero();
       for (std::size_t b = 0; b < kBands; ++b) {
-        early_fft->forward(bands[b].data(), early_fft->freq.data());
-        for (std::size_t k = 0; k < early_fft->bins(); ++k)
-          spectrum[k] += early_w[b][k] * early_fft->freq[k];
+        bf.fft.forward(bf.bands[b].data(), bf.fft.freq.data());
+        for (std::size_t k = 0; k < bf.fft.bins(); ++k)
+          bf.spectrum[k] += bf.weights[b][k] * bf.fft.freq[k];
       }
-      float* resp = early_fft->time.data();
-      early_fft->inverse(spectrum.data(), resp);
+      float* resp = bf.fft.time.data();
+      bf.fft.inverse(bf.spectrum.data(), resp);
       const float scale = 1.0f / static_cast<float>(n);
       // The first block is convolved directly; the crossovers' smear far below the response's
       // peak (-100 dB) is left out of it, which keeps that convolution short.
       float peak = 0.0f;
-      for (int i = 0; i < early_len; ++i) peak = std::max(peak, std::abs(resp[i]));
+      for (int i = 0; i < len; ++i) peak = std::max(peak, std::abs(resp[i]));
       auto& first = h0[s];
       h0_from[s] = kP;
       for (int i = 0; i < kP; ++i) {
-        first[static_cast<std::size_t>(i)] = resp[i] * scale;
+        first[static_cast<std::size_t>(kP - 1 - i)] = resp[i] * scale;
         if (h0_from[s] == kP && std::abs(resp[i]) > 1e-5f * peak) h0_from[s] = i;
       }
-      for (int j = 1; j < early_parts; ++j) {
+      for (int j = 1; j < std::max(need, active); ++j) {
+        cf* hj = h[s][static_cast<std::size_t>(j)].data();
+        if (j >= need) {
+          std::fill_n(hj, kBins, cf{});
+          continue;
+        }
         float* t = part_fft.time.data();
         std::fill_n(t, kF, 0.0f);
         for (int i = 0; i < kP; ++i) t[i] = resp[j * kP + i] * scale / kF;
-        part_fft.forward(t, h[s][static_cast<std::size_t>(j)].data());
+        part_fft.forward(t, hj);
       }
     }
-    images_used = used / 2;
+    active = need;
+    images_used = static_cast<int>(arrivals[0].size());
     ++updates;
   }
 
@@ -511,8 +549,9 @@ struct RoomReverb::Impl {
     fading = false;
     if (!built || moved(g) >= room.update_distance_m) {
       if (built) {
+        active_old = active;
         for (std::size_t s = 0; s < 2; ++s) {
-          for (int j = 1; j < early_parts; ++j)
+          for (int j = 1; j < active; ++j)
             std::copy_n(h[s][static_cast<std::size_t>(j)].data(), kBins,
                         h_old[s][static_cast<std::size_t>(j)].data());
           h0_old[s] = h0[s];
@@ -528,11 +567,11 @@ struct RoomReverb::Impl {
       acc_tail.zero();
       accumulate(h[s], early_parts, parts, acc_tail.data());
       std::copy_n(acc_tail.data(), kBins, acc.data());
-      accumulate(h[s], 1, early_parts, acc.data());
+      accumulate(h[s], 1, active, acc.data());
       part_fft.inverse(acc.data(), y.data());
       auto& o = out[s];
       if (fading) {
-        accumulate(h_old[s], 1, early_parts, acc_tail.data());
+        accumulate(h_old[s], 1, active_old, acc_tail.data());
         part_fft.inverse(acc_tail.data(), y_old.data());
         for (int i = 0; i < kP; ++i) {
           const float w = (static_cast<float>(i) + 0.5f) / kP;
@@ -547,20 +586,21 @@ struct RoomReverb::Impl {
   void pushSamples(const float* x, std::size_t len) {
     if (filled + len > kP) throw Error("acoustics: room: a range crosses a block (a bug)");
     std::copy_n(x, len, in.data() + 2 * kP + filled);
+    // Taps m >= from of the reversed first block against x[n - kP + 1 .. n - from].
+    const float* x0 = in.data() + 2 * kP + filled - (kP - 1);
+    std::array<float, kP> fresh{};
+    std::array<float, kP> old{};
     for (std::size_t s = 0; s < 2; ++s) {
-      for (std::size_t i = 0; i < len; ++i) {
-        const std::size_t at = 2 * kP + filled + i;
-        float v = 0.0f;
-        for (int m = h0_from[s]; m < kP; ++m)
-          v += h0[s][static_cast<std::size_t>(m)] * in[at - static_cast<std::size_t>(m)];
-        if (fading) {
-          float old = 0.0f;
-          for (int m = h0_old_from[s]; m < kP; ++m)
-            old += h0_old[s][static_cast<std::size_t>(m)] * in[at - static_cast<std::size_t>(m)];
+      firRun(h0[s].data(), kP - h0_from[s], x0, len, fresh.data());
+      float* o = out[s].data() + filled;
+      if (fading) {
+        firRun(h0_old[s].data(), kP - h0_old_from[s], x0, len, old.data());
+        for (std::size_t i = 0; i < len; ++i) {
           const float w = (static_cast<float>(filled + i) + 0.5f) / kP;
-          v = (1.0f - w) * old + w * v;
+          o[i] += (1.0f - w) * old[i] + w * fresh[i];
         }
-        out[s][filled + i] += v;
+      } else {
+        for (std::size_t i = 0; i < len; ++i) o[i] += fresh[i];
       }
     }
     filled += len;

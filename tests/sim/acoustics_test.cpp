@@ -163,7 +163,9 @@ TEST(AcousticPropagator, BlockSizeDoesNotChangeTheSamples) {
   World world(kScene);
   AcousticConfig cfg;  // sphere head, motor noise, self-noise: everything on
   cfg.room.enabled = true;
-  cfg.room.max_order = 1;
+  cfg.room.max_order = 2;
+  cfg.room.late_tail = true;
+  cfg.room.air.enabled = true;
   std::vector<SoundSource> sources = {toneAt("violin", HarmonicTone::violin())};
   SoundSource noise;
   noise.name = "pink";
@@ -475,6 +477,288 @@ TEST(AcousticPropagator, ASourceInsideTheHeadOrOutsideTheRoomIsAClearError) {
   world.setMocapPose("violin", Eigen::Vector3d(1.9, -0.3, 0.8));
   AcousticPropagator inside(world, cfg, {toneAt("violin", pureTone(300.0))});
   EXPECT_NO_THROW(inside.capture(world));
+}
+
+// ---- Room -------------------------------------------------------------------------------------
+
+/// A unit impulse at sample `at` of a `len`-sample WAV (played once).
+SoundSource impulseAt(const std::string& body, int at, int len, const std::string& file) {
+  std::vector<float> x(static_cast<std::size_t>(len), 0.0f);
+  x[static_cast<std::size_t>(at)] = 1.0f;
+  SoundSource s;
+  s.name = "impulse";
+  s.body = body;
+  s.signal = WavSignal{writeWav(file, x, 48000), false};
+  s.attack_s = 0.0;
+  // The file's RMS is 1 / sqrt(len): at this level the impulse is exactly 1 at 1 m.
+  s.level_db_spl = 100.0 - 10.0 * std::log10(static_cast<double>(len));
+  return s;
+}
+
+AcousticConfig roomConfig() {
+  AcousticConfig cfg = quietConfig(HeadModel::kNone);
+  cfg.room.enabled = true;
+  return cfg;
+}
+
+/// The first `frames` samples at the external left microphone, the geometry held still.
+std::vector<float> renderStill(World& world, const AcousticConfig& cfg, const SoundSource& s,
+                               std::size_t frames) {
+  AcousticPropagator prop(world, cfg, {s});
+  prop.capture(world);
+  AudioBlock b = prop.render(frames);
+  EXPECT_FALSE(b.clipped);
+  return std::move(b.channels[0]);
+}
+
+/// One image of `src` by explicit mirroring: the sequence of walls (0..5 = -x, +x, -y, +y,
+/// floor, ceiling) it reflects off, in order, and its amplitude factor.
+struct MirrorImage {
+  Eigen::Vector3d position;
+  double beta = 1.0;
+};
+
+std::vector<MirrorImage> mirrorImages(const RoomConfig& room, const Eigen::Vector3d& src,
+                                      int order) {
+  // Order 1: mirror across each wall; order 2: mirror an order-1 image across another wall.
+  // Mirroring twice across the same wall gives the source back, so it is not an image.
+  std::vector<MirrorImage> out;
+  const auto mirror = [&](const Eigen::Vector3d& x, int wall) {
+    const int axis = wall / 2;
+    const double plane = wall % 2 == 0 ? room.min_corner[axis] : room.max_corner[axis];
+    Eigen::Vector3d y = x;
+    y[axis] = 2.0 * plane - x[axis];
+    return y;
+  };
+  const auto beta = [&](int wall) {
+    return std::sqrt(1.0 - room.absorption[static_cast<std::size_t>(wall)][0]);
+  };
+  for (int w1 = 0; w1 < 6; ++w1) {
+    const Eigen::Vector3d a = mirror(src, w1);
+    if (order >= 1) out.push_back({a, beta(w1)});
+    if (order < 2) continue;
+    for (int w2 = 0; w2 < 6; ++w2) {
+      if (w2 == w1) continue;
+      out.push_back({mirror(a, w2), beta(w1) * beta(w2)});
+    }
+  }
+  // Mirroring across two perpendicular walls in either order gives the same image: keep one.
+  std::vector<MirrorImage> unique;
+  for (const auto& im : out) {
+    bool seen = false;
+    for (const auto& u : unique) seen = seen || (u.position - im.position).norm() < 1e-9;
+    if (!seen) unique.push_back(im);
+  }
+  return unique;
+}
+
+TEST(Room, ReflectionsArriveAtTheImageSourcesDelaysWithTheirWallsGains) {
+  World world(kScene);
+  const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
+  const Eigen::Vector3d src = mic + Eigen::Vector3d(1.3, 0.9, -0.35);
+  world.setMocapPose("violin", src);
+  AcousticConfig cfg = roomConfig();
+  cfg.room.max_order = 2;
+  // A different, frequency-independent absorption on every surface.
+  const std::array<double, 6> alpha{0.1, 0.25, 0.4, 0.55, 0.2, 0.7};
+  for (std::size_t w = 0; w < 6; ++w) cfg.room.absorption[w].fill(alpha[w]);
+  // A Gaussian pulse (sigma 3 samples): its log is a parabola, so three samples locate its peak
+  // and give its height.
+  std::vector<float> pulse(9600, 0.0f);
+  for (int i = 0; i < 9600; ++i)
+    pulse[static_cast<std::size_t>(i)] =
+        static_cast<float>(std::exp(-0.5 * std::pow((i - 1000) / 3.0, 2)));
+  double energy = 0.0;
+  for (float v : pulse) energy += static_cast<double>(v) * v;
+  SoundSource s;
+  s.name = "pulse";
+  s.body = "violin";
+  s.signal = WavSignal{writeWav("avsa_room_pulse.wav", pulse, 48000), false};
+  s.attack_s = 0.0;
+  s.level_db_spl = 100.0 + 10.0 * std::log10(energy / 9600.0);  // the pulse peaks at 1 at 1 m
+  const std::vector<float> x = renderStill(world, cfg, s, 9600);
+
+  // Expected arrivals: the direct sound and the images up to order 2, by explicit mirroring.
+  std::vector<MirrorImage> arrivals = {{src, 1.0}};
+  for (const auto& im : mirrorImages(cfg.room, src, 2)) arrivals.push_back(im);
+  ASSERT_EQ(arrivals.size(), 1u + 6u + 18u);  // 6 first-order, 30 - 12 coincident pairs
+  double worst_delay = 0.0;
+  double worst_db = 0.0;
+  int checked = 0;
+  for (const auto& a : arrivals) {
+    const double r = (a.position - mic).norm();
+    const double at = r / 340.0 * kFs + 1000.0;
+    bool isolated = true;  // no other arrival within 8 pulse widths
+    for (const auto& b : arrivals) {
+      const double other = (b.position - mic).norm() / 340.0 * kFs + 1000.0;
+      if (&a != &b && std::abs(other - at) < 24.0) isolated = false;
+    }
+    if (!isolated || at + 30.0 > 9600.0) continue;
+    auto best = static_cast<std::size_t>(at) - 3;
+    for (std::size_t i = best; i <= static_cast<std::size_t>(at) + 3; ++i)
+      if (x[i] > x[best]) best = i;
+    const double l = std::log(x[best - 1]);
+    const double c = std::log(x[best]);
+    const double rr = std::log(x[best + 1]);
+    const double offset = 0.5 * (l - rr) / (l - 2.0 * c + rr);
+    const double height = std::exp(c - 0.25 * (l - rr) * offset);
+    const double delay_error = static_cast<double>(best) + offset - at;
+    const double db_error = 20.0 * std::log10(height / (a.beta / r));
+    EXPECT_NEAR(delay_error, 0.0, 0.02) << "arrival at " << at;
+    EXPECT_NEAR(db_error, 0.0, 0.02) << "arrival at " << at;
+    worst_delay = std::max(worst_delay, std::abs(delay_error));
+    worst_db = std::max(worst_db, std::abs(db_error));
+    ++checked;
+  }
+  std::printf(
+      "room order 2, six absorptions: %d isolated arrivals within %.4f samples and %.4f dB\n",
+      checked, worst_delay, worst_db);
+  EXPECT_GE(checked, 12);
+}
+
+/// |X(f)| of x[n0, n0 + len) by direct summation.
+double magnitudeAt(const std::vector<float>& x, std::size_t n0, std::size_t len, double f) {
+  std::complex<double> sum = 0.0;
+  for (std::size_t i = 0; i < len; ++i)
+    sum += static_cast<double>(x[n0 + i]) *
+           std::exp(std::complex<double>(0.0, -2.0 * M_PI * f * static_cast<double>(i) / kFs));
+  return std::abs(sum);
+}
+
+TEST(Room, AFloorReflectionIsFlatTo16KHzAndFollowsItsOctaveBandAbsorption) {
+  World world(kScene);
+  const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
+  AcousticConfig none = roomConfig();
+  none.room.max_order = 1;
+  none.room.absorption = RoomConfig::uniformAbsorption(1.0);  // nothing reflects
+  AcousticConfig flat = none;
+  flat.room.absorption[4].fill(0.0);  // the floor reflects everything
+  AcousticConfig banded = none;
+  const OctaveBands floor_alpha{0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 0.85};
+  banded.room.absorption[4] = floor_alpha;
+  const SoundSource s = impulseAt("violin", 1000, 24000, "avsa_room_impulse.wav");
+  // Eight placements spanning one sample of the reflection's delay: every fraction of the sinc.
+  double worst_flat = 0.0;
+  double worst_band = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d src = mic + Eigen::Vector3d(1.5 + k * (340.0 / kFs / 8.0), 0.3, 0.0);
+    world.setMocapPose("violin", src);
+    const std::vector<float> base = renderStill(world, none, s, 24000);
+    std::vector<float> a = renderStill(world, flat, s, 24000);
+    std::vector<float> b = renderStill(world, banded, s, 24000);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      a[i] -= base[i];  // the reflection alone: the direct sound is the same in both
+      b[i] -= base[i];
+    }
+    const Eigen::Vector3d image(src.x(), src.y(), -src.z());  // the floor is z = 0
+    const double r = (image - mic).norm();
+    // 16384 samples around the arrival hold the crossovers' smear.
+    const auto arrival = static_cast<std::size_t>(r / 340.0 * kFs + 1000.0);
+    const std::size_t n0 = arrival > 4096 ? arrival - 4096 : 0;
+    for (double f = 100.0; f <= 16000.0; f *= std::pow(2.0, 1.0 / 12.0)) {
+      const double db = 20.0 * std::log10(magnitudeAt(a, n0, 16384, f) * r);
+      EXPECT_NEAR(db, 0.0, 0.2) << f << " Hz, placement " << k;
+      worst_flat = std::max(worst_flat, std::abs(db));
+    }
+    for (std::size_t band = 0; band < kOctaveBandsHz.size(); ++band) {
+      const double f = kOctaveBandsHz[band];
+      const double expected = 10.0 * std::log10(1.0 - floor_alpha[band]);  // energy, dB
+      const double db = 20.0 * std::log10(magnitudeAt(b, n0, 16384, f) * r);
+      EXPECT_NEAR(db, expected, 0.1) << f << " Hz, placement " << k;
+      worst_band = std::max(worst_band, std::abs(db - expected));
+    }
+  }
+  std::printf(
+      "floor reflection: flat within %.3f dB from 100 Hz to 16 kHz (8 fractional delays); "
+      "octave-band absorption within %.3f dB at the band centres\n",
+      worst_flat, worst_band);
+}
+
+TEST(Room, AirAbsorptionFollowsTheIso9613Table) {
+  // ISO 9613-2:1996 Table 2, 20 degrees C and 70 % relative humidity, dB/km (rounded to 0.1).
+  // The table is for the exact midband frequencies, 1000 x 10^(3 k / 10) Hz.
+  const std::array<double, 7> table{0.3, 1.1, 2.8, 5.0, 9.0, 22.9, 76.6};
+  AirAbsorption air;
+  air.enabled = true;
+  air.temperature_c = 20.0;
+  air.humidity_percent = 70.0;
+  double worst = 0.0;
+  for (std::size_t b = 0; b < table.size(); ++b) {
+    const double f = 1000.0 * std::pow(10.0, 0.3 * (static_cast<double>(b) - 3.0));
+    const double ours = 1000.0 * airAbsorptionDbPerM(f, air);
+    EXPECT_NEAR(ours, table[b], 0.05 + 0.005 * table[b]) << kOctaveBandsHz[b] << " Hz";
+    worst = std::max(worst, std::abs(ours - table[b]));
+    std::printf("air at %6.1f Hz: %6.2f dB/km (table %5.1f)\n", f, ours, table[b]);
+  }
+  std::printf("air absorption: within %.3f dB/km of ISO 9613's table\n", worst);
+}
+
+/// Reverberation time (s) from Schroeder's backward integral of h's energy between -5 and -25 dB
+/// (T20), with h through the octave band around f: two RBJ band-pass biquads (0 dB peak, Q of an
+/// octave), run forward, whose own ringing (a few ms) is far shorter than the decay.
+double reverberationTime(const std::vector<float>& h, std::size_t first, double f) {
+  const std::size_t n = h.size() - first;
+  std::vector<double> band(n);
+  for (std::size_t i = 0; i < n; ++i) band[i] = h[first + i];
+  const double q = std::sqrt(2.0) / (2.0 - 1.0);  // f0 / bandwidth of one octave
+  const double w0 = 2.0 * M_PI * f / kFs;
+  const double al = std::sin(w0) / (2.0 * q);
+  const double a0 = 1.0 + al;
+  const double b0 = al / a0;
+  const double a1 = -2.0 * std::cos(w0) / a0;
+  const double a2 = (1.0 - al) / a0;
+  for (int pass = 0; pass < 2; ++pass) {
+    double x1 = 0, x2 = 0, y1 = 0, y2 = 0;
+    for (double& v : band) {
+      const double y = b0 * v - b0 * x2 - a1 * y1 - a2 * y2;
+      x2 = x1;
+      x1 = v;
+      y2 = y1;
+      y1 = y;
+      v = y;
+    }
+  }
+  std::vector<double> edc(n + 1, 0.0);
+  for (std::size_t i = n; i-- > 0;) edc[i] = edc[i + 1] + band[i] * band[i];
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double db = 10.0 * std::log10(edc[i] / edc[0]);
+    if (db > -5.0 || db < -25.0) continue;
+    const double t = static_cast<double>(i) / kFs;
+    sx += t;
+    sy += db;
+    sxx += t * t;
+    sxy += t * db;
+    ++count;
+  }
+  const double slope = (count * sxy - sx * sy) / (count * sxx - sx * sx);  // dB per second
+  return -60.0 / slope;
+}
+
+TEST(Room, ReverberationTimeOfOrderTwelveWithTheTailWithinTenPercentOfEyring) {
+  World world(kScene);
+  const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
+  world.setMocapPose("violin", mic + Eigen::Vector3d(1.8, 1.1, -0.2));
+  AcousticConfig cfg = roomConfig();
+  cfg.room.max_order = 12;
+  cfg.room.late_tail = true;
+  // A diffuse case: the same absorption on every surface, falling with frequency.
+  const OctaveBands alpha{0.10, 0.12, 0.15, 0.18, 0.22, 0.26, 0.30};
+  for (auto& wall : cfg.room.absorption) wall = alpha;
+  const int len = 96000;
+  const std::vector<float> h =
+      renderStill(world, cfg, impulseAt("violin", 100, len, "avsa_room_rt.wav"), len);
+  const Eigen::Vector3d l = cfg.room.max_corner - cfg.room.min_corner;
+  const double v = l.prod();
+  const double area = 2.0 * (l.x() * l.y() + l.y() * l.z() + l.x() * l.z());
+  for (std::size_t b : {std::size_t{1}, std::size_t{3}, std::size_t{5}}) {
+    const double eyring = 24.0 * std::log(10.0) * v / (340.0 * -area * std::log(1.0 - alpha[b]));
+    const double measured = reverberationTime(h, 100, kOctaveBandsHz[b]);
+    std::printf("RT60 at %4.0f Hz: %.3f s, Eyring %.3f s (%+.1f %%)\n", kOctaveBandsHz[b], measured,
+                eyring, 100.0 * (measured / eyring - 1.0));
+    EXPECT_NEAR(measured / eyring, 1.0, 0.10) << kOctaveBandsHz[b] << " Hz";
+  }
 }
 
 }  // namespace
