@@ -119,6 +119,113 @@ struct Reader {
   }
 };
 
+/// An absorption: one number for every band, or one per octave band (125 Hz to 8 kHz).
+OctaveBands parseBands(const Reader& r, const YAML::Node& n, const std::string& field) {
+  const std::string expected = "an energy absorption 0..1, or a list of " +
+                               std::to_string(kOctaveBandsHz.size()) +
+                               " of them (octave bands 125 Hz to 8 kHz)";
+  OctaveBands out{};
+  if (n.IsScalar()) {
+    out.fill(r.number(n, field));
+  } else if (n.IsSequence() && n.size() == out.size()) {
+    for (std::size_t b = 0; b < out.size(); ++b)
+      out[b] = r.number(n[b], field + "[" + std::to_string(b) + "]");
+  } else {
+    r.fail(n, field, expected);
+  }
+  for (std::size_t b = 0; b < out.size(); ++b) {
+    if (!(out[b] >= 0.0 && out[b] <= 1.0))
+      r.fail(n.IsSequence() ? n[b] : n, field, expected);
+  }
+  return out;
+}
+
+/// audio.room (docs/scenario-format.md): the shoebox in the world frame (metres, the model's
+/// frame), its order, absorption per surface and band, air and late tail. Defaults: the
+/// flute/violin room, order 12, absorption 0.3, air at 20 C and 50 %, the tail on.
+RoomConfig parseRoom(const Reader& r, const YAML::Node& n) {
+  r.keys(n, "audio.room",
+         {"world_min_m", "world_max_m", "max_order", "absorption", "air", "late_tail",
+          "update_distance_m"});
+  RoomConfig room;
+  room.enabled = true;
+  room.max_order = 12;
+  room.air.enabled = true;
+  room.late_tail = true;
+  const auto corner = [&](const char* key, Eigen::Vector3d& out) {
+    const std::string field = std::string("audio.room.") + key;
+    const YAML::Node c = n[key];
+    if (!c) return;
+    if (!c.IsSequence() || c.size() != 3) r.fail(c, field, "a list of three numbers [x, y, z] (m)");
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double v = r.number(c[i], field + "[" + std::to_string(i) + "]");
+      if (std::abs(v) > 1000.0) r.fail(c[i], field, "at most 1000 m in magnitude");
+      out[static_cast<Eigen::Index>(i)] = v;
+    }
+  };
+  corner("world_min_m", room.min_corner);
+  corner("world_max_m", room.max_corner);
+  for (int a = 0; a < 3; ++a) {
+    if (!(room.max_corner[a] > room.min_corner[a]))
+      r.fail(n["world_max_m"] ? n["world_max_m"] : n, "audio.room.world_max_m",
+             "a corner above world_min_m on every axis");
+  }
+  if (n["max_order"]) {
+    const double o = r.number(n["max_order"], "audio.room.max_order");
+    if (o < 0 || o > RoomConfig::kMaxOrder || o != std::floor(o))
+      r.fail(n["max_order"], "audio.room.max_order",
+             "an integer 0 to " + std::to_string(RoomConfig::kMaxOrder));
+    room.max_order = static_cast<int>(o);
+  }
+  room.absorption = RoomConfig::uniformAbsorption(0.3);
+  if (const YAML::Node ab = n["absorption"]) {
+    if (ab.IsMap()) {
+      static const std::array<const char*, 6> kSurfaces = {"x_min", "x_max", "y_min",
+                                                           "y_max", "floor", "ceiling"};
+      r.keys(ab, "audio.room.absorption",
+             {"x_min", "x_max", "y_min", "y_max", "floor", "ceiling", "walls"});
+      for (std::size_t w = 0; w < 6; ++w) {
+        const std::string field = std::string("audio.room.absorption.") + kSurfaces[w];
+        if (ab[kSurfaces[w]]) {
+          room.absorption[w] = parseBands(r, ab[kSurfaces[w]], field);
+        } else if (w < 4 && ab["walls"]) {
+          room.absorption[w] = parseBands(r, ab["walls"], "audio.room.absorption.walls");
+        } else {
+          r.fail(ab, field,
+                 std::string("an absorption for every surface (") + kSurfaces[w] +
+                     (w < 4 ? " or walls" : "") + " is missing)");
+        }
+      }
+    } else {
+      room.absorption.fill(parseBands(r, ab, "audio.room.absorption"));
+    }
+  }
+  if (const YAML::Node air = n["air"]) {
+    if (air.IsMap()) {
+      r.keys(air, "audio.room.air", {"temperature_c", "humidity_percent", "pressure_kpa"});
+      const auto value = [&](const char* key, double lo, double hi, const char* unit,
+                             double& out) {
+        if (!air[key]) return;
+        const std::string field = std::string("audio.room.air.") + key;
+        const double v = r.number(air[key], field);
+        if (!(v >= lo && v <= hi))
+          r.fail(air[key], field, fmtNumber(lo) + " to " + fmtNumber(hi) + " " + unit);
+        out = v;
+      };
+      value("temperature_c", -50.0, 60.0, "degrees C", room.air.temperature_c);
+      value("humidity_percent", 0.0, 100.0, "%", room.air.humidity_percent);
+      value("pressure_kpa", 10.0, 200.0, "kPa", room.air.pressure_kpa);
+    } else {
+      room.air.enabled = r.boolean(air, "audio.room.air");
+    }
+  }
+  if (n["late_tail"]) room.late_tail = r.boolean(n["late_tail"], "audio.room.late_tail");
+  if (n["update_distance_m"])
+    room.update_distance_m =
+        r.positive(n["update_distance_m"], "audio.room.update_distance_m", 1.0, "m");
+  return room;
+}
+
 SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& where,
                        const std::string& object, const std::string& body) {
   SoundSource s;
@@ -382,7 +489,8 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
     }
   }
   if (const auto n = root["audio"]) {
-    r.keys(n, "audio", {"self_noise_dbfs", "motor_noise", "head", "room_order", "speed_of_sound"});
+    r.keys(n, "audio",
+           {"self_noise_dbfs", "motor_noise", "head", "room_order", "room", "speed_of_sound"});
     auto& a = s.robot.acoustics;
     if (n["self_noise_dbfs"])
       a.self_noise_dbfs = r.number(n["self_noise_dbfs"], "audio.self_noise_dbfs");
@@ -398,6 +506,12 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
         r.fail(n["room_order"], "audio.room_order", "an integer 0 to 6");
       a.room.enabled = o > 0;
       a.room.max_order = static_cast<int>(o);
+    }
+    if (n["room"]) {
+      if (n["room_order"])
+        r.fail(n["room_order"], "audio.room_order",
+               "no room_order beside room: (room.max_order sets the order)");
+      a.room = parseRoom(r, n["room"]);
     }
     if (n["speed_of_sound"])
       a.speed_of_sound = r.positive(n["speed_of_sound"], "audio.speed_of_sound");

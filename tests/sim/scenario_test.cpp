@@ -185,6 +185,69 @@ TEST(Scenario, MalformedFilesNameTheFileLineAndField) {
   }
 }
 
+TEST(Scenario, ARoomIsReadWithItsSurfacesBandsAirAndTail) {
+  const auto s = Scenario::load(writeScenario(
+      "room.yaml", kObjects +
+                       "audio:\n"
+                       "  room:\n"
+                       "    world_min_m: [-3, -2.5, 0]\n"
+                       "    world_max_m: [4, 3, 2.8]\n"
+                       "    max_order: 14\n"
+                       "    absorption:\n"
+                       "      walls: 0.05\n"
+                       "      x_max: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]\n"
+                       "      floor: 0.4\n"
+                       "      ceiling: [0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6]\n"
+                       "    air: {temperature_c: 25, humidity_percent: 30}\n"
+                       "timeline:\n  - wait: 1\n"));
+  const RoomConfig& room = s.robot.acoustics.room;
+  EXPECT_TRUE(room.enabled);
+  EXPECT_EQ(room.max_order, 14);
+  EXPECT_DOUBLE_EQ(room.min_corner.x(), -3.0);
+  EXPECT_DOUBLE_EQ(room.max_corner.z(), 2.8);
+  EXPECT_DOUBLE_EQ(room.absorption[0][3], 0.05);  // x_min: the walls' value
+  EXPECT_DOUBLE_EQ(room.absorption[1][6], 0.7);   // x_max at 8 kHz
+  EXPECT_DOUBLE_EQ(room.absorption[3][0], 0.05);  // y_max
+  EXPECT_DOUBLE_EQ(room.absorption[4][2], 0.4);   // the floor, every band
+  EXPECT_DOUBLE_EQ(room.absorption[5][5], 0.6);
+  EXPECT_TRUE(room.air.enabled);
+  EXPECT_DOUBLE_EQ(room.air.temperature_c, 25.0);
+  EXPECT_DOUBLE_EQ(room.air.humidity_percent, 30.0);
+  EXPECT_DOUBLE_EQ(room.air.pressure_kpa, 101.325);  // the default
+  EXPECT_TRUE(room.late_tail);                         // the default with room:
+  // The legacy key keeps its meaning: image sources only, lossless air.
+  const auto legacy = Scenario::load(
+      writeScenario("order.yaml", kObjects + "audio: {room_order: 3}\ntimeline:\n  - wait: 1\n"));
+  EXPECT_EQ(legacy.robot.acoustics.room.max_order, 3);
+  EXPECT_FALSE(legacy.robot.acoustics.room.late_tail);
+  EXPECT_FALSE(legacy.robot.acoustics.room.air.enabled);
+}
+
+TEST(Scenario, ABadRoomNamesTheLineAndTheField) {
+  const auto bad = [&](const std::string& name, const std::string& room) {
+    return loadError(name, kObjects + "audio:\n  room:\n" + room + "timeline:\n  - wait: 1\n");
+  };
+  EXPECT_THAT(bad("bands.yaml", "    absorption: [0.1, 0.2, 0.3]\n"),
+              HasSubstr("bands.yaml:7: audio.room.absorption: expected an energy absorption "
+                        "0..1, or a list of 7"));
+  EXPECT_THAT(bad("range.yaml", "    absorption: 1.5\n"),
+              HasSubstr("range.yaml:7: audio.room.absorption: expected an energy absorption"));
+  EXPECT_THAT(bad("surface.yaml", "    absorption: {walls: 0.1, floor: 0.2}\n"),
+              HasSubstr("audio.room.absorption.ceiling: expected an absorption for every "
+                        "surface (ceiling is missing)"));
+  EXPECT_THAT(bad("order.yaml", "    max_order: 21\n"),
+              HasSubstr("order.yaml:7: audio.room.max_order: expected an integer 0 to 20"));
+  EXPECT_THAT(bad("corner.yaml", "    world_min_m: [0, 0, 0]\n    world_max_m: [3, -1, 2]\n"),
+              HasSubstr("corner.yaml:8: audio.room.world_max_m: expected a corner above"));
+  EXPECT_THAT(bad("air.yaml", "    air: {humidity_percent: 120}\n"),
+              HasSubstr("air.yaml:7: audio.room.air.humidity_percent: expected 0 to 100 %"));
+  EXPECT_THAT(bad("key.yaml", "    absorbtion: 0.2\n"),
+              HasSubstr("key.yaml:7: audio.room.absorbtion: expected one of the known keys"));
+  EXPECT_THAT(loadError("both.yaml", kObjects + "audio:\n  room_order: 3\n  room: {}\n"
+                                                "timeline:\n  - wait: 1\n"),
+              HasSubstr("both.yaml:6: audio.room_order: expected no room_order beside room:"));
+}
+
 TEST(ScenarioPlayer, MovesObjectsAtTheirSpeedAndPlaysSoundsOnTheTimeline) {
   const auto s = Scenario::load(writeScenario(
       "player.yaml", kObjects + "timeline:\n"

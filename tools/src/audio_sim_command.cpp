@@ -27,6 +27,8 @@ struct AudioSimOptions {
   std::uint64_t seed = 1;
   std::string head = "sphere";
   int room_order = 0;
+  bool late_tail = false;
+  bool air = false;
   bool no_motor_noise = false;
   double self_noise_dbfs = -60.0;
   std::vector<std::string> joints;
@@ -102,6 +104,10 @@ void run(const AudioSimOptions& o) {
   }
   cfg.room.enabled = o.room_order > 0;
   cfg.room.max_order = o.room_order;
+  if ((o.late_tail || o.air) && o.room_order == 0)
+    throw Error("--late-tail and --air need a room: expected --room N with N >= 1");
+  cfg.room.late_tail = o.late_tail;
+  cfg.room.air.enabled = o.air;
   cfg.motors.enabled = !o.no_motor_noise;
   cfg.self_noise_dbfs = o.self_noise_dbfs;
   std::vector<sim::SoundSource> sources;
@@ -128,6 +134,8 @@ void run(const AudioSimOptions& o) {
       {"channels", {"external_left", "external_right", "internal_left", "internal_right"}},
       {"head_model", o.head},
       {"room_order", o.room_order},
+      {"room_late_tail", o.late_tail},
+      {"room_air_absorption", o.air},
       {"speed_of_sound_m_s", cfg.speed_of_sound},
       {"full_scale_db_spl", cfg.full_scale_db_spl},
       {"cover_tl_db", cfg.cover_tl_db},
@@ -205,9 +213,14 @@ void addAudioSimCommand(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "Seed of every random source")->capture_default_str();
   cmd->add_option("--head", o->head, "Head model: sphere (rigid sphere) or none (free field)")
       ->capture_default_str();
-  cmd->add_option("--room", o->room_order, "Shoebox room image-source order (0 = free field)")
+  cmd->add_option("--room", o->room_order,
+                  "Shoebox room (the flute/violin room, absorption 0.3): image-source order "
+                  "(0 = free field)")
       ->capture_default_str()
-      ->check(CLI::Range(0, 8));
+      ->check(CLI::Range(0, sim::RoomConfig::kMaxOrder));
+  cmd->add_flag("--late-tail", o->late_tail,
+                "Continue the room's image sources with a late reverberation tail");
+  cmd->add_flag("--air", o->air, "Air absorption in the room (ISO 9613-1, 20 C, 50 %)");
   cmd->add_flag("--no-motor-noise", o->no_motor_noise, "Silence the motors");
   cmd->add_option("--self-noise", o->self_noise_dbfs, "Microphone self-noise, dBFS RMS")
       ->capture_default_str();
