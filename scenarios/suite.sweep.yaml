@@ -27,6 +27,7 @@ scenarios:
   - suite/background_noise.yaml
   - suite/near_simultaneous.yaml
   - suite/reverberant_room.yaml
+  - suite/real_room.yaml
   - suite/sound_while_turning.yaml
   - suite/camera_noise.yaml
 flags: {size: 320x240, no_video: true}

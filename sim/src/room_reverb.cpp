@@ -181,8 +181,9 @@ struct RoomReverb::Impl {
   const robot::SphereHead* head = nullptr;
   std::vector<ImageSource> images;
   OctaveBands air_db_per_m{};
-  OctaveBands air_np_per_m{};          // the same in nepers of pressure: ln(10) / 20 x dB
-  std::vector<OctaveBands> head_gain;  // |H(f_b, theta)| per degree 0..180
+  OctaveBands air_np_per_m{};           // the same in nepers of pressure: ln(10) / 20 x dB
+  std::vector<OctaveBands> head_gain;   // |H(f_b, theta)| per degree 0..180
+  std::vector<OctaveBands> head_delay;  // its phase delay at f_b, seconds, per degree
   Kernel kernel{0.9, 8.0};
 
   int tail_start = 0;   // samples: the image sources stop, the tail starts
@@ -205,7 +206,7 @@ struct RoomReverb::Impl {
   };
   std::map<int, std::unique_ptr<BandFft>> band_ffts;
   struct Arrival {
-    double at;  // samples
+    OctaveBands at;  // samples, per band
     OctaveBands gains;
   };
   std::array<std::vector<Arrival>, 2> arrivals;
@@ -248,10 +249,14 @@ struct RoomReverb::Impl {
     }
     if (head != nullptr) {
       head_gain.resize(181);
-      for (int d = 0; d <= 180; ++d)
-        for (std::size_t b = 0; b < kBands; ++b)
-          head_gain[static_cast<std::size_t>(d)][b] =
-              std::abs(head->response(kOctaveBandsHz[b], d * M_PI / 180.0));
+      head_delay.resize(181);
+      for (int d = 0; d <= 180; ++d) {
+        for (std::size_t b = 0; b < kBands; ++b) {
+          const auto i = static_cast<std::size_t>(d);
+          head_gain[i][b] = std::abs(head->response(kOctaveBandsHz[b], d * M_PI / 180.0));
+          head_delay[i][b] = head->phaseDelay(kOctaveBandsHz[b], d * M_PI / 180.0);
+        }
+      }
     }
     // The image sources are complete up to the first arrival of an image of a higher order:
     // with a tail, it takes over there. Without one, every image up to max_order is kept, and
@@ -438,15 +443,19 @@ struct RoomReverb::Impl {
         const Eigen::Vector3d v = im.offset + im.scale.cwiseProduct(g.source) - rx;
         const double r = v.norm();
         double cos_theta = 0.0;
-        double delay = r / c;
+        Arrival a{};
+        a.at.fill(r / c * kFs);
         if (head != nullptr) {
+          // Each band at the sphere's phase delay for its centre: the crossovers join them.
           cos_theta = v.dot(g.ears[s]) / r;
-          delay += -1.5 * head->radius() / c * cos_theta;  // the sphere's low-frequency arrival
+          const auto deg = static_cast<std::size_t>(
+              std::lround(std::acos(std::clamp(cos_theta, -1.0, 1.0)) * 180.0 / M_PI));
+          for (std::size_t b = 0; b < kBands; ++b) a.at[b] += head_delay[deg][b] * kFs;
         }
-        const double at = delay * kFs;
-        if (!(at < cutoff)) continue;
-        arrivals[s].push_back({at, imageGains(im, r, cos_theta, true)});
-        last_at = std::max(last_at, at);
+        if (!(a.at[0] < cutoff)) continue;
+        a.gains = imageGains(im, r, cos_theta, true);
+        for (double at : a.at) last_at = std::max(last_at, at);
+        arrivals[s].push_back(a);
       }
     }
     // Partitions up to the last arrival, its sinc and a block of the crossovers' smear.
@@ -461,12 +470,12 @@ struct RoomReverb::Impl {
     for (std::size_t s = 0; s < 2; ++s) {
       for (auto& b : bf.bands) b.zero();
       for (const Arrival& a : arrivals[s]) {
-        const double whole = std::floor(a.at);
-        const float* taps = kernel.taps(a.at - whole);
-        const auto base = static_cast<long>(whole) - Kernel::kTaps / 2 + 1;
-        const long j0 = std::max(0L, -base);
-        const long j1 = std::min<long>(Kernel::kTaps, static_cast<long>(n) - base);
         for (std::size_t b = 0; b < kBands; ++b) {
+          const double whole = std::floor(a.at[b]);
+          const float* taps = kernel.taps(a.at[b] - whole);
+          const auto base = static_cast<long>(whole) - Kernel::kTaps / 2 + 1;
+          const long j0 = std::max(0L, -base);
+          const long j1 = std::min<long>(Kernel::kTaps, static_cast<long>(n) - base);
           const auto g = static_cast<float>(a.gains[b]);
           float* dst = bf.bands[b].data() + base;
           for (long j = j0; j < j1; ++j) dst[j] += g * taps[j];

@@ -134,8 +134,7 @@ OctaveBands parseBands(const Reader& r, const YAML::Node& n, const std::string& 
     r.fail(n, field, expected);
   }
   for (std::size_t b = 0; b < out.size(); ++b) {
-    if (!(out[b] >= 0.0 && out[b] <= 1.0))
-      r.fail(n.IsSequence() ? n[b] : n, field, expected);
+    if (!(out[b] >= 0.0 && out[b] <= 1.0)) r.fail(n.IsSequence() ? n[b] : n, field, expected);
   }
   return out;
 }
@@ -203,8 +202,7 @@ RoomConfig parseRoom(const Reader& r, const YAML::Node& n) {
   if (const YAML::Node air = n["air"]) {
     if (air.IsMap()) {
       r.keys(air, "audio.room.air", {"temperature_c", "humidity_percent", "pressure_kpa"});
-      const auto value = [&](const char* key, double lo, double hi, const char* unit,
-                             double& out) {
+      const auto value = [&](const char* key, double lo, double hi, const char* unit, double& out) {
         if (!air[key]) return;
         const std::string field = std::string("audio.room.air.") + key;
         const double v = r.number(air[key], field);

@@ -674,6 +674,79 @@ TEST(Room, AFloorReflectionIsFlatTo16KHzAndFollowsItsOctaveBandAbsorption) {
       worst_flat, worst_band);
 }
 
+TEST(Room, AReflectionThroughTheSphereHeadAgainstTheExactSphere) {
+  // The reflections pass the head as its exact magnitude and phase delay at the octave-band
+  // centres, joined by the crossovers (docs/acoustics.md, "Room"): measured here against the
+  // exact sphere for a plane wave from the floor's image, at five incidences.
+  World world(kScene);
+  const Eigen::Vector3d head = world.bodyPose("head").translation();
+  const Eigen::Vector3d ear = (world.sitePose("mic_ext_left").translation() - head).normalized();
+  const robot::SphereHead sphere(world.numeric("cover_radius_m").at(0), 340.0);
+  AcousticConfig none = roomConfig();
+  none.head = HeadModel::kSphere;
+  none.room.max_order = 1;
+  none.room.absorption = RoomConfig::uniformAbsorption(1.0);
+  AcousticConfig floor = none;
+  floor.room.absorption[4].fill(0.0);
+  const SoundSource s = impulseAt("violin", 1000, 24000, "avsa_room_head.wav");
+  struct Worst {
+    double db = 0.0;
+    double us = 0.0;
+  };
+  std::array<Worst, 3> worst{};  // up to 1, 4 and 16 kHz
+  double worst_centre_db = 0.0;
+  for (double lateral : {-2.5, -1.2, 0.0, 1.2, 2.5}) {
+    const Eigen::Vector3d src = head + Eigen::Vector3d(2.0, lateral, -0.3);
+    world.setMocapPose("violin", src);
+    const std::vector<float> base = renderStill(world, none, s, 24000);
+    std::vector<float> d = renderStill(world, floor, s, 24000);
+    for (std::size_t i = 0; i < d.size(); ++i) d[i] -= base[i];
+    const Eigen::Vector3d image(src.x(), src.y(), -src.z());
+    const Eigen::Vector3d v = image - head;
+    const double r = v.norm();
+    const double theta = std::acos(v.dot(ear) / r);
+    const double arrival = (r / 340.0) * kFs + 1000.0;
+    const auto n0 = static_cast<std::size_t>(std::max(0.0, arrival - 4096.0));
+    const auto spectrum = [&](double f) {
+      std::complex<double> sum = 0.0;
+      for (std::size_t i = n0; i < n0 + 16384; ++i)
+        sum += static_cast<double>(d[i]) *
+               std::exp(std::complex<double>(0.0, -2.0 * M_PI * f * static_cast<double>(i) / kFs));
+      return sum;
+    };
+    const auto exact = [&](double f) {
+      return sphere.response(f, theta) / r *
+             std::exp(std::complex<double>(0.0, -2.0 * M_PI * f * (r / 340.0 + 1000.0 / kFs)));
+    };
+    for (double f = 100.0; f <= 16000.0; f *= std::pow(2.0, 1.0 / 6.0)) {
+      const std::complex<double> ratio = spectrum(f) / exact(f);
+      const double db = 20.0 * std::log10(std::abs(ratio));
+      const double us = -std::arg(ratio) / (2.0 * M_PI * f) * 1e6;  // phase delay error
+      for (std::size_t k = 0; k < 3; ++k) {
+        if (f > std::array<double, 3>{1000.0, 4000.0, 16000.0}[k] * 1.01) continue;
+        worst[k].db = std::max(worst[k].db, std::abs(db));
+        worst[k].us = std::max(worst[k].us, std::abs(us));
+      }
+    }
+    for (double f : kOctaveBandsHz) {
+      const double db = 20.0 * std::log10(std::abs(spectrum(f) / exact(f)));
+      EXPECT_NEAR(db, 0.0, 0.1) << f << " Hz, theta " << theta * 180.0 / M_PI;
+      worst_centre_db = std::max(worst_centre_db, std::abs(db));
+    }
+  }
+  std::printf(
+      "reflection through the sphere head vs the exact sphere (5 incidences): "
+      "%.3f dB at the band centres; to 1 kHz %.2f dB, %.1f us; to 4 kHz %.2f dB, %.1f us; "
+      "to 16 kHz %.2f dB, %.1f us\n",
+      worst_centre_db, worst[0].db, worst[0].us, worst[1].db, worst[1].us, worst[2].db,
+      worst[2].us);
+  // Below 1 kHz, where the ear pair's phase carries direction, the bands hold the sphere's
+  // magnitude and phase delay between their centres (the sphere's low-frequency delay alone is
+  // off by up to 53 us there).
+  EXPECT_LT(worst[0].db, 0.5);
+  EXPECT_LT(worst[0].us, 15.0);
+}
+
 TEST(Room, AirAbsorptionFollowsTheIso9613Table) {
   // ISO 9613-2:1996 Table 2, 20 degrees C and 70 % relative humidity, dB/km (rounded to 0.1).
   // The table is for the exact midband frequencies, 1000 x 10^(3 k / 10) Hz.

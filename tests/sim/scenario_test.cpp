@@ -186,20 +186,19 @@ TEST(Scenario, MalformedFilesNameTheFileLineAndField) {
 }
 
 TEST(Scenario, ARoomIsReadWithItsSurfacesBandsAirAndTail) {
-  const auto s = Scenario::load(writeScenario(
-      "room.yaml", kObjects +
-                       "audio:\n"
-                       "  room:\n"
-                       "    world_min_m: [-3, -2.5, 0]\n"
-                       "    world_max_m: [4, 3, 2.8]\n"
-                       "    max_order: 14\n"
-                       "    absorption:\n"
-                       "      walls: 0.05\n"
-                       "      x_max: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]\n"
-                       "      floor: 0.4\n"
-                       "      ceiling: [0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6]\n"
-                       "    air: {temperature_c: 25, humidity_percent: 30}\n"
-                       "timeline:\n  - wait: 1\n"));
+  const auto s = Scenario::load(
+      writeScenario("room.yaml", kObjects + "audio:\n"
+                                            "  room:\n"
+                                            "    world_min_m: [-3, -2.5, 0]\n"
+                                            "    world_max_m: [4, 3, 2.8]\n"
+                                            "    max_order: 14\n"
+                                            "    absorption:\n"
+                                            "      walls: 0.05\n"
+                                            "      x_max: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]\n"
+                                            "      floor: 0.4\n"
+                                            "      ceiling: [0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6]\n"
+                                            "    air: {temperature_c: 25, humidity_percent: 30}\n"
+                                            "timeline:\n  - wait: 1\n"));
   const RoomConfig& room = s.robot.acoustics.room;
   EXPECT_TRUE(room.enabled);
   EXPECT_EQ(room.max_order, 14);
@@ -214,7 +213,7 @@ TEST(Scenario, ARoomIsReadWithItsSurfacesBandsAirAndTail) {
   EXPECT_DOUBLE_EQ(room.air.temperature_c, 25.0);
   EXPECT_DOUBLE_EQ(room.air.humidity_percent, 30.0);
   EXPECT_DOUBLE_EQ(room.air.pressure_kpa, 101.325);  // the default
-  EXPECT_TRUE(room.late_tail);                         // the default with room:
+  EXPECT_TRUE(room.late_tail);                       // the default with room:
   // The legacy key keeps its meaning: image sources only, lossless air.
   const auto legacy = Scenario::load(
       writeScenario("order.yaml", kObjects + "audio: {room_order: 3}\ntimeline:\n  - wait: 1\n"));
