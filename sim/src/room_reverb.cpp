@@ -22,7 +22,8 @@ constexpr int kBins = kP + 1;  // of a kF-point real FFT
 constexpr int kSmear = 2048;   // room kept for the crossovers' zero-phase smear (43 ms)
 constexpr int kFadeIn = 120;   // the tail's raised-cosine onset, 2.5 ms
 constexpr double kMaxTailS = 4.0;
-constexpr double kLn1e6 = 13.815510557964274;  // ln(10^6): 60 dB of energy
+constexpr double kHeadLead = 1.5 * 0.2 / 340.0 * 48000.0;  // samples: a head of radius <= 0.2 m
+constexpr double kLn1e6 = 13.815510557964274;              // ln(10^6): 60 dB of energy
 constexpr std::size_t kBands = kOctaveBandsHz.size();
 using Kernel = dsp::KaiserSincKernel<32, 2048>;
 using cf = std::complex<float>;
@@ -303,15 +304,12 @@ struct RoomReverb::Impl {
     if (room.late_tail) buildTail(cfg, stream, g, tail_end);
   }
 
-  /// Band gains of one image at distance r, with the head's shadow at incidence cos_theta on the
-  /// receiver's ear when there is a head and `shadow` is set.
-  OctaveBands imageGains(const ImageSource& im, double r, double cos_theta, bool shadow) const {
+  /// Band gains of one image at distance r, with the head's shadow at incidence `deg` (whole
+  /// degrees) on the receiver's ear when there is a head and deg >= 0.
+  OctaveBands imageGains(const ImageSource& im, double r, int deg) const {
     OctaveBands g{};
     const double* hg = nullptr;
-    if (head != nullptr && shadow) {
-      const double deg = std::acos(std::clamp(cos_theta, -1.0, 1.0)) * 180.0 / M_PI;
-      hg = head_gain[static_cast<std::size_t>(std::lround(deg))].data();
-    }
+    if (head != nullptr && deg >= 0) hg = head_gain[static_cast<std::size_t>(deg)].data();
     for (std::size_t b = 0; b < kBands; ++b) {
       g[b] = im.wall[b] / r;
       if (air_db_per_m[b] > 0.0) g[b] *= std::exp(-air_np_per_m[b] * r);
@@ -339,7 +337,7 @@ struct RoomReverb::Impl {
       const double r = (im.offset + im.scale.cwiseProduct(g.source) - g.receivers[0]).norm();
       const double t = r / c;
       if (t < t0 || t >= t1) continue;
-      const OctaveBands gains = imageGains(im, r, 0.0, false);  // the diffuse field at the head
+      const OctaveBands gains = imageGains(im, r, -1);  // the diffuse field at the head
       for (std::size_t b = 0; b < kBands; ++b) {
         loss[b] += std::log(std::max(gains[b] * r, 1e-300) * std::max(gains[b] * r, 1e-300)) / t;
         if (t >= t_level) late[b] += gains[b] * gains[b];
@@ -442,18 +440,19 @@ struct RoomReverb::Impl {
       for (const auto& im : images) {
         const Eigen::Vector3d v = im.offset + im.scale.cwiseProduct(g.source) - rx;
         const double r = v.norm();
-        double cos_theta = 0.0;
         Arrival a{};
         a.at.fill(r / c * kFs);
+        if (!(a.at[0] < cutoff + kHeadLead)) continue;
+        int deg = -1;
         if (head != nullptr) {
           // Each band at the sphere's phase delay for its centre: the crossovers join them.
-          cos_theta = v.dot(g.ears[s]) / r;
-          const auto deg = static_cast<std::size_t>(
-              std::lround(std::acos(std::clamp(cos_theta, -1.0, 1.0)) * 180.0 / M_PI));
-          for (std::size_t b = 0; b < kBands; ++b) a.at[b] += head_delay[deg][b] * kFs;
+          const double cos_theta = std::clamp(v.dot(g.ears[s]) / r, -1.0, 1.0);
+          deg = static_cast<int>(std::lround(std::acos(cos_theta) * 180.0 / M_PI));
+          for (std::size_t b = 0; b < kBands; ++b)
+            a.at[b] += head_delay[static_cast<std::size_t>(deg)][b] * kFs;
         }
         if (!(a.at[0] < cutoff)) continue;
-        a.gains = imageGains(im, r, cos_theta, true);
+        a.gains = imageGains(im, r, deg);
         for (double at : a.at) last_at = std::max(last_at, at);
         arrivals[s].push_back(a);
       }
