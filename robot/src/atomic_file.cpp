@@ -7,6 +7,8 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <tuple>
+#include <utility>
 
 #include "avsa/robot/error.hpp"
 
@@ -27,10 +29,9 @@ std::string errnoText() {
 
 namespace {
 
-/// Writes `bytes` to a new temporary file beside `path` (same filesystem, so that a rename
-/// publishes it) and returns its name.
-std::filesystem::path writeTemporary(const std::filesystem::path& path,
-                                     std::span<const unsigned char> bytes) {
+/// Creates a new temporary file beside `path` (same filesystem, so that a rename publishes it)
+/// with the usual permissions for outputs; returns its descriptor and name.
+std::pair<int, std::filesystem::path> createTemporary(const std::filesystem::path& path) {
   namespace fs = std::filesystem;
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (!fs::is_directory(dir)) {
@@ -45,7 +46,20 @@ std::filesystem::path writeTemporary(const std::filesystem::path& path,
   std::string tmpl = (dir / name).string();
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0) throw Error(path.string() + ": cannot create a temporary file: " + errnoText());
-  const fs::path tmp = tmpl;
+  // mkstemp creates 0600; give the file the usual permissions for outputs.
+  std::error_code ec;
+  fs::permissions(tmpl,
+                  fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                      fs::perms::others_read,
+                  ec);
+  return {fd, fs::path(tmpl)};
+}
+
+/// Writes `bytes` to a new temporary file beside `path` and returns its name.
+std::filesystem::path writeTemporary(const std::filesystem::path& path,
+                                     std::span<const unsigned char> bytes) {
+  namespace fs = std::filesystem;
+  const auto [fd, tmp] = createTemporary(path);
   std::unique_ptr<std::FILE, FileCloser> f(::fdopen(fd, "wb"));
   if (!f) {
     ::close(fd);
@@ -60,13 +74,10 @@ std::filesystem::path writeTemporary(const std::filesystem::path& path,
     fs::remove(tmp);
     throw Error(path.string() + ": write failed: " + (why.empty() ? errnoText() : why));
   }
-  // mkstemp creates 0600; give the file the usual permissions for outputs.
-  fs::permissions(tmp, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
-                           fs::perms::others_read);
   return tmp;
 }
 
-void publish(const std::filesystem::path& tmp, const std::filesystem::path& path) {
+void publishTemporary(const std::filesystem::path& tmp, const std::filesystem::path& path) {
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
@@ -78,7 +89,31 @@ void publish(const std::filesystem::path& tmp, const std::filesystem::path& path
 }  // namespace
 
 void writeFileAtomically(const std::filesystem::path& path, std::span<const unsigned char> bytes) {
-  publish(writeTemporary(path, bytes), path);
+  publishTemporary(writeTemporary(path, bytes), path);
+}
+
+StagingFile::StagingFile(const std::filesystem::path& target) : target_(target) {
+  std::tie(fd_, tmp_) = createTemporary(target);
+}
+
+StagingFile::~StagingFile() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!tmp_.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(tmp_, ec);
+  }
+}
+
+void StagingFile::publish() {
+  if (tmp_.empty()) throw Error(target_.string() + ": published twice (a bug)");
+  const bool synced = ::fsync(fd_) == 0;
+  const std::string why = synced ? std::string() : errnoText();
+  const bool closed = ::close(fd_) == 0;
+  fd_ = -1;
+  if (!synced || !closed)
+    throw Error(target_.string() + ": write failed: " + (why.empty() ? errnoText() : why));
+  publishTemporary(tmp_, target_);  // renames, or removes it and throws
+  tmp_.clear();
 }
 
 void AtomicFileSet::add(const std::filesystem::path& path, std::span<const unsigned char> bytes) {
@@ -91,7 +126,7 @@ void AtomicFileSet::add(const std::filesystem::path& path, std::string_view text
 
 void AtomicFileSet::commit() {
   // Every file is written; renames within a directory do not fail for want of space.
-  for (const auto& [tmp, path] : pending_) publish(tmp, path);
+  for (const auto& [tmp, path] : pending_) publishTemporary(tmp, path);
   pending_.clear();
 }
 

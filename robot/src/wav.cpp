@@ -193,69 +193,47 @@ AudioBlock readAudioWav(const std::filesystem::path& path) {
   return block;
 }
 
-namespace {
-
-/// libsndfile virtual I/O into memory, so that the finished file goes through
-/// writeFileAtomically like every other output.
-struct MemoryFile {
-  std::vector<unsigned char> bytes;
-  sf_count_t pos = 0;
-};
-
-sf_count_t memLength(void* user) {
-  return static_cast<sf_count_t>(static_cast<MemoryFile*>(user)->bytes.size());
-}
-sf_count_t memSeek(sf_count_t offset, int whence, void* user) {
-  auto* m = static_cast<MemoryFile*>(user);
-  const sf_count_t base = whence == SEEK_SET   ? 0
-                          : whence == SEEK_CUR ? m->pos
-                                               : static_cast<sf_count_t>(m->bytes.size());
-  m->pos = std::max<sf_count_t>(0, base + offset);
-  return m->pos;
-}
-sf_count_t memRead(void* ptr, sf_count_t count, void* user) {
-  auto* m = static_cast<MemoryFile*>(user);
-  const sf_count_t n =
-      std::clamp<sf_count_t>(static_cast<sf_count_t>(m->bytes.size()) - m->pos, 0, count);
-  std::copy_n(m->bytes.begin() + m->pos, n, static_cast<unsigned char*>(ptr));
-  m->pos += n;
-  return n;
-}
-sf_count_t memWrite(const void* ptr, sf_count_t count, void* user) {
-  auto* m = static_cast<MemoryFile*>(user);
-  if (m->pos + count > static_cast<sf_count_t>(m->bytes.size()))
-    m->bytes.resize(static_cast<std::size_t>(m->pos + count));
-  std::copy_n(static_cast<const unsigned char*>(ptr), count, m->bytes.begin() + m->pos);
-  m->pos += count;
-  return count;
-}
-sf_count_t memTell(void* user) {
-  return static_cast<MemoryFile*>(user)->pos;
-}
-
-}  // namespace
-
-void writeAudioWavAtomically(const std::filesystem::path& path, const AudioBlock& block) {
+AudioWavWriter::AudioWavWriter(const std::filesystem::path& path)
+    : path_(path), staging_(std::make_unique<StagingFile>(path)) {
   SF_INFO info{};
   info.samplerate = AudioBlock::kSampleRate;
   info.channels = AudioBlock::kChannels;
   info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
-  SF_VIRTUAL_IO io{memLength, memSeek, memRead, memWrite, memTell};
-  MemoryFile mem;
-  {
-    SndFile f(sf_open_virtual(&io, SFM_WRITE, &info, &mem), sf_close);
-    if (!f) throw Error(path.string() + ": cannot encode WAV: " + sf_strerror(nullptr));
-    const std::size_t n = block.frames();
-    std::vector<float> interleaved(4 * n);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t c = 0; c < 4; ++c) interleaved[4 * i + c] = block.channels[c][i];
-    }
-    if (sf_writef_float(f.get(), interleaved.data(), static_cast<sf_count_t>(n)) !=
-        static_cast<sf_count_t>(n)) {
-      throw Error(path.string() + ": WAV encoding failed: " + sf_strerror(f.get()));
-    }
-  }  // sf_close finalises the header
-  writeFileAtomically(path, mem.bytes);
+  file_ = sf_open_fd(staging_->fd(), SFM_WRITE, &info, 0);  // the staging file keeps the fd
+  if (file_ == nullptr) throw Error(path.string() + ": cannot write WAV: " + sf_strerror(nullptr));
+}
+
+AudioWavWriter::~AudioWavWriter() {
+  if (file_ != nullptr) sf_close(static_cast<SNDFILE*>(file_));
+}
+
+void AudioWavWriter::write(const AudioBlock& block) {
+  if (file_ == nullptr) throw Error(path_.string() + ": written after commit (a bug)");
+  const std::size_t n = block.frames();
+  interleaved_.resize(4 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t c = 0; c < 4; ++c) interleaved_[4 * i + c] = block.channels[c][i];
+  }
+  auto* f = static_cast<SNDFILE*>(file_);
+  if (sf_writef_float(f, interleaved_.data(), static_cast<sf_count_t>(n)) !=
+      static_cast<sf_count_t>(n)) {
+    throw Error(path_.string() + ": WAV write failed: " + sf_strerror(f));
+  }
+  frames_ += static_cast<std::int64_t>(n);
+}
+
+void AudioWavWriter::commit() {
+  if (file_ == nullptr) throw Error(path_.string() + ": committed twice (a bug)");
+  const int closed = sf_close(static_cast<SNDFILE*>(file_));  // finalises the header
+  file_ = nullptr;
+  if (closed != 0) throw Error(path_.string() + ": WAV write failed: " + sf_error_number(closed));
+  staging_->publish();
+}
+
+void writeAudioWavAtomically(const std::filesystem::path& path, const AudioBlock& block) {
+  AudioWavWriter w(path);
+  w.write(block);
+  w.commit();
 }
 
 }  // namespace avsa::robot

@@ -269,6 +269,7 @@ TEST(Audition, ABurstOfNaNAndInfWhileTheMotorsRunDoesNotStopDetection) {
     b.channels[2][i] = std::numeric_limits<float>::infinity();
   Audition a;
   AudioBlock chunk;
+  double heard_again = -1.0;
   for (std::size_t s = 0; s < b.frames(); s += 480) {
     const std::size_t n = std::min<std::size_t>(480, b.frames() - s);
     chunk.first_sample = static_cast<std::int64_t>(s);
@@ -277,9 +278,20 @@ TEST(Audition, ABurstOfNaNAndInfWhileTheMotorsRunDoesNotStopDetection) {
                                b.channels[c].begin() + static_cast<std::ptrdiff_t>(s + n));
     for (const auto& f : a.feed(chunk, true)) {
       for (float v : f.power_db) ASSERT_FALSE(std::isnan(v)) << "frame at " << f.t;
+      for (const auto& p : f.pitches) {
+        if (std::abs(p.f0_hz - 262.0) < 3.0 && f.t > 0.6 + 0.002 && heard_again < 0.0)
+          heard_again = f.t;
+      }
     }
   }
   a.finish();
+  // The filter recovers: the violin's pitch is back within 0.1 s of the burst's end (the frames
+  // whose 21 ms window holds the burst cannot be clean).
+  const double burst_end = 0.6 + 96.0 / kFs;
+  std::printf("NaN burst: the pitch is heard again %.1f ms after it\n",
+              1000.0 * (heard_again - burst_end));
+  EXPECT_GE(heard_again, burst_end);
+  EXPECT_LE(heard_again, burst_end + 0.1);
   EXPECT_EQ(a.invalidSamples(), 4 * 96 + 10);
   EXPECT_TRUE(std::isfinite(a.cancellationDb()));
   // The violin is heard after the burst: a 262 Hz sound that lasts to the tone's end.

@@ -9,7 +9,8 @@ avsa_add_test(avsa_scenario_tests
   SOURCES scenario_regression_test.cpp
   LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(avsa_scenario_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
-                                                       AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+                                                       AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+                                                   AVSA_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 add_dependencies(avsa_scenario_tests avsa)
 
 # Sweeps: plans, the local executor (a killed job, a resume), the report in headless Chromium.
@@ -17,7 +18,8 @@ avsa_add_test(avsa_sweep_tests
   SOURCES sweep_test.cpp
   LIBS avsa_tools opencv_imgcodecs nlohmann_json::nlohmann_json)
 target_compile_definitions(avsa_sweep_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
-                                                    AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+                                                    AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+                                                   AVSA_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 add_dependencies(avsa_sweep_tests avsa)
 
 # A real one-node SLURM cluster runs a sweep; skipped (exit 77, with the reason) without root.
@@ -49,7 +51,8 @@ avsa_add_test(avsa_bad_input_tests
   SOURCES bad_input_test.cpp
   LIBS opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 target_compile_definitions(avsa_bad_input_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
-                                                        AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+                                                        AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+                                                   AVSA_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 add_dependencies(avsa_bad_input_tests avsa)
 
 # avsa run killed at random instants over an existing output (54 kills, three signals).
@@ -57,5 +60,6 @@ avsa_add_test(avsa_kill_tests
   SOURCES kill_test.cpp
   LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(avsa_kill_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
-                                                   AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+                                                   AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+                                                   AVSA_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 add_dependencies(avsa_kill_tests avsa)

@@ -137,4 +137,56 @@ TEST(InterruptSafeOutputs, KillsAtRandomInstantsLeaveTheOldOutputOrTheNew) {
   fs::remove_all(base);
 }
 
+TEST(InterruptSafeOutputs, AnInterruptedAudioSimLeavesThePreviousRecordingAndNoStaging) {
+  // avsa audio-sim streams into a staging file beside --out: SIGINT or SIGTERM while it writes
+  // must leave the previous recording and its sidecars as they were, and nothing else.
+  const fs::path base = fs::temp_directory_path() / ("avsa_kill_sim_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const fs::path out = base / "rec.wav";
+  const std::string scene = AVSA_MODELS_DIR "/flute_violin.xml";
+  const auto start = [&](const char* seconds) {
+    std::fflush(nullptr);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const std::string o = out.string();
+      std::freopen("/dev/null", "w", stdout);
+      std::freopen("/dev/null", "w", stderr);
+      ::execl(AVSA_CLI, AVSA_CLI, "audio-sim", scene.c_str(), "--source", "violin:violin@70",
+              "--seconds", seconds, "--out", o.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    return pid;
+  };
+  ASSERT_EQ(WEXITSTATUS(waitFor(start("1"))), 0);
+  const auto size = fs::file_size(out);
+  const auto sidecar = fs::file_size(base / "rec.json");
+  EXPECT_GE(size, 48000u * 16u);  // 1 s of 4 x 32 bits and a header
+  EXPECT_LT(size, 48000u * 16u + 512u);
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE("signal " + std::to_string(sig));
+    const pid_t pid = start("600");
+    // Wait until it writes its staging file (polling: nothing is asserted about time).
+    bool staged = false;
+    for (int i = 0; i < 6000 && !staged; ++i) {
+      for (const auto& e : fs::directory_iterator(base))
+        staged = staged || e.path().filename().string().rfind(".rec.wav.", 0) == 0;
+      if (!staged) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_TRUE(staged);
+    ::kill(pid, sig);
+    const int raw = waitFor(pid);
+    ASSERT_TRUE(WIFEXITED(raw));
+    EXPECT_EQ(WEXITSTATUS(raw), 128 + sig);
+    EXPECT_EQ(fs::file_size(out), size);
+    EXPECT_EQ(fs::file_size(base / "rec.json"), sidecar);
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(base))
+      names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    EXPECT_EQ(names, (std::vector<std::string>{"rec.json", "rec.motors.jsonl", "rec.wav"}));
+  }
+  fs::remove_all(base);
+}
+
 }  // namespace

@@ -15,6 +15,7 @@
 #include "avsa/sim/world.hpp"
 #include "commands.hpp"
 #include "parse.hpp"
+#include "staged_output.hpp"
 
 namespace avsa::tools {
 namespace {
@@ -157,6 +158,20 @@ void run(const AudioSimOptions& o) {
          {"report_cm", vec(report.fromWorldCm(p))}});
   }
 
+  // Streamed: the samples go to a staging file beside --out every 0.1 s of simulated time, so
+  // memory does not grow with --seconds; a failure or a signal leaves --out as it was.
+  const InterruptScope interrupts;
+  robot::AudioWavWriter wav(o.out);
+  const auto total = std::llround(o.seconds * robot::AudioBlock::kSampleRate);
+  std::int64_t rendered = 0;
+  bool clipped = false;
+  const auto renderTo = [&](std::int64_t upto) {
+    if (upto <= rendered) return;
+    const auto block = prop.render(static_cast<std::size_t>(upto - rendered));
+    clipped = clipped || block.clipped;
+    wav.write(block);
+    rendered = upto;
+  };
   prop.capture(world);
   const double dt = world.timestep();
   const auto steps = std::llround(o.seconds / dt);
@@ -177,20 +192,25 @@ void run(const AudioSimOptions& o) {
     const auto hits = world.takeStopperHits();
     hit_count += static_cast<int>(hits.size());
     prop.capture(world, hits);
+    if (i % 100 == 0) {
+      renderTo(std::min(total, std::llround(world.time() * robot::AudioBlock::kSampleRate)));
+      checkInterrupt();
+    }
   }
-  const auto block = prop.render(
-      static_cast<std::size_t>(std::llround(o.seconds * robot::AudioBlock::kSampleRate)));
+  renderTo(total);
   info["clipped_samples"] = prop.clippedSamples();
   info["stopper_hits"] = hit_count;
-  robot::writeAudioWavAtomically(o.out, block);
   std::filesystem::path sidecar = o.out;
   sidecar.replace_extension(".json");
   std::filesystem::path motors = o.out;
   motors.replace_extension(".motors.jsonl");
   info["motor_log"] = motors.filename().string();
-  writeFileAtomically(sidecar, info.dump(2) + "\n");
-  writeFileAtomically(motors, motor_log);
-  if (block.clipped)
+  AtomicFileSet outputs;  // the sidecars are staged before the recording is put in place
+  outputs.add(sidecar, info.dump(2) + "\n");
+  outputs.add(motors, motor_log);
+  wav.commit();
+  outputs.commit();
+  if (clipped)
     spdlog::warn("{} samples clipped at +-1 (lower the source levels)", prop.clippedSamples());
   spdlog::info("wrote {} ({} s, 4 channels, 48 kHz float), {} and {}", o.out, o.seconds,
                sidecar.string(), motors.string());

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <numeric>
+#include <queue>
 
 #include "avsa/robot/error.hpp"
 #include "avsa/robot/multiversion.hpp"
@@ -743,6 +745,29 @@ struct Audition::Impl {
     PitchTrack track;
     std::vector<std::pair<double, double>> power;  // (t, sum of harmonic amplitudes^2)
     std::vector<std::pair<double, double>> f0s;
+    double f0_sum = 0.0;  // of f0s, in their order
+    /// The powers split at their median (an exact running order statistic, so that summarising
+    /// a long sound does not sort its whole history every time): `below` holds the smallest
+    /// size / 2 of them, `above` the rest, whose least is the median.
+    std::priority_queue<double> below;
+    std::priority_queue<double, std::vector<double>, std::greater<>> above;
+    void addPower(double t, double p) {
+      power.emplace_back(t, p);
+      if (above.empty() || p >= above.top()) {
+        above.push(p);
+      } else {
+        below.push(p);
+      }
+      const std::size_t want = power.size() / 2;
+      while (below.size() > want) {
+        above.push(below.top());
+        below.pop();
+      }
+      while (below.size() < want) {
+        below.push(above.top());
+        above.pop();
+      }
+    }
     std::vector<int> number_counts = std::vector<int>(64, 0);
     int frames = 0;
     double last_t = 0.0;
@@ -834,8 +859,9 @@ struct Audition::Impl {
       TrackState& s = open[static_cast<std::size_t>(best)];
       double pw = 0.0;
       for (const auto& h : fp.harmonics) pw += h.amplitude * h.amplitude;
-      s.power.emplace_back(frame.t, pw);
+      s.addPower(frame.t, pw);
       s.f0s.emplace_back(frame.t, fp.f0_hz);
+      s.f0_sum += fp.f0_hz;
       for (int n : fp.harmonic_numbers) {
         if (n < 64) ++s.number_counts[static_cast<std::size_t>(n)];
       }
@@ -917,10 +943,7 @@ struct Audition::Impl {
   /// Onset and offset at half power (-6 dB of the track's median power): the frame centres
   /// where the sound fills half the window's weight.
   void summarise(TrackState& s) const {
-    std::vector<double> pw;
-    for (const auto& [t, p] : s.power) pw.push_back(p);
-    std::nth_element(pw.begin(), pw.begin() + static_cast<std::ptrdiff_t>(pw.size() / 2), pw.end());
-    const double half = 0.25 * pw[pw.size() / 2];
+    const double half = 0.25 * s.above.top();  // a quarter of the median power
     s.track.onset_s = s.power.front().first;
     for (const auto& [t, p] : s.power) {
       if (p >= half) {
@@ -935,9 +958,7 @@ struct Audition::Impl {
         break;
       }
     }
-    double f = 0.0;
-    for (const auto& [t, v] : s.f0s) f += v;
-    s.track.f0_hz = f / static_cast<double>(s.f0s.size());
+    s.track.f0_hz = s.f0_sum / static_cast<double>(s.f0s.size());
     s.track.harmonic_numbers.clear();
     for (int n = 1; n < 64; ++n) {
       if (3 * s.number_counts[static_cast<std::size_t>(n)] >= s.frames)

@@ -3,8 +3,10 @@
 // 48 kHz float32 recordings atomically.
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <vector>
 
+#include "avsa/robot/atomic_file.hpp"
 #include "avsa/robot/types.hpp"
 
 namespace avsa::robot {
@@ -44,6 +46,28 @@ class AudioWavStream {
   void* file_ = nullptr;  ///< SNDFILE*
   std::int64_t frames_ = 0;
   std::vector<float> buffer_;
+};
+
+/// A four-channel 48 kHz float32 WAV written block by block into a staging file beside `path`
+/// (memory independent of the recording's length); commit() finalises it and puts it in place.
+/// Uncommitted (an error, a signal), the staging file goes with the writer and `path` stays as
+/// it was. Throws avsa::Error naming `path`.
+class AudioWavWriter {
+ public:
+  explicit AudioWavWriter(const std::filesystem::path& path);
+  ~AudioWavWriter();
+  AudioWavWriter(const AudioWavWriter&) = delete;
+  AudioWavWriter& operator=(const AudioWavWriter&) = delete;
+  void write(const AudioBlock& block);
+  void commit();
+  [[nodiscard]] std::int64_t frames() const { return frames_; }
+
+ private:
+  std::filesystem::path path_;
+  std::unique_ptr<StagingFile> staging_;
+  void* file_ = nullptr;  ///< SNDFILE*
+  std::vector<float> interleaved_;
+  std::int64_t frames_ = 0;
 };
 
 /// Writes the block's four channels as a 48 kHz float32 WAV, atomically.
