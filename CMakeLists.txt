@@ -53,6 +53,7 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(PNG REQUIRED)
 
 set(AVSA_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 

@@ -15,7 +15,9 @@ target_compile_definitions(avsa_bench_vision PRIVATE AVSA_MODELS_DIR="${AVSA_MOD
 
 add_executable(avsa_bench_audition audition_bench.cpp)
 target_link_libraries(avsa_bench_audition PRIVATE avsa_audio avsa_sim benchmark::benchmark avsa_warnings)
-target_compile_definitions(avsa_bench_audition PRIVATE AVSA_MODELS_DIR="${AVSA_MODELS_DIR}")
+target_compile_definitions(avsa_bench_audition PRIVATE AVSA_MODELS_DIR="${AVSA_MODELS_DIR}"
+                                                       AVSA_CLI="$<TARGET_FILE:avsa>")
+add_dependencies(avsa_bench_audition avsa)
 
 add_executable(avsa_bench_matching matching_bench.cpp)
 target_link_libraries(avsa_bench_matching PRIVATE avsa_vision opencv_imgproc opencv_imgcodecs benchmark::benchmark

@@ -4,10 +4,25 @@
 // body turns back and forth (motor noise). Counter x_realtime = audio seconds per second of
 // computation (goal: >= 200 on one core).
 //
+// BM_AvsaAudioCli: `avsa audio FILE --motor-log LOG --json OUT` end to end on the same
+// recording written as a WAV (as a user runs it): the child's CPU time (user + system, from
+// wait4) is the iteration time, and its peak resident memory a counter (goal: <= 0.4 s of CPU
+// for the 60 s file). BM_AvsaAudioCli600s and BM_AvsaAudioSim600s: peak memory for 10 minutes
+// (goal: <= 150 MB, independent of the length).
+//
 //   build/release/bench/avsa_bench_audition
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
 
 #include "avsa/audio/audition.hpp"
+#include "avsa/robot/wav.hpp"
 #include "avsa/sim/acoustics.hpp"
 #include "avsa/sim/world.hpp"
 
@@ -56,6 +71,106 @@ void BM_AuditionPipeline(benchmark::State& state) {
 }
 
 BENCHMARK(BM_AuditionPipeline)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+struct ChildUsage {
+  double cpu_s = 0.0;
+  double peak_rss_mb = 0.0;
+  int status = -1;
+};
+
+/// Runs the avsa CLI with `args` (its output to /dev/null) and returns its resource usage.
+ChildUsage runAvsa(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  std::string cli = AVSA_CLI;
+  argv.push_back(cli.data());
+  std::vector<std::string> copy = args;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execv(AVSA_CLI, argv.data());
+    ::_exit(127);
+  }
+  ChildUsage u;
+  rusage ru{};
+  ::wait4(pid, &u.status, 0, &ru);
+  u.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+            1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  u.peak_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
+  return u;
+}
+
+/// The pipeline benchmark's recording as a WAV and its motor log, in a temporary directory.
+std::filesystem::path writeRecording(double seconds) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("avsa_bench_audio_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::vector<bool> moving;
+  const auto blocks = record(seconds, moving);
+  avsa::robot::AudioWavWriter wav(dir / "rec.wav");
+  for (const auto& b : blocks) wav.write(b);
+  wav.commit();
+  std::ofstream log(dir / "rec.motors.jsonl");
+  for (std::size_t i = 0; i < moving.size(); ++i)
+    log << "{\"t\": " << 0.01 * static_cast<double>(i)
+        << ", \"moving\": " << (moving[i] ? "true" : "false") << "}\n";
+  return dir;
+}
+
+void runCli(benchmark::State& state, double seconds) {
+  const auto dir = writeRecording(seconds);
+  double peak = 0.0;
+  for (auto _ : state) {
+    const ChildUsage u =
+        runAvsa({"audio", (dir / "rec.wav").string(), "--motor-log",
+                 (dir / "rec.motors.jsonl").string(), "--json", (dir / "out.json").string()});
+    if (!WIFEXITED(u.status) || WEXITSTATUS(u.status) != 0) {
+      state.SkipWithError("avsa audio failed");
+      break;
+    }
+    peak = std::max(peak, u.peak_rss_mb);
+    state.SetIterationTime(u.cpu_s);
+  }
+  state.counters["peak_rss_mb"] = peak;
+  state.counters["x_realtime"] =
+      benchmark::Counter(seconds, benchmark::Counter::kIsIterationInvariantRate);
+  std::filesystem::remove_all(dir);
+}
+
+void BM_AvsaAudioCli(benchmark::State& state) {
+  runCli(state, 60.0);
+}
+void BM_AvsaAudioCli600s(benchmark::State& state) {
+  runCli(state, 600.0);
+}
+
+void BM_AvsaAudioSim600s(benchmark::State& state) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("avsa_bench_audio_sim_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  double peak = 0.0;
+  for (auto _ : state) {
+    const ChildUsage u =
+        runAvsa({"audio-sim", AVSA_MODELS_DIR "/flute_violin.xml", "--source", "violin:violin@70",
+                 "--source", "flute:flute@70/2-600", "--joint", "body_yaw=30", "--seconds", "600",
+                 "--out", (dir / "sim.wav").string()});
+    if (!WIFEXITED(u.status) || WEXITSTATUS(u.status) != 0) {
+      state.SkipWithError("avsa audio-sim failed");
+      break;
+    }
+    peak = std::max(peak, u.peak_rss_mb);
+    state.SetIterationTime(u.cpu_s);
+  }
+  state.counters["peak_rss_mb"] = peak;
+  std::filesystem::remove_all(dir);
+}
+
+BENCHMARK(BM_AvsaAudioCli)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseManualTime();
+BENCHMARK(BM_AvsaAudioCli600s)->Unit(benchmark::kMillisecond)->Iterations(1)->UseManualTime();
+BENCHMARK(BM_AvsaAudioSim600s)->Unit(benchmark::kMillisecond)->Iterations(1)->UseManualTime();
 
 }  // namespace
 

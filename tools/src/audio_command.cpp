@@ -18,7 +18,7 @@
 #include "avsa/robot/error.hpp"
 #include "avsa/robot/wav.hpp"
 #include "commands.hpp"
-#include "image_io.hpp"
+#include "png_encode.hpp"
 
 namespace avsa::tools {
 namespace {
@@ -145,16 +145,17 @@ WavAnalysis analyseWav(const WavAnalysisOptions& o) {
     throw Error("--mic-spacing " + std::to_string(o.mic_spacing) + ": expected 0.01 to 2 m");
   p.mic_spacing = o.mic_spacing;
   p.noise_cancellation = !o.no_cancellation;
+  p.spectrum = o.keep_frames;  // only the spectrogram plot reads it
   const auto log =
       o.motor_log.empty() ? std::vector<std::pair<double, bool>>{} : readMotorLog(o.motor_log);
   audio::Audition audition(p);
   WavAnalysis r;
   r.bin_hz = 48000.0 / p.fft_size;
   r.motor_log = !log.empty();
-  std::array<float, 4> lo{};
-  std::array<float, 4> hi{};
-  lo.fill(std::numeric_limits<float>::infinity());
-  hi.fill(-std::numeric_limits<float>::infinity());
+  // A channel that never changes is a dead microphone or cable: each channel's first sample,
+  // and whether any later one differs from it.
+  std::array<float, 4> first{};
+  std::array<bool, 4> changes{};
   robot::AudioBlock chunk;
   constexpr std::int64_t kStep = 480;
   std::size_t log_at = 0;  // the motor log's entry in force (the log is in time order)
@@ -162,9 +163,11 @@ WavAnalysis analyseWav(const WavAnalysisOptions& o) {
   for (std::int64_t s = 0; s < total; s += kStep) {
     wav.read(s, std::min(kStep, total - s), chunk);
     for (std::size_t c = 0; c < 4; ++c) {
-      const auto [l, h] = std::minmax_element(chunk.channels[c].begin(), chunk.channels[c].end());
-      lo[c] = std::min(lo[c], *l);
-      hi[c] = std::max(hi[c], *h);
+      const auto& x = chunk.channels[c];
+      if (s == 0 && !x.empty()) first[c] = x[0];
+      bool differs = false;  // a compare-and-or loop: it vectorises, as min and max do not
+      for (float v : x) differs |= v != first[c];
+      changes[c] = changes[c] || differs;
     }
     const double t = static_cast<double>(s) / 48000.0;
     while (log_at < log.size() && log[log_at].first <= t) moving = log[log_at++].second;
@@ -179,9 +182,9 @@ WavAnalysis analyseWav(const WavAnalysisOptions& o) {
   static constexpr std::array<const char*, 4> kNames = {"external left", "external right",
                                                         "internal left", "internal right"};
   for (std::size_t c = 0; c < 4; ++c) {
-    if (lo[c] == hi[c])
+    if (!changes[c])
       r.warnings.push_back("channel " + std::to_string(c) + " (" + kNames[c] + ") is constant (" +
-                           std::to_string(lo[c]) +
+                           std::to_string(first[c]) +
                            ") over the whole recording: a dead microphone?");
   }
   audition.finish();

@@ -1,7 +1,6 @@
 #include "image_io.hpp"
 
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
@@ -12,18 +11,6 @@ namespace avsa::tools {
 
 void writePngAtomically(const std::filesystem::path& path, const cv::Mat& rgb) {
   writeFileAtomically(path, encodePng(path, rgb));
-}
-
-std::vector<unsigned char> encodePng(const std::filesystem::path& path, const cv::Mat& rgb) {
-  cv::Mat bgr;
-  if (rgb.channels() == 3) {
-    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  } else {
-    bgr = rgb;
-  }
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", bgr, png)) throw Error(path.string() + ": PNG encoding failed");
-  return png;
 }
 
 void drawGraphOnto(cv::Mat& out, const vision::ExtractedGraph& g) {

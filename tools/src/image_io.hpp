@@ -5,13 +5,12 @@
 #include <opencv2/core.hpp>
 
 #include "avsa/vision/graph_extraction.hpp"
+#include "png_encode.hpp"  // encodePng
 
 namespace avsa::tools {
 
 /// Writes an RGB image as PNG, atomically. Throws avsa::Error naming the path on failure.
 void writePngAtomically(const std::filesystem::path& path, const cv::Mat& rgb);
-/// An RGB image as PNG bytes (for an AtomicFileSet); `path` names it in errors.
-std::vector<unsigned char> encodePng(const std::filesystem::path& path, const cv::Mat& rgb);
 
 /// The extracted graph over the image (Fig. 6a): contours dark grey, corners white squares with
 /// a black border, edge maxima black squares with a white border. Draws into `rgb`.

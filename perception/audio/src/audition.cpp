@@ -352,9 +352,13 @@ struct Audition::Impl {
         const C s = std::polar(ild(f_hz, h), 2.0 * M_PI * f_hz * itd(f_hz, h));
         const C den = s - s_other[i];
         // Near the other sound's direction the two cannot be told apart at this peak.
-        if (std::abs(den) < 0.05) return std::numeric_limits<double>::infinity();
-        const C f = (right[i] - s_other[i] * left[i]) / den;
-        const double e = std::abs(left[i] - f) - expected[i];
+        const double den2 = std::norm(den);
+        if (den2 < 0.05 * 0.05) return std::numeric_limits<double>::infinity();
+        // By hand: the library's complex division and |z| are out-of-line calls (C99's
+        // infinity rules, a scaled hypot), and this cost runs 183 times per frame of a pair.
+        const C num = right[i] - s_other[i] * left[i];
+        const C f = num * std::conj(den) / den2;
+        const double e = magnitude(left[i] - f) - expected[i];
         c += e * e;
       }
       return c / norm;
@@ -484,8 +488,8 @@ struct Audition::Impl {
     const auto floor = spectralFloor(p, k_max + 2);
     const double snr = std::pow(10.0, params.peak_snr_db / 10.0);
     const double norm = 4.0 / params.fft_size;  // |X| of a sinusoid of amplitude A is A N / 4
-    frame.power_db.resize(static_cast<std::size_t>(nb));
-    for (int k = 0; k < nb; ++k) {
+    if (params.spectrum) frame.power_db.resize(static_cast<std::size_t>(nb));
+    for (int k = 0; k < (params.spectrum ? nb : 0); ++k) {
       // 10 log10 x = 10 log10(2) log2 x, in single precision (the spectrogram's: 1e-5 dB at
       // -100 dB): log2f is the fast one of the library's logarithms.
       frame.power_db[static_cast<std::size_t>(k)] =

@@ -43,6 +43,7 @@ struct AuditionParameters {
   /// then it ends after this long.
   double track_hold_s = 0.5;
   double min_track_s = 0.05;  ///< shorter tracks are dropped (no events)
+  bool spectrum = true;       ///< fill AnalysisFrame::power_db (the spectrogram's; else empty)
   void validate() const;
 };
 
@@ -85,7 +86,8 @@ struct AnalysisFrame {
   int burst_subbands = 0;     ///< subbands ignored by the burst heuristic
   std::vector<bool> ignored;  ///< per subband: ignored by the burst heuristic
   bool motors_active = false;
-  std::vector<float> power_db;         ///< external power spectrum (dBFS), for the spectrogram
+  std::vector<float> power_db;  ///< external power spectrum (dBFS), for the spectrogram; empty
+                                ///< when AuditionParameters::spectrum is off
   std::optional<double> head_yaw_deg;  ///< the head's yaw (positive left) when fed, if given
 };
 
