@@ -1,6 +1,8 @@
 #include "avsa/robot/sphere_head.hpp"
 
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <vector>
 
 #include "avsa/robot/error.hpp"
@@ -14,33 +16,85 @@ SphereHead::SphereHead(double radius_m, double speed_of_sound_m_s)
   }
 }
 
-std::vector<std::complex<double>> SphereHead::seriesCoefficients(double mu) {
-  using C = std::complex<double>;
-  // Physics convention exp(-i omega t): outgoing spherical Hankel functions h_m = j_m + i y_m,
-  // total surface pressure p = (i / mu^2) sum_m (2m + 1) (-i)^m P_m(cos theta) / h_m'(mu)
-  // (Wronskian j y' - j' y = 1 / mu^2). The series converges once m exceeds mu by a margin.
-  // Coefficient m here is (i / mu^2) (2m + 1) (-i)^m / h_m'(mu): it does not depend on theta.
-  const int terms = static_cast<int>(mu) + 30;
-  std::vector<C> coef(static_cast<std::size_t>(terms));
-  const C eix = std::exp(C(0.0, mu));
-  C h_prev = C(0.0, -1.0) * eix / mu;       // h_0
-  C h_cur = -eix * C(mu, 1.0) / (mu * mu);  // h_1
-  C minus_i_pow = 1.0;                      // (-i)^m
-  const C scale = C(0.0, 1.0) / (mu * mu);
-  for (int m = 0; m < terms; ++m) {
-    // h_m' from h_{m-1} and h_m: h_0' = -h_1, h_m' = h_{m-1} - (m + 1) h_m / mu.
-    C dh;
-    if (m == 0) {
-      dh = -h_cur;
-    } else {
-      dh = h_prev - static_cast<double>(m + 1) * h_cur / mu;
-      const C h_next = static_cast<double>(2 * m + 1) / mu * h_cur - h_prev;  // h_{m+1}
-      h_prev = h_cur;
-      h_cur = h_next;
+namespace {
+
+using C = std::complex<double>;
+
+/// Outgoing spherical Hankel functions h_m(x) = j_m + i y_m, m = 0, 1, ..., by the upward
+/// recurrence h_{m+1} = (2m + 1) / x h_m - h_{m-1} (stable: y_m dominates as m grows), with the
+/// derivative h_m' = h_{m-1} - (m + 1) h_m / x (h_0' = -h_1). They grow like (2m - 1)!! / x^(m+1):
+/// the pair is rescaled by 2^-512 whenever it exceeds 2^512, and `exponent` counts the scaling,
+/// so that ratios of two such sequences stay finite where the values themselves would not.
+class HankelSequence {
+ public:
+  explicit HankelSequence(double x)
+      : x_(x),
+        prev_(C(0.0, -1.0) * std::exp(C(0.0, x)) / x),
+        cur_(-std::exp(C(0.0, x)) * C(x, 1.0) / (x * x)) {}
+  /// h_m and h_m' for the current m (times 2^-exponent).
+  [[nodiscard]] C value() const { return m_ == 0 ? prev_ : cur_; }
+  [[nodiscard]] C derivative() const {
+    return m_ == 0 ? -cur_ : prev_ - static_cast<double>(m_ + 1) * cur_ / x_;
+  }
+  [[nodiscard]] int exponent() const { return exponent_; }
+  void next() {
+    if (m_ > 0) {
+      const C h_next = static_cast<double>(2 * m_ + 1) / x_ * cur_ - prev_;
+      prev_ = cur_;
+      cur_ = h_next;
     }
+    ++m_;
+    if (std::abs(cur_.imag()) > 0x1p512 || std::abs(cur_.real()) > 0x1p512) {
+      prev_ *= 0x1p-512;
+      cur_ *= 0x1p-512;
+      exponent_ += 512;
+    }
+  }
+
+ private:
+  double x_;
+  C prev_, cur_;  // h_{m-1}, h_m (m = 0: prev_ is h_0 and cur_ h_1)
+  int m_ = 0;
+  int exponent_ = 0;
+};
+
+}  // namespace
+
+std::vector<std::complex<double>> SphereHead::seriesCoefficients(double mu, double rho) {
+  // Physics convention exp(-i omega t), outgoing h_m = j_m + i y_m. A point source at r = rho a
+  // on the axis: the total surface pressure over the free-field pressure at the centre is
+  // H = -(rho / mu) e^{-i mu rho} sum_m (2m + 1) P_m(cos theta) h_m(mu rho) / h_m'(mu) (Duda and
+  // Martens 1998, from the incident expansion and the rigid boundary, with the Wronskian
+  // j y' - j' y = 1 / mu^2); as rho -> infinity it becomes the plane wave's
+  // (i / mu^2) sum_m (2m + 1) (-i)^m P_m(cos theta) / h_m'(mu). The terms fall off once m
+  // exceeds mu rho, by 1 / rho per term for a near source.
+  const bool plane = !std::isfinite(rho);
+  const int terms = plane ? static_cast<int>(mu) + 30
+                          : std::min(800, static_cast<int>(mu * rho) + 30 +
+                                              static_cast<int>(std::ceil(36.0 / std::log(rho))));
+  std::vector<C> coef(static_cast<std::size_t>(terms));
+  HankelSequence surface(mu);
+  std::optional<HankelSequence> source;
+  if (!plane) source.emplace(mu * rho);
+  C minus_i_pow = 1.0;  // (-i)^m
+  const C plane_scale = C(0.0, 1.0) / (mu * mu);
+  const C point_scale = -(rho / mu) * std::exp(C(0.0, -mu * rho));
+  for (int m = 0; m < terms; ++m) {
+    const C dh = surface.derivative();
+    const auto weight = static_cast<double>(2 * m + 1);
     // 1 / dh as conj(dh) / |dh|^2: the same value without the C Annex G division routine.
-    coef[static_cast<std::size_t>(m)] =
-        scale * static_cast<double>(2 * m + 1) * minus_i_pow * std::conj(dh) / std::norm(dh);
+    if (plane) {
+      coef[static_cast<std::size_t>(m)] =
+          plane_scale * weight * minus_i_pow * std::conj(dh) / std::norm(dh);
+      if (surface.exponent() != 0)
+        coef[static_cast<std::size_t>(m)] *= std::ldexp(1.0, -surface.exponent());
+    } else {
+      const double scale = std::ldexp(1.0, source->exponent() - surface.exponent());
+      coef[static_cast<std::size_t>(m)] =
+          point_scale * weight * source->value() * std::conj(dh) / std::norm(dh) * scale;
+      source->next();
+    }
+    surface.next();
     minus_i_pow *= C(0.0, -1.0);
   }
   return coef;
@@ -76,10 +130,12 @@ double SphereHead::ka(double f_hz) const {
 }
 
 std::complex<double> SphereHead::response(double f_hz, double incidence_rad) const {
-  const double mu = ka(f_hz);
-  if (mu < 1e-9) return {1.0, 0.0};
+  return response(f_hz, incidence_rad, std::numeric_limits<double>::infinity());
+}
+
+std::complex<double> SphereHead::response(double f_hz, double incidence_rad, double range_m) const {
   std::complex<double> h;
-  sums(seriesCoefficients(mu), std::span(&incidence_rad, 1), std::span(&h, 1));
+  responses(f_hz, std::span(&incidence_rad, 1), std::span(&h, 1), range_m);
   return h;
 }
 
@@ -96,12 +152,44 @@ void SphereHead::phaseDelays(double f_hz, std::span<const double> incidences_rad
 
 void SphereHead::responses(double f_hz, std::span<const double> incidences_rad,
                            std::span<std::complex<double>> out) const {
+  responses(f_hz, incidences_rad, out, std::numeric_limits<double>::infinity());
+}
+
+void SphereHead::responses(double f_hz, std::span<const double> incidences_rad,
+                           std::span<std::complex<double>> out, double range_m) const {
   if (out.size() != incidences_rad.size()) {
     throw Error("sphere head: responses needs one output per incidence");
   }
+  if (!(range_m > a_)) throw Error("sphere head: expected a source outside the sphere");
   const double mu = ka(f_hz);
+  const double rho = range_m / a_;
+  if (mu < 1e-9) {
+    // The static limit: the potential flow of a point source outside a rigid sphere, over the
+    // free field at the centre: sum_m (2m + 1) / (m + 1) rho^-m P_m(cos theta) (1 for a plane
+    // wave).
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      if (!std::isfinite(rho)) {
+        out[i] = 1.0;
+        continue;
+      }
+      const double x = std::cos(incidences_rad[i]);
+      double p_prev = 1.0;
+      double p_cur = x;
+      double sum = 1.0;
+      double r = 1.0;
+      for (int m = 1; m < 400 && r > 1e-17; ++m) {
+        r /= rho;
+        sum += (2.0 * m + 1.0) / (m + 1.0) * r * p_cur;
+        const double p_next = ((2.0 * m + 1.0) * x * p_cur - m * p_prev) / (m + 1.0);
+        p_prev = p_cur;
+        p_cur = p_next;
+      }
+      out[i] = sum;
+    }
+    return;
+  }
   std::vector<std::complex<double>> h(out.size(), 1.0);
-  if (mu >= 1e-9) sums(seriesCoefficients(mu), incidences_rad, h);
+  sums(seriesCoefficients(mu, rho), incidences_rad, h);
   std::copy(h.begin(), h.end(), out.begin());
 }
 

@@ -241,6 +241,7 @@ struct AcousticPropagator::Impl {
     double delay = 0.0;  // samples
     double gain = 0.0;
     double theta = 0.0;
+    double range = 0.0;  // m from the head centre (sphere head)
   };
 
   struct Path {
@@ -282,7 +283,11 @@ struct AcousticPropagator::Impl {
         head(world.numeric("cover_radius_m").at(0), checkedSpeed(cfg.speed_of_sound)),
         specs(std::move(specs_in)) {
     validate(world, specs);
-    if (cfg.head == HeadModel::kSphere) bank = std::make_unique<HeadFilterBank>(head, kFs);
+    if (cfg.head == HeadModel::kSphere) {
+      bank = std::make_unique<HeadFilterBank>(head, kFs);
+      const double reader = (kSincTaps / 2 + 2) / kFs - bank->bulkDelay(0.0);
+      min_head_range = std::max(HeadFilterBank::kRanges.front(), reader * cfg.speed_of_sound);
+    }
     for (std::size_t i = 0; i < specs.size(); ++i) {
       Source s;
       s.spec = specs[i];
@@ -503,6 +508,14 @@ struct AcousticPropagator::Impl {
           throw Error(name + where() + ": " + std::to_string(r) +
                       " m from the head centre, inside the head (its radius is " +
                       std::to_string(head.radius()) + " m); expected a source outside it");
+        if (r < min_head_range) {
+          char b[240];
+          std::snprintf(b, sizeof(b),
+                        ": %.3f m from the head centre (%.3f m from its surface); the head model "
+                        "needs at least %.3f m (%.3f m from the surface)",
+                        r, r - head.radius(), min_head_range, min_head_range - head.radius());
+          throw Error(name + where() + b);
+        }
       } else {
         for (const auto& mic : g.mics) {
           if (!((p - mic).norm() > kMargin))
@@ -549,7 +562,8 @@ struct AcousticPropagator::Impl {
       const double r = v.norm();
       const Eigen::Vector3d& normal = ears[static_cast<std::size_t>(p.side)];
       const double cos_theta = std::clamp(v.dot(normal) / r, -1.0, 1.0);
-      out.theta = std::acos(cos_theta);  // the head filter's angle
+      out.theta = std::acos(cos_theta);  // the head filter's angle and range
+      out.range = r;
       // Bulk delay + residual FIR.
       out.delay = (r / c + bank->bulkDelay(out.theta)) * kFs;
       out.gain = 1.0 / r;
@@ -598,7 +612,7 @@ struct AcousticPropagator::Impl {
       p.c1 = pathCtrl(p, g1, ears1);
       if (p.fir) {
         std::vector<float> h(kFirTaps);
-        bank->coefficients(p.c0.theta, h.data());
+        bank->coefficients(p.c0.theta, p.c0.range, h.data());
         std::reverse_copy(h.begin(), h.end(), p.coeffs.begin());
       }
     }
@@ -845,6 +859,10 @@ struct AcousticPropagator::Impl {
   robot::SphereHead head;
   std::vector<SoundSource> specs;
   std::unique_ptr<HeadFilterBank> bank;
+  /// The nearest a source may be to the head centre: its direct path's read position (the
+  /// delay less the head's bulk advance) must stay behind the sinc's half length, and the
+  /// bank's tables start there.
+  double min_head_range = 0.0;
   dsp::FractionalDelayKernel kernel;
   std::vector<Source> sources;
   std::vector<std::unique_ptr<RoomReverb>> reverbs;  // per source, from the first block

@@ -110,36 +110,71 @@ TEST(AcousticPropagator, FreeFieldDelayIsDistanceOverCAndLevelFollowsInverseDist
               worst_delay, worst_level);
 }
 
-TEST(AcousticPropagator, InterauralTimeDifferenceMatchesTheSphereHead) {
+TEST(AcousticPropagator, InterauralDifferencesMatchThePointSourceSphereFrom30CmTo3M) {
+  // Duda and Martens' range-dependent sphere: the ears' phase and level relation of a source
+  // 0.3, 0.5, 1 and 3 m from the head centre against the series solution at that range.
   const robot::SphereHead sphere(0.09, 340.0);
-  double worst_itd_us = 0.0;
-  double worst_ild_db = 0.0;
-  for (const double f : {262.0, 525.0, 1050.0, 2100.0}) {
-    for (double az_deg = -90; az_deg <= 90; az_deg += 15) {
-      SCOPED_TRACE("f " + std::to_string(f) + " azimuth " + std::to_string(az_deg));
-      World world(kScene);
-      const Eigen::Vector3d head = world.bodyPose("head").translation();
-      const double az = degToRad(az_deg);  // positive to the right (-y)
-      world.setMocapPose("violin", head + 3.0 * Eigen::Vector3d(std::cos(az), -std::sin(az), 0.0));
-      AcousticPropagator prop(world, quietConfig(HeadModel::kSphere),
-                              {toneAt("violin", pureTone(f))});
-      prop.capture(world);
-      const AudioBlock b = prop.render(static_cast<std::size_t>(0.3 * kFs));
-      const auto zl = phasor(b.channels[0], b.first_sample, 4800, 9600, f);
-      const auto zr = phasor(b.channels[1], b.first_sample, 4800, 9600, f);
-      const double expected = sphere.interauralPhaseDelay(f, az);  // tau_L - tau_R
-      const double omega = 2.0 * M_PI * f;
-      const double measured = expected + wrapPi(std::arg(zr / zl) - omega * expected) / omega;
-      const double ild = 20.0 * std::log10(std::abs(zr) / std::abs(zl));
-      EXPECT_NEAR(measured * 1e6, expected * 1e6, 10.0);
-      EXPECT_NEAR(ild, sphere.interauralLevelDifferenceDb(f, az), 0.1);
-      worst_itd_us = std::max(worst_itd_us, std::abs(measured - expected) * 1e6);
-      worst_ild_db =
-          std::max(worst_ild_db, std::abs(ild - sphere.interauralLevelDifferenceDb(f, az)));
+  for (const double range : {0.3, 0.5, 1.0, 3.0}) {
+    double worst_itd_us = 0.0;
+    double worst_ild_db = 0.0;
+    double plane_ild_db = 0.0;  // how far the plane wave would be
+    for (const double f : {262.0, 525.0, 1050.0, 2100.0}) {
+      for (double az_deg = -90; az_deg <= 90; az_deg += 30) {
+        SCOPED_TRACE("range " + std::to_string(range) + " f " + std::to_string(f) + " azimuth " +
+                     std::to_string(az_deg));
+        World world(kScene);
+        const Eigen::Vector3d head = world.bodyPose("head").translation();
+        const double az = degToRad(az_deg);  // positive to the right (-y)
+        world.setMocapPose("violin",
+                           head + range * Eigen::Vector3d(std::cos(az), -std::sin(az), 0.0));
+        AcousticPropagator prop(world, quietConfig(HeadModel::kSphere),
+                                {toneAt("violin", pureTone(f), 60.0)});
+        prop.capture(world);
+        const AudioBlock b = prop.render(static_cast<std::size_t>(0.3 * kFs));
+        ASSERT_FALSE(b.clipped);
+        const auto zl = phasor(b.channels[0], b.first_sample, 4800, 9600, f);
+        const auto zr = phasor(b.channels[1], b.first_sample, 4800, 9600, f);
+        const auto el = sphere.response(f, M_PI / 2 + az, range);
+        const auto er = sphere.response(f, M_PI / 2 - az, range);
+        const double omega = 2.0 * M_PI * f;
+        const double itd_err = wrapPi(std::arg((zr / zl) / (er / el))) / omega;
+        const double ild_err = 20.0 * std::log10(std::abs(zr / zl) / std::abs(er / el));
+        EXPECT_NEAR(itd_err * 1e6, 0.0, 5.0);
+        EXPECT_NEAR(ild_err, 0.0, 0.1);
+        worst_itd_us = std::max(worst_itd_us, std::abs(itd_err) * 1e6);
+        worst_ild_db = std::max(worst_ild_db, std::abs(ild_err));
+        plane_ild_db = std::max(plane_ild_db, std::abs(20.0 * std::log10(std::abs(zr / zl)) -
+                                                       sphere.interauralLevelDifferenceDb(f, az)));
+      }
     }
+    std::printf(
+        "sphere head at %.1f m, -90..90 deg, 262..2100 Hz: ITD within %.2f us, ILD within "
+        "%.3f dB of the point-source series (the plane wave's ILD is off by %.2f dB)\n",
+        range, worst_itd_us, worst_ild_db, plane_ild_db);
   }
-  std::printf("sphere head, -90..90 deg, 262..2100 Hz: ITD within %.2f us, ILD within %.3f dB\n",
-              worst_itd_us, worst_ild_db);
+}
+
+TEST(AcousticPropagator, ASourceTwentyCentimetresFromTheHeadIsHeardAndCloserIsAClearError) {
+  World world(kScene);
+  const Eigen::Vector3d head = world.bodyPose("head").translation();
+  const double radius = world.numeric("cover_radius_m").at(0);
+  // 0.2 m from the surface, on the left ear's side (+y): accepted, finite and louder left.
+  world.setMocapPose("violin", head + Eigen::Vector3d(0.0, radius + 0.2, 0.0));
+  AcousticPropagator near(world, quietConfig(HeadModel::kSphere),
+                          {toneAt("violin", pureTone(500.0), 60.0)});
+  near.capture(world);
+  const AudioBlock b = near.render(9600);
+  EXPECT_GT(rms(b.channels[0], 4800, 9600), 2.0 * rms(b.channels[1], 4800, 9600));
+  for (float v : b.channels[0]) ASSERT_TRUE(std::isfinite(v));
+  // 0.1 m from the surface: an error that says how near the model allows.
+  world.setMocapPose("violin", head + Eigen::Vector3d(0.0, radius + 0.1, 0.0));
+  AcousticPropagator closer(world, quietConfig(HeadModel::kSphere),
+                            {toneAt("violin", pureTone(500.0), 60.0)});
+  EXPECT_THAT(
+      [&] { closer.capture(world); },
+      testing::ThrowsMessage<Error>(testing::AllOf(
+          testing::HasSubstr("0.190 m from the head centre (0.100 m from its surface)"),
+          testing::HasSubstr("the head model needs at least 0.284 m (0.194 m from the surface)"))));
 }
 
 /// Runs the world for `seconds` with the violin moving at 1 m/s and the body turning,
@@ -452,12 +487,14 @@ TEST(AcousticPropagator, ASourceInsideTheHeadOrOutsideTheRoomIsAClearError) {
               testing::ThrowsMessage<Error>(
                   testing::AllOf(testing::HasSubstr("source 'violin_tone' at t = 0.000 s"),
                                  testing::HasSubstr("inside the head"))));
-  // Just outside the sphere (radius + 2 cm): accepted, and the samples are finite.
+  // Just outside the sphere (radius + 2 cm): nearer than the head model goes, and it says so
+  // (ASourceTwentyCentimetresFromTheHeadIsHeardAndCloserIsAClearError has the limit).
   const double radius = world.numeric("cover_radius_m").at(0);
   world.setMocapPose("violin", head + Eigen::Vector3d(0.0, radius + 0.02, 0.0));
   AcousticPropagator near(world, quietConfig(HeadModel::kSphere),
                           {toneAt("violin", pureTone(300.0), 60.0)});
-  EXPECT_NO_THROW(near.capture(world));
+  EXPECT_THAT([&] { near.capture(world); },
+              testing::ThrowsMessage<Error>(testing::HasSubstr("the head model needs at least")));
   // Free field: on a microphone.
   world.setMocapPose("violin", world.sitePose("mic_ext_left").translation());
   AcousticPropagator free(world, quietConfig(HeadModel::kNone),

@@ -19,6 +19,11 @@ class SphereHead {
   /// the angle `incidence_rad` (0..pi) with the direction toward the source. DSP sign
   /// convention: a delay tau is exp(-i 2 pi f tau). H(0) = 1.
   [[nodiscard]] std::complex<double> response(double f_hz, double incidence_rad) const;
+  /// The same for a point source `range_m` from the centre (Duda and Martens' range-dependent
+  /// series), relative to the free-field pressure the source makes at the centre; an infinite
+  /// range is the plane wave. range_m must exceed the radius.
+  [[nodiscard]] std::complex<double> response(double f_hz, double incidence_rad,
+                                              double range_m) const;
 
   /// Phase delay of the surface point relative to the centre, seconds: -arg(H) / omega
   /// (negative on the lit side, where sound arrives before it reaches the centre).
@@ -32,6 +37,9 @@ class SphereHead {
   /// response() at many incidences of one frequency (the series' frequency terms once).
   void responses(double f_hz, std::span<const double> incidences_rad,
                  std::span<std::complex<double>> out) const;
+  /// ... and for a point source at range_m (infinite: the plane wave).
+  void responses(double f_hz, std::span<const double> incidences_rad,
+                 std::span<std::complex<double>> out, double range_m) const;
 
   /// Interaural phase delay (seconds) between two antipodal ears for a source at `azimuth_rad`
   /// from the median plane toward the right ear (positive = source on the right, the left ear
@@ -50,8 +58,9 @@ class SphereHead {
  private:
   /// ka at frequency f.
   [[nodiscard]] double ka(double f_hz) const;
-  /// The terms of the series for H at ka = mu that do not depend on the angle.
-  static std::vector<std::complex<double>> seriesCoefficients(double mu);
+  /// The terms of the series for H at ka = mu that do not depend on the angle, for a source at
+  /// rho = range / radius (infinite: the plane wave).
+  static std::vector<std::complex<double>> seriesCoefficients(double mu, double rho);
   /// H (DSP convention) from those terms at every angle.
   static void sums(const std::vector<std::complex<double>>& coef,
                    std::span<const double> incidences_rad, std::span<std::complex<double>> out);
