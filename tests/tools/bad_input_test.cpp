@@ -348,8 +348,9 @@ TEST(BoundedResources, ALongRunKeepsItsSpectrogramBoundedAndWritesItsReport) {
   EXPECT_EQ(spec.cols, 1200);
 }
 
-/// Peak resident memory (KB) of `avsa ARGS...`, which must exit 0.
-long peakRssKb(const std::vector<std::string>& args) {
+/// Peak resident memory (KB) of `avsa ARGS...`, which must exit 0 (or 2, an expectation that
+/// failed, when `expectations_may_fail`).
+long peakRssKb(const std::vector<std::string>& args, bool expectations_may_fail = false) {
   std::vector<char*> argv;
   std::string cli = AVSA_CLI;
   argv.push_back(cli.data());
@@ -366,7 +367,9 @@ long peakRssKb(const std::vector<std::string>& args) {
   int status = 0;
   struct rusage ru {};
   ::wait4(pid, &status, 0, &ru);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_TRUE(WIFEXITED(status) &&
+              (WEXITSTATUS(status) == 0 || (expectations_may_fail && WEXITSTATUS(status) == 2)))
+      << WEXITSTATUS(status);
   return ru.ru_maxrss;
 }
 
@@ -398,6 +401,34 @@ TEST(BoundedResources, AudioAnalysisMemoryDoesNotGrowWithTheRecording) {
   EXPECT_LT(long_kb - short_kb, 30 * 1024);
   fs::remove(dir() / "tone10.wav");
   fs::remove(dir() / "tone100.wav");
+}
+
+TEST(BoundedResources, AudioSimMemoryDoesNotGrowWithTheRecording) {
+  // audio-sim streams its WAV: 100 s needs no more memory than 10 s. Rendered whole, the 90 s
+  // more would hold 66 MB of samples (4 channels of 48 kHz float32).
+  const auto sim = [](const std::string& seconds) {
+    return peakRssKb({"audio-sim", kModel, "--source", "violin:violin@70", "--seconds", seconds,
+                      "--out", (dir() / ("sim" + seconds + ".wav")).string()});
+  };
+  const long short_kb = sim("10");
+  const long long_kb = sim("100");
+  std::printf("audio-sim peak RSS: 10 s %ld KB, 100 s %ld KB\n", short_kb, long_kb);
+  EXPECT_LT(long_kb - short_kb, 20 * 1024);
+}
+
+TEST(BoundedResources, ADeafRunsMemoryDoesNotGrowWithSimulatedTime) {
+  // avsa run --no-audio grew by 0.46 MB per simulated second (issue 17): over 50 s more of a
+  // waiting robot that would be 23 MB.
+  const auto run = [](const std::string& wait) {
+    return peakRssKb(
+        {"run", kScenario, "--out", (dir() / ("deaf" + wait)).string(), "--size", "160x120",
+         "--no-video", "--no-audio", "--set", "timeline.28={wait: " + wait + "}"},
+        true);  // deaf, the robot misses the sounds' foci
+  };
+  const long short_kb = run("10");
+  const long long_kb = run("60");
+  std::printf("run --no-audio peak RSS: 10 s more %ld KB, 60 s more %ld KB\n", short_kb, long_kb);
+  EXPECT_LT(long_kb - short_kb, 8 * 1024);
 }
 
 TEST(BadInput, ReplaySessions) {
