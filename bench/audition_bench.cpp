@@ -12,7 +12,6 @@
 //
 //   build/release/bench/avsa_bench_audition
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +20,7 @@
 #include <fstream>
 #include <string>
 
+#include "../tests/common/child_usage.hpp"
 #include "avsa/audio/audition.hpp"
 #include "avsa/robot/wav.hpp"
 #include "avsa/sim/acoustics.hpp"
@@ -72,35 +72,9 @@ void BM_AuditionPipeline(benchmark::State& state) {
 
 BENCHMARK(BM_AuditionPipeline)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
-struct ChildUsage {
-  double cpu_s = 0.0;
-  double peak_rss_mb = 0.0;
-  int status = -1;
-};
-
-/// Runs the avsa CLI with `args` (its output to /dev/null) and returns its resource usage.
-ChildUsage runAvsa(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  std::string cli = AVSA_CLI;
-  argv.push_back(cli.data());
-  std::vector<std::string> copy = args;
-  for (auto& a : copy) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::fflush(nullptr);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
-    ::execv(AVSA_CLI, argv.data());
-    ::_exit(127);
-  }
-  ChildUsage u;
-  rusage ru{};
-  ::wait4(pid, &u.status, 0, &ru);
-  u.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-            1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-  u.peak_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
-  return u;
+/// Runs the avsa CLI with `args` and returns its resource usage.
+avsa::test::ChildUsage runAvsa(const std::vector<std::string>& args) {
+  return avsa::test::runChild(AVSA_CLI, args);
 }
 
 /// The pipeline benchmark's recording as a WAV and its motor log, in a temporary directory.
@@ -124,14 +98,14 @@ void runCli(benchmark::State& state, double seconds) {
   const auto dir = writeRecording(seconds);
   double peak = 0.0;
   for (auto _ : state) {
-    const ChildUsage u =
+    const auto u =
         runAvsa({"audio", (dir / "rec.wav").string(), "--motor-log",
                  (dir / "rec.motors.jsonl").string(), "--json", (dir / "out.json").string()});
     if (!WIFEXITED(u.status) || WEXITSTATUS(u.status) != 0) {
       state.SkipWithError("avsa audio failed");
       break;
     }
-    peak = std::max(peak, u.peak_rss_mb);
+    peak = std::max(peak, static_cast<double>(u.peak_rss_kb) / 1024.0);
     state.SetIterationTime(u.cpu_s);
   }
   state.counters["peak_rss_mb"] = peak;
@@ -153,7 +127,7 @@ void BM_AvsaAudioSim600s(benchmark::State& state) {
   std::filesystem::create_directories(dir);
   double peak = 0.0;
   for (auto _ : state) {
-    const ChildUsage u =
+    const auto u =
         runAvsa({"audio-sim", AVSA_MODELS_DIR "/flute_violin.xml", "--source", "violin:violin@70",
                  "--source", "flute:flute@70/2-600", "--joint", "body_yaw=30", "--seconds", "600",
                  "--out", (dir / "sim.wav").string()});
@@ -161,7 +135,7 @@ void BM_AvsaAudioSim600s(benchmark::State& state) {
       state.SkipWithError("avsa audio-sim failed");
       break;
     }
-    peak = std::max(peak, u.peak_rss_mb);
+    peak = std::max(peak, static_cast<double>(u.peak_rss_kb) / 1024.0);
     state.SetIterationTime(u.cpu_s);
   }
   state.counters["peak_rss_mb"] = peak;

@@ -10,8 +10,13 @@ import avsa
 from conftest import FLUTE_VIOLIN, avsa_cli, read_json
 
 
+# At 320 x 240 the centre bound is half a pixel of disparity at the plates' 1.83 m, 5.9 cm
+# (docs/scenario-format.md: 7 cm at 2 m); the file's 5 cm is for its 640 x 480.
+BOUND_320 = "expect.vision_error_cm=6"
+
+
 def test_run_reaches_the_files_focus_sequence_like_the_cli(scratch):
-    sc = avsa.Scenario.load(FLUTE_VIOLIN)
+    sc = avsa.Scenario.load(FLUTE_VIOLIN, [BOUND_320])
     assert sc.name == "flute_violin" and set(sc.objects) == {"violin", "flute"}
     # The expectation comes from the scenario file (its semantics), not from a run.
     expected = sc.expected_focus_sequence
@@ -22,7 +27,8 @@ def test_run_reaches_the_files_focus_sequence_like_the_cli(scratch):
     assert result.summary["passed"] is True
     # The same run by the CLI: the same focus sequence, the same attention decisions.
     out = scratch / "cli"
-    r = avsa_cli("run", FLUTE_VIOLIN, "--seed", "3", "--size", "320x240", "--no-video", "--out", out)
+    r = avsa_cli("run", FLUTE_VIOLIN, "--seed", "3", "--size", "320x240", "--no-video",
+                 "--set", BOUND_320, "--out", out)
     assert r.status == 0, r.output
     cli = read_json(out / "summary.json")
     assert cli["focus_sequence"] == result.summary["focus_sequence"]

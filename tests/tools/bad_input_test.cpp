@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/child_usage.hpp"
 #include "../common/temp_dir.hpp"
 #include "run_cli.hpp"
 
@@ -351,26 +352,12 @@ TEST(BoundedResources, ALongRunKeepsItsSpectrogramBoundedAndWritesItsReport) {
 /// Peak resident memory (KB) of `avsa ARGS...`, which must exit 0 (or 2, an expectation that
 /// failed, when `expectations_may_fail`).
 long peakRssKb(const std::vector<std::string>& args, bool expectations_may_fail = false) {
-  std::vector<char*> argv;
-  std::string cli = AVSA_CLI;
-  argv.push_back(cli.data());
-  std::vector<std::string> copy = args;
-  for (auto& a : copy) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
-    ::execv(cli.c_str(), argv.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  struct rusage ru {};
-  ::wait4(pid, &status, 0, &ru);
+  const auto u = avsa::test::runChild(AVSA_CLI, args);
+  const int status = u.status;
   EXPECT_TRUE(WIFEXITED(status) &&
               (WEXITSTATUS(status) == 0 || (expectations_may_fail && WEXITSTATUS(status) == 2)))
       << WEXITSTATUS(status);
-  return ru.ru_maxrss;
+  return u.peak_rss_kb;
 }
 
 TEST(BoundedResources, AudioAnalysisMemoryDoesNotGrowWithTheRecording) {
