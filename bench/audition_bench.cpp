@@ -72,9 +72,20 @@ void BM_AuditionPipeline(benchmark::State& state) {
 
 BENCHMARK(BM_AuditionPipeline)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
-/// Runs the avsa CLI with `args` and returns its resource usage.
-avsa::test::ChildUsage runAvsa(const std::vector<std::string>& args) {
-  return avsa::test::runChild(AVSA_CLI, args);
+/// Times `avsa ARGS...` per iteration by the child's CPU (manual time) and sets the counter
+/// peak_rss_mb; a failing command ends the benchmark with an error.
+void timeAvsa(benchmark::State& state, const std::vector<std::string>& args) {
+  double peak = 0.0;
+  for (auto _ : state) {
+    const auto u = avsa::test::runChild(AVSA_CLI, args);
+    if (!WIFEXITED(u.status) || WEXITSTATUS(u.status) != 0) {
+      state.SkipWithError(("avsa " + args.front() + " failed").c_str());
+      break;
+    }
+    peak = std::max(peak, static_cast<double>(u.peak_rss_kb) / 1024.0);
+    state.SetIterationTime(u.cpu_s);
+  }
+  state.counters["peak_rss_mb"] = peak;
 }
 
 /// The pipeline benchmark's recording as a WAV and its motor log, in a temporary directory.
@@ -96,19 +107,8 @@ std::filesystem::path writeRecording(double seconds) {
 
 void runCli(benchmark::State& state, double seconds) {
   const auto dir = writeRecording(seconds);
-  double peak = 0.0;
-  for (auto _ : state) {
-    const auto u =
-        runAvsa({"audio", (dir / "rec.wav").string(), "--motor-log",
-                 (dir / "rec.motors.jsonl").string(), "--json", (dir / "out.json").string()});
-    if (!WIFEXITED(u.status) || WEXITSTATUS(u.status) != 0) {
-      state.SkipWithError("avsa audio failed");
-      break;
-    }
-    peak = std::max(peak, static_cast<double>(u.peak_rss_kb) / 1024.0);
-    state.SetIterationTime(u.cpu_s);
-  }
-  state.counters["peak_rss_mb"] = peak;
+  timeAvsa(state, {"audio", (dir / "rec.wav").string(), "--motor-log",
+                   (dir / "rec.motors.jsonl").string(), "--json", (dir / "out.json").string()});
   state.counters["x_realtime"] =
       benchmark::Counter(seconds, benchmark::Counter::kIsIterationInvariantRate);
   std::filesystem::remove_all(dir);
@@ -125,20 +125,9 @@ void BM_AvsaAudioSim600s(benchmark::State& state) {
   const auto dir = std::filesystem::temp_directory_path() /
                    ("avsa_bench_audio_sim_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  double peak = 0.0;
-  for (auto _ : state) {
-    const auto u =
-        runAvsa({"audio-sim", AVSA_MODELS_DIR "/flute_violin.xml", "--source", "violin:violin@70",
-                 "--source", "flute:flute@70/2-600", "--joint", "body_yaw=30", "--seconds", "600",
-                 "--out", (dir / "sim.wav").string()});
-    if (!WIFEXITED(u.status) || WEXITSTATUS(u.status) != 0) {
-      state.SkipWithError("avsa audio-sim failed");
-      break;
-    }
-    peak = std::max(peak, static_cast<double>(u.peak_rss_kb) / 1024.0);
-    state.SetIterationTime(u.cpu_s);
-  }
-  state.counters["peak_rss_mb"] = peak;
+  timeAvsa(state, {"audio-sim", AVSA_MODELS_DIR "/flute_violin.xml", "--source", "violin:violin@70",
+                   "--source", "flute:flute@70/2-600", "--joint", "body_yaw=30", "--seconds", "600",
+                   "--out", (dir / "sim.wav").string()});
   std::filesystem::remove_all(dir);
 }
 

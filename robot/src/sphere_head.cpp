@@ -163,33 +163,21 @@ void SphereHead::responses(double f_hz, std::span<const double> incidences_rad,
   if (!(range_m > a_)) throw Error("sphere head: expected a source outside the sphere");
   const double mu = ka(f_hz);
   const double rho = range_m / a_;
-  if (mu < 1e-9) {
+  std::vector<std::complex<double>> coef;
+  if (mu >= 1e-9) {
+    coef = seriesCoefficients(mu, rho);
+  } else {
     // The static limit: the potential flow of a point source outside a rigid sphere, over the
-    // free field at the centre: sum_m (2m + 1) / (m + 1) rho^-m P_m(cos theta) (1 for a plane
-    // wave).
-    for (std::size_t i = 0; i < out.size(); ++i) {
-      if (!std::isfinite(rho)) {
-        out[i] = 1.0;
-        continue;
-      }
-      const double x = std::cos(incidences_rad[i]);
-      double p_prev = 1.0;
-      double p_cur = x;
-      double sum = 1.0;
-      double r = 1.0;
-      for (int m = 1; m < 400 && r > 1e-17; ++m) {
-        r /= rho;
-        sum += (2.0 * m + 1.0) / (m + 1.0) * r * p_cur;
-        const double p_next = ((2.0 * m + 1.0) * x * p_cur - m * p_prev) / (m + 1.0);
-        p_prev = p_cur;
-        p_cur = p_next;
-      }
-      out[i] = sum;
+    // free field at the centre, sum_m (2m + 1) / (m + 1) rho^-m P_m(cos theta) (1 for a plane
+    // wave), to 1e-17.
+    coef.push_back(1.0);
+    for (double r = 1.0 / rho; r > 1e-17 && coef.size() < 400; r /= rho) {
+      const auto m = static_cast<double>(coef.size());
+      coef.emplace_back((2.0 * m + 1.0) / (m + 1.0) * r);
     }
-    return;
   }
   std::vector<std::complex<double>> h(out.size(), 1.0);
-  sums(seriesCoefficients(mu, rho), incidences_rad, h);
+  sums(coef, incidences_rad, h);
   std::copy(h.begin(), h.end(), out.begin());
 }
 

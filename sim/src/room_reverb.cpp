@@ -22,8 +22,7 @@ constexpr int kBins = kP + 1;  // of a kF-point real FFT
 constexpr int kSmear = 2048;   // room kept for the crossovers' zero-phase smear (43 ms)
 constexpr int kFadeIn = 120;   // the tail's raised-cosine onset, 2.5 ms
 constexpr double kMaxTailS = 4.0;
-constexpr double kHeadLead = 1.5 * 0.2 / 340.0 * 48000.0;  // samples: a head of radius <= 0.2 m
-constexpr double kLn1e6 = 13.815510557964274;              // ln(10^6): 60 dB of energy
+constexpr double kLn1e6 = 13.815510557964274;  // ln(10^6): 60 dB of energy
 constexpr std::size_t kBands = kOctaveBandsHz.size();
 using Kernel = dsp::KaiserSincKernel<32, 2048>;
 using cf = std::complex<float>;
@@ -117,6 +116,28 @@ std::vector<std::vector<float>> bandWeights(int fft_size) {
   return w;
 }
 
+/// One response's octave bands (impulse trains or noise, one buffer per band) and their joining:
+/// each band's spectrum weighted by its crossover, summed, transformed back.
+struct BandFft {
+  RealFft fft;
+  std::vector<std::vector<float>> weights;
+  std::array<Aligned<float>, kBands> bands;
+  Aligned<cf> spectrum;
+  explicit BandFft(int n) : fft(n), weights(bandWeights(n)), spectrum(fft.bins()) {
+    for (auto& b : bands) b = Aligned<float>(static_cast<std::size_t>(n));
+  }
+  /// The joined response, scaled by fft.n (FFTW's inverse is unnormalised), in fft.time.
+  const float* join() {
+    spectrum.zero();
+    for (std::size_t b = 0; b < kBands; ++b) {
+      fft.forward(bands[b].data(), fft.freq.data());
+      for (std::size_t k = 0; k < fft.bins(); ++k) spectrum[k] += weights[b][k] * fft.freq[k];
+    }
+    fft.inverse(spectrum.data(), fft.time.data());
+    return fft.time.data();
+  }
+};
+
 struct ImageSource {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
@@ -181,30 +202,21 @@ struct RoomReverb::Impl {
   double c = 340.0;
   const robot::SphereHead* head = nullptr;
   std::vector<ImageSource> images;
-  OctaveBands air_db_per_m{};
-  OctaveBands air_np_per_m{};           // the same in nepers of pressure: ln(10) / 20 x dB
+  OctaveBands air_np_per_m{};           // air absorption in nepers of pressure per metre
   std::vector<OctaveBands> head_gain;   // |H(f_b, theta)| per degree 0..180
   std::vector<OctaveBands> head_delay;  // its phase delay at f_b, seconds, per degree
+  double head_lead = 0.0;               // samples: the most any band arrives before the head centre
   Kernel kernel{0.9, 8.0};
 
-  int tail_start = 0;   // samples: the image sources stop, the tail starts
-  int early_parts = 0;  // partitions 0..early_parts-1 follow the image sources
-  int parts = 0;        // all partitions
-  ReverbTailFit fit;
+  int tail_start = 0;    // samples: the image sources stop, the tail starts
+  int early_parts = 0;   // partitions 0..early_parts-1 follow the image sources
+  int parts = 0;         // all partitions
+  OctaveBands rt60_s{};  // the tail's decay per band (0: no tail in that band)
   std::array<std::array<std::vector<float>, kBands>, 2>
       tail_early;  // tail in [tail_start, early end)
 
   RealFft part_fft{kF};
   /// The band shaping's transforms by size (a response as long as the farthest image needs).
-  struct BandFft {
-    RealFft fft;
-    std::vector<std::vector<float>> weights;
-    std::array<Aligned<float>, kBands> bands;  // band impulse trains of one receiver
-    Aligned<cf> spectrum;
-    explicit BandFft(int n) : fft(n), weights(bandWeights(n)), spectrum(fft.bins()) {
-      for (auto& b : bands) b = Aligned<float>(static_cast<std::size_t>(n));
-    }
-  };
   std::map<int, std::unique_ptr<BandFft>> band_ffts;
   struct Arrival {
     OctaveBands at;  // samples, per band
@@ -230,8 +242,6 @@ struct RoomReverb::Impl {
   bool fading = false;
   bool built = false;
   ReverbGeometry last;
-  int images_used = 0;
-  int updates = 0;
 
   Impl(const AcousticConfig& cfg, const robot::SphereHead* sphere, std::uint64_t stream,
        const ReverbGeometry& g)
@@ -245,8 +255,8 @@ struct RoomReverb::Impl {
         y(kF),
         y_old(kF) {
     for (std::size_t b = 0; b < kBands; ++b) {
-      air_db_per_m[b] = room.air.enabled ? airAbsorptionDbPerM(kOctaveBandsHz[b], room.air) : 0.0;
-      air_np_per_m[b] = air_db_per_m[b] * std::log(10.0) / 20.0;
+      if (room.air.enabled)
+        air_np_per_m[b] = airAbsorptionDbPerM(kOctaveBandsHz[b], room.air) * std::log(10.0) / 20.0;
     }
     if (head != nullptr) {
       head_gain.resize(181);
@@ -256,6 +266,7 @@ struct RoomReverb::Impl {
           const auto i = static_cast<std::size_t>(d);
           head_gain[i][b] = std::abs(head->response(kOctaveBandsHz[b], d * M_PI / 180.0));
           head_delay[i][b] = head->phaseDelay(kOctaveBandsHz[b], d * M_PI / 180.0);
+          head_lead = std::max(head_lead, -head_delay[i][b] * kFs);
         }
       }
     }
@@ -277,8 +288,7 @@ struct RoomReverb::Impl {
           longest = std::max(longest, (im.offset + im.scale.cwiseProduct(g.source) - r).norm());
       }
       const double diagonal = (room.max_corner - room.min_corner).norm();
-      const double head_lead = head != nullptr ? 1.5 * head->radius() : 0.0;
-      reach = static_cast<int>((longest + 2.0 * diagonal + head_lead) / c * kFs);
+      reach = static_cast<int>((longest + 2.0 * diagonal) / c * kFs + head_lead);
     }
     early_parts = (reach + Kernel::kTaps / 2) / kP + 2;
     const int early_len = early_parts * kP;
@@ -286,7 +296,7 @@ struct RoomReverb::Impl {
     int tail_end = early_len;
     if (room.late_tail) {
       double longest = 0.0;
-      for (double t : fit.rt60_s) longest = std::max(longest, t);
+      for (double t : rt60_s) longest = std::max(longest, t);
       tail_end = std::max(early_len,
                           static_cast<int>(std::min(tail_start / kFs + longest, kMaxTailS) * kFs));
     }
@@ -304,6 +314,15 @@ struct RoomReverb::Impl {
     if (room.late_tail) buildTail(cfg, stream, g, tail_end);
   }
 
+  /// The spectrum of one partition, resp[0, kP) x scale, for the overlap-save sum (which also
+  /// takes the inverse transform's 1 / kF).
+  void partition(const float* resp, float scale, cf* out) const {
+    float* t = part_fft.time.data();
+    std::fill_n(t, kF, 0.0f);
+    for (int i = 0; i < kP; ++i) t[i] = resp[i] * scale / kF;
+    part_fft.forward(t, out);
+  }
+
   /// Band gains of one image at distance r, with the head's shadow at incidence `deg` (whole
   /// degrees) on the receiver's ear when there is a head and deg >= 0.
   OctaveBands imageGains(const ImageSource& im, double r, int deg) const {
@@ -312,7 +331,7 @@ struct RoomReverb::Impl {
     if (head != nullptr && deg >= 0) hg = head_gain[static_cast<std::size_t>(deg)].data();
     for (std::size_t b = 0; b < kBands; ++b) {
       g[b] = im.wall[b] / r;
-      if (air_db_per_m[b] > 0.0) g[b] *= std::exp(-air_np_per_m[b] * r);
+      if (air_np_per_m[b] > 0.0) g[b] *= std::exp(-air_np_per_m[b] * r);
       if (hg != nullptr) g[b] *= hg[b];
     }
     return g;
@@ -339,15 +358,14 @@ struct RoomReverb::Impl {
       if (t < t0 || t >= t1) continue;
       const OctaveBands gains = imageGains(im, r, -1);  // the diffuse field at the head
       for (std::size_t b = 0; b < kBands; ++b) {
-        loss[b] += std::log(std::max(gains[b] * r, 1e-300) * std::max(gains[b] * r, 1e-300)) / t;
+        loss[b] += 2.0 * std::log(std::max(gains[b] * r, 1e-300)) / t;
         if (t >= t_level) late[b] += gains[b] * gains[b];
       }
       ++count;
     }
-    fit.start_s = t1;
-    fit.from_images = count >= 30;
+    const bool from_images = count >= 30;
     for (std::size_t b = 0; b < kBands; ++b) {
-      if (fit.from_images) {
+      if (from_images) {
         slope[b] = loss[b] / count;
       } else {
         const double rt = eyringRt60(room, b, c);
@@ -362,7 +380,7 @@ struct RoomReverb::Impl {
         level[b] = 4.0 * M_PI * c / room.volume() * std::exp(slope[b] * t1);
       }
       if (!(slope[b] < -1e-9)) level[b] = 0.0;  // nothing absorbs: no decay to continue
-      fit.rt60_s[b] = level[b] > 0.0 ? -kLn1e6 / slope[b] : 0.0;
+      rt60_s[b] = level[b] > 0.0 ? -kLn1e6 / slope[b] : 0.0;
     }
   }
 
@@ -370,13 +388,11 @@ struct RoomReverb::Impl {
                  int tail_end) {
     const int early_len = early_parts * kP;
     const int t_begin = std::max(0, early_len - kSmear);  // the buffer's first sample
-    const RealFft fft(nextPow2(tail_end - t_begin + 2 * kSmear));
-    const auto weights = bandWeights(fft.n);
-    const auto n = static_cast<std::size_t>(fft.n);
+    BandFft bf(nextPow2(tail_end - t_begin + 2 * kSmear));
     // Diffuse-field coherence between the ears, sin(k d) / (k d) at the band centres.
-    const double d = (g.receivers[0] - g.receivers[1]).norm() > 0.0
-                         ? (g.receivers[0] - g.receivers[1]).norm()
-                         : 2.0 * (head ? head->radius() : 0.09);
+    // (With the sphere head both receivers are its centre and the ears a diameter apart.)
+    const double d =
+        head != nullptr ? 2.0 * head->radius() : (g.receivers[0] - g.receivers[1]).norm();
     dsp::Rng left_rng(cfg.seed, stream);
     dsp::Rng right_rng(cfg.seed, stream + 1);
     const auto len = static_cast<std::size_t>(tail_end - tail_start);
@@ -385,11 +401,6 @@ struct RoomReverb::Impl {
       nl[i] = static_cast<float>(left_rng.gaussian());
       nr[i] = static_cast<float>(right_rng.gaussian());
     }
-    std::vector<Aligned<float>> buf;
-    for (std::size_t b = 0; b < kBands; ++b) buf.emplace_back(n);
-    Aligned<cf> sum(fft.bins());
-    Aligned<cf> spec(fft.bins());
-    Aligned<float> resp(n);
     for (int side = 0; side < 2; ++side) {
       for (std::size_t b = 0; b < kBands; ++b) {
         const double kd = 2.0 * M_PI * kOctaveBandsHz[b] / c * d;
@@ -397,7 +408,7 @@ struct RoomReverb::Impl {
         const double other = std::sqrt(std::max(0.0, 1.0 - gamma * gamma));
         auto& early = tail_early[static_cast<std::size_t>(side)][b];
         early.assign(static_cast<std::size_t>(std::max(0, early_len - tail_start)), 0.0f);
-        buf[b].zero();
+        bf.bands[b].zero();
         for (std::size_t i = 0; i < len; ++i) {
           const double t = static_cast<double>(i) / kFs;
           const double fade =
@@ -408,25 +419,15 @@ struct RoomReverb::Impl {
           const auto at = static_cast<std::size_t>(tail_start) + i;
           if (at < static_cast<std::size_t>(early_len))
             early[at - static_cast<std::size_t>(tail_start)] = v;
-          buf[b][at - static_cast<std::size_t>(t_begin)] = v;
+          bf.bands[b][at - static_cast<std::size_t>(t_begin)] = v;
         }
       }
-      sum.zero();
-      for (std::size_t b = 0; b < kBands; ++b) {
-        fft.forward(buf[b].data(), spec.data());
-        for (std::size_t k = 0; k < fft.bins(); ++k) sum[k] += weights[b][k] * spec[k];
-      }
-      fft.inverse(sum.data(), resp.data());
-      const float scale = 1.0f / static_cast<float>(fft.n);
-      for (int j = early_parts; j < parts; ++j) {
-        float* t = part_fft.time.data();
-        std::fill_n(t, kF, 0.0f);
-        for (int i = 0; i < kP; ++i) {
-          const auto at = static_cast<std::size_t>(j * kP + i - t_begin);
-          t[i] = at < n ? resp[at] * scale / kF : 0.0f;
-        }
-        part_fft.forward(t, h[static_cast<std::size_t>(side)][static_cast<std::size_t>(j)].data());
-      }
+      // The buffer holds 2 kSmear beyond tail_end: every partition lies inside it.
+      const float* resp = bf.join();
+      const float scale = 1.0f / static_cast<float>(bf.fft.n);
+      for (int j = early_parts; j < parts; ++j)
+        partition(resp + (j * kP - t_begin), scale,
+                  h[static_cast<std::size_t>(side)][static_cast<std::size_t>(j)].data());
     }
   }
 
@@ -442,7 +443,7 @@ struct RoomReverb::Impl {
         const double r = v.norm();
         Arrival a{};
         a.at.fill(r / c * kFs);
-        if (!(a.at[0] < cutoff + kHeadLead)) continue;
+        if (!(a.at[0] < cutoff + head_lead)) continue;
         int deg = -1;
         if (head != nullptr) {
           // Each band at the sphere's phase delay for its centre: the crossovers join them.
@@ -485,14 +486,7 @@ struct RoomReverb::Impl {
         for (std::size_t i = 0; i < early.size(); ++i)
           bf.bands[b][static_cast<std::size_t>(tail_start) + i] += early[i];
       }
-      bf.spectrum.zero();
-      for (std::size_t b = 0; b < kBands; ++b) {
-        bf.fft.forward(bf.bands[b].data(), bf.fft.freq.data());
-        for (std::size_t k = 0; k < bf.fft.bins(); ++k)
-          bf.spectrum[k] += bf.weights[b][k] * bf.fft.freq[k];
-      }
-      float* resp = bf.fft.time.data();
-      bf.fft.inverse(bf.spectrum.data(), resp);
+      const float* resp = bf.join();
       const float scale = 1.0f / static_cast<float>(n);
       // The first block is convolved directly; the crossovers' smear far below the response's
       // peak (-100 dB) is left out of it, which keeps that convolution short.
@@ -510,15 +504,10 @@ struct RoomReverb::Impl {
           std::fill_n(hj, kBins, cf{});
           continue;
         }
-        float* t = part_fft.time.data();
-        std::fill_n(t, kF, 0.0f);
-        for (int i = 0; i < kP; ++i) t[i] = resp[j * kP + i] * scale / kF;
-        part_fft.forward(t, hj);
+        partition(resp + j * kP, scale, hj);
       }
     }
     active = need;
-    images_used = static_cast<int>(arrivals[0].size());
-    ++updates;
   }
 
   double moved(const ReverbGeometry& g) const {
@@ -629,15 +618,6 @@ void RoomReverb::push(const float* x, std::size_t len) {
 }
 const float* RoomReverb::output(int side) const {
   return impl_->out[static_cast<std::size_t>(side)].data();
-}
-const ReverbTailFit& RoomReverb::tail() const {
-  return impl_->fit;
-}
-int RoomReverb::imagesUsed() const {
-  return impl_->images_used;
-}
-int RoomReverb::updates() const {
-  return impl_->updates;
 }
 
 }  // namespace avsa::sim

@@ -37,13 +37,6 @@ struct ReverbGeometry {
   std::array<Eigen::Vector3d, 2> ears{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
 };
 
-/// What the tail was matched to (docs and tests).
-struct ReverbTailFit {
-  bool from_images = false;  ///< decay fitted to the image sources (else Eyring's)
-  double start_s = 0.0;      ///< where the image sources stop and the tail takes over
-  OctaveBands rt60_s{};      ///< the tail's decay, as a reverberation time per band
-};
-
 class RoomReverb {
  public:
   static constexpr int kBlock = 256;
@@ -63,12 +56,6 @@ class RoomReverb {
   /// The current block's reflections at receiver `side`, kBlock samples; complete up to the
   /// samples pushed so far.
   [[nodiscard]] const float* output(int side) const;
-
-  [[nodiscard]] const ReverbTailFit& tail() const;
-  /// Image sources per receiver in the last response (those arriving before the tail starts).
-  [[nodiscard]] int imagesUsed() const;
-  /// Responses computed so far (the first one included).
-  [[nodiscard]] int updates() const;
 
  private:
   struct Impl;

@@ -489,7 +489,7 @@ struct Audition::Impl {
     const double snr = std::pow(10.0, params.peak_snr_db / 10.0);
     const double norm = 4.0 / params.fft_size;  // |X| of a sinusoid of amplitude A is A N / 4
     if (params.spectrum) frame.power_db.resize(static_cast<std::size_t>(nb));
-    for (int k = 0; k < (params.spectrum ? nb : 0); ++k) {
+    for (int k = 0; k < static_cast<int>(frame.power_db.size()); ++k) {
       // 10 log10 x = 10 log10(2) log2 x, in single precision (the spectrogram's: 1e-5 dB at
       // -100 dB): log2f is the fast one of the library's logarithms.
       frame.power_db[static_cast<std::size_t>(k)] =
