@@ -7,10 +7,12 @@ add_library(avsa_sim
   src/head_filters.cpp
   src/scenario.cpp
   src/camera_model.cpp
+  src/real_sounds.cpp
 )
 add_library(avsa::sim ALIAS avsa_sim)
 target_include_directories(avsa_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_sim
   PUBLIC avsa_robot
   PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA PkgConfig::FFTW3 fftw3f_threads
-          spdlog::spdlog opencv_imgproc)
+          spdlog::spdlog opencv_imgproc PkgConfig::FLUIDSYNTH PkgConfig::ESPEAKNG
+          PkgConfig::SAMPLERATE)

@@ -15,7 +15,9 @@ packages=(
   # simulation and rendering
   libmujoco-dev libqhull-dev libosmesa6-dev
   # numerics, images, signals
-  libeigen3-dev libopencv-dev libfftw3-dev libsndfile1-dev libpng-dev
+  libeigen3-dev libopencv-dev libfftw3-dev libsndfile1-dev libpng-dev libsamplerate0-dev
+  # real sounds: General MIDI instruments (FluidSynth and a small SoundFont), speech (eSpeak NG)
+  libfluidsynth-dev timgm6mb-soundfont libespeak-ng-dev espeak-ng-data
   # configuration, CLI, logging
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   # hardware drivers (VISCA PTZ on a serial port, the motor controller over Modbus, ALSA)

@@ -220,7 +220,8 @@ struct AcousticPropagator::Impl {
     SoundSource spec;
     double amplitude = 0.0;  // RMS target / RMS of the unit signal
     std::vector<double> partials;
-    std::vector<float> wav;
+    std::vector<float> wav;  // a WAV's, an instrument's or speech's samples
+    bool wav_loop = true;
     std::size_t wav_pos = 0;
     double phase = 0.0;  // cycles of the fundamental
     // Constant-pitch tones: each partial's phasor e^{i 2 pi h phase} (re, im), advanced by its
@@ -310,9 +311,20 @@ struct AcousticPropagator::Impl {
         s.osc_im.assign(s.partials.size(), 0.0);
       } else if (const auto* wav = std::get_if<WavSignal>(&s.spec.signal)) {
         s.wav = loadWav(s.spec, *wav);
+        s.wav_loop = wav->loop;
         double e = 0.0;
         for (float v : s.wav) e += static_cast<double>(v) * v;
         unit_rms = std::sqrt(e / static_cast<double>(s.wav.size()));
+      } else if (const auto* inst = std::get_if<InstrumentSignal>(&s.spec.signal)) {
+        RenderedSound r = renderInstrument(*inst, "source '" + s.spec.name + "'");
+        s.wav = std::move(r.samples);
+        s.wav_loop = inst->loop;
+        unit_rms = r.active_rms;
+      } else if (const auto* speech = std::get_if<SpeechSignal>(&s.spec.signal)) {
+        RenderedSound r = renderSpeech(*speech, "source '" + s.spec.name + "'");
+        s.wav = std::move(r.samples);
+        s.wav_loop = speech->loop;
+        unit_rms = r.active_rms;
       }
       s.amplitude = splToAmplitude(s.spec.level_db_spl, cfg.full_scale_db_spl) / unit_rms;
       s.events.push_back({std::llround(s.spec.start_s * kFs), true});
@@ -667,10 +679,10 @@ struct AcousticPropagator::Impl {
                    kFs;
       }
       s.phase -= std::floor(s.phase);
-    } else if (const auto* wav = std::get_if<WavSignal>(&s.spec.signal)) {
+    } else if (!s.wav.empty()) {  // a WAV, an instrument or speech
       if (gain > 0.0 && s.wav_pos < s.wav.size()) {
         x = s.wav[s.wav_pos++];
-        if (wav->loop && s.wav_pos == s.wav.size()) s.wav_pos = 0;
+        if (s.wav_loop && s.wav_pos == s.wav.size()) s.wav_pos = 0;
       }
     } else if (gain > 0.0) {
       const auto& noise = std::get<NoiseSignal>(s.spec.signal);

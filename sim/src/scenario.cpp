@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "avsa/robot/error.hpp"
@@ -109,6 +110,12 @@ struct Reader {
         fail(n[i], field + "[" + std::to_string(i) + "]",
              "at most " + fmtNumber(kMaxPositionCm) + " cm in magnitude");
     return v;
+  }
+  int integer(const YAML::Node& n, const std::string& field, int lo, int hi) const {
+    const double v = number(n, field);
+    if (v < lo || v > hi || v != std::floor(v))
+      fail(n, field, "an integer " + std::to_string(lo) + " to " + std::to_string(hi));
+    return static_cast<int>(v);
   }
   bool boolean(const YAML::Node& n, const std::string& field) const {
     try {
@@ -224,6 +231,112 @@ RoomConfig parseRoom(const Reader& r, const YAML::Node& n) {
   return room;
 }
 
+/// A MIDI key: a number 0..127 or a note name (C4 = 60, A4 = 69; sharps '#', flats 'b').
+int parseKey(const Reader& r, const YAML::Node& n, const std::string& field) {
+  const std::string expected = "a MIDI key 0..127 or a note name such as G3, C#5, Bb4";
+  if (!n || !n.IsScalar()) r.fail(n, field, expected);
+  const auto text = n.as<std::string>();
+  if (!text.empty() && (std::isdigit(static_cast<unsigned char>(text[0])) != 0))
+    return r.integer(n, field, 0, 127);
+  static const std::map<char, int> kSteps = {{'C', 0}, {'D', 2}, {'E', 4}, {'F', 5},
+                                             {'G', 7}, {'A', 9}, {'B', 11}};
+  const auto step = text.empty() ? kSteps.end() : kSteps.find(text[0]);
+  if (step == kSteps.end()) r.fail(n, field, expected);
+  std::size_t i = 1;
+  int key = step->second;
+  if (i < text.size() && (text[i] == '#' || text[i] == 'b')) key += text[i++] == '#' ? 1 : -1;
+  int octave = 0;
+  const auto [end, ec] = std::from_chars(text.data() + i, text.data() + text.size(), octave);
+  if (ec != std::errc() || end != text.data() + text.size()) r.fail(n, field, expected);
+  key += 12 * (octave + 1);
+  if (key < 0 || key > 127) r.fail(n, field, expected);
+  return key;
+}
+
+InstrumentSignal parseInstrument(const Reader& r, const YAML::Node& n, const std::string& where) {
+  InstrumentSignal in;
+  r.keys(n, where, {"program", "soundfont", "notes", "midi", "vibrato_cents", "vibrato_rate_hz"});
+  if (const auto p = n["program"]) {
+    static const std::map<std::string, int> kPrograms = {
+        {"piano", 0},    {"guitar", 24}, {"violin", 40},   {"viola", 41}, {"cello", 42},
+        {"trumpet", 56}, {"oboe", 68},   {"clarinet", 71}, {"flute", 73}};
+    const std::string expected =
+        "a GM program 0..127 (0-based) or piano, guitar, violin, viola, cello, trumpet, oboe, "
+        "clarinet, flute";
+    if (!p.IsScalar()) r.fail(p, where + ".program", expected);
+    const auto it = kPrograms.find(p.as<std::string>());
+    if (it != kPrograms.end()) {
+      in.program = it->second;
+    } else {
+      double v = -1.0;
+      try {
+        v = p.as<double>();
+      } catch (const YAML::Exception&) {
+      }
+      if (!(v >= 0 && v <= 127) || v != std::floor(v)) r.fail(p, where + ".program", expected);
+      in.program = static_cast<int>(v);
+    }
+  }
+  const auto file = [&](const YAML::Node& v, const std::string& field) {
+    fs::path f = r.text(v, field);
+    if (f.is_relative()) f = r.file.parent_path() / f;
+    std::error_code ec;
+    if (!fs::is_regular_file(f, ec)) r.fail(v, field, "an existing file (" + f.string() + ")");
+    return f;
+  };
+  if (n["soundfont"]) in.soundfont = file(n["soundfont"], where + ".soundfont");
+  if (n["midi"]) in.midi = file(n["midi"], where + ".midi");
+  if (const auto notes = n["notes"]) {
+    if (!notes.IsSequence() || notes.size() == 0 || notes.size() > 100000)
+      r.fail(notes, where + ".notes", "a list of {key, start_s, duration_s, velocity}");
+    for (std::size_t i = 0; i < notes.size(); ++i) {
+      const std::string f = where + ".notes[" + std::to_string(i) + "]";
+      const YAML::Node m = notes[i];
+      r.keys(m, f, {"key", "start_s", "duration_s", "velocity"});
+      InstrumentNote note;
+      note.key = parseKey(r, m["key"], f + ".key");
+      if (m["start_s"]) {
+        note.start_s = r.number(m["start_s"], f + ".start_s");
+        if (note.start_s < 0.0 || note.start_s > 3600.0)
+          r.fail(m["start_s"], f + ".start_s", "0 to 3600 s");
+      }
+      if (m["duration_s"])
+        note.duration_s = r.positive(m["duration_s"], f + ".duration_s", 600.0, "s");
+      if (m["velocity"]) note.velocity = r.integer(m["velocity"], f + ".velocity", 1, 127);
+      in.notes.push_back(note);
+    }
+  }
+  if (in.notes.empty() == in.midi.empty()) r.fail(n, where, "exactly one of notes and midi");
+  if (const auto v = n["vibrato_cents"]) {
+    in.vibrato_cents = r.number(v, where + ".vibrato_cents");
+    if (in.vibrato_cents < 0.0 || in.vibrato_cents > 200.0)
+      r.fail(v, where + ".vibrato_cents", "0 to 200 cents");
+  }
+  if (const auto v = n["vibrato_rate_hz"])
+    in.vibrato_rate_hz = r.positive(v, where + ".vibrato_rate_hz", 20.0, "Hz");
+  return in;
+}
+
+SpeechSignal parseSpeech(const Reader& r, const YAML::Node& n, const std::string& where) {
+  SpeechSignal sp;
+  if (n.IsScalar()) {
+    sp.text = r.text(n, where);
+    return sp;
+  }
+  r.keys(n, where, {"text", "voice", "pitch", "range", "words_per_minute", "pause_s"});
+  sp.text = r.text(n["text"], where + ".text");
+  if (n["voice"]) sp.voice = r.text(n["voice"], where + ".voice");
+  if (n["pitch"]) sp.pitch = r.integer(n["pitch"], where + ".pitch", 0, 100);
+  if (n["range"]) sp.range = r.integer(n["range"], where + ".range", 0, 100);
+  if (n["words_per_minute"])
+    sp.words_per_minute = r.integer(n["words_per_minute"], where + ".words_per_minute", 80, 450);
+  if (const auto v = n["pause_s"]) {
+    sp.pause_s = r.number(v, where + ".pause_s");
+    if (sp.pause_s < 0.0 || sp.pause_s > 60.0) r.fail(v, where + ".pause_s", "0 to 60 s");
+  }
+  return sp;
+}
+
 SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& where,
                        const std::string& object, const std::string& body) {
   SoundSource s;
@@ -238,11 +351,14 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
     } else if (preset == "violin") {
       s.signal = HarmonicTone::violin();
     } else {
-      r.fail(n, where, "flute, violin or a mapping {preset|f0_hz|wav|noise, level_db_spl}");
+      r.fail(n, where,
+             "flute, violin or a mapping {preset|f0_hz|wav|noise|instrument|speech, level_db_spl}");
     }
     return s;
   }
-  r.keys(n, where, {"preset", "f0_hz", "harmonics", "vibrato", "wav", "noise", "level_db_spl"});
+  r.keys(n, where,
+         {"preset", "f0_hz", "harmonics", "vibrato", "wav", "noise", "instrument", "speech",
+          "level_db_spl"});
   int kinds = 0;
   if (n["preset"]) {
     ++kinds;
@@ -282,7 +398,15 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
     if (c != "white" && c != "pink") r.fail(n["noise"], where + ".noise", "white or pink");
     s.signal = NoiseSignal{c == "pink" ? NoiseSignal::Color::kPink : NoiseSignal::Color::kWhite};
   }
-  if (kinds != 1) r.fail(n, where, "exactly one of preset, f0_hz, wav, noise");
+  if (n["instrument"]) {
+    ++kinds;
+    s.signal = parseInstrument(r, n["instrument"], where + ".instrument");
+  }
+  if (n["speech"]) {
+    ++kinds;
+    s.signal = parseSpeech(r, n["speech"], where + ".speech");
+  }
+  if (kinds != 1) r.fail(n, where, "exactly one of preset, f0_hz, wav, noise, instrument, speech");
   if (n["level_db_spl"]) {
     s.level_db_spl = r.number(n["level_db_spl"], where + ".level_db_spl");
     if (s.level_db_spl < kMinLevelDbSpl || s.level_db_spl > kMaxLevelDbSpl)

@@ -313,3 +313,97 @@ TEST(AuditionOnPropagator, AQuietSourceStaysOneSoundThroughATurn) {
 
 }  // namespace
 }  // namespace avsa::audio
+
+namespace avsa::audio {
+namespace {
+
+/// Tracks of a still robot hearing `sources` (placed by placeAround) for `seconds`.
+std::vector<PitchTrack> tracksOf(sim::World& world, std::vector<sim::SoundSource> sources,
+                                 double seconds) {
+  sim::AcousticPropagator prop(world, sim::AcousticConfig{}, std::move(sources));
+  prop.capture(world);
+  Audition audition;
+  audition.feed(prop.render(static_cast<std::size_t>(seconds * 48000)), false);
+  audition.finish();
+  return audition.tracks();
+}
+
+// A bowed violin note from the General MIDI SoundFont (G4, 392 Hz, 2.5 s) with a 30-cent
+// vibrato at 5.5 Hz, 25 degrees right at 2 m: one sound for the whole note (its pitch moves by
+// 3.5 % peak to peak, beyond the 3 % harmonic tolerance of a fixed pitch), at its direction.
+TEST(AuditionOnPropagator, ABowedViolinNoteWithVibratoIsOneSound) {
+  sim::World world(kScene);
+  placeAround(world, 25.0, -60.0);
+  sim::SoundSource v;
+  v.name = "violin";
+  v.body = "violin";
+  sim::InstrumentSignal note;
+  note.program = 40;
+  note.notes = {{0.1, 2.5, 67, 100}};
+  note.vibrato_cents = 30.0;
+  note.loop = false;
+  v.signal = note;
+  v.level_db_spl = 75.0;
+  const auto tracks = tracksOf(world, {v}, 3.2);
+  int long_tracks = 0;
+  for (const auto& t : tracks) {
+    std::printf("track %d: %.1f Hz, %.3f-%.3f s, %.2f deg\n", t.id, t.f0_hz, t.onset_s, t.offset_s,
+                t.h_alpha_deg);
+    if (t.offset_s - t.onset_s < 0.2) continue;
+    ++long_tracks;
+    EXPECT_NEAR(t.f0_hz, 392.0, 392.0 * 0.02);
+    EXPECT_NEAR(t.onset_s, 0.1, 0.1);
+    EXPECT_GT(t.offset_s, 2.5);  // the note is bowed to 2.6 s, then released
+    EXPECT_NEAR(t.h_alpha_deg, 25.0, 3.0);
+  }
+  EXPECT_EQ(long_tracks, 1);
+}
+
+// eSpeak NG speaking 30 degrees left at 1.5 m: its voiced parts are harmonic sounds in the
+// speaker's direction, at a voice's pitch (80 to 300 Hz). A female voice (en+f3, about
+// 200 Hz) has its harmonics 4 bins or more apart in the 1024-point Hann spectrum (Sect. 7):
+// most of its voiced time is at its pitch. A male one (about 105 Hz) has them 2.2 bins apart,
+// where neighbouring harmonics' main lobes overlap and bend each other's frequencies: part
+// of its time goes to a pitch at 2 to 10 times its own (docs/audition.md, "Real sounds").
+TEST(AuditionOnPropagator, TheVoicedPartsOfSpeechAreHarmonicSoundsInItsDirection) {
+  for (const char* voice_name : {"en+f3", "en"}) {
+    const bool female = std::string(voice_name) == "en+f3";
+    sim::World world(kScene);
+    const Eigen::Vector3d head = world.bodyPose("head").translation();
+    Eigen::Vector3d p = head;
+    p.x() += 1.5 * std::cos(degToRad(-30.0));
+    p.y() -= 1.5 * std::sin(degToRad(-30.0));
+    world.setMocapPose("violin", p);
+    world.setMocapPose("flute", head + Eigen::Vector3d(3.0, 1.5, 0.0));
+    sim::SoundSource s;
+    s.name = "talker";
+    s.body = "violin";
+    sim::SpeechSignal speech;
+    speech.text = "Good morning. Would you please look over here, at me.";
+    speech.voice = voice_name;
+    speech.loop = false;
+    s.signal = speech;
+    s.level_db_spl = 70.0;
+    const auto tracks = tracksOf(world, {s}, 4.5);
+    double total = 0.0;
+    double voice = 0.0;
+    double aimed = 0.0;
+    for (const auto& t : tracks) {
+      const double d = t.offset_s - t.onset_s;
+      total += d;
+      if (t.f0_hz >= 80.0 && t.f0_hz <= 300.0) voice += d;
+      if (std::abs(t.h_alpha_deg + 30.0) <= 5.0) aimed += d;
+    }
+    std::printf(
+        "%s: %zu harmonic sounds, %.2f s: %.0f %% at a voice's pitch, %.0f %% within "
+        "5 deg\n",
+        voice_name, tracks.size(), total, 100 * voice / total, 100 * aimed / total);
+    EXPECT_GE(tracks.size(), 3u);
+    EXPECT_GT(voice, 0.5);
+    EXPECT_GE(voice / total, female ? 2.0 / 3.0 : 0.5);
+    EXPECT_GE(aimed / total, 0.8);
+  }
+}
+
+}  // namespace
+}  // namespace avsa::audio

@@ -192,15 +192,21 @@ TEST(Pitch, ViolinAndFluteAloneAndTogetherWithOnsetsAndOffsets) {
     EXPECT_NEAR(t[0].onset_s, 0.3, 2 * hop);
     EXPECT_NEAR(t[0].offset_s, 0.9, 2 * hop);
   }
-  {
+  // Together, an octave apart (every flute harmonic is a violin one), from two directions
+  // (ITD +-0.2 ms, about 22 degrees either side; +-0.1 ms with the flute starting later).
+  // From one direction they are one harmonic sound: the excess energy on the even harmonics
+  // alone does not tell them from one real instrument (a bowed violin's even harmonics stand
+  // 1.2 times, its third ones 2.5 times above their neighbours; test
+  // AuditionOnPropagator.ABowedViolinNoteWithVibratoIsOneSound).
+  for (const auto& [itd, flute_on] : {std::pair{2e-4, 0.2}, std::pair{1e-4, 0.6}}) {
     const auto t = run(synthesise(
-        {{262.0, kViolin, 0.2, 1.4, 0.0, 0.04}, {525.0, kFlute, 0.2, 1.4, 0.0, 0.05}}, 1.6));
+        {{262.0, kViolin, 0.2, 1.6, itd, 0.04}, {525.0, kFlute, flute_on, 1.6, -itd, 0.05}}, 1.8));
     std::vector<double> f0s;
     for (const auto& tr : t) {
       if (tr.offset_s - tr.onset_s > 0.5) f0s.push_back(tr.f0_hz);
     }
     std::sort(f0s.begin(), f0s.end());
-    ASSERT_EQ(f0s.size(), 2u) << describe(t);
+    ASSERT_EQ(f0s.size(), 2u) << "ITD " << itd << ": " << describe(t);
     EXPECT_NEAR(f0s[0], 262.0, 1.0);
     EXPECT_NEAR(f0s[1], 525.0, 1.0);
   }

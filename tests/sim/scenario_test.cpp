@@ -247,6 +247,46 @@ TEST(Scenario, ABadRoomNamesTheLineAndTheField) {
               HasSubstr("both.yaml:6: audio.room_order: expected no room_order beside room:"));
 }
 
+TEST(Scenario, InstrumentAndSpeechSoundsAreReadAndBadOnesNamed) {
+  const auto scenario = [](const std::string& sound) {
+    return "objects:\n  violin: {body: violin, position_cm: [27, -38, 183], sound: " + sound +
+           "}\ntimeline:\n  - wait: 1\n";
+  };
+  const auto s = Scenario::load(writeScenario(
+      "instrument.yaml",
+      scenario("{instrument: {program: cello, notes: [{key: C#3, start_s: 0.5, duration_s: 2, "
+               "velocity: 90}, {key: 62}], vibrato_cents: 25}, level_db_spl: 72}")));
+  const auto& in = std::get<InstrumentSignal>(s.objects.at(0).sound->signal);
+  EXPECT_EQ(in.program, 42);
+  ASSERT_EQ(in.notes.size(), 2u);
+  EXPECT_EQ(in.notes[0].key, 49);  // C#3: 12 (3 + 1) + 1
+  EXPECT_EQ(in.notes[0].velocity, 90);
+  EXPECT_DOUBLE_EQ(in.notes[0].start_s, 0.5);
+  EXPECT_EQ(in.notes[1].key, 62);
+  EXPECT_DOUBLE_EQ(in.vibrato_cents, 25.0);
+  const auto t = Scenario::load(writeScenario(
+      "speech.yaml", scenario("{speech: {text: \"hello there\", voice: en+f3, pitch: 60}}")));
+  const auto& sp = std::get<SpeechSignal>(t.objects.at(0).sound->signal);
+  EXPECT_EQ(sp.text, "hello there");
+  EXPECT_EQ(sp.voice, "en+f3");
+  EXPECT_EQ(sp.pitch, 60);
+  EXPECT_THAT(loadError("key.yaml", scenario("{instrument: {notes: [{key: H4}]}}")),
+              HasSubstr("key.yaml:3: objects.violin.sound.instrument.notes[0].key: expected a "
+                        "MIDI key 0..127 or a note name"));
+  EXPECT_THAT(loadError("prog.yaml", scenario("{instrument: {program: 128, notes: [{key: 60}]}}")),
+              HasSubstr("prog.yaml:3: objects.violin.sound.instrument.program: expected a GM "
+                        "program 0..127"));
+  EXPECT_THAT(loadError("none.yaml", scenario("{instrument: {program: 40}}")),
+              HasSubstr("objects.violin.sound.instrument: expected exactly one of notes and midi"));
+  EXPECT_THAT(loadError("midi.yaml", scenario("{instrument: {midi: no_such.mid}}")),
+              HasSubstr("objects.violin.sound.instrument.midi: expected an existing file"));
+  EXPECT_THAT(loadError("wpm.yaml", scenario("{speech: {text: hi, words_per_minute: 20}}")),
+              HasSubstr("wpm.yaml:3: objects.violin.sound.speech.words_per_minute: expected an "
+                        "integer 80 to 450"));
+  EXPECT_THAT(loadError("two.yaml", scenario("{speech: hi, noise: white}")),
+              HasSubstr("expected exactly one of preset, f0_hz, wav, noise, instrument, speech"));
+}
+
 TEST(ScenarioPlayer, MovesObjectsAtTheirSpeedAndPlaysSoundsOnTheTimeline) {
   const auto s = Scenario::load(writeScenario(
       "player.yaml", kObjects + "timeline:\n"

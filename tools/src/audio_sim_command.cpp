@@ -36,20 +36,23 @@ struct AudioSimOptions {
   double joints_at = 0.5;
 };
 
-/// BODY:KIND[@LEVEL][/START-STOP], KIND = flute | violin | white | pink | tone=F0 | wav=PATH.
+/// BODY:KIND[@LEVEL][/START-STOP], KIND = flute | violin | white | pink | tone=F0 | wav=PATH |
+/// midi=PATH | say=TEXT.
 sim::SoundSource parseSource(const std::string& spec, int index) {
   const auto bad = [&](const std::string& why) {
     return Error("--source '" + spec + "': " + why +
                  " (expected BODY:KIND[@DB_SPL][/START-STOP], KIND one of flute, violin, white, "
-                 "pink, tone=F0, wav=FILE; e.g. violin:violin@80/1-4)");
+                 "pink, tone=F0, wav=FILE, midi=FILE, say=TEXT; e.g. violin:violin@80/1-4)");
   };
   const auto colon = spec.find(':');
   if (colon == std::string::npos || colon == 0) throw bad("no BODY:");
   sim::SoundSource s;
   s.body = spec.substr(0, colon);
   std::string rest = spec.substr(colon + 1);
-  if (const auto slash = rest.rfind('/');
-      slash != std::string::npos && rest.compare(0, 4, "wav=") != 0) {
+  // A file name or a text may hold '/': a time range then follows none of them.
+  const bool free_text = rest.compare(0, 4, "wav=") == 0 || rest.compare(0, 5, "midi=") == 0 ||
+                         rest.compare(0, 4, "say=") == 0;
+  if (const auto slash = rest.rfind('/'); slash != std::string::npos && !free_text) {
     const std::string range = rest.substr(slash + 1);
     rest = rest.substr(0, slash);
     const auto dash = range.find('-');
@@ -82,6 +85,14 @@ sim::SoundSource parseSource(const std::string& spec, int index) {
     s.signal = sim::HarmonicTone{*f0, {1.0}, 0.0, 5.0};
   } else if (rest.compare(0, 4, "wav=") == 0) {
     s.signal = sim::WavSignal{rest.substr(4), true};
+  } else if (rest.compare(0, 5, "midi=") == 0) {
+    sim::InstrumentSignal midi;
+    midi.midi = rest.substr(5);
+    s.signal = midi;
+  } else if (rest.compare(0, 4, "say=") == 0) {
+    sim::SpeechSignal speech;
+    speech.text = rest.substr(4);
+    s.signal = speech;
   } else {
     throw bad("unknown KIND '" + rest + "'");
   }
@@ -225,7 +236,8 @@ void addAudioSimCommand(CLI::App& app) {
   cmd->add_option("SCENE", o->scene, "MJCF scene (e.g. models/flute_violin.xml)")->required();
   cmd->add_option("--source", o->sources,
                   "BODY:KIND[@DB_SPL][/START-STOP]; KIND: flute, violin, white, pink, tone=F0, "
-                  "wav=FILE (repeatable), e.g. violin:violin@80/0.5-2.5");
+                  "wav=FILE, midi=FILE (General MIDI), say=TEXT (eSpeak NG) (repeatable), e.g. "
+                  "violin:violin@80/0.5-2.5");
   cmd->add_option("--seconds", o->seconds, "Duration in seconds")->capture_default_str();
   cmd->add_option("--out", o->out,
                   "Output WAV (a JSON sidecar with the geometry is written beside it)")

@@ -659,8 +659,10 @@ struct Audition::Impl {
         }
       }
       if (best.numbers.empty()) break;
-      out.push_back(makePitch(best, peaks));
       for (int i : best.peaks) used[static_cast<std::size_t>(i)] = true;
+      FramePitch next = makePitch(best, peaks);
+      if (multipleOfAnother(next, out)) continue;  // its peaks are the other's harmonics
+      out.push_back(std::move(next));
     }
     // A second sound an octave (or a twelfth) above shares every one of its harmonics with the
     // lower one; it shows as excess energy on the lower pitch's harmonics n = m k.
@@ -708,9 +710,13 @@ struct Audition::Impl {
           return t.announced &&
                  std::abs(t.f0s.back().second - upper) <= params.harmonic_tolerance * upper;
         });
-        if (hs.size() >= 2 && w_sum > 0.0 &&
-            (observed > (followed ? 1.15 : 1.5) * expected ||
-             (!motors && transferChanged(fp, m)))) {
+        // Excess energy alone is no second sound where the shared harmonics come from where
+        // the lower sound's own ones do: a real instrument's harmonics are uneven (body
+        // resonances, a bowed violin's even harmonics well above their neighbours), and its
+        // shared ones still point at it.
+        const bool excess = observed > (followed ? 1.15 : 1.5) * expected;
+        const bool apart = excess && hs.size() >= 2 && !sameDirection(fp, m, hs);
+        if (hs.size() >= 2 && w_sum > 0.0 && (apart || (!motors && transferChanged(fp, m)))) {
           FramePitch h;
           h.f0_hz = f_sum / w_sum;
           h.harmonics = hs;
@@ -726,6 +732,37 @@ struct Audition::Impl {
     out.insert(out.end(), hidden.begin(), hidden.end());
     return out;
   }
+
+  /// Whether p, found after `found`, is at an integer multiple k >= 2 of one of them (within
+  /// the harmonic tolerance) and from its direction: then p's peaks are harmonics k n of that
+  /// sound that its own grid missed (a voice's pitch glides within the 21 ms window and
+  /// smears its upper harmonics off the grid), not a second sound.
+  bool multipleOfAnother(const FramePitch& p, const std::vector<FramePitch>& found) const {
+    for (const FramePitch& lower : found) {
+      const double ratio = p.f0_hz / lower.f0_hz;
+      const double k = std::round(ratio);
+      if (k < 2.0 || std::abs(ratio - k) > params.harmonic_tolerance * k) continue;
+      const auto a = direction(p.harmonics);
+      const auto b = direction(lower.harmonics);
+      if (a && b && std::abs(a->h_alpha_deg - b->h_alpha_deg) <= kSameDirectionDeg) return true;
+    }
+    return false;
+  }
+
+  /// Whether the harmonics n = m k of fp (`shared`) and its others give one direction, within
+  /// kSameDirectionDeg (false when either gives none).
+  bool sameDirection(const FramePitch& fp, int m, const std::vector<Peak>& shared) const {
+    std::vector<Peak> own;
+    for (std::size_t i = 0; i < fp.harmonics.size(); ++i) {
+      if (fp.harmonic_numbers[i] % m != 0) own.push_back(fp.harmonics[i]);
+    }
+    const auto a = direction(own);
+    const auto b = direction(shared);
+    return a && b && std::abs(a->h_alpha_deg - b->h_alpha_deg) <= kSameDirectionDeg;
+  }
+  /// Two sources an octave apart this close in direction are told apart by onsets and levels
+  /// no more (a single source's harmonic subsets agree within about 1 degree free field).
+  static constexpr double kSameDirectionDeg = 5.0;
 
   static FramePitch makePitch(const Candidate& c, const std::vector<Peak>& peaks) {
     FramePitch fp;
@@ -786,6 +823,7 @@ struct Audition::Impl {
     /// ... and its right / left ratio there (0: none yet): the head's transfer for this
     /// sound's direction as measured, model errors included.
     std::vector<std::complex<double>> clean_ratio = std::vector<std::complex<double>>(64, 0.0);
+    std::vector<double> clean_f = std::vector<double>(64, 0.0);  ///< ... measured at (Hz)
   };
 
   /// The open track that continues pitch f0, if any.
@@ -796,10 +834,19 @@ struct Audition::Impl {
     return nullptr;
   }
 
-  /// How far a peak's right / left relation is from the one its sound had alone (clean_ratio):
-  /// |R - c L| / (|c| |L|), about 0 for the same sound from the same place, large when a second
-  /// sound from elsewhere shares the peak.
-  static double transferResidual(const Peak& pk, std::complex<double> c) {
+  /// How far a peak's right / left relation is from the one its sound had alone (t's
+  /// clean_ratio at harmonic n): |R - c L| / (|c| |L|), about 0 for the same sound from the
+  /// same place, large when a second sound from elsewhere shares the peak. The reference is
+  /// carried from the frequency it was measured at to the peak's by the head's interaural delay
+  /// for the sound's direction (the phase of R / L grows as 2 pi f ITD): a vibrato moves a
+  /// high harmonic far enough (3.5 % at 4 kHz: 0.2 rad at 25 degrees) to look like a change.
+  double transferResidual(const Peak& pk, const TrackState& t, int n) const {
+    const auto k = static_cast<std::size_t>(n);
+    std::complex<double> c = t.clean_ratio[k];
+    if (t.clean_f[k] > 0.0) {
+      const double h = t.dir_den > 0.0 ? t.dir_num / t.dir_den : 0.0;
+      c *= std::polar(1.0, 2.0 * M_PI * (pk.f_hz - t.clean_f[k]) * itd(pk.f_hz, h));
+    }
     return std::abs(pk.bin_right - c * pk.bin_left) / (std::abs(c) * std::abs(pk.bin_left) + 1e-30);
   }
 
@@ -810,28 +857,37 @@ struct Audition::Impl {
   bool transferChanged(const FramePitch& fp, int m) const {
     const TrackState* t = trackFor(fp.f0_hz);
     if (t == nullptr) return false;
+    // Two or more changed, carrying at least half the shared harmonics' amplitude: a weak
+    // harmonic near the detection threshold (12 dB) has a residual of 0.3 from noise alone,
+    // and a real instrument has many of them.
     int changed = 0;
+    double changed_amplitude = 0.0;
+    double checked_amplitude = 0.0;
     for (std::size_t i = 0; i < fp.harmonics.size(); ++i) {
       const int n = fp.harmonic_numbers[i];
-      if (n >= 64 || n % m != 0) continue;
-      const auto c = t->clean_ratio[static_cast<std::size_t>(n)];
-      if (std::abs(c) > 0.0 && transferResidual(fp.harmonics[i], c) > kChangedResidual) ++changed;
+      if (n >= 64 || n % m != 0 || std::abs(t->clean_ratio[static_cast<std::size_t>(n)]) <= 0.0)
+        continue;
+      checked_amplitude += fp.harmonics[i].amplitude;
+      if (transferResidual(fp.harmonics[i], *t, n) > kChangedResidual) {
+        ++changed;
+        changed_amplitude += fp.harmonics[i].amplitude;
+      }
     }
-    if (changed < 2) return false;
+    if (changed < 2 || changed_amplitude < 0.5 * checked_amplitude) return false;
     const auto own = medianResidual(fp, *t, m, 2);
     return own && *own < kSameResidual;
   }
 
   /// The median of transferResidual over fp's harmonics that have a reference in t, leaving
   /// out the multiples of `skip_multiples_of` (0: none); nothing with fewer than `at_least`.
-  static std::optional<double> medianResidual(const FramePitch& fp, const TrackState& t,
-                                              int skip_multiples_of, std::size_t at_least) {
+  std::optional<double> medianResidual(const FramePitch& fp, const TrackState& t,
+                                       int skip_multiples_of, std::size_t at_least) const {
     std::vector<double> res;
     for (std::size_t i = 0; i < fp.harmonics.size(); ++i) {
       const int n = fp.harmonic_numbers[i];
       if (n >= 64 || (skip_multiples_of > 0 && n % skip_multiples_of == 0)) continue;
-      const auto c = t.clean_ratio[static_cast<std::size_t>(n)];
-      if (std::abs(c) > 0.0) res.push_back(transferResidual(fp.harmonics[i], c));
+      if (std::abs(t.clean_ratio[static_cast<std::size_t>(n)]) > 0.0)
+        res.push_back(transferResidual(fp.harmonics[i], t, n));
     }
     if (res.size() < at_least) return std::nullopt;
     return medianOf(std::move(res));
@@ -887,8 +943,9 @@ struct Audition::Impl {
           const auto& pk = fp.harmonics[h];
           auto& c = s.clean_ratio[static_cast<std::size_t>(n)];
           if (std::abs(pk.bin_left) <= 0.0) continue;
-          if (!moved && std::abs(c) > 0.0 && transferResidual(pk, c) >= kSameResidual) continue;
+          if (!moved && std::abs(c) > 0.0 && transferResidual(pk, s, n) >= kSameResidual) continue;
           s.clean_level[static_cast<std::size_t>(n)] = std::abs(pk.bin_left);
+          s.clean_f[static_cast<std::size_t>(n)] = pk.f_hz;
           c = pk.bin_right / pk.bin_left;
         }
       }

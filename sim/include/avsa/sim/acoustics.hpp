@@ -52,7 +52,57 @@ struct NoiseSignal {
   Color color = Color::kWhite;
 };
 
-using SourceSignal = std::variant<HarmonicTone, WavSignal, NoiseSignal>;
+/// One note of an InstrumentSignal.
+struct InstrumentNote {
+  double start_s = 0.0;
+  double duration_s = 1.0;
+  int key = 69;        ///< MIDI key number (69 = A4, 440 Hz; 60 = C4)
+  int velocity = 100;  ///< 1..127
+};
+
+/// The General MIDI SoundFont of Debian's timgm6mb-soundfont package (6 MB).
+inline constexpr const char* kDefaultSoundfont = "/usr/share/sounds/sf2/TimGM6mb.sf2";
+
+/// A General MIDI instrument rendered from a SoundFont by FluidSynth, dry (no chorus or reverb:
+/// the room adds those), from a note list or a standard MIDI file; vibrato by pitch bend.
+struct InstrumentSignal {
+  std::filesystem::path soundfont = kDefaultSoundfont;
+  int program = 40;  ///< GM program, 0-based (40 violin, 73 flute, 0 piano)
+  std::vector<InstrumentNote> notes;
+  std::filesystem::path midi;  ///< a standard MIDI file instead of `notes` (every channel)
+  double vibrato_cents = 0.0;  ///< peak pitch deviation of the note-list notes
+  double vibrato_rate_hz = 5.5;
+  bool loop = true;  ///< repeat after the last note has died away
+};
+
+/// Speech synthesised by eSpeak NG (its formant voices, resampled to 48 kHz).
+struct SpeechSignal {
+  std::string text;
+  std::string voice = "en";  ///< an eSpeak NG voice or language name
+  int pitch = 50;            ///< eSpeak's base pitch, 0..100 (50: about 120 Hz for "en")
+  int range = 50;            ///< pitch range, 0 (monotone) .. 100
+  int words_per_minute = 160;
+  double pause_s = 0.5;  ///< silence after the text, before it repeats
+  bool loop = true;
+};
+
+using SourceSignal =
+    std::variant<HarmonicTone, WavSignal, NoiseSignal, InstrumentSignal, SpeechSignal>;
+
+/// A rendered sound: 48 kHz mono samples and their active level.
+struct RenderedSound {
+  std::vector<float> samples;
+  /// RMS over the 10 ms frames within 40 dB of the loudest (the pauses between notes or words
+  /// do not lower a source's level_db_spl; a simplified ITU-T P.56 active level).
+  double active_rms = 0.0;
+};
+
+/// An instrument (FluidSynth) or speech (eSpeak NG) as a 48 kHz signal. Deterministic. Throws
+/// avsa::Error naming `where` and the field on bad input (a missing SoundFont or MIDI file, an
+/// unknown voice, out-of-range numbers, a silent result).
+[[nodiscard]] RenderedSound renderInstrument(const InstrumentSignal& signal,
+                                             const std::string& where);
+[[nodiscard]] RenderedSound renderSpeech(const SpeechSignal& signal, const std::string& where);
 
 /// A sound source attached to a scene body. Its level is the RMS free-field sound pressure level
 /// at 1 m (dB SPL); AcousticConfig::full_scale_db_spl maps it to dBFS.
