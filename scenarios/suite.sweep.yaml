@@ -30,4 +30,5 @@ scenarios:
   - suite/real_room.yaml
   - suite/sound_while_turning.yaml
   - suite/camera_noise.yaml
+  - suite/talker_and_violin.yaml
 flags: {size: 320x240, no_video: true}

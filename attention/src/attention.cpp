@@ -70,6 +70,7 @@ AuditoryObservation fromAudioEvent(const audio::AudioEvent& e, const audio::Pitc
   o.t = e.t;
   o.onset = e.type == audio::AudioEvent::Type::kOnset;
   o.f0_hz = e.f0_hz;
+  o.broadband = e.broadband;
   o.harmonics = track.harmonic_numbers;
   // H_alpha is positive to the right, yaw positive to the left. The samples' own yaws, where
   // audition had them, hold while the head turned during the sound.
@@ -227,6 +228,21 @@ std::optional<std::string> SelectiveAttention::recogniseVisual(const VisualObser
 
 std::optional<std::string> SelectiveAttention::recogniseSound(const AuditoryObservation& o) {
   ++recognitions_;
+  if (o.broadband) {
+    // No pitch to know it by: it is the sound of the object of the map in its direction (within
+    // the audio-vision fusion angle), or, where there is none, a new object there.
+    const MapObject* nearest = nullptr;
+    double best = params_.fuse_angle_deg;
+    for (const auto& obj : map_.objects) {
+      const double d = angleDiff(obj.azimuth_deg, o.azimuth_deg);
+      if (d <= best) {
+        best = d;
+        nearest = &obj;
+      }
+    }
+    if (nearest != nullptr) return nearest->name;
+    return "sound " + std::to_string(++unnamed_sounds_);
+  }
   if (const auto* p = kb_.matchSound(o.f0_hz)) {
     if (const auto* obj = kb_.objectWithSound(p->name)) return obj->name;
     return p->name;
@@ -318,7 +334,8 @@ int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r,
         angleDiff(r.a->azimuth_deg, o.audio->azimuth_deg) <= params_.reonset_angle_deg;
     onset = r.a->onset && !resumed;
     const double t_offset = o.audio ? o.audio->t_offset : -1.0;
-    o.audio = MapObject::Audio{resumed ? o.audio->t : t, r.a->azimuth_deg, r.a->onset, t_offset};
+    o.audio = MapObject::Audio{resumed ? o.audio->t : t, r.a->azimuth_deg, r.a->onset, t_offset,
+                               r.a->broadband};
     if (!o.localised_by_vision && r.v == nullptr) o.azimuth_deg = r.a->azimuth_deg;
   }
   if (!is_new && (moved || onset)) {
@@ -361,10 +378,12 @@ Decision SelectiveAttention::process(robot::Timestamp t,
   for (const auto& a : audio) {
     if (!a.onset) {
       for (auto& o : map_.objects) {
-        if (o.audio && o.audio->playing && std::abs(a.azimuth_deg - o.audio->azimuth_deg) < 30.0) {
+        // An offset ends a sound of its own kind: with pitch or without.
+        if (o.audio && o.audio->playing && o.audio->broadband == a.broadband &&
+            std::abs(a.azimuth_deg - o.audio->azimuth_deg) < 30.0) {
           const auto* known = kb_.object(o.name);
           const auto* particle = known ? kb_.sound(known->sound) : nullptr;
-          if (particle == nullptr ||
+          if (particle == nullptr || a.broadband ||
               std::abs(a.f0_hz - particle->f0_hz) <= particle->tolerance * particle->f0_hz) {
             o.audio->playing = false;
             o.audio->t_offset = a.t;

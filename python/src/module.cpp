@@ -148,6 +148,12 @@ audio::AuditionParameters auditionParameters(const py::kwargs& kw) {
   s.field("burst_adjacent_subbands", &audio::AuditionParameters::burst_adjacent_subbands);
   s.field("track_gap_s", &audio::AuditionParameters::track_gap_s);
   s.field("track_hold_s", &audio::AuditionParameters::track_hold_s);
+  s.field("broadband", &audio::AuditionParameters::broadband);
+  s.field("broadband_min_hz", &audio::AuditionParameters::broadband_min_hz);
+  s.field("broadband_max_hz", &audio::AuditionParameters::broadband_max_hz);
+  s.field("broadband_active_db", &audio::AuditionParameters::broadband_active_db);
+  s.field("broadband_learn_s", &audio::AuditionParameters::broadband_learn_s);
+  s.field("broadband_gap_s", &audio::AuditionParameters::broadband_gap_s);
   s.field("min_track_s", &audio::AuditionParameters::min_track_s);
   s.known.emplace_back("head");
   if (kw.contains("head")) {
@@ -417,17 +423,20 @@ PYBIND11_MODULE(_avsa, m) {
       .def_readonly("t", &audio::AudioEvent::t)
       .def_readonly("sound", &audio::AudioEvent::track)
       .def_readonly("f0_hz", &audio::AudioEvent::f0_hz)
+      .def_readonly("broadband", &audio::AudioEvent::broadband)
       .def_readonly("h_alpha_deg", &audio::AudioEvent::h_alpha_deg)
       .def_readonly("azimuth_world_deg", &audio::AudioEvent::azimuth_world_deg)
       .def("__repr__", [](const audio::AudioEvent& e) {
         return std::string("AudioEvent(") +
                (e.type == audio::AudioEvent::Type::kOnset ? "onset" : "offset") +
                ", t=" + std::to_string(e.t) + ", f0_hz=" + std::to_string(e.f0_hz) +
+               (e.broadband ? ", broadband" : "") +
                ", h_alpha_deg=" + std::to_string(e.h_alpha_deg) + ")";
       });
   py::class_<audio::PitchTrack>(m, "Sound")
       .def_readonly("id", &audio::PitchTrack::id)
       .def_readonly("f0_hz", &audio::PitchTrack::f0_hz)
+      .def_readonly("broadband", &audio::PitchTrack::broadband)
       .def_readonly("harmonic_numbers", &audio::PitchTrack::harmonic_numbers)
       .def_readonly("onset_s", &audio::PitchTrack::onset_s)
       .def_readonly("offset_s", &audio::PitchTrack::offset_s)

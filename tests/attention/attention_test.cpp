@@ -485,3 +485,46 @@ TEST(VisionEventDetector, FirstFrameMovingObjectsAndStopsButNotNoise) {
 
 }  // namespace
 }  // namespace avsa::attention
+
+namespace avsa::attention {
+namespace {
+
+AuditoryObservation heardNoise(double t, double az, bool onset = true) {
+  AuditoryObservation o{t, onset, 0.0, {}, az, 1.0};
+  o.broadband = true;
+  return o;
+}
+
+// A sound without pitch has no name: from an object's direction (within the fusion angle) it
+// is that object's sound (an onset of it); from elsewhere it is a new object there, which
+// takes the focus (strong); its offset ends it and no sound with pitch.
+TEST(SelectiveAttention, ASoundWithoutPitchIsTheObjectInItsDirectionOrANewOne) {
+  DecliningTeacher teacher;
+  GraphShapeRecognizer recognizer;
+  SelectiveAttention att(paperKnowledge(), teacher, recognizer);
+  att.process(0.0, {}, {heard(0.0, 262, 20)}, "audio");  // the violin, 20 degrees right
+  ASSERT_NE(att.map().find("violin"), nullptr);
+  // A clap 8 degrees from it: the violin's (no new object), while its pitch plays on.
+  const auto near = att.process(1.0, {}, {heardNoise(1.0, 28)}, "audio");
+  EXPECT_EQ(att.map().objects.size(), 1u);
+  EXPECT_TRUE(has(near, Stimulus::Kind::kOnset, "violin")) << near.log.dump();
+  // A noise 70 degrees left: a new object there, and the focus goes to it.
+  const auto far = att.process(2.0, {}, {heardNoise(2.0, -70)}, "audio");
+  const MapObject* noise = att.map().find("sound 1");
+  ASSERT_NE(noise, nullptr);
+  EXPECT_DOUBLE_EQ(noise->azimuth_deg, -70.0);
+  EXPECT_TRUE(has(far, Stimulus::Kind::kNew, "sound 1"));
+  ASSERT_TRUE(far.focus.has_value());
+  EXPECT_EQ(*far.focus, "sound 1");
+  // The violin's pitch ends: the noise plays on; the noise ends: it stops.
+  att.process(2.5, {}, {heard(2.5, 262, 20, false)}, "audio");
+  EXPECT_TRUE(att.map().find("sound 1")->audio->playing);
+  att.process(3.0, {}, {heardNoise(3.0, -70, false)}, "audio");
+  EXPECT_FALSE(att.map().find("sound 1")->audio->playing);
+  // Another noise far from both: a second new object.
+  att.process(4.0, {}, {heardNoise(4.0, 75)}, "audio");
+  EXPECT_NE(att.map().find("sound 2"), nullptr);
+}
+
+}  // namespace
+}  // namespace avsa::attention

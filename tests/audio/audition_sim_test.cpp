@@ -388,21 +388,125 @@ TEST(AuditionOnPropagator, TheVoicedPartsOfSpeechAreHarmonicSoundsInItsDirection
     double total = 0.0;
     double voice = 0.0;
     double aimed = 0.0;
+    int unvoiced = 0;
     for (const auto& t : tracks) {
       const double d = t.offset_s - t.onset_s;
+      if (t.broadband) {  // a stretch of consonants away from any voiced part: noise from there
+        ++unvoiced;
+        EXPECT_NEAR(t.h_alpha_deg, -30.0, 5.0);
+        continue;
+      }
       total += d;
       if (t.f0_hz >= 80.0 && t.f0_hz <= 300.0) voice += d;
       if (std::abs(t.h_alpha_deg + 30.0) <= 5.0) aimed += d;
     }
+    const auto harmonic = tracks.size() - static_cast<std::size_t>(unvoiced);
     std::printf(
         "%s: %zu harmonic sounds, %.2f s: %.0f %% at a voice's pitch, %.0f %% within "
-        "5 deg\n",
-        voice_name, tracks.size(), total, 100 * voice / total, 100 * aimed / total);
-    EXPECT_GE(tracks.size(), 3u);
+        "5 deg; %d without pitch\n",
+        voice_name, harmonic, total, 100 * voice / total, 100 * aimed / total, unvoiced);
+    EXPECT_GE(harmonic, 3u);
     EXPECT_GT(voice, 0.5);
     EXPECT_GE(voice / total, female ? 2.0 / 3.0 : 0.5);
     EXPECT_GE(aimed / total, 0.8);
   }
+}
+
+}  // namespace
+}  // namespace avsa::audio
+
+namespace avsa::audio {
+namespace {
+
+/// A source of white noise at `azimuth` (head frame, positive right) and 2 m, on over
+/// [on, off) with the given ramps; every sound audition reports over `seconds`.
+std::vector<PitchTrack> broadbandTracks(double azimuth, bool sphere, double on, double off,
+                                        double attack_s, double release_s, double seconds) {
+  sim::World world(kScene);
+  placeAround(world, azimuth, azimuth > 0 ? -60.0 : 60.0);
+  sim::SoundSource s;
+  s.name = "noise";
+  s.body = "violin";
+  s.signal = sim::NoiseSignal{};
+  s.level_db_spl = 70.0;
+  s.start_s = on;
+  s.stop_s = off;
+  s.attack_s = attack_s;
+  s.release_s = release_s;
+  sim::AcousticConfig cfg;
+  AuditionParameters ap;
+  if (!sphere) {
+    cfg.head = sim::HeadModel::kNone;
+    ap.head = HeadGeometry::kNone;
+    ap.mic_spacing = (world.sitePose("mic_ext_left").translation() -
+                      world.sitePose("mic_ext_right").translation())
+                         .norm();
+  }
+  sim::AcousticPropagator prop(world, cfg, {s});
+  prop.capture(world);
+  Audition audition(ap);
+  audition.feed(prop.render(static_cast<std::size_t>(seconds * 48000)), false);
+  audition.finish();
+  return audition.tracks();
+}
+
+// White noise for 1 s at -80 to 80 degrees, 2 m: one sound without pitch from its direction,
+// within 3 degrees free field and 5 on the sphere head, with its onset and offset.
+TEST(Broadband, WhiteNoiseIsOneSoundWithoutPitchInItsDirection) {
+  for (const bool sphere : {false, true}) {
+    double worst = 0.0;
+    for (double az = -80.0; az <= 80.0; az += 20.0) {
+      const auto tracks = broadbandTracks(az, sphere, 0.5, 1.5, 0.02, 0.05, 2.0);
+      ASSERT_EQ(tracks.size(), 1u) << (sphere ? "sphere " : "free field ") << az << " deg";
+      const auto& t = tracks[0];
+      EXPECT_TRUE(t.broadband);
+      EXPECT_EQ(t.f0_hz, 0.0);
+      EXPECT_NEAR(t.onset_s, 0.5, 0.03);
+      EXPECT_NEAR(t.offset_s, 1.5, 0.05);
+      worst = std::max(worst, std::abs(t.h_alpha_deg - az));
+      EXPECT_NEAR(t.h_alpha_deg, az, sphere ? 5.0 : 3.0) << az << " deg";
+    }
+    std::printf("white noise, %s: worst direction error %.2f deg over -80..80\n",
+                sphere ? "sphere head" : "free field", worst);
+  }
+}
+
+// A clap: 20 ms of noise with a 1 ms onset and a 10 ms decay. One short sound in its direction.
+TEST(Broadband, AClapIsOneShortSoundInItsDirection) {
+  for (const bool sphere : {false, true}) {
+    double worst = 0.0;
+    for (double az = -80.0; az <= 80.0; az += 40.0) {
+      const auto tracks = broadbandTracks(az, sphere, 0.6, 0.62, 0.001, 0.01, 1.2);
+      ASSERT_EQ(tracks.size(), 1u) << (sphere ? "sphere " : "free field ") << az << " deg";
+      const auto& t = tracks[0];
+      EXPECT_TRUE(t.broadband);
+      EXPECT_NEAR(t.onset_s, 0.6, 0.03);
+      EXPECT_LT(t.offset_s - t.onset_s, 0.1);
+      worst = std::max(worst, std::abs(t.h_alpha_deg - az));
+      EXPECT_NEAR(t.h_alpha_deg, az, sphere ? 5.0 : 3.0) << az << " deg";
+    }
+    std::printf("clap, %s: worst direction error %.2f deg over -80..80\n",
+                sphere ? "sphere head" : "free field", worst);
+  }
+}
+
+// Nothing but the microphones' self-noise, then the body turning 40 degrees (motor noise and
+// the stopper-free run of the joints): no sound at all. A violin alone: its one harmonic
+// sound and no sound without pitch (its attack and release are its own).
+TEST(Broadband, ASilentRoomAndTheRobotsOwnMotorsGiveNothingAHarmonicSoundNoBroadband) {
+  sim::World world(kScene);
+  placeAround(world, 20.0, -20.0);
+  sim::AcousticPropagator silent(world, sim::AcousticConfig{}, {});
+  silent.capture(world);
+  const auto events = eventsThroughATurn(world, silent, 3.0, 0.5, 40.0);
+  EXPECT_TRUE(events.empty()) << events.size() << " events in a silent room";
+  sim::World w2(kScene);
+  placeAround(w2, 20.0, -20.0);
+  const auto tracks = tracksOf(w2, {violin(80.0)}, 2.0);
+  int broadband = 0;
+  for (const auto& t : tracks) broadband += t.broadband ? 1 : 0;
+  EXPECT_EQ(broadband, 0);
+  EXPECT_EQ(tracks.size(), 1u);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <numeric>
 
 #include "avsa/robot/error.hpp"
@@ -137,6 +138,42 @@ TEST(Instrument, RenderingIsDeterministicAndLevelsIgnorePauses) {
               active_db, 20.0 * std::log10(plain / one.active_rms));
   EXPECT_LT(std::abs(active_db), 0.5);
   EXPECT_LT(plain, one.active_rms * std::pow(10.0, -3.0 / 20.0));
+}
+
+// A standard MIDI file written here (format 0, 480 ticks per quarter at the default 120 bpm:
+// 0.5 s per quarter): a violin's C4 for a quarter, then A4 for a quarter.
+TEST(Instrument, AMidiFilePlaysItsNotesAtTheirTimes) {
+  const std::vector<unsigned char> track = {0x00, 0xC0, 40,             // program: violin
+                                            0x00, 0x90, 60,   100,      // C4 on
+                                            0x83, 0x60, 0x80, 60,  64,  // 480 ticks later: off
+                                            0x00, 0x90, 69,   100,      // A4 on
+                                            0x83, 0x60, 0x80, 69,  64,  // off
+                                            0x00, 0xFF, 0x2F, 0x00};    // end of track
+  std::vector<unsigned char> file = {
+      'M', 'T',  'h',  'd', 0,   0,   0,   6, 0, 0, 0,
+      1,   0x01, 0xE0, 'M', 'T', 'r', 'k', 0, 0, 0, static_cast<unsigned char>(track.size())};
+  file.insert(file.end(), track.begin(), track.end());
+  const auto path = std::filesystem::temp_directory_path() / "avsa_two_notes.mid";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    std::fwrite(file.data(), 1, file.size(), f);
+    std::fclose(f);
+  }
+  InstrumentSignal midi;
+  midi.midi = path;
+  const RenderedSound s = renderInstrument(midi, "test");
+  const double c4 = 440.0 * std::pow(2.0, -9 / 12.0);
+  const double f1 = pitchAt(s.samples, static_cast<std::size_t>(0.25 * kFs), 1920, 150, 1000);
+  const double f2 = pitchAt(s.samples, static_cast<std::size_t>(0.75 * kFs), 1920, 150, 1000);
+  const double length = static_cast<double>(s.samples.size()) / kFs;
+  std::printf("MIDI: %.2f Hz at 0.25 s (C4 %.2f), %.2f Hz at 0.75 s (A4 440), %.3f s long\n", f1,
+              c4, f2, length);
+  EXPECT_LT(std::abs(cents(f1, c4)), 20.0);
+  EXPECT_LT(std::abs(cents(f2, 440.0)), 20.0);
+  EXPECT_GT(length, 1.0);
+  EXPECT_LT(length, 3.0);
+  std::filesystem::remove(path);
 }
 
 TEST(Instrument, BadInputNamesTheField) {

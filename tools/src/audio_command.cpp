@@ -205,6 +205,7 @@ nlohmann::json wavAnalysisJson(const std::string& file, const WavAnalysis& a) {
   for (const auto& t : a.tracks) {
     j["pitches"].push_back({{"id", t.id},
                             {"f0_hz", t.f0_hz},
+                            {"broadband", t.broadband},
                             {"harmonics", t.harmonic_numbers},
                             {"onset_s", t.onset_s},
                             {"offset_s", t.offset_s},
@@ -216,6 +217,7 @@ nlohmann::json wavAnalysisJson(const std::string& file, const WavAnalysis& a) {
                            {"t", e.t},
                            {"sound", e.track},
                            {"f0_hz", e.f0_hz},
+                           {"broadband", e.broadband},
                            {"h_alpha_deg", e.h_alpha_deg}});
   }
   return j;
@@ -231,6 +233,11 @@ void run(WavAnalysisOptions o, const std::string& json, const std::string& plots
   for (const auto& w : a.warnings) spdlog::warn("{}: {}", o.wav, w);
   spdlog::info("{}: {:.2f} s, {} sounds", o.wav, a.duration_s, tracks.size());
   for (const auto& t : tracks) {
+    if (t.broadband) {
+      spdlog::info("  sound {}: no pitch (broadband), {:.3f}..{:.3f} s, H_alpha {:+.1f} deg", t.id,
+                   t.onset_s, t.offset_s, t.h_alpha_deg);
+      continue;
+    }
     std::string hs;
     for (int n : t.harmonic_numbers) hs += (hs.empty() ? "" : ",") + std::to_string(n);
     spdlog::info(

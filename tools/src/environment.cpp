@@ -92,6 +92,7 @@ class EventCollector final : public attention::LoopObserver {
                       {"t", e.t},
                       {"kind", a.onset ? "onset" : "offset"},
                       {"f0_hz", e.f0_hz},
+                      {"broadband", e.broadband},
                       {"azimuth_deg", a.azimuth_deg}});
   }
   void onDecision(const attention::Decision& d, const attention::AttentionMap&) override {

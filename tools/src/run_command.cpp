@@ -338,6 +338,7 @@ nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
                              {"t", e.t},
                              {"kind", a.onset ? "onset" : "offset"},
                              {"f0_hz", e.f0_hz},
+                             {"broadband", e.broadband},
                              {"azimuth_deg", a.azimuth_deg}})
                  .dump()
           << '\n';

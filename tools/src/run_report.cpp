@@ -284,6 +284,7 @@ void RunRecorder::onAudioEvent(const audio::AudioEvent& e,
                          {"t", e.t},
                          {"kind", o.onset ? "onset" : "offset"},
                          {"f0_hz", e.f0_hz},
+                         {"broadband", e.broadband},
                          {"h_alpha_head_deg", e.h_alpha_deg},
                          {"azimuth_deg", o.azimuth_deg}};
   if (const auto obj = soundingObject(e.f0_hz); obj && o.onset) {
@@ -512,11 +513,14 @@ void RunRecorder::writeHtml(const nlohmann::json& s) const {
         for (const auto& p : it->second) corners += triple(p) + " ";
       std::string sound;
       if (const auto it = k.sound_h.find(o.name); it != k.sound_h.end()) sound = fmt1(it->second);
+      std::string truth;
+      if (const auto it = k.truth_world.find(o.name); it != k.truth_world.end())
+        truth = triple(rf.fromWorldCm(it->second));
       h << "<tr><td>" << k.key << "</td><td>" << (focus ? "<b>" + o.name + "</b>" : o.name)
         << "</td><td>" << corners << "</td><td>" << (focus ? fmt1(k.focus_angles.h_deg) : "")
         << "</td><td>" << (focus ? fmt1(k.focus_angles.v_deg) : "") << "</td><td>" << sound
         << "</td><td>" << (o.localised_by_vision ? triple(rf.fromWorldCm(o.center_world)) : "")
-        << "</td><td>" << triple(rf.fromWorldCm(k.truth_world.at(o.name))) << "</td></tr>";
+        << "</td><td>" << truth << "</td></tr>";
     }
   }
   h << "</table><p><a href=\"table1.csv\">table1.csv</a> &middot; <a "
@@ -549,12 +553,18 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
     focus.push_back(k.focus ? *k.focus : "");
     nlohmann::json objs = nlohmann::json::array();
     for (const auto& o : k.map.objects) {
-      nlohmann::json j = {{"name", o.name},
-                          {"azimuth_deg", o.azimuth_deg},
-                          {"truth_cm", vec(rf.fromWorldCm(k.truth_world.at(o.name)))}};
+      // An object the robot made up (a sound without pitch from nowhere it knows) has no
+      // truth of the scenario's.
+      const auto truth = k.truth_world.find(o.name);
+      nlohmann::json j = {
+          {"name", o.name},
+          {"azimuth_deg", o.azimuth_deg},
+          {"truth_cm", truth != k.truth_world.end() ? vec(rf.fromWorldCm(truth->second))
+                                                    : nlohmann::json(nullptr)}};
       if (o.localised_by_vision) {
         j["center_cm"] = vec(rf.fromWorldCm(o.center_world));
-        j["center_error_cm"] = 100.0 * (o.center_world - k.truth_world.at(o.name)).norm();
+        if (truth != k.truth_world.end())
+          j["center_error_cm"] = 100.0 * (o.center_world - truth->second).norm();
       }
       objs.push_back(j);
     }

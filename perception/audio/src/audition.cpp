@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <deque>
 #include <functional>
 #include <limits>
 #include <mutex>
@@ -14,6 +15,7 @@
 #include "avsa/robot/error.hpp"
 #include "avsa/robot/multiversion.hpp"
 #include "avsa/robot/sphere_head.hpp"
+#include "broadband.hpp"
 #include "fast_cosine.hpp"
 #include "hann_kernel.hpp"
 #include "spectral_floor.hpp"
@@ -131,6 +133,18 @@ void AuditionParameters::validate() const {
   if (!(harmonic_tolerance > 0.0 && harmonic_tolerance < 0.2)) fail("harmonic_tolerance", "0..0.2");
   if (!(track_gap_s > 0.0 && track_hold_s >= track_gap_s && track_hold_s <= 10.0))
     fail("track_gap_s/track_hold_s", "0 < gap <= hold <= 10 s");
+  if (broadband) {
+    if (!(broadband_min_hz >= 50.0 && broadband_max_hz > broadband_min_hz + 500.0 &&
+          broadband_max_hz <= max_harmonic_hz))
+      fail("broadband_min_hz/broadband_max_hz",
+           "50 Hz <= min, min + 500 Hz < max <= max_harmonic_hz");
+    if (!(broadband_active_db >= 3.0 && broadband_active_db <= 60.0))
+      fail("broadband_active_db", "3..60 dB");
+    if (!(broadband_learn_s >= 0.0 && broadband_learn_s <= 10.0))
+      fail("broadband_learn_s", "0..10 s");
+    if (!(broadband_gap_s > 0.0 && broadband_gap_s <= 1.0))
+      fail("broadband_gap_s", "0 < gap <= 1 s");
+  }
 }
 
 namespace {
@@ -176,6 +190,17 @@ struct Audition::Impl {
     // Two internal channels of white noise at quiet_floor_dbfs RMS: E|X|^2 = 2 sigma^2 sum w^2.
     quiet_bin_power = 2.0 * std::pow(10.0, params.quiet_floor_dbfs / 10.0) * w2;
     if (params.head == HeadGeometry::kSphere) buildSphereTable();
+    if (params.broadband) {
+      BroadbandDetector::Config bc;
+      bc.fft_size = n;
+      bc.sample_rate = kFs;
+      bc.hop_s = params.hop / kFs;
+      bc.min_hz = params.broadband_min_hz;
+      bc.max_hz = params.broadband_max_hz;
+      bc.active_db = params.broadband_active_db;
+      bc.learn_s = params.broadband_learn_s;
+      broadband.emplace(bc, [this](double f, double h) { return itd(f, h); });
+    }
   }
 
   // --- direction model ---------------------------------------------------------------
@@ -559,6 +584,21 @@ struct Audition::Impl {
                                            lower.direction->h_alpha_deg))
           upper.direction = d;
       }
+    }
+    if (broadband) {
+      // Sounds without pitch, on the bins no pitch holds (its harmonics' main lobes, +-3 bins)
+      // and the burst heuristic left.
+      std::vector<bool>& exclude = broadband_exclude;
+      exclude.assign(ignore.begin(), ignore.end());
+      for (const auto& fp : frame.pitches) {
+        for (const auto& pk : fp.harmonics) {
+          for (int k = std::max(0, pk.bin - 3); k <= std::min(nb - 1, pk.bin + 3); ++k)
+            exclude[static_cast<std::size_t>(k)] = true;
+        }
+      }
+      const auto r = broadband->analyse(s[0], s[1], p, p_int, exclude);
+      frame.broadband_active = r.active;
+      frame.broadband_h_deg = r.h_deg;
     }
     return frame;
   }
@@ -1065,6 +1105,10 @@ struct Audition::Impl {
   void close(TrackState& s) {
     summarise(s);
     s.track.ended = true;
+    if (s.announced && s.dir_den > 0.0) {
+      ended.emplace_back(s.track.offset_s, s.dir_num / s.dir_den);
+      while (ended.size() > 1 && ended.front().first < s.track.offset_s - 2.0) ended.pop_front();
+    }
     if (s.announced) {
       publish(s);
       // The offset carries where the sound was when it ended (the head may have turned since
@@ -1112,6 +1156,7 @@ struct Audition::Impl {
       frames.push_back(analyse(start, t, motors));
       frames.back().head_yaw_deg = head_yaw_deg;
       track(frames.back());
+      if (broadband) trackBroadband(frames.back());
       next_frame += params.hop;
     }
     // Drop samples no future frame needs.
@@ -1128,6 +1173,93 @@ struct Audition::Impl {
   void finish() {
     for (auto& s : open) close(s);
     open.clear();
+    if (bb.open) closeBroadband();
+  }
+
+  // --- sounds without pitch ---------------------------------------------------------------
+  /// A broadband sound being heard: its frames' directions until it is announced (an onset
+  /// event 0.1 s after it began, or when it ends if sooner: a clap), then its offset.
+  struct BroadbandState {
+    bool open = false;
+    bool announced = false;
+    bool attributed = false;  ///< part of a harmonic sound from its direction: no events
+    double onset = 0.0;
+    double last = 0.0;
+    std::vector<double> h;
+    std::vector<double> world;
+    PitchTrack track;
+  };
+  static constexpr double kBroadbandAnnounceS = 0.1;
+  /// Broadband energy within this of a harmonic sound's direction, while it sounds or within
+  /// kBroadbandNearS of its ends, is that sound's own (a bow's noise, an attack, a consonant).
+  static constexpr double kBroadbandSameDeg = 10.0;
+  static constexpr double kBroadbandNearS = 0.3;
+
+  void trackBroadband(const AnalysisFrame& frame) {
+    if (frame.broadband_active && frame.broadband_h_deg) {
+      if (!bb.open) {
+        bb = BroadbandState{};
+        bb.open = true;
+        bb.onset = frame.t;
+      }
+      bb.last = frame.t;
+      bb.h.push_back(*frame.broadband_h_deg);
+      if (frame.head_yaw_deg) bb.world.push_back(*frame.broadband_h_deg - *frame.head_yaw_deg);
+      if (!bb.announced && !bb.attributed && frame.t - bb.onset >= kBroadbandAnnounceS)
+        announceBroadband();
+    } else if (bb.open && frame.t - bb.last > params.broadband_gap_s) {
+      closeBroadband();
+    }
+  }
+
+  void announceBroadband() {
+    if (bb.h.size() < 2) return;  // one frame: a glitch, not a sound
+    const double h = medianOf(bb.h);
+    const bool harmonic_here = std::any_of(open.begin(), open.end(), [&](const TrackState& t) {
+      // Announced, or on its way to be (a pitch held over 4 frames: noise makes pitches of a
+      // frame or two): a voice's /h/ starts before its vowel's pitch is announced.
+      return (t.announced || t.frames >= 4) && t.dir_den > 0.0 &&
+             std::abs(t.dir_num / t.dir_den - h) <= kBroadbandSameDeg;
+    });
+    const bool harmonic_near = std::any_of(ended.begin(), ended.end(), [&](const auto& e) {
+      return bb.onset - e.first <= kBroadbandNearS && std::abs(e.second - h) <= kBroadbandSameDeg;
+    });
+    if (harmonic_here || harmonic_near) {
+      bb.attributed = true;
+      return;
+    }
+    bb.announced = true;
+    PitchTrack& t = bb.track;
+    t.id = next_id++;
+    t.broadband = true;
+    t.onset_s = bb.onset;
+    t.offset_s = bb.last;
+    t.h_alpha_deg = h;
+    t.confidence = 1.0;
+    if (!bb.world.empty()) t.azimuth_world_deg = medianOf(bb.world);
+    all.push_back(t);
+    AudioEvent e{AudioEvent::Type::kOnset, t.onset_s, t.id, 0.0, h, t.azimuth_world_deg};
+    e.broadband = true;
+    events.push_back(e);
+  }
+
+  void closeBroadband() {
+    if (!bb.announced && !bb.attributed) announceBroadband();
+    if (bb.announced) {
+      PitchTrack& t = bb.track;
+      t.offset_s = bb.last;
+      t.ended = true;
+      t.h_alpha_deg = medianOf(bb.h);
+      if (!bb.world.empty()) t.azimuth_world_deg = medianOf(bb.world);
+      for (auto& a : all) {
+        if (a.id == t.id) a = t;
+      }
+      AudioEvent e{AudioEvent::Type::kOffset, t.offset_s, t.id, 0.0, t.h_alpha_deg,
+                   t.azimuth_world_deg};
+      e.broadband = true;
+      events.push_back(e);
+    }
+    bb.open = false;
   }
 
   AuditionParameters params;
@@ -1157,6 +1289,11 @@ struct Audition::Impl {
   mutable bool stale = false;
   std::vector<AudioEvent> events;
   int next_id = 1;
+  std::optional<BroadbandDetector> broadband;
+  std::vector<bool> broadband_exclude;
+  BroadbandState bb;
+  /// Harmonic sounds that ended lately: (offset time, direction), for broadband attribution.
+  std::deque<std::pair<double, double>> ended;
 };
 
 Audition::Audition(AuditionParameters params) : impl_(std::make_unique<Impl>(params)) {}

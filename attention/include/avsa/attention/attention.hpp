@@ -38,11 +38,12 @@ struct VisualObservation {
 /// A sound onset or offset with its pitch and direction.
 struct AuditoryObservation {
   robot::Timestamp t = 0.0;
-  bool onset = true;  ///< false: offset
-  double f0_hz = 0.0;
+  bool onset = true;   ///< false: offset
+  double f0_hz = 0.0;  ///< 0 for a sound without pitch
   std::vector<int> harmonics;
   double azimuth_deg = 0.0;  ///< report-frame azimuth (positive right)
   double confidence = 1.0;
+  bool broadband = false;  ///< a sound without pitch (noise, a clap): known by its direction
 };
 
 /// An audition event as an observation: the direction goes from the head frame to the report
@@ -175,6 +176,7 @@ struct MapObject {
     double azimuth_deg = 0.0;
     bool playing = false;
     robot::Timestamp t_offset = -1.0;  ///< the last offset (-1: none yet)
+    bool broadband = false;            ///< the last onset was a sound without pitch
   };
   std::optional<Vision> vision;
   std::optional<Audio> audio;
@@ -281,7 +283,8 @@ class SelectiveAttention {
   bool initialised_ = false;
   int next_key_ = 1;
   int recognitions_ = 0;
-  int answers_ = 0;  ///< the teacher's answers so far
+  int answers_ = 0;         ///< the teacher's answers so far
+  int unnamed_sounds_ = 0;  ///< objects made for sounds without pitch ("sound 1", ...)
 };
 
 /// Vision events (Sect. 8.2): the first frame, the frame after the robot stops moving, and a

@@ -44,6 +44,14 @@ struct AuditionParameters {
   double track_hold_s = 0.5;
   double min_track_s = 0.05;  ///< shorter tracks are dropped (no events)
   bool spectrum = true;       ///< fill AnalysisFrame::power_db (the spectrogram's; else empty)
+  /// Sounds without pitch (noise, claps): SRP-PHAT on the external pair over this band, where
+  /// subbands rise this far above the background of the first broadband_learn_s.
+  bool broadband = true;
+  double broadband_min_hz = 300.0;
+  double broadband_max_hz = 6000.0;  ///< at most max_harmonic_hz (the sphere's delay table)
+  double broadband_active_db = 10.0;
+  double broadband_learn_s = 0.3;
+  double broadband_gap_s = 0.05;  ///< inactive this long: the sound has ended
   void validate() const;
 };
 
@@ -88,13 +96,16 @@ struct AnalysisFrame {
   bool motors_active = false;
   std::vector<float> power_db;  ///< external power spectrum (dBFS), for the spectrogram; empty
                                 ///< when AuditionParameters::spectrum is off
-  std::optional<double> head_yaw_deg;  ///< the head's yaw (positive left) when fed, if given
+  std::optional<double> head_yaw_deg;     ///< the head's yaw (positive left) when fed, if given
+  bool broadband_active = false;          ///< a sound without pitch is heard in this frame
+  std::optional<double> broadband_h_deg;  ///< ... from this azimuth (SRP-PHAT)
 };
 
 /// A pitch followed over frames: a sound.
 struct PitchTrack {
   int id = 0;
-  double f0_hz = 0.0;                 ///< mean fundamental
+  double f0_hz = 0.0;                 ///< mean fundamental (0: a sound without pitch)
+  bool broadband = false;             ///< a sound without pitch (noise, a clap)
   std::vector<int> harmonic_numbers;  ///< harmonics seen in at least a third of its frames
   double onset_s = 0.0;
   double offset_s = 0.0;
@@ -116,6 +127,7 @@ struct AudioEvent {
   double f0_hz = 0.0;
   double h_alpha_deg = 0.0;  ///< head frame: the track's mean (onset), its last 0.1 s (offset)
   std::optional<double> azimuth_world_deg;  ///< the same in the world frame, when yaw was fed
+  bool broadband = false;                   ///< a sound without pitch (f0_hz 0)
 };
 
 /// The whole audition pipeline, streaming.
