@@ -57,6 +57,41 @@ std::vector<float> loadWav(const SoundSource& src, const WavSignal& wav) {
   return mono;
 }
 
+/// The direct path of a source whose pattern changes with frequency: y = h * x with h's
+/// response a(f) (the pattern's band values at their centres, joined by cos^2 crossovers in
+/// log frequency), linear phase, kDirectivityTaps long (its delay kDirectivityDelay samples,
+/// by which x is delayed too). Returned reversed, for dsp::dot.
+constexpr int kDirectivityDelay = 383;
+constexpr int kDirectivityTaps = 2 * kDirectivityDelay + 1;
+std::vector<float> directivityFir(const OctaveBands& a) {
+  const auto response = [&](double f) {
+    if (f <= kOctaveBandsHz.front()) return a.front();
+    if (f >= kOctaveBandsHz.back()) return a.back();
+    std::size_t b = 0;
+    while (f >= kOctaveBandsHz[b + 1]) ++b;
+    const double w = std::cos(0.5 * M_PI * std::log2(f / kOctaveBandsHz[b]));
+    return w * w * a[b] + (1.0 - w * w) * a[b + 1];
+  };
+  // A frequency-sampled design on a 4096-point grid, Blackman-windowed.
+  constexpr int kGrid = 4096;
+  std::vector<double> grid(kGrid / 2 + 1);
+  for (int k = 0; k <= kGrid / 2; ++k)
+    grid[static_cast<std::size_t>(k)] = response(k * kFs / kGrid);
+  std::vector<float> h(kDirectivityTaps);
+  for (int n = 0; n < kDirectivityTaps; ++n) {
+    const int m = n - kDirectivityDelay;
+    double v = grid[0];
+    for (int k = 1; k < kGrid / 2; ++k)
+      v += 2.0 * grid[static_cast<std::size_t>(k)] * std::cos(2.0 * M_PI * k * m / kGrid);
+    v += grid[kGrid / 2] * std::cos(M_PI * m);
+    v /= kGrid;
+    const double x = 2.0 * M_PI * n / (kDirectivityTaps - 1);
+    const double window = 0.42 - 0.5 * std::cos(x) + 0.08 * std::cos(2.0 * x);
+    h[static_cast<std::size_t>(kDirectivityTaps - 1 - n)] = static_cast<float>(v * window);
+  }
+  return h;
+}
+
 /// Linear interpolation helper for the control grid.
 double lerp(double a, double b, double w) {
   return a + w * (b - a);
@@ -76,6 +111,10 @@ struct PathRun {
   const float* fir;  // reversed head FIR, or null for a path without one
   float* hist;       // doubled ring of the FIR input
   int hist_pos;
+  // A pattern that changes with frequency: the ring of the source's a(f)-filtered signal
+  // and its gains, -gain (1 - cos theta) (null: none).
+  const float* ring_a;
+  double a_gain0, a_gain1;
 };
 
 /// Adds one path's sound over [n0, n0 + len) to out: fractional delay and gain interpolated
@@ -111,9 +150,14 @@ void accumulatePath(PathRun& p, std::int64_t i_seg, std::int64_t n0, std::size_t
   }
   for (std::size_t i = 0; i < len; ++i) {
     const auto base = index[i] - kSincTaps / 2 + 1;
-    const float v = static_cast<float>(gain[i]) *
-                    dsp::dot(p.kernel->taps(frac[i]),
-                             &p.ring[static_cast<std::size_t>(base & kRingMask)], kSincTaps);
+    const float* taps = p.kernel->taps(frac[i]);
+    float v = static_cast<float>(gain[i]) *
+              dsp::dot(taps, &p.ring[static_cast<std::size_t>(base & kRingMask)], kSincTaps);
+    if (p.ring_a != nullptr) {  // g = 1 - a(f) (1 - cos theta)
+      const double w = (j0 + static_cast<double>(i)) / kControl;
+      v += static_cast<float>(lerp(p.a_gain0, p.a_gain1, w)) *
+           dsp::dot(taps, &p.ring_a[static_cast<std::size_t>(base & kRingMask)], kSincTaps);
+    }
     if (p.fir != nullptr) {
       p.hist_pos = (p.hist_pos + 1) % kFirTaps;
       p.hist[static_cast<std::size_t>(p.hist_pos)] = v;
@@ -135,6 +179,24 @@ HarmonicTone HarmonicTone::violin() {
   HarmonicTone t{262.0, {}, 0.0, 5.5};
   for (int h = 1; h <= 12; ++h) t.harmonic_amplitudes.push_back(1.0 / h);
   return t;
+}
+
+OctaveBands Directivity::alpha() const {
+  switch (pattern) {
+    case Pattern::kOmni:
+      return OctaveBands{};
+    case Pattern::kCardioid:
+      return {0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};
+    case Pattern::kSupercardioid:
+      return {0.63, 0.63, 0.63, 0.63, 0.63, 0.63, 0.63};
+    case Pattern::kInstrument:
+      return {0.0, 0.05, 0.15, 0.3, 0.45, 0.55, 0.6};
+  }
+  return OctaveBands{};
+}
+
+double Directivity::gain(std::size_t band, double cos_theta) const {
+  return 1.0 - alpha()[band] * (1.0 - cos_theta);
 }
 
 double AcousticConfig::coverLossDb(double f) const {
@@ -236,13 +298,20 @@ struct AcousticPropagator::Impl {
     dsp::Rng rng;
     dsp::PinkFilter pink;
     std::vector<float> ring = std::vector<float>(2 * kRing, 0.0f);  // doubled for contiguous reads
+    // A pattern that changes with frequency: x is delayed by the filter's delay into `ring`,
+    // its a(f)-filtered copy goes into ring_a (both doubled).
+    std::vector<float> dir_fir;   // reversed taps
+    std::vector<float> dir_hist;  // doubled ring of the raw samples
+    int dir_pos = 0;
+    std::vector<float> ring_a;
   };
 
   struct Ctrl {
     double delay = 0.0;  // samples
     double gain = 0.0;
     double theta = 0.0;
-    double range = 0.0;  // m from the head centre (sphere head)
+    double range = 0.0;   // m from the head centre (sphere head)
+    double a_gain = 0.0;  // -gain (1 - cos theta): a pattern that changes with frequency
   };
 
   struct Path {
@@ -327,6 +396,12 @@ struct AcousticPropagator::Impl {
         unit_rms = r.active_rms;
       }
       s.amplitude = splToAmplitude(s.spec.level_db_spl, cfg.full_scale_db_spl) / unit_rms;
+      s.spec.directivity.facing_world.normalize();
+      if (s.spec.directivity.frequencyDependent()) {
+        s.dir_fir = directivityFir(s.spec.directivity.alpha());
+        s.dir_hist.assign(2 * kDirectivityTaps, 0.0f);
+        s.ring_a.assign(2 * kRing, 0.0f);
+      }
       s.events.push_back({std::llround(s.spec.start_s * kFs), true});
       if (std::isfinite(s.spec.stop_s))
         s.events.push_back({std::llround(s.spec.stop_s * kFs), false});
@@ -424,6 +499,8 @@ struct AcousticPropagator::Impl {
       if (!(s.attack_s >= 0.0) || !(s.release_s >= 0.0))
         fail(where + ": attack_s/release_s", ">= 0 s");
       if (!(s.stop_s >= s.start_s)) fail(where + ": stop_s", "a time after start_s");
+      if (!s.directivity.facing_world.allFinite() || !(s.directivity.facing_world.norm() > 1e-9))
+        fail(where + ": directivity.facing", "a direction (a non-zero vector)");
       if (const auto* t = std::get_if<HarmonicTone>(&s.signal)) {
         if (!(t->f0_hz > 0.0 && t->f0_hz < 20000.0)) fail(where + ": f0_hz", "0 < f0 < 20000 Hz");
         if (t->harmonic_amplitudes.empty())
@@ -583,6 +660,16 @@ struct AcousticPropagator::Impl {
       const double r = (src - g.mics[static_cast<std::size_t>(p.side)]).norm();
       out.delay = r / c * kFs;
       out.gain = 1.0 / r;
+    }
+    // The pattern for the direction the sound leaves the source in, toward the receiver.
+    const Directivity& dir = sources[static_cast<std::size_t>(p.source)].spec.directivity;
+    if (dir.pattern != Directivity::Pattern::kOmni) {
+      const double cos_theta = (receiver - src).normalized().dot(dir.facing_world);
+      if (dir.frequencyDependent()) {
+        out.a_gain = -out.gain * (1.0 - cos_theta);
+      } else {
+        out.gain *= dir.gain(0, cos_theta);
+      }
     }
     const double min_delay = kSincTaps / 2 + 2;
     if (out.delay < min_delay) {
@@ -765,6 +852,7 @@ struct AcousticPropagator::Impl {
   ReverbGeometry reverbGeometry(std::size_t source, const Snapshot& g) const {
     ReverbGeometry r;
     r.source = g.sources[source];
+    r.directivity = sources[source].spec.directivity;
     if (cfg.head == HeadModel::kSphere) {
       r.receivers = {g.head, g.head};
       r.ears = earAxes(g);
@@ -806,9 +894,21 @@ struct AcousticPropagator::Impl {
     const std::int64_t seg_start = segment * kControl;
     for (Source& s : sources) {
       for (std::int64_t n = n0; n < n1; ++n) {
-        const auto v = static_cast<float>(sourceSample(s, n));
-        s.ring[static_cast<std::size_t>(n & kRingMask)] = v;
-        s.ring[static_cast<std::size_t>((n & kRingMask) + kRing)] = v;
+        auto v = static_cast<float>(sourceSample(s, n));
+        const auto at = static_cast<std::size_t>(n & kRingMask);
+        if (!s.dir_fir.empty()) {
+          s.dir_pos = (s.dir_pos + 1) % kDirectivityTaps;
+          const auto k = static_cast<std::size_t>(s.dir_pos);
+          s.dir_hist[k] = v;
+          s.dir_hist[k + kDirectivityTaps] = v;
+          const float* window = &s.dir_hist[k + 1];  // the last kDirectivityTaps samples
+          const float a = dsp::dot(s.dir_fir.data(), window, kDirectivityTaps);
+          s.ring_a[at] = a;
+          s.ring_a[at + kRing] = a;
+          v = window[kDirectivityTaps - 1 - kDirectivityDelay];  // x delayed as h * x is
+        }
+        s.ring[at] = v;
+        s.ring[at + kRing] = v;
       }
     }
     for (auto& o : outside) o.assign(len, 0.0);
@@ -821,7 +921,12 @@ struct AcousticPropagator::Impl {
                   p.c1.gain,
                   p.fir ? p.coeffs.data() : nullptr,
                   p.hist.data(),
-                  p.hist_pos};
+                  p.hist_pos,
+                  nullptr,
+                  p.c0.a_gain,
+                  p.c1.a_gain};
+      const Source& src = sources[static_cast<std::size_t>(p.source)];
+      if (!src.ring_a.empty()) run.ring_a = src.ring_a.data();
       accumulatePath(run, n0 - seg_start, n0, len,
                      outside[static_cast<std::size_t>(p.side)].data());
       p.hist_pos = run.hist_pos;

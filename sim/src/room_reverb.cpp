@@ -337,6 +337,18 @@ struct RoomReverb::Impl {
     return g;
   }
 
+  /// Multiplies an image's band gains by the source's pattern: the sound reaches rx from the
+  /// image along rx - image; mirrored back by the image's reflections (scale) it is the
+  /// direction the sound left the source in.
+  static void radiate(OctaveBands& gains, const ImageSource& im, const ReverbGeometry& g,
+                      const Eigen::Vector3d& rx) {
+    if (g.directivity.pattern == Directivity::Pattern::kOmni) return;
+    const Eigen::Vector3d to_rx = rx - (im.offset + im.scale.cwiseProduct(g.source));
+    const Eigen::Vector3d emitted = im.scale.cwiseProduct(to_rx).normalized();
+    const double cos_theta = emitted.dot(g.directivity.facing_world);
+    for (std::size_t b = 0; b < kBands; ++b) gains[b] *= g.directivity.gain(b, cos_theta);
+  }
+
   /// The tail's decay and level per band from the image sources that arrive between half the
   /// tail start and the tail start. The decay: the images' mean energy loss per second,
   /// ln((wall x air gain)^2) / t (a diffuse field, where scattering gives every ray the mean
@@ -357,9 +369,13 @@ struct RoomReverb::Impl {
       const double t = r / c;
       if (t < t0 || t >= t1) continue;
       const OctaveBands gains = imageGains(im, r, -1);  // the diffuse field at the head
+      // The decay is the walls' and the air's; the level also the source's pattern over the
+      // directions its late images left it in (their mean: the pattern's power average).
+      OctaveBands radiated = gains;
+      radiate(radiated, im, g, g.receivers[0]);
       for (std::size_t b = 0; b < kBands; ++b) {
         loss[b] += 2.0 * std::log(std::max(gains[b] * r, 1e-300)) / t;
-        if (t >= t_level) late[b] += gains[b] * gains[b];
+        if (t >= t_level) late[b] += radiated[b] * radiated[b];
       }
       ++count;
     }
@@ -377,7 +393,10 @@ struct RoomReverb::Impl {
       } else if (std::isfinite(slope[b])) {
         // Diffuse theory: images of density 1 / V arrive at 4 pi c^3 t^2 / V per second, each
         // with energy exp(slope t) / (c t)^2.
-        level[b] = 4.0 * M_PI * c / room.volume() * std::exp(slope[b] * t1);
+        // A directive source radiates its pattern's mean power, (1 - a)^2 + a^2 / 3, there.
+        const double a = g.directivity.alpha()[b];
+        level[b] = 4.0 * M_PI * c / room.volume() * std::exp(slope[b] * t1) *
+                   ((1.0 - a) * (1.0 - a) + a * a / 3.0);
       }
       if (!(slope[b] < -1e-9)) level[b] = 0.0;  // nothing absorbs: no decay to continue
       rt60_s[b] = level[b] > 0.0 ? -kLn1e6 / slope[b] : 0.0;
@@ -454,6 +473,7 @@ struct RoomReverb::Impl {
         }
         if (!(a.at[0] < cutoff)) continue;
         a.gains = imageGains(im, r, deg);
+        radiate(a.gains, im, g, rx);
         for (double at : a.at) last_at = std::max(last_at, at);
         arrivals[s].push_back(a);
       }

@@ -35,6 +35,9 @@ struct ReverbGeometry {
   std::array<Eigen::Vector3d, 2> receivers{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   /// Unit vectors toward the external microphones (sphere head only).
   std::array<Eigen::Vector3d, 2> ears{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  /// The source's radiation: each image's band gains times its pattern for the direction the
+  /// sound left the source in (the image's direction to the receiver, mirrored back).
+  Directivity directivity;
 };
 
 class RoomReverb {

@@ -337,6 +337,35 @@ SpeechSignal parseSpeech(const Reader& r, const YAML::Node& n, const std::string
   return sp;
 }
 
+/// `pattern` or {pattern, facing: [x, y, z]} (a report-frame direction; default: toward the
+/// robot from the object's start position).
+Directivity parseDirectivity(const Reader& r, const YAML::Node& n, const std::string& where,
+                             const Eigen::Vector3d& position_cm) {
+  static const std::map<std::string, Directivity::Pattern> kPatterns = {
+      {"omni", Directivity::Pattern::kOmni},
+      {"cardioid", Directivity::Pattern::kCardioid},
+      {"supercardioid", Directivity::Pattern::kSupercardioid},
+      {"instrument", Directivity::Pattern::kInstrument}};
+  const std::string expected = "omni, cardioid, supercardioid or instrument";
+  Directivity d;
+  const YAML::Node p = n.IsMap() ? n["pattern"] : n;
+  if (n.IsMap()) r.keys(n, where, {"pattern", "facing"});
+  const std::string field = n.IsMap() ? where + ".pattern" : where;
+  if (!p || !p.IsScalar()) r.fail(p ? p : n, field, expected);
+  const auto it = kPatterns.find(p.as<std::string>());
+  if (it == kPatterns.end()) r.fail(p, field, expected);
+  d.pattern = it->second;
+  Eigen::Vector3d facing = -position_cm;
+  if (n.IsMap() && n["facing"]) {
+    facing = r.vec3(n["facing"], where + ".facing");
+    if (!(facing.norm() > 1e-9)) r.fail(n["facing"], where + ".facing", "a non-zero direction");
+  }
+  if (!(facing.norm() > 1e-9))
+    r.fail(n, where, "a facing direction (the object is at the robot's origin)");
+  d.facing_world = (robot::ReportFrame::worldFromReportRotation() * facing).normalized();
+  return d;
+}
+
 SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& where,
                        const std::string& object, const std::string& body) {
   SoundSource s;
@@ -358,7 +387,7 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
   }
   r.keys(n, where,
          {"preset", "f0_hz", "harmonics", "vibrato", "wav", "noise", "instrument", "speech",
-          "level_db_spl"});
+          "level_db_spl", "directivity"});
   int kinds = 0;
   if (n["preset"]) {
     ++kinds;
@@ -664,8 +693,13 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
              "a shape for size_cm and colour");
     }
     o.position_cm = r.vec3(kv.second["position_cm"], where + ".position_cm");
-    if (kv.second["sound"])
-      o.sound = parseSound(r, kv.second["sound"], where + ".sound", o.name, o.body);
+    if (kv.second["sound"]) {
+      const YAML::Node sound = kv.second["sound"];
+      o.sound = parseSound(r, sound, where + ".sound", o.name, o.body);
+      if (sound.IsMap() && sound["directivity"])
+        o.sound->directivity =
+            parseDirectivity(r, sound["directivity"], where + ".sound.directivity", o.position_cm);
+    }
     s.objects.push_back(o);
   }
   if (const auto n = root["teacher"]) {

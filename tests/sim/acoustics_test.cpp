@@ -653,6 +653,155 @@ TEST(Room, ReflectionsArriveAtTheImageSourcesDelaysWithTheirWallsGains) {
   EXPECT_GE(checked, 12);
 }
 
+// ---- Directivity ------------------------------------------------------------------------------
+
+/// A unit vector at `deg` degrees from `axis` in the horizontal plane.
+Eigen::Vector3d turned(const Eigen::Vector3d& axis, double deg) {
+  return Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()) * axis;
+}
+
+// First-order patterns in free field: the level toward the microphone, as the source turns
+// away from it, against g = 1 - a (1 - cos theta) (cardioid a = 0.5, supercardioid 0.63).
+TEST(Directivity, FirstOrderPatternsFollowTheirFormulaAsTheSourceTurns) {
+  World world(kScene);
+  const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
+  const Eigen::Vector3d src = mic + Eigen::Vector3d(2.0, 0.3, 0.0);
+  world.setMocapPose("violin", src);
+  const Eigen::Vector3d toward = (mic - src).normalized();
+  SoundSource s;
+  s.name = "noise";
+  s.body = "violin";
+  s.signal = NoiseSignal{};
+  s.level_db_spl = 80.0;
+  const auto level = [&](Directivity d) {
+    s.directivity = d;
+    const auto x = renderStill(world, quietConfig(HeadModel::kNone), s, 48000);
+    return rms(x, 4800, 48000);
+  };
+  const double omni = level({});
+  double worst = 0.0;
+  for (const auto pattern :
+       {Directivity::Pattern::kCardioid, Directivity::Pattern::kSupercardioid}) {
+    const double a = pattern == Directivity::Pattern::kCardioid ? 0.5 : 0.63;
+    for (const double deg : {0.0, 60.0, 90.0, 135.0}) {
+      const double measured = 20.0 * std::log10(level({pattern, turned(toward, deg)}) / omni);
+      const double expected =
+          20.0 * std::log10(std::abs(1.0 - a * (1.0 - std::cos(deg * M_PI / 180.0))));
+      EXPECT_NEAR(measured, expected, 0.05) << a << " at " << deg << " deg";
+      worst = std::max(worst, std::abs(measured - expected));
+    }
+  }
+  // The cardioid's null behind.
+  const double behind = 20.0 * std::log10(level({Directivity::Pattern::kCardioid, -toward}) / omni);
+  std::printf(
+      "cardioid, supercardioid at 0-135 deg: within %.3f dB of the formula; the "
+      "cardioid behind %.1f dB\n",
+      worst, behind);
+  EXPECT_LT(behind, -40.0);
+}
+
+// The instrument pattern narrows with frequency: turned 90 degrees away, a tone at a band
+// centre falls by 20 log10(1 - a) with a = 0 at 125 Hz, 0.3 at 1 kHz, 0.55 at 4 kHz; on its
+// axis it is the omni's level (the filter's passband).
+TEST(Directivity, TheInstrumentPatternNarrowsWithFrequency) {
+  World world(kScene);
+  const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
+  const Eigen::Vector3d src = mic + Eigen::Vector3d(2.0, -0.4, 0.1);
+  world.setMocapPose("violin", src);
+  const Eigen::Vector3d toward = (mic - src).normalized();
+  const Directivity instrument{Directivity::Pattern::kInstrument, toward};
+  const OctaveBands a = instrument.alpha();
+  double worst = 0.0;
+  for (const std::size_t b : {0u, 3u, 5u}) {
+    const double f = kOctaveBandsHz[b];
+    SoundSource s = toneAt("violin", pureTone(f));
+    const auto amplitude = [&](Directivity d) {
+      s.directivity = d;
+      const auto x = renderStill(world, quietConfig(HeadModel::kNone), s, 48000);
+      return std::abs(phasor(x, 0, 9600, 38400, f));
+    };
+    const double omni = amplitude({});
+    const double on_axis = 20.0 * std::log10(amplitude(instrument) / omni);
+    Directivity side = instrument;
+    side.facing_world = turned(toward, 90.0);
+    const double measured = 20.0 * std::log10(amplitude(side) / omni);
+    const double expected = 20.0 * std::log10(1.0 - a[b]);
+    std::printf("instrument pattern, %.0f Hz: on axis %+.3f dB, 90 deg %.3f dB (expected %.3f)\n",
+                f, on_axis, measured, expected);
+    EXPECT_NEAR(on_axis, 0.0, 0.1);
+    EXPECT_NEAR(measured, expected, 0.25);
+    worst = std::max(worst, std::abs(measured - expected));
+  }
+}
+
+// Reflections leave the source in their own directions: each first-order arrival of a
+// cardioid has its wall's gain times the pattern for the direction toward the receiver's
+// mirror image across that wall (found here by mirroring the receiver, not the source).
+TEST(Directivity, EachReflectionCarriesThePatternOfTheDirectionItLeftIn) {
+  World world(kScene);
+  const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
+  const Eigen::Vector3d src = mic + Eigen::Vector3d(1.3, 0.9, -0.35);
+  world.setMocapPose("violin", src);
+  AcousticConfig cfg = roomConfig();
+  cfg.room.max_order = 1;
+  std::vector<float> pulse(9600, 0.0f);
+  for (int i = 0; i < 9600; ++i)
+    pulse[static_cast<std::size_t>(i)] =
+        static_cast<float>(std::exp(-0.5 * std::pow((i - 1000) / 3.0, 2)));
+  double energy = 0.0;
+  for (float v : pulse) energy += static_cast<double>(v) * v;
+  SoundSource s;
+  s.name = "pulse";
+  s.body = "violin";
+  s.signal = WavSignal{writeWav("avsa_dir_pulse.wav", pulse, 48000), false};
+  s.attack_s = 0.0;
+  s.level_db_spl = 100.0 + 10.0 * std::log10(energy / 9600.0);
+  const Eigen::Vector3d facing = Eigen::Vector3d(0.3, -1.0, 0.2).normalized();
+  s.directivity = {Directivity::Pattern::kCardioid, facing};
+  const std::vector<float> x = renderStill(world, cfg, s, 9600);
+  const double beta = std::sqrt(1.0 - 0.3);
+  struct Expected {
+    double at, height;
+  };
+  std::vector<Expected> arrivals;
+  const auto g = [&](const Eigen::Vector3d& toward) {
+    return 1.0 - 0.5 * (1.0 - toward.normalized().dot(facing));
+  };
+  arrivals.push_back(
+      {(mic - src).norm() / 340.0 * kFs + 1000.0, g(mic - src) / (mic - src).norm()});
+  for (int wall = 0; wall < 6; ++wall) {
+    const int axis = wall / 2;
+    const double plane = wall % 2 == 0 ? cfg.room.min_corner[axis] : cfg.room.max_corner[axis];
+    Eigen::Vector3d mirrored = mic;
+    mirrored[axis] = 2.0 * plane - mic[axis];
+    const double r = (mirrored - src).norm();
+    arrivals.push_back({r / 340.0 * kFs + 1000.0, beta * g(mirrored - src) / r});
+  }
+  int checked = 0;
+  double worst_db = 0.0;
+  for (const auto& e : arrivals) {
+    bool isolated = true;
+    for (const auto& o : arrivals)
+      if (&o != &e && std::abs(o.at - e.at) < 24.0) isolated = false;
+    if (!isolated || e.height < 0.05 || e.at + 30.0 > 9600.0) continue;
+    auto best = static_cast<std::size_t>(e.at) - 3;
+    for (std::size_t i = best; i <= static_cast<std::size_t>(e.at) + 3; ++i)
+      if (x[i] > x[best]) best = i;
+    const double l = std::log(x[best - 1]);
+    const double c = std::log(x[best]);
+    const double rr = std::log(x[best + 1]);
+    const double offset = 0.5 * (l - rr) / (l - 2.0 * c + rr);
+    const double height = std::exp(c - 0.25 * (l - rr) * offset);
+    const double db = 20.0 * std::log10(height / e.height);
+    EXPECT_NEAR(db, 0.0, 0.05) << "arrival at " << e.at;
+    worst_db = std::max(worst_db, std::abs(db));
+    ++checked;
+  }
+  std::printf("cardioid in a room, order 1: %d arrivals within %.4f dB of wall gain x pattern\n",
+              checked, worst_db);
+  EXPECT_GE(checked, 5);
+}
+
 /// |X(f)| of x[n0, n0 + len) by direct summation.
 double magnitudeAt(const std::vector<float>& x, std::size_t n0, std::size_t len, double f) {
   std::complex<double> sum = 0.0;

@@ -283,6 +283,23 @@ TEST(Scenario, InstrumentAndSpeechSoundsAreReadAndBadOnesNamed) {
   EXPECT_THAT(loadError("wpm.yaml", scenario("{speech: {text: hi, words_per_minute: 20}}")),
               HasSubstr("wpm.yaml:3: objects.violin.sound.speech.words_per_minute: expected an "
                         "integer 80 to 450"));
+  // Directivity: facing the robot by default, or a report-frame direction.
+  const auto d = Scenario::load(
+      writeScenario("dir.yaml", scenario("{preset: violin, directivity: instrument}")));
+  const Directivity& dd = d.objects.at(0).sound->directivity;
+  EXPECT_EQ(dd.pattern, Directivity::Pattern::kInstrument);
+  const Eigen::Vector3d to_robot =
+      (robot::ReportFrame::worldFromReportRotation() * -Eigen::Vector3d(27, -38, 183)).normalized();
+  EXPECT_NEAR((dd.facing_world - to_robot).norm(), 0.0, 1e-12);
+  const auto e = Scenario::load(writeScenario(
+      "dir2.yaml",
+      scenario("{preset: violin, directivity: {pattern: cardioid, facing: [1, 0, 0]}}")));
+  const Eigen::Vector3d right =
+      robot::ReportFrame::worldFromReportRotation() * Eigen::Vector3d::UnitX();
+  EXPECT_NEAR((e.objects.at(0).sound->directivity.facing_world - right).norm(), 0.0, 1e-12);
+  EXPECT_THAT(loadError("dir3.yaml", scenario("{preset: violin, directivity: figure8}")),
+              HasSubstr("dir3.yaml:3: objects.violin.sound.directivity: expected omni, cardioid, "
+                        "supercardioid or instrument"));
   EXPECT_THAT(loadError("two.yaml", scenario("{speech: hi, noise: white}")),
               HasSubstr("expected exactly one of preset, f0_hz, wav, noise, instrument, speech"));
 }

@@ -27,6 +27,11 @@
 
 namespace avsa::sim {
 
+/// Centre frequencies (Hz) of the octave bands in which the room's surfaces and the air absorb.
+inline constexpr std::array<double, 7> kOctaveBandsHz = {125, 250, 500, 1000, 2000, 4000, 8000};
+/// One value per octave band of kOctaveBandsHz.
+using OctaveBands = std::array<double, kOctaveBandsHz.size()>;
+
 /// A harmonic tone: partial h (1-based) has frequency h f0 (1 + vibrato) and relative amplitude
 /// harmonic_amplitudes[h - 1]; partials at or above 20 kHz are dropped.
 struct HarmonicTone {
@@ -104,6 +109,28 @@ struct RenderedSound {
                                              const std::string& where);
 [[nodiscard]] RenderedSound renderSpeech(const SpeechSignal& signal, const std::string& where);
 
+/// How a source radiates: first-order patterns g = 1 - a (1 - cos theta), theta the angle
+/// between the direction of emission and the source's facing axis, a per octave band (at band
+/// centres; the direct path's response between them is smooth). g is 1 on the axis.
+struct Directivity {
+  enum class Pattern {
+    kOmni,           ///< a = 0
+    kCardioid,       ///< a = 0.5: 0 behind, -6 dB to the side
+    kSupercardioid,  ///< a = 0.63: -12 dB behind, -8.6 dB to the side
+    /// Like measured instruments (bowed strings, brass): omni at 125 Hz narrowing with
+    /// frequency, a = 0, 0.05, 0.15, 0.3, 0.45, 0.55, 0.6 at 125 Hz .. 8 kHz.
+    kInstrument,
+  };
+  Pattern pattern = Pattern::kOmni;
+  Eigen::Vector3d facing_world = Eigen::Vector3d::UnitX();  ///< unit axis of the main lobe
+
+  [[nodiscard]] OctaveBands alpha() const;
+  /// Whether a differs between bands (the direct path then needs a filter).
+  [[nodiscard]] bool frequencyDependent() const { return pattern == Pattern::kInstrument; }
+  /// g in band b for an emission direction at cos theta from the axis.
+  [[nodiscard]] double gain(std::size_t band, double cos_theta) const;
+};
+
 /// A sound source attached to a scene body. Its level is the RMS free-field sound pressure level
 /// at 1 m (dB SPL); AcousticConfig::full_scale_db_spl maps it to dBFS.
 struct SoundSource {
@@ -115,14 +142,10 @@ struct SoundSource {
   double stop_s = std::numeric_limits<double>::infinity();
   double attack_s = 0.02;   ///< raised-cosine onset ramp
   double release_s = 0.05;  ///< raised-cosine offset ramp
+  Directivity directivity;  ///< level_db_spl holds on its axis
 };
 
 enum class HeadModel { kNone, kSphere };
-
-/// Centre frequencies (Hz) of the octave bands in which the room's surfaces and the air absorb.
-inline constexpr std::array<double, 7> kOctaveBandsHz = {125, 250, 500, 1000, 2000, 4000, 8000};
-/// One value per octave band of kOctaveBandsHz.
-using OctaveBands = std::array<double, kOctaveBandsHz.size()>;
 
 /// Air absorption by ISO 9613-1 (off: the air is lossless).
 struct AirAbsorption {
