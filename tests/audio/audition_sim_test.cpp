@@ -421,7 +421,8 @@ namespace {
 /// A source of white noise at `azimuth` (head frame, positive right) and 2 m, on over
 /// [on, off) with the given ramps; every sound audition reports over `seconds`.
 std::vector<PitchTrack> broadbandTracks(double azimuth, bool sphere, double on, double off,
-                                        double attack_s, double release_s, double seconds) {
+                                        double attack_s, double release_s, double seconds,
+                                        bool room = false) {
   sim::World world(kScene);
   placeAround(world, azimuth, azimuth > 0 ? -60.0 : 60.0);
   sim::SoundSource s;
@@ -434,6 +435,13 @@ std::vector<PitchTrack> broadbandTracks(double azimuth, bool sphere, double on, 
   s.attack_s = attack_s;
   s.release_s = release_s;
   sim::AcousticConfig cfg;
+  if (room) {  // plaster walls, a carpet, order 12 and the tail (RT60 about 0.5 s)
+    cfg.room.enabled = true;
+    cfg.room.max_order = 12;
+    cfg.room.late_tail = true;
+    cfg.room.absorption = sim::RoomConfig::uniformAbsorption(0.1);
+    cfg.room.absorption[4].fill(0.3);
+  }
   AuditionParameters ap;
   if (!sphere) {
     cfg.head = sim::HeadModel::kNone;
@@ -490,6 +498,24 @@ TEST(Broadband, AClapIsOneShortSoundInItsDirection) {
   }
 }
 
+// In a reverberant room (RT60 about 0.5 s) a clap's direct sound still gives its direction
+// within 5 degrees on the sphere head (the frames of its reverberant decay have little
+// coherence, so none of them points elsewhere).
+TEST(Broadband, AClapInAReverberantRoomIsOneSoundInItsDirection) {
+  double worst = 0.0;
+  for (double az = -60.0; az <= 60.0; az += 40.0) {
+    const auto tracks = broadbandTracks(az, true, 0.6, 0.62, 0.001, 0.01, 1.5, true);
+    for (const auto& t : tracks)
+      std::printf("  %.0f deg: %s %.1f Hz %.3f-%.3f s at %.2f\n", az,
+                  t.broadband ? "broadband" : "pitch", t.f0_hz, t.onset_s, t.offset_s,
+                  t.h_alpha_deg);
+    ASSERT_EQ(tracks.size(), 1u) << az << " deg";
+    worst = std::max(worst, std::abs(tracks[0].h_alpha_deg - az));
+    EXPECT_NEAR(tracks[0].h_alpha_deg, az, 5.0);
+  }
+  std::printf("clap in a reverberant room, sphere head: worst %.2f deg\n", worst);
+}
+
 // Nothing but the microphones' self-noise, then the body turning 40 degrees (motor noise and
 // the stopper-free run of the joints): no sound at all. A violin alone: its one harmonic
 // sound and no sound without pitch (its attack and release are its own).
@@ -507,6 +533,25 @@ TEST(Broadband, ASilentRoomAndTheRobotsOwnMotorsGiveNothingAHarmonicSoundNoBroad
   for (const auto& t : tracks) broadband += t.broadband ? 1 : 0;
   EXPECT_EQ(broadband, 0);
   EXPECT_EQ(tracks.size(), 1u);
+  // A violin's note and its reverberation in a room (order 12 with the tail): the decaying
+  // harmonics after its offset are its own, no sound without pitch.
+  sim::World w3(kScene);
+  placeAround(w3, 20.0, -20.0);
+  sim::AcousticConfig cfg;
+  cfg.room.enabled = true;
+  cfg.room.max_order = 12;
+  cfg.room.late_tail = true;
+  cfg.room.absorption = sim::RoomConfig::uniformAbsorption(0.1);
+  sim::SoundSource note = violin(80.0);
+  note.stop_s = 1.0;
+  sim::AcousticPropagator prop(w3, cfg, {note});
+  prop.capture(w3);
+  Audition audition;
+  audition.feed(prop.render(static_cast<std::size_t>(2.5 * 48000)), false);
+  audition.finish();
+  int reverberant = 0;
+  for (const auto& t : audition.tracks()) reverberant += t.broadband ? 1 : 0;
+  EXPECT_EQ(reverberant, 0);
 }
 
 }  // namespace

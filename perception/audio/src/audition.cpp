@@ -13,10 +13,8 @@
 #include <queue>
 
 #include "avsa/robot/error.hpp"
-#include "avsa/robot/multiversion.hpp"
-#include "avsa/robot/sphere_head.hpp"
 #include "broadband.hpp"
-#include "fast_cosine.hpp"
+#include "direction_model.hpp"
 #include "hann_kernel.hpp"
 #include "spectral_floor.hpp"
 
@@ -43,11 +41,6 @@ double twoBinOffset(double y1, double y2, double y3) {
 /// library call per magnitude) buys nothing here; within an ulp of it.
 double magnitude(std::complex<double> z) {
   return std::sqrt(z.real() * z.real() + z.imag() * z.imag());
-}
-
-/// r[i] = cos(r[i]) for the direction search's residuals, in a loop of its own (vectorised).
-AVSA_ROW_LOOP void cosinesInPlace(double* __restrict r, std::size_t n) {
-  for (std::size_t i = 0; i < n; ++i) r[i] = fastCosine(r[i]);
 }
 
 struct FftwfFree {
@@ -174,8 +167,8 @@ std::optional<double> meanOfLast(const std::vector<std::pair<double, double>>& s
 }  // namespace
 
 struct Audition::Impl {
-  explicit Impl(AuditionParameters p) : params(p), window(hannWindow(p.fft_size)) {
-    params.validate();
+  explicit Impl(AuditionParameters p)
+      : params((p.validate(), p)), window(hannWindow(p.fft_size)), directions(params) {
     makePlannerThreadSafe();
     const int n = params.fft_size;
     bins = n / 2 + 1;
@@ -189,7 +182,6 @@ struct Audition::Impl {
     for (float w : window) w2 += static_cast<double>(w) * w;
     // Two internal channels of white noise at quiet_floor_dbfs RMS: E|X|^2 = 2 sigma^2 sum w^2.
     quiet_bin_power = 2.0 * std::pow(10.0, params.quiet_floor_dbfs / 10.0) * w2;
-    if (params.head == HeadGeometry::kSphere) buildSphereTable();
     if (params.broadband) {
       BroadbandDetector::Config bc;
       bc.fft_size = n;
@@ -199,218 +191,8 @@ struct Audition::Impl {
       bc.max_hz = params.broadband_max_hz;
       bc.active_db = params.broadband_active_db;
       bc.learn_s = params.broadband_learn_s;
-      broadband.emplace(bc, [this](double f, double h) { return itd(f, h); });
+      broadband.emplace(bc, [this](double f, double h) { return directions.itd(f, h); });
     }
-  }
-
-  // --- direction model ---------------------------------------------------------------
-  static constexpr double kTableStepHz = 10.0;
-  static constexpr int kAzimuths = 181;  // -90..90 deg, 1 deg
-  void buildSphereTable() {
-    const robot::SphereHead head(params.head_radius, params.speed_of_sound);
-    table_freqs = static_cast<int>(params.max_harmonic_hz / kTableStepHz) + 2;
-    itd_table.resize(static_cast<std::size_t>(table_freqs * kAzimuths));
-    // Azimuth a - 90 deg puts the left ear at incidence a deg and the right at 180 - a deg:
-    // one phase delay per incidence 0..180 deg serves both ears.
-    std::vector<double> incidence(kAzimuths);
-    for (int a = 0; a < kAzimuths; ++a) incidence[static_cast<std::size_t>(a)] = a * M_PI / 180.0;
-    std::vector<double> delay(kAzimuths);
-    std::vector<std::complex<double>> response(kAzimuths);
-    ild_table.resize(itd_table.size());
-    for (int fi = 0; fi < table_freqs; ++fi) {
-      const double f = std::max(fi * kTableStepHz, 5.0);
-      head.phaseDelays(f, incidence, delay);
-      head.responses(f, incidence, response);
-      for (int a = 0; a < kAzimuths; ++a) {
-        const auto l = static_cast<std::size_t>(a);
-        const auto r = static_cast<std::size_t>(kAzimuths - 1 - a);
-        itd_table[static_cast<std::size_t>(fi * kAzimuths + a)] = delay[l] - delay[r];
-        ild_table[static_cast<std::size_t>(fi * kAzimuths + a)] =
-            std::abs(response[r]) / std::max(1e-12, std::abs(response[l]));
-      }
-    }
-  }
-  /// A table over (frequency, azimuth) read at f, h_deg: bilinear.
-  double lookup(const std::vector<double>& table, double f, double h_deg) const {
-    const double fx = std::clamp(f / kTableStepHz, 0.0, table_freqs - 1.001);
-    const double ax = std::clamp(h_deg + 90.0, 0.0, kAzimuths - 1.001);
-    const int f0 = static_cast<int>(fx);
-    const int a0 = static_cast<int>(ax);
-    const double wf = fx - f0;
-    const double wa = ax - a0;
-    const auto t = [&](int fi, int ai) {
-      return table[static_cast<std::size_t>(fi * kAzimuths + ai)];
-    };
-    return (1 - wf) * ((1 - wa) * t(f0, a0) + wa * t(f0, a0 + 1)) +
-           wf * ((1 - wa) * t(f0 + 1, a0) + wa * t(f0 + 1, a0 + 1));
-  }
-
-  /// |R| / |L| for a source at h_deg (1 without a head model).
-  double ild(double f, double h_deg) const {
-    return params.head == HeadGeometry::kNone ? 1.0 : lookup(ild_table, f, h_deg);
-  }
-
-  /// Interaural time difference (tau_L - tau_R, s) for azimuth h (deg, positive right).
-  double itd(double f, double h_deg) const {
-    if (params.head == HeadGeometry::kNone) {
-      return params.mic_spacing * std::sin(h_deg * M_PI / 180.0) /
-             params.speed_of_sound;  // Eq. (18)
-    }
-    return lookup(itd_table, f, h_deg);
-  }
-
-  std::optional<Direction> direction(const std::vector<Peak>& harmonics) const {
-    if (harmonics.empty()) return std::nullopt;
-    double total = 0.0;
-    for (const auto& p : harmonics) total += p.amplitude;
-    if (total <= 0.0) return std::nullopt;
-    // Per harmonic: the IPD (Eq. 17; the cosine needs no wrapping), 2 pi f and the weight.
-    const std::size_t nh = harmonics.size();
-    std::vector<double> scratch(5 * nh);
-    double* ipd = scratch.data();
-    double* omega = ipd + nh;
-    double* weight = omega + nh;
-    double* residual = weight + nh;
-    double* wf = residual + nh;           // the table's weight of the row above f
-    std::vector<const double*> rows(nh);  // the table's row below f
-    const bool table = params.head == HeadGeometry::kSphere;
-    for (std::size_t i = 0; i < nh; ++i) {
-      ipd[i] = harmonics[i].phase_right - harmonics[i].phase_left;
-      omega[i] = 2.0 * M_PI * harmonics[i].f_hz;
-      weight[i] = harmonics[i].amplitude;
-      if (table) {
-        const double fx = std::clamp(harmonics[i].f_hz / kTableStepHz, 0.0, table_freqs - 1.001);
-        const int f0 = static_cast<int>(fx);
-        wf[i] = fx - f0;
-        rows[i] = itd_table.data() + static_cast<std::size_t>(f0 * kAzimuths);
-      }
-    }
-    const auto sum = [&] {
-      cosinesInPlace(residual, nh);
-      double s = 0.0;
-      for (std::size_t i = 0; i < nh; ++i) s += weight[i] * residual[i];
-      return s;
-    };
-    const auto score = [&](double h) {
-      for (std::size_t i = 0; i < nh; ++i)
-        residual[i] = ipd[i] - omega[i] * itd(harmonics[i].f_hz, h);
-      return sum();
-    };
-    // On the 2-degree grid the azimuth falls on a table column (itd()'s weight in azimuth is
-    // 0 there), so the lookup is one interpolation in frequency: the same value, bit for bit.
-    const auto scoreOnGrid = [&](double h) {
-      const auto a = static_cast<std::size_t>(h + 90.0);
-      if (!table || a + 1 >= static_cast<std::size_t>(kAzimuths)) return score(h);
-      for (std::size_t i = 0; i < nh; ++i) {
-        const double t = (1 - wf[i]) * rows[i][a] + wf[i] * rows[i][a + kAzimuths];
-        residual[i] = ipd[i] - omega[i] * t;
-      }
-      return sum();
-    };
-    // Every direction hypothesis is tested on all harmonics together: phase wraps above
-    // v / (2 b) are resolved by the harmonics that agree.
-    double best_h = 0.0;
-    double best = -1e300;
-    for (double h = -90.0; h <= 90.0; h += 2.0) {
-      const double s = scoreOnGrid(h);
-      if (s > best) {
-        best = s;
-        best_h = h;
-      }
-    }
-    // Parabolic refinement on the 2-degree grid.
-    if (best_h > -90.0 && best_h < 90.0) {
-      const double sl = scoreOnGrid(best_h - 2.0);
-      const double sr = scoreOnGrid(best_h + 2.0);
-      const double den = sl - 2.0 * best + sr;
-      if (den < 0.0) {
-        const double off = std::clamp(0.5 * (sl - sr) / den, -1.0, 1.0) * 2.0;
-        const double h = best_h + off;
-        const double s = score(h);
-        if (s >= best - 1e-12 * std::abs(best)) {
-          best = std::max(best, s);
-          best_h = h;
-        }
-      }
-    }
-    Direction d;
-    d.h_alpha_deg = best_h;
-    d.theta_deg = 90.0 - best_h;  // H_alpha = 90 - theta (DESIGN.md section 3)
-    d.confidence = std::max(0.0, best / total);
-    d.harmonics_used = static_cast<int>(harmonics.size());
-    return d;
-  }
-
-  /// The direction of a sound whose peaks also hold another sound (an octave pair) of known
-  /// right / left ratio c at each peak (`ratio`, measured from its frames alone; where unknown,
-  /// the head model's for its direction h_other) and expected amplitude `expected`. At each
-  /// peak (raw bins) L = v + f and R = c v + s f with s = ILD(f, h) exp(i omega ITD(f, h)) for a
-  /// trial direction h of this sound: f = (R - c L) / (s - c) cancels the other sound exactly
-  /// and v = L - f; the direction is the one whose v has the expected amplitudes (least
-  /// squares, 1-degree grid, parabolic refinement).
-  std::optional<Direction> directionBeside(const std::vector<Peak>& harmonics,
-                                           const std::vector<double>& expected,
-                                           const std::vector<std::complex<double>>& ratio,
-                                           double h_other) const {
-    if (harmonics.size() < 2 || harmonics.size() != expected.size()) return std::nullopt;
-    using C = std::complex<double>;
-    std::vector<C> left(harmonics.size());
-    std::vector<C> right(harmonics.size());
-    std::vector<C> s_other(harmonics.size());
-    double norm = 0.0;
-    for (std::size_t i = 0; i < harmonics.size(); ++i) {
-      const auto& p = harmonics[i];
-      left[i] = p.bin_left;
-      right[i] = p.bin_right;
-      // The other sound's measured R / L where its track has one, else the head model's.
-      s_other[i] =
-          i < ratio.size() && std::abs(ratio[i]) > 0.0
-              ? ratio[i]
-              : std::polar(ild(p.f_hz, h_other), 2.0 * M_PI * p.f_hz * itd(p.f_hz, h_other));
-      norm += expected[i] * expected[i];
-    }
-    if (norm <= 0.0) return std::nullopt;
-    const auto cost = [&](double h) {
-      double c = 0.0;
-      for (std::size_t i = 0; i < harmonics.size(); ++i) {
-        const double f_hz = harmonics[i].f_hz;
-        const C s = std::polar(ild(f_hz, h), 2.0 * M_PI * f_hz * itd(f_hz, h));
-        const C den = s - s_other[i];
-        // Near the other sound's direction the two cannot be told apart at this peak.
-        const double den2 = std::norm(den);
-        if (den2 < 0.05 * 0.05) return std::numeric_limits<double>::infinity();
-        // By hand: the library's complex division and |z| are out-of-line calls (C99's
-        // infinity rules, a scaled hypot), and this cost runs 183 times per frame of a pair.
-        const C num = right[i] - s_other[i] * left[i];
-        const C f = num * std::conj(den) / den2;
-        const double e = magnitude(left[i] - f) - expected[i];
-        c += e * e;
-      }
-      return c / norm;
-    };
-    double best_h = 0.0;
-    double best = std::numeric_limits<double>::infinity();
-    for (double h = -90.0; h <= 90.0; h += 1.0) {
-      const double c = cost(h);
-      if (c < best) {
-        best = c;
-        best_h = h;
-      }
-    }
-    if (!std::isfinite(best)) return std::nullopt;
-    if (best_h > -90.0 && best_h < 90.0) {
-      const double cl = cost(best_h - 1.0);
-      const double cr = cost(best_h + 1.0);
-      const double den = cl - 2.0 * best + cr;
-      if (std::isfinite(cl) && std::isfinite(cr) && den > 0.0)
-        best_h += std::clamp(0.5 * (cl - cr) / den, -0.5, 0.5);
-    }
-    Direction d;
-    d.h_alpha_deg = best_h;
-    d.theta_deg = 90.0 - best_h;
-    d.confidence = std::clamp(1.0 - best, 0.0, 1.0);
-    d.harmonics_used = static_cast<int>(harmonics.size());
-    return d;
   }
 
   // --- spectra --------------------------------------------------------------------------
@@ -545,7 +327,7 @@ struct Audition::Impl {
     }
     std::vector<Shared> shared;
     frame.pitches = pitches(frame.peaks, shared, motors);
-    for (auto& fp : frame.pitches) fp.direction = direction(fp.harmonics);
+    for (auto& fp : frame.pitches) fp.direction = directions.of(fp.harmonics);
     // Harmonics shared by an octave (or twelfth) pair belong to both sounds: the lower one's
     // direction comes from its own harmonics only, and the upper one's from the shared peaks
     // with the lower one's part explained away (directionBeside).
@@ -575,29 +357,37 @@ struct Audition::Impl {
       for (std::size_t i = 0; i < lower.harmonics.size(); ++i) {
         if (lower.harmonic_numbers[i] % sh.m != 0) own.push_back(lower.harmonics[i]);
       }
-      if (!own.empty()) lower.direction = direction(own);
+      if (!own.empty()) lower.direction = directions.of(own);
       // Without a fresh measured relation (the head turns) the head model alone does not
       // separate the two under motor noise: the upper sound keeps the plain estimate.
       if (lower.direction && fresh) {
         FramePitch& upper = frame.pitches[sh.upper];
-        if (const auto d = directionBeside(upper.harmonics, sh.expected, sh.ratio,
-                                           lower.direction->h_alpha_deg))
+        if (const auto d = directions.beside(upper.harmonics, sh.expected, sh.ratio,
+                                             lower.direction->h_alpha_deg))
           upper.direction = d;
       }
     }
     if (broadband) {
       // Sounds without pitch, on the bins no pitch holds (its harmonics' main lobes, +-3 bins)
       // and the burst heuristic left.
+      // A harmonic's bins stay left out for kHarmonicHoldS after it was last seen: a room's
+      // reverberation holds a sound's harmonics after its offset.
       std::vector<bool>& exclude = broadband_exclude;
       exclude.assign(ignore.begin(), ignore.end());
+      harmonic_until.resize(static_cast<std::size_t>(nb), -1.0);
       for (const auto& fp : frame.pitches) {
         for (const auto& pk : fp.harmonics) {
           for (int k = std::max(0, pk.bin - 3); k <= std::min(nb - 1, pk.bin + 3); ++k)
-            exclude[static_cast<std::size_t>(k)] = true;
+            harmonic_until[static_cast<std::size_t>(k)] = t_centre + kHarmonicHoldS;
         }
+      }
+      for (int k = 0; k < nb; ++k) {
+        if (harmonic_until[static_cast<std::size_t>(k)] >= t_centre)
+          exclude[static_cast<std::size_t>(k)] = true;
       }
       const auto r = broadband->analyse(s[0], s[1], p, p_int, exclude);
       frame.broadband_active = r.active;
+      frame.broadband_rising = r.rising;
       frame.broadband_h_deg = r.h_deg;
     }
     return frame;
@@ -782,8 +572,8 @@ struct Audition::Impl {
       const double ratio = p.f0_hz / lower.f0_hz;
       const double k = std::round(ratio);
       if (k < 2.0 || std::abs(ratio - k) > params.harmonic_tolerance * k) continue;
-      const auto a = direction(p.harmonics);
-      const auto b = direction(lower.harmonics);
+      const auto a = directions.of(p.harmonics);
+      const auto b = directions.of(lower.harmonics);
       if (a && b && std::abs(a->h_alpha_deg - b->h_alpha_deg) <= kSameDirectionDeg) return true;
     }
     return false;
@@ -796,8 +586,8 @@ struct Audition::Impl {
     for (std::size_t i = 0; i < fp.harmonics.size(); ++i) {
       if (fp.harmonic_numbers[i] % m != 0) own.push_back(fp.harmonics[i]);
     }
-    const auto a = direction(own);
-    const auto b = direction(shared);
+    const auto a = directions.of(own);
+    const auto b = directions.of(shared);
     return a && b && std::abs(a->h_alpha_deg - b->h_alpha_deg) <= kSameDirectionDeg;
   }
   /// Two sources an octave apart this close in direction are told apart by onsets and levels
@@ -885,7 +675,7 @@ struct Audition::Impl {
     std::complex<double> c = t.clean_ratio[k];
     if (t.clean_f[k] > 0.0) {
       const double h = t.dir_den > 0.0 ? t.dir_num / t.dir_den : 0.0;
-      c *= std::polar(1.0, 2.0 * M_PI * (pk.f_hz - t.clean_f[k]) * itd(pk.f_hz, h));
+      c *= std::polar(1.0, 2.0 * M_PI * (pk.f_hz - t.clean_f[k]) * directions.itd(pk.f_hz, h));
     }
     return std::abs(pk.bin_right - c * pk.bin_left) / (std::abs(c) * std::abs(pk.bin_left) + 1e-30);
   }
@@ -1196,7 +986,7 @@ struct Audition::Impl {
   static constexpr double kBroadbandNearS = 0.3;
 
   void trackBroadband(const AnalysisFrame& frame) {
-    if (frame.broadband_active && frame.broadband_h_deg) {
+    if (frame.broadband_active && frame.broadband_h_deg && (bb.open || frame.broadband_rising)) {
       if (!bb.open) {
         bb = BroadbandState{};
         bb.open = true;
@@ -1274,9 +1064,7 @@ struct Audition::Impl {
   std::vector<double> p_ext;                                ///< external pair's power per bin
   std::vector<double> int_floor;
   double quiet_bin_power = 0.0;
-  int table_freqs = 0;
-  std::vector<double> itd_table;
-  std::vector<double> ild_table;  ///< |R| / |L| of the sphere head, as itd_table
+  DirectionModel directions;
   std::array<std::vector<float>, 4> buffer;
   std::int64_t buffer_start = 0;
   std::int64_t next_frame = 0;
@@ -1291,6 +1079,8 @@ struct Audition::Impl {
   int next_id = 1;
   std::optional<BroadbandDetector> broadband;
   std::vector<bool> broadband_exclude;
+  std::vector<double> harmonic_until;  ///< per bin: a harmonic was there until this time + hold
+  static constexpr double kHarmonicHoldS = 0.5;
   BroadbandState bb;
   /// Harmonic sounds that ended lately: (offset time, direction), for broadband attribution.
   std::deque<std::pair<double, double>> ended;

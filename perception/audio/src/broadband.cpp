@@ -21,6 +21,7 @@ BroadbandDetector::BroadbandDetector(Config config, const ItdModel& itd) : cfg_(
   }
   const auto subbands = static_cast<std::size_t>((nb + kSubbandBins - 1) / kSubbandBins);
   floor_.assign(subbands, 0.0);
+  past_.assign(subbands, {0.0, 0.0, 0.0});
   learn_sum_.assign(subbands, 0.0);
   learn_count_.assign(subbands, 0);
   learn_frames_ = std::max(1, static_cast<int>(std::lround(cfg_.learn_s / cfg_.hop_s)));
@@ -37,8 +38,11 @@ BroadbandDetector::Result BroadbandDetector::analyse(std::span<const std::comple
   ++frames_;
   const double active = std::pow(10.0, cfg_.active_db / 10.0);
   use_.assign(left.size(), false);
-  std::vector<int> active_bands;
+  int rising = 0;
   for (std::size_t b = 0; b < floor_.size(); ++b) {
+    auto& past = past_[b];  // this subband's power 1, 2 and 3 frames ago (0: unusable)
+    const std::array<double, 3> before = past;
+    past = {0.0, before[0], before[1]};
     const int k0 = k_lo_ + static_cast<int>(b) * kSubbandBins;
     const int k1 = std::min(k_hi_, k0 + kSubbandBins);
     double sum = 0.0;
@@ -51,6 +55,7 @@ BroadbandDetector::Result BroadbandDetector::analyse(std::span<const std::comple
     }
     if (count < 3) continue;  // too little left of it to judge
     const double p = sum / count;
+    past[0] = p;
     ++r.usable_subbands;
     double& f = floor_[b];
     if (learning) {
@@ -66,6 +71,9 @@ BroadbandDetector::Result BroadbandDetector::analyse(std::span<const std::comple
     }
     if (p > active * f) {
       ++r.active_subbands;
+      // Risen 3 dB over 2 and 3 frames ago (a window that the onset half fills may lie
+      // between): a sound beginning, where a decay (a room's reverberation) only falls.
+      if (p > 2.0 * std::max(before[1], before[2])) ++rising;
       for (int k = k0; k < k1; ++k) {
         const auto kk = static_cast<std::size_t>(k);
         use_[kk] = !exclude[kk] && p_int[kk] < p_ext[kk];
@@ -76,13 +84,22 @@ BroadbandDetector::Result BroadbandDetector::analyse(std::span<const std::comple
   }
   r.active = !learning && r.usable_subbands >= 4 &&
              r.active_subbands >= std::max(3.0, cfg_.active_fraction * r.usable_subbands);
-  if (r.active) r.h_deg = direction(left, right, use_);
+  r.rising = r.active && rising >= std::max(2.0, 0.5 * r.active_subbands);
+  if (r.active) {
+    const auto d = direction(left, right, use_);
+    r.coherence = d ? d->second : 0.0;
+    if (d && d->second >= cfg_.min_coherence) {
+      r.h_deg = d->first;
+    } else {
+      r.active = false;  // energy without a direction: a diffuse field
+    }
+  }
   return r;
 }
 
-std::optional<double> BroadbandDetector::direction(std::span<const std::complex<float>> left,
-                                                   std::span<const std::complex<float>> right,
-                                                   const std::vector<bool>& use) const {
+std::optional<std::pair<double, double>> BroadbandDetector::direction(
+    std::span<const std::complex<float>> left, std::span<const std::complex<float>> right,
+    const std::vector<bool>& use) const {
   // The phase transform: every used bin's cross spectrum R L* with unit weight.
   const int nb = k_hi_ - k_lo_;
   std::vector<std::complex<float>> c(static_cast<std::size_t>(nb), {0.0f, 0.0f});
@@ -116,7 +133,7 @@ std::optional<double> BroadbandDetector::direction(std::span<const std::complex<
     const double den = l - 2.0 * m + r;
     if (den < 0.0) h += std::clamp(0.5 * (l - r) / den, -0.5, 0.5);
   }
-  return h;
+  return std::pair{h, score[static_cast<std::size_t>(best)] / used};
 }
 
 }  // namespace avsa::audio

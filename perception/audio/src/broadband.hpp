@@ -3,10 +3,12 @@
 // background per subband, and direction by steered response power with the phase transform
 // (SRP-PHAT) on the external pair, with the same interaural delay model as the harmonic
 // directions (docs/audition.md, "Broadband sounds").
+#include <array>
 #include <complex>
 #include <functional>
 #include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace avsa::audio {
@@ -23,6 +25,9 @@ class BroadbandDetector {
     double learn_s = 0.3;          ///< the first frames are the background (no detection)
     double floor_rise_db_s = 1.0;  ///< the background follows a lasting sound up this fast
     double active_fraction = 0.3;  ///< share of the usable subbands that must be active
+    /// SRP-PHAT's peak over the bins used (1: one plane wave; a diffuse field, a room's
+    /// reverberant tail, gives much less): below it the frame has no direction, no sound.
+    double min_coherence = 0.3;
   };
   /// itd(f_hz, h_deg): interaural delay tau_L - tau_R (s) of azimuth h (positive right).
   using ItdModel = std::function<double(double, double)>;
@@ -32,6 +37,10 @@ class BroadbandDetector {
   struct Result {
     bool active = false;
     std::optional<double> h_deg;  ///< when active: the SRP-PHAT direction, -90..90 degrees
+    double coherence = 0.0;       ///< SRP-PHAT's peak over the bins used
+    /// Half the active subbands (2 at least) rose 3 dB over 2 and 3 frames before: a sound
+    /// may begin here (a decay, a room's reverberation, only falls).
+    bool rising = false;
     int usable_subbands = 0;
     int active_subbands = 0;
   };
@@ -48,15 +57,17 @@ class BroadbandDetector {
   static constexpr int kSubbandBins = 8;
   static constexpr int kAzimuths = 181;  // -90..90 degrees, 1 degree
 
-  std::optional<double> direction(std::span<const std::complex<float>> left,
-                                  std::span<const std::complex<float>> right,
-                                  const std::vector<bool>& use) const;
+  /// The SRP-PHAT direction and its coherence (none with fewer than 8 bins).
+  std::optional<std::pair<double, double>> direction(std::span<const std::complex<float>> left,
+                                                     std::span<const std::complex<float>> right,
+                                                     const std::vector<bool>& use) const;
 
   Config cfg_;
   int k_lo_ = 0;
-  int k_hi_ = 0;                            // exclusive
-  std::vector<std::complex<float>> steer_;  // [a * (k_hi - k_lo) + k - k_lo]: e^{-i w ITD}
-  std::vector<double> floor_;               // per subband: background power per bin
+  int k_hi_ = 0;                             // exclusive
+  std::vector<std::complex<float>> steer_;   // [a * (k_hi - k_lo) + k - k_lo]: e^{-i w ITD}
+  std::vector<double> floor_;                // per subband: background power per bin
+  std::vector<std::array<double, 3>> past_;  // per subband: its power 1, 2, 3 frames ago
   std::vector<double> learn_sum_;
   std::vector<int> learn_count_;
   int frames_ = 0;

@@ -98,6 +98,7 @@ struct AnalysisFrame {
                                 ///< when AuditionParameters::spectrum is off
   std::optional<double> head_yaw_deg;     ///< the head's yaw (positive left) when fed, if given
   bool broadband_active = false;          ///< a sound without pitch is heard in this frame
+  bool broadband_rising = false;          ///< ... and its energy rose (one may begin here)
   std::optional<double> broadband_h_deg;  ///< ... from this azimuth (SRP-PHAT)
 };
 
