@@ -327,7 +327,10 @@ struct Audition::Impl {
     }
     std::vector<Shared> shared;
     frame.pitches = pitches(frame.peaks, shared, motors);
-    for (auto& fp : frame.pitches) fp.direction = directions.of(fp.harmonics);
+    // The pitches found directly have theirs; those an octave up (hidden) get theirs here.
+    for (auto& fp : frame.pitches) {
+      if (!fp.direction) fp.direction = directions.of(fp.harmonics);
+    }
     // Harmonics shared by an octave (or twelfth) pair belong to both sounds: the lower one's
     // direction comes from its own harmonics only, and the upper one's from the shared peaks
     // with the lower one's part explained away (directionBeside).
@@ -357,7 +360,7 @@ struct Audition::Impl {
       for (std::size_t i = 0; i < lower.harmonics.size(); ++i) {
         if (lower.harmonic_numbers[i] % sh.m != 0) own.push_back(lower.harmonics[i]);
       }
-      if (!own.empty()) lower.direction = directions.of(own);
+      if (!own.empty()) lower.direction = sh.own_known ? sh.own_direction : directions.of(own);
       // Without a fresh measured relation (the head turns) the head model alone does not
       // separate the two under motor noise: the upper sound keeps the plain estimate.
       if (lower.direction && fresh) {
@@ -453,6 +456,8 @@ struct Audition::Impl {
     std::vector<double> expected;
     std::vector<bool> used;  ///< per harmonic of the lower pitch: shared (in expected's order)
     std::vector<std::complex<double>> ratio;  ///< the lower sound's R / L at each (0: unknown)
+    bool own_known = false;                   ///< own_direction was computed (may be none)
+    std::optional<Direction> own_direction;   ///< the lower's from its own harmonics
   };
 
   /// `motors`: the head moves, so every harmonic's interaural relation changes with it and
@@ -491,7 +496,8 @@ struct Audition::Impl {
       if (best.numbers.empty()) break;
       for (int i : best.peaks) used[static_cast<std::size_t>(i)] = true;
       FramePitch next = makePitch(best, peaks);
-      if (multipleOfAnother(next, out)) continue;  // its peaks are the other's harmonics
+      next.direction = directions.of(next.harmonics);  // once: the gates below use it too
+      if (multipleOfAnother(next, out)) continue;      // its peaks are the other's harmonics
       out.push_back(std::move(next));
     }
     // A second sound an octave (or a twelfth) above shares every one of its harmonics with the
@@ -545,15 +551,21 @@ struct Audition::Impl {
         // resonances, a bowed violin's even harmonics well above their neighbours), and its
         // shared ones still point at it.
         const bool excess = observed > (followed ? 1.15 : 1.5) * expected;
-        const bool apart = excess && hs.size() >= 2 && !sameDirection(fp, m, hs);
+        // (Both directions are kept: the upper sound's plain one and the lower's from its own
+        // harmonics are what analyse() would compute again.)
+        SubsetDirections dirs;
+        if (excess && hs.size() >= 2) dirs = subsetDirections(fp, m, hs);
+        const bool apart = excess && hs.size() >= 2 && !dirs.same();
         if (hs.size() >= 2 && w_sum > 0.0 && (apart || (!motors && transferChanged(fp, m)))) {
           FramePitch h;
           h.f0_hz = f_sum / w_sum;
           h.harmonics = hs;
           h.harmonic_numbers = ns;
           h.fundamental_present = ns.front() == 1;
+          h.direction = dirs.shared;
           shared.push_back({li, out.size() + hidden.size(), m, expected_each, used_each,
-                            std::vector<std::complex<double>>(expected_each.size(), 0.0)});
+                            std::vector<std::complex<double>>(expected_each.size(), 0.0),
+                            dirs.computed, dirs.own});
           hidden.push_back(h);
           break;
         }
@@ -572,23 +584,30 @@ struct Audition::Impl {
       const double ratio = p.f0_hz / lower.f0_hz;
       const double k = std::round(ratio);
       if (k < 2.0 || std::abs(ratio - k) > params.harmonic_tolerance * k) continue;
-      const auto a = directions.of(p.harmonics);
-      const auto b = directions.of(lower.harmonics);
+      const auto& a = p.direction;
+      const auto& b = lower.direction;
       if (a && b && std::abs(a->h_alpha_deg - b->h_alpha_deg) <= kSameDirectionDeg) return true;
     }
     return false;
   }
 
-  /// Whether the harmonics n = m k of fp (`shared`) and its others give one direction, within
-  /// kSameDirectionDeg (false when either gives none).
-  bool sameDirection(const FramePitch& fp, int m, const std::vector<Peak>& shared) const {
+  /// The directions of the harmonics n = m k of fp (`shared`) and of its others: one sound's
+  /// when they agree within kSameDirectionDeg (same(); not when either gives none).
+  struct SubsetDirections {
+    bool computed = false;
+    std::optional<Direction> own;     ///< from the harmonics n != m k
+    std::optional<Direction> shared;  ///< from the harmonics n = m k
+    [[nodiscard]] bool same() const {
+      return own && shared && std::abs(own->h_alpha_deg - shared->h_alpha_deg) <= kSameDirectionDeg;
+    }
+  };
+  SubsetDirections subsetDirections(const FramePitch& fp, int m,
+                                    const std::vector<Peak>& shared) const {
     std::vector<Peak> own;
     for (std::size_t i = 0; i < fp.harmonics.size(); ++i) {
       if (fp.harmonic_numbers[i] % m != 0) own.push_back(fp.harmonics[i]);
     }
-    const auto a = directions.of(own);
-    const auto b = directions.of(shared);
-    return a && b && std::abs(a->h_alpha_deg - b->h_alpha_deg) <= kSameDirectionDeg;
+    return {true, own.empty() ? std::nullopt : directions.of(own), directions.of(shared)};
   }
   /// Two sources an octave apart this close in direction are told apart by onsets and levels
   /// no more (a single source's harmonic subsets agree within about 1 degree free field).
