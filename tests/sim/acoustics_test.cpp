@@ -589,6 +589,37 @@ std::vector<MirrorImage> mirrorImages(const RoomConfig& room, const Eigen::Vecto
   return unique;
 }
 
+/// A Gaussian pulse (sigma 3 samples) at sample 1000 of a 9600-sample WAV, on the violin's
+/// body, at the level where it peaks at 1 at 1 m: its log is a parabola, so three samples
+/// locate its peak and give its height (pulsePeak).
+SoundSource gaussianPulse(const std::string& file) {
+  std::vector<float> pulse(9600, 0.0f);
+  for (int i = 0; i < 9600; ++i)
+    pulse[static_cast<std::size_t>(i)] =
+        static_cast<float>(std::exp(-0.5 * std::pow((i - 1000) / 3.0, 2)));
+  double energy = 0.0;
+  for (float v : pulse) energy += static_cast<double>(v) * v;
+  SoundSource s;
+  s.name = "pulse";
+  s.body = "violin";
+  s.signal = WavSignal{writeWav(file, pulse, 48000), false};
+  s.attack_s = 0.0;
+  s.level_db_spl = 100.0 + 10.0 * std::log10(energy / 9600.0);
+  return s;
+}
+
+/// The position (samples) and height of the Gaussian pulse arriving near sample `at` of x.
+std::pair<double, double> pulsePeak(const std::vector<float>& x, double at) {
+  auto best = static_cast<std::size_t>(at) - 3;
+  for (std::size_t i = best; i <= static_cast<std::size_t>(at) + 3; ++i)
+    if (x[i] > x[best]) best = i;
+  const double l = std::log(x[best - 1]);
+  const double c = std::log(x[best]);
+  const double rr = std::log(x[best + 1]);
+  const double offset = 0.5 * (l - rr) / (l - 2.0 * c + rr);
+  return {static_cast<double>(best) + offset, std::exp(c - 0.25 * (l - rr) * offset)};
+}
+
 TEST(Room, ReflectionsArriveAtTheImageSourcesDelaysWithTheirWallsGains) {
   World world(kScene);
   const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
@@ -599,20 +630,7 @@ TEST(Room, ReflectionsArriveAtTheImageSourcesDelaysWithTheirWallsGains) {
   // A different, frequency-independent absorption on every surface.
   const std::array<double, 6> alpha{0.1, 0.25, 0.4, 0.55, 0.2, 0.7};
   for (std::size_t w = 0; w < 6; ++w) cfg.room.absorption[w].fill(alpha[w]);
-  // A Gaussian pulse (sigma 3 samples): its log is a parabola, so three samples locate its peak
-  // and give its height.
-  std::vector<float> pulse(9600, 0.0f);
-  for (int i = 0; i < 9600; ++i)
-    pulse[static_cast<std::size_t>(i)] =
-        static_cast<float>(std::exp(-0.5 * std::pow((i - 1000) / 3.0, 2)));
-  double energy = 0.0;
-  for (float v : pulse) energy += static_cast<double>(v) * v;
-  SoundSource s;
-  s.name = "pulse";
-  s.body = "violin";
-  s.signal = WavSignal{writeWav("avsa_room_pulse.wav", pulse, 48000), false};
-  s.attack_s = 0.0;
-  s.level_db_spl = 100.0 + 10.0 * std::log10(energy / 9600.0);  // the pulse peaks at 1 at 1 m
+  const SoundSource s = gaussianPulse("avsa_room_pulse.wav");
   const std::vector<float> x = renderStill(world, cfg, s, 9600);
 
   // Expected arrivals: the direct sound and the images up to order 2, by explicit mirroring.
@@ -631,15 +649,8 @@ TEST(Room, ReflectionsArriveAtTheImageSourcesDelaysWithTheirWallsGains) {
       if (&a != &b && std::abs(other - at) < 24.0) isolated = false;
     }
     if (!isolated || at + 30.0 > 9600.0) continue;
-    auto best = static_cast<std::size_t>(at) - 3;
-    for (std::size_t i = best; i <= static_cast<std::size_t>(at) + 3; ++i)
-      if (x[i] > x[best]) best = i;
-    const double l = std::log(x[best - 1]);
-    const double c = std::log(x[best]);
-    const double rr = std::log(x[best + 1]);
-    const double offset = 0.5 * (l - rr) / (l - 2.0 * c + rr);
-    const double height = std::exp(c - 0.25 * (l - rr) * offset);
-    const double delay_error = static_cast<double>(best) + offset - at;
+    const auto [peak_at, height] = pulsePeak(x, at);
+    const double delay_error = peak_at - at;
     const double db_error = 20.0 * std::log10(height / (a.beta / r));
     EXPECT_NEAR(delay_error, 0.0, 0.02) << "arrival at " << at;
     EXPECT_NEAR(db_error, 0.0, 0.02) << "arrival at " << at;
@@ -744,18 +755,7 @@ TEST(Directivity, EachReflectionCarriesThePatternOfTheDirectionItLeftIn) {
   world.setMocapPose("violin", src);
   AcousticConfig cfg = roomConfig();
   cfg.room.max_order = 1;
-  std::vector<float> pulse(9600, 0.0f);
-  for (int i = 0; i < 9600; ++i)
-    pulse[static_cast<std::size_t>(i)] =
-        static_cast<float>(std::exp(-0.5 * std::pow((i - 1000) / 3.0, 2)));
-  double energy = 0.0;
-  for (float v : pulse) energy += static_cast<double>(v) * v;
-  SoundSource s;
-  s.name = "pulse";
-  s.body = "violin";
-  s.signal = WavSignal{writeWav("avsa_dir_pulse.wav", pulse, 48000), false};
-  s.attack_s = 0.0;
-  s.level_db_spl = 100.0 + 10.0 * std::log10(energy / 9600.0);
+  SoundSource s = gaussianPulse("avsa_dir_pulse.wav");
   const Eigen::Vector3d facing = Eigen::Vector3d(0.3, -1.0, 0.2).normalized();
   s.directivity = {Directivity::Pattern::kCardioid, facing};
   const std::vector<float> x = renderStill(world, cfg, s, 9600);
@@ -784,15 +784,7 @@ TEST(Directivity, EachReflectionCarriesThePatternOfTheDirectionItLeftIn) {
     for (const auto& o : arrivals)
       if (&o != &e && std::abs(o.at - e.at) < 24.0) isolated = false;
     if (!isolated || e.height < 0.05 || e.at + 30.0 > 9600.0) continue;
-    auto best = static_cast<std::size_t>(e.at) - 3;
-    for (std::size_t i = best; i <= static_cast<std::size_t>(e.at) + 3; ++i)
-      if (x[i] > x[best]) best = i;
-    const double l = std::log(x[best - 1]);
-    const double c = std::log(x[best]);
-    const double rr = std::log(x[best + 1]);
-    const double offset = 0.5 * (l - rr) / (l - 2.0 * c + rr);
-    const double height = std::exp(c - 0.25 * (l - rr) * offset);
-    const double db = 20.0 * std::log10(height / e.height);
+    const double db = 20.0 * std::log10(pulsePeak(x, e.at).second / e.height);
     EXPECT_NEAR(db, 0.0, 0.05) << "arrival at " << e.at;
     worst_db = std::max(worst_db, std::abs(db));
     ++checked;

@@ -57,6 +57,19 @@ double cents(double f, double ref) {
   return 1200.0 * std::log2(f / ref);
 }
 
+/// The pitch (cents from ref, 150 to 1000 Hz) of windows of n samples every `step` s over
+/// [t0, t1); empty when a window has none.
+std::vector<double> centsOver(const std::vector<float>& x, double t0, double t1, double step,
+                              std::size_t n, double ref) {
+  std::vector<double> out;
+  for (double t = t0; t < t1; t += step) {
+    const double f = pitchAt(x, static_cast<std::size_t>(t * kFs), n, 150, 1000);
+    if (!(f > 0.0)) return {};
+    out.push_back(cents(f, ref));
+  }
+  return out;
+}
+
 InstrumentSignal violinNote(int key, double seconds, double vibrato_cents) {
   InstrumentSignal v;
   v.program = 40;
@@ -70,12 +83,8 @@ TEST(Instrument, AViolinNoteSoundsAtItsKeysFrequencyWithItsDuration) {
   // G4 = MIDI 67: 440 * 2^(-2/12) = 392.00 Hz.
   const RenderedSound s = renderInstrument(violinNote(67, 1.5, 0.0), "test");
   const double f_expected = 440.0 * std::pow(2.0, (67 - 69) / 12.0);
-  std::vector<double> err;
-  for (double t = 0.3; t < 1.4; t += 0.05) {
-    const double f = pitchAt(s.samples, static_cast<std::size_t>(t * kFs), 1920, 150, 1000);
-    ASSERT_GT(f, 0.0) << "t = " << t;
-    err.push_back(cents(f, f_expected));
-  }
+  const std::vector<double> err = centsOver(s.samples, 0.3, 1.4, 0.05, 1920, f_expected);
+  ASSERT_FALSE(err.empty());
   const double mean =
       std::accumulate(err.begin(), err.end(), 0.0) / static_cast<double>(err.size());
   double worst = 0.0;
@@ -97,12 +106,8 @@ TEST(Instrument, PitchBendVibratoHasTheAskedDepthAndRate) {
   const RenderedSound s = renderInstrument(violinNote(67, 3.0, 30.0), "test");
   const double f0 = 440.0 * std::pow(2.0, (67 - 69) / 12.0);
   // Pitch every 5 ms over 0.5-2.5 s (11 vibrato periods).
-  std::vector<double> c;
-  for (double t = 0.5; t < 2.5; t += 0.005) {
-    const double f = pitchAt(s.samples, static_cast<std::size_t>(t * kFs), 960, 150, 1000);
-    ASSERT_GT(f, 0.0);
-    c.push_back(cents(f, f0));
-  }
+  const std::vector<double> c = centsOver(s.samples, 0.5, 2.5, 0.005, 960, f0);
+  ASSERT_FALSE(c.empty());
   const double mean = std::accumulate(c.begin(), c.end(), 0.0) / static_cast<double>(c.size());
   double sq = 0.0;
   int crossings = 0;
