@@ -50,12 +50,14 @@ class AudioEvent:
     t: float
     sound: int
     f0_hz: float
+    broadband: bool
     h_alpha_deg: float
     azimuth_world_deg: float | None
 
 class Sound:
     id: int
     f0_hz: float
+    broadband: bool
     harmonic_numbers: list[int]
     onset_s: float
     offset_s: float

@@ -155,3 +155,24 @@ def test_file_errors_carry_the_cli_message(scratch):
     with pytest.raises(avsa.AvsaError) as e:
         avsa.analyse_wav(str(bad))
     assert str(e.value) in r.output
+
+
+def test_noise_is_a_sound_without_pitch_from_its_direction(tmp_path):
+    """White noise from the violin's place (0.5 to 1.2 s): one sound, broadband, f0 0, its
+    direction within 5 degrees (the sphere head) on the streaming API and in `avsa audio`'s JSON."""
+    wav = tmp_path / "noise.wav"
+    r = avsa_cli("audio-sim", SCENE, "--source", "violin:white@70/0.5-1.2", "--seconds", "1.5",
+                 "--out", wav)
+    assert r.status == 0, r.output
+    audition = avsa.Audition()
+    _, events = audition.feed(wav_samples(wav), False)
+    events += audition.finish()
+    sounds = audition.sounds()
+    assert len(sounds) == 1
+    assert sounds[0].broadband and sounds[0].f0_hz == 0.0
+    assert abs(sounds[0].h_alpha_deg - truth_h_alpha_deg()) < 5.0
+    assert [e.type for e in events] == ["onset", "offset"]
+    assert all(e.broadband for e in events)
+    assert abs(events[0].t - 0.5) < 0.05 and abs(events[1].t - 1.2) < 0.1
+    j = avsa.analyse_wav(str(wav))
+    assert [p["broadband"] for p in j["pitches"]] == [True]

@@ -16,6 +16,7 @@
 #include "broadband.hpp"
 #include "direction_model.hpp"
 #include "hann_kernel.hpp"
+#include "noise_cancellation.hpp"
 #include "spectral_floor.hpp"
 
 namespace avsa::audio {
@@ -168,7 +169,10 @@ std::optional<double> meanOfLast(const std::vector<std::pair<double, double>>& s
 
 struct Audition::Impl {
   explicit Impl(AuditionParameters p)
-      : params((p.validate(), p)), window(hannWindow(p.fft_size)), directions(params) {
+      : params((p.validate(), p)),
+        window(hannWindow(p.fft_size)),
+        directions(params),
+        canceller(params, window) {
     makePlannerThreadSafe();
     const int n = params.fft_size;
     bins = n / 2 + 1;
@@ -176,12 +180,6 @@ struct Audition::Impl {
     out.reset(static_cast<fftwf_complex*>(
         fftwf_malloc(sizeof(fftwf_complex) * static_cast<std::size_t>(bins))));
     plan.reset(fftwf_plan_dft_r2c_1d(n, in.get(), out.get(), FFTW_ESTIMATE));
-    for (auto& h : nlms) h.assign(static_cast<std::size_t>(bins), C(0.0, 0.0));
-    int_floor.assign(static_cast<std::size_t>(bins), -1.0);
-    double w2 = 0.0;
-    for (float w : window) w2 += static_cast<double>(w) * w;
-    // Two internal channels of white noise at quiet_floor_dbfs RMS: E|X|^2 = 2 sigma^2 sum w^2.
-    quiet_bin_power = 2.0 * std::pow(10.0, params.quiet_floor_dbfs / 10.0) * w2;
     if (params.broadband) {
       BroadbandDetector::Config bc;
       bc.fft_size = n;
@@ -217,74 +215,9 @@ struct Audition::Impl {
     frame.t = t_centre;
     frame.motors_active = motors;
     const int nb = bins;
-    // Burst heuristic (Sect. 7.1): ignore a subband when (1) internal power is much stronger
-    // than external, (2) it lies in a run of twenty adjacent subbands with strong power (30 dB
-    // over the internal floor), (3) a motor is active.
+    // Sect. 7.1: the burst heuristic and the adaptive filter (noise_cancellation.cpp).
     std::vector<bool>& ignore = frame.ignored;
-    ignore.assign(static_cast<std::size_t>(nb), false);
-    p_int.resize(static_cast<std::size_t>(nb));
-    p_ext.resize(static_cast<std::size_t>(nb));
-    for (int k = 0; k < nb; ++k) {
-      const auto kk = static_cast<std::size_t>(k);
-      p_int[kk] = std::norm(s[2][kk]) + std::norm(s[3][kk]);
-      p_ext[kk] = std::norm(s[0][kk]) + std::norm(s[1][kk]);
-      // The internal channels' quiet floor: learned while no motor runs (slow minimum
-      // tracking), starting from the microphones' nominal self-noise.
-      double& fl = int_floor[kk];
-      if (fl < 0.0) fl = quiet_bin_power;
-      if (!motors) fl = std::max(std::min(fl * 1.002, p_int[kk]), 1e-20);
-    }
-    if (params.burst_heuristic && motors) {
-      const double strong = std::pow(10.0, params.burst_strong_db / 10.0);
-      const double excess = std::pow(10.0, params.burst_internal_excess_db / 10.0);
-      int run = 0;
-      for (int k = 0; k <= nb; ++k) {
-        const bool is_strong = k < nb && p_int[static_cast<std::size_t>(k)] >
-                                             strong * int_floor[static_cast<std::size_t>(k)];
-        if (is_strong) {
-          ++run;
-          continue;
-        }
-        if (run >= params.burst_adjacent_subbands) {
-          for (int j = k - run; j < k; ++j) {
-            if (p_int[static_cast<std::size_t>(j)] > excess * p_ext[static_cast<std::size_t>(j)]) {
-              ignore[static_cast<std::size_t>(j)] = true;
-              ++frame.burst_subbands;
-            }
-          }
-        }
-        run = 0;
-      }
-    }
-    // Adaptive filter: per subband, the internal microphone is the noise reference of its
-    // external twin (frequency-domain NLMS), applied while motors run. It adapts only where
-    // the internal channel is the louder one, i.e. where motor noise dominates the reference,
-    // and only there is the estimate subtracted:
-    // where the outside sound dominates it (it leaks in through the cover, 15 dB down) the
-    // Wiener solution would turn toward the inverse cover loss and cancel the sound itself.
-    if (params.noise_cancellation && motors) {
-      double before = 0.0;
-      double after = 0.0;
-      for (int side = 0; side < 2; ++side) {
-        auto& h = nlms[static_cast<std::size_t>(side)];
-        for (int k = 1; k < nb; ++k) {
-          const auto kk = static_cast<std::size_t>(k);
-          const C x_ext(s[side][kk].real(), s[side][kk].imag());
-          const C x_int(s[side + 2][kk].real(), s[side + 2][kk].imag());
-          // Cancelled only where it adapts: elsewhere the reference carries mostly the outside
-          // sound's leak, and subtracting it would shift that sound's phase (its direction).
-          if (std::norm(x_int) <= std::norm(x_ext)) continue;
-          const C e = x_ext - h[kk] * x_int;
-          h[kk] += params.nlms_step * e * std::conj(x_int) / (std::norm(x_int) + 1e-12);
-          before += std::norm(x_ext);
-          after += std::norm(e);
-          s[static_cast<std::size_t>(side)][kk] = {static_cast<float>(e.real()),
-                                                   static_cast<float>(e.imag())};
-        }
-      }
-      nc_before += before;
-      nc_after += after;
-    }
+    frame.burst_subbands = canceller.process(s, motors, ignore, p_int, p_ext);
     // Peaks of the external pair above the spectral floor (spectral subtraction).
     std::vector<double>& p = p_ext;  // now after cancellation
     for (int k = 0; k < nb; ++k)
@@ -1077,18 +1010,14 @@ struct Audition::Impl {
   std::unique_ptr<float, FftwfFree> in;
   std::unique_ptr<fftwf_complex, FftwfFree> out;
   std::unique_ptr<fftwf_plan_s, PlanDestroy> plan;
-  std::array<std::vector<C>, 2> nlms;
   std::array<std::vector<std::complex<float>>, 4> spectra;  ///< the frame's, per channel
   std::vector<double> p_int;                                ///< internal pair's power per bin
   std::vector<double> p_ext;                                ///< external pair's power per bin
-  std::vector<double> int_floor;
-  double quiet_bin_power = 0.0;
   DirectionModel directions;
+  MotorNoiseCanceller canceller;
   std::array<std::vector<float>, 4> buffer;
   std::int64_t buffer_start = 0;
   std::int64_t next_frame = 0;
-  double nc_before = 0.0;
-  double nc_after = 0.0;
   std::int64_t invalid_samples = 0;  ///< NaN, Inf or beyond +-1, replaced (feed)
   std::vector<TrackState> open;
   std::vector<bool> shared_lower;  ///< per pitch of the frame just analysed: has an upper octave
@@ -1130,8 +1059,7 @@ std::int64_t Audition::invalidSamples() const {
   return impl_->invalid_samples;
 }
 double Audition::cancellationDb() const {
-  if (impl_->nc_after <= 0.0 || impl_->nc_before <= 0.0) return 0.0;
-  return 10.0 * std::log10(impl_->nc_before / impl_->nc_after);
+  return impl_->canceller.cancellationDb();
 }
 
 }  // namespace avsa::audio
