@@ -1,118 +1,27 @@
 #include "avsa/audio/audition.hpp"
 
-#include <fftw3.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <deque>
 #include <functional>
 #include <limits>
-#include <mutex>
 #include <numeric>
 #include <queue>
 
 #include "avsa/robot/error.hpp"
 #include "broadband.hpp"
 #include "direction_model.hpp"
-#include "hann_kernel.hpp"
 #include "noise_cancellation.hpp"
-#include "spectral_floor.hpp"
+#include "spectra.hpp"
 
 namespace avsa::audio {
 namespace {
 
-using C = std::complex<double>;
 using robot::AudioBlock;
 constexpr double kFs = AudioBlock::kSampleRate;
 
-void makePlannerThreadSafe() {
-  static std::once_flag once;
-  std::call_once(once, [] { fftwf_make_planner_thread_safe(); });
-}
-
-/// Eq. (14) with the sign that moves toward the larger neighbour: the two-bin ratio of the
-/// Hann window, delta = (2 y3 - y2) / (y2 + y3) bins.
-double twoBinOffset(double y1, double y2, double y3) {
-  if (y3 >= y1) return (2.0 * y3 - y2) / (y2 + y3);
-  return -(2.0 * y1 - y2) / (y1 + y2);
-}
-
-/// |z| as sqrt(re^2 + im^2): spectra are far from overflow, so std::abs's scaled hypot (a
-/// library call per magnitude) buys nothing here; within an ulp of it.
-double magnitude(std::complex<double> z) {
-  return std::sqrt(z.real() * z.real() + z.imag() * z.imag());
-}
-
-struct FftwfFree {
-  void operator()(void* p) const { fftwf_free(p); }
-};
-struct PlanDestroy {
-  void operator()(fftwf_plan_s* p) const { fftwf_destroy_plan(p); }
-};
-
 }  // namespace
-
-std::vector<float> hannWindow(int n) {
-  std::vector<float> w(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i)
-    w[static_cast<std::size_t>(i)] = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * M_PI * i / n));
-  return w;
-}
-
-InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int k, int n) {
-  const auto at = [&](int j) {
-    return C(s[static_cast<std::size_t>(j)].real(), s[static_cast<std::size_t>(j)].imag());
-  };
-  const C x1 = at(k - 1);
-  const C x2 = at(k);
-  const C x3 = at(k + 1);
-  const HannKernel window(n);
-  double k0 = k + twoBinOffset(magnitude(x1), magnitude(x2), magnitude(x3));
-  if (k > 16) {
-    // The mirror at -k0 is 2 k0 > 32 bins away, where the Hann window's leakage is below
-    // -100 dB: the exponential alone fits; c = X(k) / W(k - k0) is Eq. (15) and (16) exactly.
-    const C w = window(k - k0);
-    const C c = x2 * std::conj(w) / std::norm(w);  // x2 / w without the Annex G library call
-    return {k0, 2.0 * magnitude(c), std::arg(c)};
-  }
-  C c = 0.0;
-  // The ratio assumes one complex exponential; a real tone has a mirror at -k0 whose leakage
-  // biases low bins. Fit c e^{i...} + conj(c) (mirror) to the three bins, remove the mirror,
-  // re-estimate; three rounds converge to well below 0.001 bins.
-  for (int iter = 0; iter < 3; ++iter) {
-    double ata[2][2] = {{0, 0}, {0, 0}};
-    double atb[2] = {0, 0};
-    std::array<C, 3> mirror;  // the mirror's kernel at the three bins, for the fit and clean()
-    for (int j = k - 1; j <= k + 1; ++j) {
-      const C w1 = window(j - k0);
-      const C w2 = mirror[static_cast<std::size_t>(j - k + 1)] = window(j + k0);
-      const C a_re = w1 + w2;                  // multiplies Re(c)
-      const C a_im = C(0.0, 1.0) * (w1 - w2);  // multiplies Im(c)
-      const C b = at(j);
-      const double rows[2][3] = {{a_re.real(), a_im.real(), b.real()},
-                                 {a_re.imag(), a_im.imag(), b.imag()}};
-      for (const auto& r : rows) {
-        ata[0][0] += r[0] * r[0];
-        ata[0][1] += r[0] * r[1];
-        ata[1][1] += r[1] * r[1];
-        atb[0] += r[0] * r[2];
-        atb[1] += r[1] * r[2];
-      }
-    }
-    const double det = ata[0][0] * ata[1][1] - ata[0][1] * ata[0][1];
-    if (std::abs(det) < 1e-30) break;
-    c = C((atb[0] * ata[1][1] - atb[1] * ata[0][1]) / det,
-          (ata[0][0] * atb[1] - ata[0][1] * atb[0]) / det);
-    const auto clean = [&](int j) {
-      return magnitude(at(j) - std::conj(c) * mirror[static_cast<std::size_t>(j - k + 1)]);
-    };
-    k0 = k + twoBinOffset(clean(k - 1), clean(k), clean(k + 1));
-  }
-  // Amplitude and phase of the fitted exponential: c = (A / 2) e^{i phi} for A cos(w n + phi).
-  // This is Eq. (15) and (16) evaluated exactly (docs/audition.md).
-  return {k0, 2.0 * magnitude(c), std::arg(c)};
-}
 
 void AuditionParameters::validate() const {
   const auto fail = [](const std::string& f, const std::string& e) {
@@ -171,15 +80,11 @@ struct Audition::Impl {
   explicit Impl(AuditionParameters p)
       : params((p.validate(), p)),
         window(hannWindow(p.fft_size)),
+        stft(window),
         directions(params),
         canceller(params, window) {
-    makePlannerThreadSafe();
     const int n = params.fft_size;
-    bins = n / 2 + 1;
-    in.reset(static_cast<float*>(fftwf_malloc(sizeof(float) * static_cast<std::size_t>(n))));
-    out.reset(static_cast<fftwf_complex*>(
-        fftwf_malloc(sizeof(fftwf_complex) * static_cast<std::size_t>(bins))));
-    plan.reset(fftwf_plan_dft_r2c_1d(n, in.get(), out.get(), FFTW_ESTIMATE));
+    bins = stft.bins();
     if (params.broadband) {
       BroadbandDetector::Config bc;
       bc.fft_size = n;
@@ -193,24 +98,11 @@ struct Audition::Impl {
     }
   }
 
-  // --- spectra --------------------------------------------------------------------------
-  /// The windowed spectrum of x[start, start + N) into s (bins values).
-  void spectrum(const std::vector<float>& x, std::size_t start,
-                std::vector<std::complex<float>>& s) {
-    const int n = params.fft_size;
-    for (int i = 0; i < n; ++i)
-      in.get()[i] = window[static_cast<std::size_t>(i)] * x[start + static_cast<std::size_t>(i)];
-    fftwf_execute(plan.get());
-    s.resize(static_cast<std::size_t>(bins));
-    for (int k = 0; k < bins; ++k)
-      s[static_cast<std::size_t>(k)] = {out.get()[k][0], out.get()[k][1]};
-  }
-
   AnalysisFrame analyse(std::size_t start, double t_centre, bool motors) {
     // Per-frame buffers are the object's: allocating them every 7.5 ms cost more than using
     // them.
     auto& s = spectra;
-    for (std::size_t c = 0; c < 4; ++c) spectrum(buffer[c], start, s[c]);
+    for (std::size_t c = 0; c < 4; ++c) stft.spectrum(buffer[c].data() + start, s[c]);
     AnalysisFrame frame;
     frame.t = t_centre;
     frame.motors_active = motors;
@@ -223,41 +115,8 @@ struct Audition::Impl {
     for (int k = 0; k < nb; ++k)
       p[static_cast<std::size_t>(k)] = std::norm(s[0][static_cast<std::size_t>(k)]) +
                                        std::norm(s[1][static_cast<std::size_t>(k)]);
-    const double bin_hz = kFs / params.fft_size;
-    const int k_max = std::min(nb - 2, static_cast<int>(params.max_harmonic_hz / bin_hz) + 1);
-    const auto floor = spectralFloor(p, k_max + 2);
-    const double snr = std::pow(10.0, params.peak_snr_db / 10.0);
-    const double norm = 4.0 / params.fft_size;  // |X| of a sinusoid of amplitude A is A N / 4
-    if (params.spectrum) frame.power_db.resize(static_cast<std::size_t>(nb));
-    for (int k = 0; k < static_cast<int>(frame.power_db.size()); ++k) {
-      // 10 log10 x = 10 log10(2) log2 x, in single precision (the spectrogram's: 1e-5 dB at
-      // -100 dB): log2f is the fast one of the library's logarithms.
-      frame.power_db[static_cast<std::size_t>(k)] =
-          3.01029995663981f *
-          std::log2(static_cast<float>(0.5 * p[static_cast<std::size_t>(k)] * norm * norm) +
-                    1e-20f);
-    }
-    for (int k = 2; k <= k_max; ++k) {
-      const auto kk = static_cast<std::size_t>(k);
-      if (ignore[kk] || p[kk] <= snr * floor[kk] || p[kk] < p[kk - 1] || p[kk] <= p[kk + 1])
-        continue;
-      const auto l = interpolatePeak(s[0], k, params.fft_size);
-      const auto r = interpolatePeak(s[1], k, params.fft_size);
-      Peak pk;
-      const double wl = l.amplitude;
-      const double wr = r.amplitude;
-      pk.f_hz =
-          (wl + wr > 0.0 ? (wl * l.bin + wr * r.bin) / (wl + wr) : static_cast<double>(k)) * bin_hz;
-      pk.level_left = l.amplitude;
-      pk.level_right = r.amplitude;
-      pk.amplitude = 0.5 * (l.amplitude + r.amplitude);
-      pk.phase_left = l.phase;
-      pk.phase_right = r.phase;
-      pk.bin = k;
-      pk.bin_left = {s[0][kk].real(), s[0][kk].imag()};
-      pk.bin_right = {s[1][kk].real(), s[1][kk].imag()};
-      frame.peaks.push_back(pk);
-    }
+    frame.peaks =
+        extractPeaks(s[0], s[1], p, ignore, params, params.spectrum ? &frame.power_db : nullptr);
     std::vector<Shared> shared;
     frame.pitches = pitches(frame.peaks, shared, motors);
     // The pitches found directly have theirs; those an octave up (hidden) get theirs here.
@@ -1007,9 +866,7 @@ struct Audition::Impl {
   AuditionParameters params;
   std::vector<float> window;
   int bins = 0;
-  std::unique_ptr<float, FftwfFree> in;
-  std::unique_ptr<fftwf_complex, FftwfFree> out;
-  std::unique_ptr<fftwf_plan_s, PlanDestroy> plan;
+  Stft stft;
   std::array<std::vector<std::complex<float>>, 4> spectra;  ///< the frame's, per channel
   std::vector<double> p_int;                                ///< internal pair's power per bin
   std::vector<double> p_ext;                                ///< external pair's power per bin
