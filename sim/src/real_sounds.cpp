@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -268,6 +269,9 @@ RenderedSound renderSpeech(const SpeechSignal& sig, const std::string& where) {
   const pid_t pid = ::fork();
   if (pid < 0) throw Error(w + ": could not start eSpeak NG's process");
   if (pid == 0) {
+    // The parent's handlers clean up its staged outputs: not the child's business.
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
     ::close(fds[0]);
     speakInChild(sig, fds[1]);
   }
