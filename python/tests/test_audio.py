@@ -167,7 +167,7 @@ def test_noise_is_a_sound_without_pitch_from_its_direction(tmp_path):
     audition = avsa.Audition()
     _, events = audition.feed(wav_samples(wav), False)
     events += audition.finish()
-    sounds = audition.sounds()
+    sounds = audition.sounds
     assert len(sounds) == 1
     assert sounds[0].broadband and sounds[0].f0_hz == 0.0
     assert abs(sounds[0].h_alpha_deg - truth_h_alpha_deg()) < 5.0
