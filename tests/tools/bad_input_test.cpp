@@ -299,6 +299,32 @@ TEST(BadInput, AudioSimJointsAtZeroMovesAtOnceAndBadTimesAreRefused) {
   EXPECT_FALSE(fs::exists(dir() / "x.wav"));
 }
 
+// Speech and MIDI sources in audio-sim: a text may hold '/' and '@', so a suffix after them is
+// a time range or a level only where it reads as one; elsewhere a malformed one is refused.
+TEST(BadInput, AudioSimSpeechTakesItsRangeAndLevelAndMalformedOnesAreRefused) {
+  const auto wav = dir() / "say.wav";
+  const auto r =
+      avsa("audio-sim " + kModel + " --source 'violin:say=Yes/no, at 5@home.@65/0.2-0.9'" +
+           " --seconds 1 --out " + wav.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir() / "say.json");
+  const auto j = nlohmann::json::parse(in);
+  const auto& src = j["sources"][0];
+  EXPECT_DOUBLE_EQ(src["start_s"].get<double>(), 0.2);
+  EXPECT_DOUBLE_EQ(src["stop_s"].get<double>(), 0.9);
+  EXPECT_DOUBLE_EQ(src["level_db_spl_at_1m"].get<double>(), 65.0);
+  expectBadInput(avsa("audio-sim " + kModel + " --source violin:violin/3-1 --out " +
+                      (dir() / "x.wav").string()),
+                 "START-STOP must be two times in seconds, START <= STOP");
+  expectBadInput(avsa("audio-sim " + kModel + " --source violin:violin@loud --out " +
+                      (dir() / "x.wav").string()),
+                 "@DB_SPL must be a number");
+  expectBadInput(avsa("audio-sim " + kModel + " --source violin:midi=/no/such.mid --out " +
+                      (dir() / "x.wav").string()),
+                 "instrument.midi '/no/such.mid': no such file");
+  EXPECT_FALSE(fs::exists(dir() / "x.wav"));
+}
+
 TEST(BadInput, OutputsAreAllOrNone) {
   // render: the PNG is not replaced when --info cannot be written.
   const auto png = write("render.png", "previous");

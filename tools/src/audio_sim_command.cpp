@@ -49,12 +49,12 @@ sim::SoundSource parseSource(const std::string& spec, int index) {
   sim::SoundSource s;
   s.body = spec.substr(0, colon);
   std::string rest = spec.substr(colon + 1);
-  // A file name or a text may hold '/': a time range then follows none of them.
+  // A file name or a text may hold '/' and '@': after one of those, a suffix is a time range
+  // or a level only where it reads as one (elsewhere a malformed one is an error).
   const bool free_text = rest.compare(0, 4, "wav=") == 0 || rest.compare(0, 5, "midi=") == 0 ||
                          rest.compare(0, 4, "say=") == 0;
-  if (const auto slash = rest.rfind('/'); slash != std::string::npos && !free_text) {
+  if (const auto slash = rest.rfind('/'); slash != std::string::npos) {
     const std::string range = rest.substr(slash + 1);
-    rest = rest.substr(0, slash);
     const auto dash = range.find('-');
     const auto a = dash == std::string::npos
                        ? std::nullopt
@@ -62,15 +62,22 @@ sim::SoundSource parseSource(const std::string& spec, int index) {
     const auto b = dash == std::string::npos
                        ? std::nullopt
                        : parseNumber<double>(std::string_view(range).substr(dash + 1));
-    if (!a || !b || *b < *a) throw bad("START-STOP must be two times in seconds, START <= STOP");
-    s.start_s = *a;
-    s.stop_s = *b;
+    if (a && b && *b >= *a) {
+      s.start_s = *a;
+      s.stop_s = *b;
+      rest = rest.substr(0, slash);
+    } else if (!free_text) {
+      throw bad("START-STOP must be two times in seconds, START <= STOP");
+    }
   }
   if (const auto at = rest.rfind('@'); at != std::string::npos) {
     const auto level = parseNumber<double>(std::string_view(rest).substr(at + 1));
-    if (!level) throw bad("@DB_SPL must be a number");
-    s.level_db_spl = *level;
-    rest = rest.substr(0, at);
+    if (level) {
+      s.level_db_spl = *level;
+      rest = rest.substr(0, at);
+    } else if (!free_text) {
+      throw bad("@DB_SPL must be a number");
+    }
   }
   if (rest == "flute") {
     s.signal = sim::HarmonicTone::flute();
