@@ -31,4 +31,5 @@ scenarios:
   - suite/sound_while_turning.yaml
   - suite/camera_noise.yaml
   - suite/talker_and_violin.yaml
+  - suite/clap_draws_attention.yaml
 flags: {size: 320x240, no_video: true}

@@ -808,7 +808,13 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
       for (std::size_t i = 0; i < f.size(); ++i) {
         const std::string field = "expect.focus_sequence[" + std::to_string(i) + "]";
         const auto name = r.text(f[i], field);
-        if (s.object(name) == nullptr) r.fail(f[i], field, "the name of an object of `objects`");
+        // "sound N": the robot's name for the Nth sound without pitch from where its map had
+        // no object (docs/attention.md).
+        const bool unnamed_sound = name.rfind("sound ", 0) == 0 && name.size() > 6 &&
+                                   name.find_first_not_of("0123456789", 6) == std::string::npos &&
+                                   name[6] != '0';
+        if (s.object(name) == nullptr && !unnamed_sound)
+          r.fail(f[i], field, "the name of an object of `objects` or `sound N`");
         s.expect.focus_sequence.push_back(name);
       }
       const auto keys = std::count_if(s.timeline.begin(), s.timeline.end(), [](const auto& a) {

@@ -300,6 +300,15 @@ TEST(Scenario, InstrumentAndSpeechSoundsAreReadAndBadOnesNamed) {
   EXPECT_THAT(loadError("dir3.yaml", scenario("{preset: violin, directivity: figure8}")),
               HasSubstr("dir3.yaml:3: objects.violin.sound.directivity: expected omni, cardioid, "
                         "supercardioid or instrument"));
+  // A focus may be the robot's name for a sound without pitch; other unknown names are errors.
+  const auto focus = [&](const std::string& name) {
+    return scenario("violin") + "  - key: a\nexpect:\n  focus_sequence: [" + name + "]\n";
+  };
+  EXPECT_NO_THROW((void)Scenario::load(writeScenario("f1.yaml", focus("sound 1"))));
+  EXPECT_THAT(loadError("f2.yaml", focus("sound 0")),
+              HasSubstr("expected the name of an object of `objects` or `sound N`"));
+  EXPECT_THAT(loadError("f3.yaml", focus("drum")),
+              HasSubstr("expected the name of an object of `objects` or `sound N`"));
   EXPECT_THAT(loadError("two.yaml", scenario("{speech: hi, noise: white}")),
               HasSubstr("expected exactly one of preset, f0_hz, wav, noise, instrument, speech"));
 }
