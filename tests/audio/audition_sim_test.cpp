@@ -435,7 +435,7 @@ std::vector<PitchTrack> broadbandTracks(double azimuth, bool sphere, double on, 
   s.attack_s = attack_s;
   s.release_s = release_s;
   sim::AcousticConfig cfg;
-  if (room) {  // plaster walls, a carpet, order 12 and the tail (RT60 about 0.5 s)
+  if (room) {  // plaster walls, a carpet, order 12 and the tail (Eyring RT60 0.8 s)
     cfg.room.enabled = true;
     cfg.room.max_order = 12;
     cfg.room.late_tail = true;
@@ -498,7 +498,7 @@ TEST(Broadband, AClapIsOneShortSoundInItsDirection) {
   }
 }
 
-// In a reverberant room (RT60 about 0.5 s) a clap's direct sound still gives its direction
+// In a reverberant room (Eyring RT60 0.8 s) a clap's direct sound still gives its direction
 // within 5 degrees on the sphere head (the frames of its reverberant decay have little
 // coherence, so none of them points elsewhere).
 TEST(Broadband, AClapInAReverberantRoomIsOneSoundInItsDirection) {
