@@ -39,6 +39,8 @@ BroadbandDetector::Result BroadbandDetector::analyse(std::span<const std::comple
   const double active = std::pow(10.0, cfg_.active_db / 10.0);
   use_.assign(left.size(), false);
   int rising = 0;
+  int usable = 0;
+  int active_bands = 0;
   for (std::size_t b = 0; b < floor_.size(); ++b) {
     auto& past = past_[b];  // this subband's power 1, 2 and 3 frames ago (0: unusable)
     const std::array<double, 3> before = past;
@@ -56,7 +58,7 @@ BroadbandDetector::Result BroadbandDetector::analyse(std::span<const std::comple
     if (count < 3) continue;  // too little left of it to judge
     const double p = sum / count;
     past[0] = p;
-    ++r.usable_subbands;
+    ++usable;
     double& f = floor_[b];
     if (learning) {
       // The background is what was there when listening started: its mean level.
@@ -70,7 +72,7 @@ BroadbandDetector::Result BroadbandDetector::analyse(std::span<const std::comple
       continue;
     }
     if (p > active * f) {
-      ++r.active_subbands;
+      ++active_bands;
       // Risen 3 dB over 2 and 3 frames ago (a window that the onset half fills may lie
       // between): a sound beginning, where a decay (a room's reverberation) only falls.
       if (p > 2.0 * std::max(before[1], before[2])) ++rising;
@@ -82,12 +84,11 @@ BroadbandDetector::Result BroadbandDetector::analyse(std::span<const std::comple
     // A minimum tracker: down at once, up slowly (a lasting sound becomes the background).
     f = p < f ? p : f * rise_;
   }
-  r.active = !learning && r.usable_subbands >= 4 &&
-             r.active_subbands >= std::max(3.0, cfg_.active_fraction * r.usable_subbands);
-  r.rising = r.active && rising >= std::max(2.0, 0.5 * r.active_subbands);
+  r.active =
+      !learning && usable >= 4 && active_bands >= std::max(3.0, cfg_.active_fraction * usable);
+  r.rising = r.active && rising >= std::max(2.0, 0.5 * active_bands);
   if (r.active) {
     const auto d = direction(left, right, use_);
-    r.coherence = d ? d->second : 0.0;
     if (d && d->second >= cfg_.min_coherence) {
       r.h_deg = d->first;
     } else {

@@ -37,12 +37,9 @@ class BroadbandDetector {
   struct Result {
     bool active = false;
     std::optional<double> h_deg;  ///< when active: the SRP-PHAT direction, -90..90 degrees
-    double coherence = 0.0;       ///< SRP-PHAT's peak over the bins used
     /// Half the active subbands (2 at least) rose 3 dB over 2 and 3 frames before: a sound
     /// may begin here (a decay, a room's reverberation, only falls).
     bool rising = false;
-    int usable_subbands = 0;
-    int active_subbands = 0;
   };
 
   /// One frame: the external pair's spectra after noise cancellation, their power and the
