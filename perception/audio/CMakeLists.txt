@@ -3,7 +3,9 @@ add_library(avsa_audio
   src/broadband.cpp
   src/direction_model.cpp
   src/noise_cancellation.cpp
+  src/pitch_grouping.cpp
   src/spectra.cpp
+  src/tracking.cpp
 )
 add_library(avsa::audio ALIAS avsa_audio)
 target_include_directories(avsa_audio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
