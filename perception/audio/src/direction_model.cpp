@@ -2,6 +2,7 @@
 #include "direction_model.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -12,14 +13,42 @@
 namespace avsa::audio {
 namespace {
 
-/// |z| as sqrt(re^2 + im^2) (no scaled hypot: the spectra are far from overflow).
-double magnitude(std::complex<double> z) {
-  return std::sqrt(z.real() * z.real() + z.imag() * z.imag());
-}
-
 /// r[i] = cos(r[i]) for the direction search's residuals, in a loop of its own (vectorised).
 AVSA_ROW_LOOP void cosinesInPlace(double* __restrict r, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) r[i] = fastCosine(r[i]);
+}
+
+/// c[i], s[i] = cos(x[i]), sin(x[i]), in a loop of its own (vectorised).
+AVSA_ROW_LOOP void cosinesAndSines(const double* __restrict x, double* __restrict c,
+                                   double* __restrict s, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) fastCosineAndSine(x[i], c[i], s[i]);
+}
+
+/// One peak's part of DirectionModel::beside's cost at n trial azimuths, whose transfers are
+/// s = level (cos, sin): with the other sound's ratio c, f = (R - c L) / (s - c) and
+/// v = L - f, cost += (|v| - expected)^2; infinite where s is within 0.05 of c (near the
+/// other sound's direction the two cannot be told apart at this peak). The complex division
+/// and |z| by hand: the library's are out-of-line calls (C99's infinity rules, a scaled
+/// hypot), and this runs for every peak of a pair in every frame.
+AVSA_ROW_LOOP void besideCosts(std::complex<double> left, std::complex<double> right,
+                               std::complex<double> c, double expected,
+                               const double* __restrict cosines, const double* __restrict sines,
+                               const double* __restrict level, double* __restrict cost,
+                               std::size_t n) {
+  const double nr = right.real() - (c.real() * left.real() - c.imag() * left.imag());
+  const double ni = right.imag() - (c.real() * left.imag() + c.imag() * left.real());
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dr = level[k] * cosines[k] - c.real();
+    const double di = level[k] * sines[k] - c.imag();
+    const double den2 = dr * dr + di * di;
+    // f = num conj(den) / |den|^2
+    const double fr = (nr * dr + ni * di) / den2;
+    const double fi = (ni * dr - nr * di) / den2;
+    const double vr = left.real() - fr;
+    const double vi = left.imag() - fi;
+    const double e = std::sqrt(vr * vr + vi * vi) - expected;
+    cost[k] = den2 < 0.05 * 0.05 ? std::numeric_limits<double>::infinity() : cost[k] + e * e;
+  }
 }
 
 }  // namespace
@@ -112,43 +141,42 @@ std::optional<Direction> DirectionModel::of(const std::vector<Peak>& harmonics) 
       rows[i] = itd_table.data() + static_cast<std::size_t>(f0 * kAzimuths);
     }
   }
-  const auto sum = [&] {
+  const auto score = [&](double h) {
+    for (std::size_t i = 0; i < nh; ++i)
+      residual[i] = ipd[i] - omega[i] * itd(harmonics[i].f_hz, h);
     cosinesInPlace(residual, nh);
     double s = 0.0;
     for (std::size_t i = 0; i < nh; ++i) s += weight[i] * residual[i];
     return s;
   };
-  const auto score = [&](double h) {
-    for (std::size_t i = 0; i < nh; ++i)
-      residual[i] = ipd[i] - omega[i] * itd(harmonics[i].f_hz, h);
-    return sum();
-  };
-  // On the 2-degree grid the azimuth falls on a table column (itd()'s weight in azimuth is
-  // 0 there), so the lookup is one interpolation in frequency: the same value, bit for bit.
-  const auto scoreOnGrid = [&](double h) {
-    const auto a = static_cast<std::size_t>(h + 90.0);
-    if (!table || a + 1 >= static_cast<std::size_t>(kAzimuths)) return score(h);
-    for (std::size_t i = 0; i < nh; ++i) {
-      const double t = (1 - wf[i]) * rows[i][a] + wf[i] * rows[i][a + kAzimuths];
-      residual[i] = ipd[i] - omega[i] * t;
-    }
-    return sum();
-  };
   // Every direction hypothesis is tested on all harmonics together: phase wraps above
-  // v / (2 b) are resolved by the harmonics that agree.
-  double best_h = 0.0;
-  double best = -1e300;
-  for (double h = -90.0; h <= 90.0; h += 2.0) {
-    const double s = scoreOnGrid(h);
-    if (s > best) {
-      best = s;
-      best_h = h;
+  // v / (2 b) are resolved by the harmonics that agree. The 2-degree grid's scores are summed
+  // harmonic by harmonic over all its azimuths at once (the loops over azimuths vectorise);
+  // on the grid the azimuth falls on a table column, so the lookup is one interpolation in
+  // frequency: itd()'s value, bit for bit.
+  constexpr std::size_t kGrid = (kAzimuths - 1) / 2 + 1;  // -90, -88, ..., 90
+  std::array<double, kGrid> scores{};
+  std::array<double, kGrid> r;
+  for (std::size_t i = 0; i < nh; ++i) {
+    // The last column (90 degrees) has none beside it: itd() there, as for free field.
+    const std::size_t from_table = table ? kGrid - 1 : 0;
+    for (std::size_t j = 0; j < from_table; ++j) {
+      const double t = (1 - wf[i]) * rows[i][2 * j] + wf[i] * rows[i][2 * j + kAzimuths];
+      r[j] = ipd[i] - omega[i] * t;
     }
+    for (std::size_t j = from_table; j < kGrid; ++j)
+      r[j] = ipd[i] - omega[i] * itd(harmonics[i].f_hz, 2.0 * static_cast<double>(j) - 90.0);
+    cosinesInPlace(r.data(), kGrid);
+    for (std::size_t j = 0; j < kGrid; ++j) scores[j] += weight[i] * r[j];
   }
+  const auto best_at =
+      static_cast<std::size_t>(std::max_element(scores.begin(), scores.end()) - scores.begin());
+  double best = scores[best_at];
+  double best_h = 2.0 * static_cast<double>(best_at) - 90.0;
   // Parabolic refinement on the 2-degree grid.
-  if (best_h > -90.0 && best_h < 90.0) {
-    const double sl = scoreOnGrid(best_h - 2.0);
-    const double sr = scoreOnGrid(best_h + 2.0);
+  if (best_at > 0 && best_at + 1 < kGrid) {
+    const double sl = scores[best_at - 1];
+    const double sr = scores[best_at + 1];
     const double den = sl - 2.0 * best + sr;
     if (den < 0.0) {
       const double off = std::clamp(0.5 * (sl - sr) / den, -1.0, 1.0) * 2.0;
@@ -180,53 +208,40 @@ std::optional<Direction> DirectionModel::beside(const std::vector<Peak>& harmoni
                                                 const std::vector<std::complex<double>>& ratio,
                                                 double h_other) const {
   if (harmonics.size() < 2 || harmonics.size() != expected.size()) return std::nullopt;
-  using C = std::complex<double>;
-  std::vector<C> left(harmonics.size());
-  std::vector<C> right(harmonics.size());
-  std::vector<C> s_other(harmonics.size());
   double norm = 0.0;
+  for (const double e : expected) norm += e * e;
+  if (norm <= 0.0) return std::nullopt;
+  // The cost of every grid azimuth (-90..90, 1 degree) summed harmonic by harmonic: the
+  // inner loops run over the azimuths (they vectorise), the trial transfer s of each from the
+  // table's two rows around the harmonic's frequency (on the grid the table needs no
+  // interpolation in azimuth).
+  constexpr auto kN = static_cast<std::size_t>(kAzimuths);
+  std::array<double, kN> cost{};
+  std::array<double, kN> phase;
+  std::array<double, kN> cosines;
+  std::array<double, kN> sines;
+  std::array<double, kN> level;
   for (std::size_t i = 0; i < harmonics.size(); ++i) {
     const auto& p = harmonics[i];
-    left[i] = p.bin_left;
-    right[i] = p.bin_right;
     // The other sound's measured R / L where its track has one, else the head model's.
-    s_other[i] = i < ratio.size() && std::abs(ratio[i]) > 0.0
-                     ? ratio[i]
-                     : std::polar(ild(p.f_hz, h_other), 2.0 * M_PI * p.f_hz * itd(p.f_hz, h_other));
-    norm += expected[i] * expected[i];
+    const std::complex<double> c =
+        i < ratio.size() && std::abs(ratio[i]) > 0.0
+            ? ratio[i]
+            : std::polar(ild(p.f_hz, h_other), 2.0 * M_PI * p.f_hz * itd(p.f_hz, h_other));
+    trialTransfers(p.f_hz, phase, level);
+    cosinesAndSines(phase.data(), cosines.data(), sines.data(), kN);
+    besideCosts(p.bin_left, p.bin_right, c, expected[i], cosines.data(), sines.data(), level.data(),
+                cost.data(), kN);
   }
-  if (norm <= 0.0) return std::nullopt;
-  const auto cost = [&](double h) {
-    double c = 0.0;
-    for (std::size_t i = 0; i < harmonics.size(); ++i) {
-      const double f_hz = harmonics[i].f_hz;
-      const C s = std::polar(ild(f_hz, h), 2.0 * M_PI * f_hz * itd(f_hz, h));
-      const C den = s - s_other[i];
-      // Near the other sound's direction the two cannot be told apart at this peak.
-      const double den2 = std::norm(den);
-      if (den2 < 0.05 * 0.05) return std::numeric_limits<double>::infinity();
-      // By hand: the library's complex division and |z| are out-of-line calls (C99's
-      // infinity rules, a scaled hypot), and this cost runs 183 times per frame of a pair.
-      const C num = right[i] - s_other[i] * left[i];
-      const C f = num * std::conj(den) / den2;
-      const double e = magnitude(left[i] - f) - expected[i];
-      c += e * e;
-    }
-    return c / norm;
-  };
-  double best_h = 0.0;
-  double best = std::numeric_limits<double>::infinity();
-  for (double h = -90.0; h <= 90.0; h += 1.0) {
-    const double c = cost(h);
-    if (c < best) {
-      best = c;
-      best_h = h;
-    }
-  }
+  const auto best_at =
+      static_cast<std::size_t>(std::min_element(cost.begin(), cost.end()) - cost.begin());
+  const double best = cost[best_at] / norm;
   if (!std::isfinite(best)) return std::nullopt;
-  if (best_h > -90.0 && best_h < 90.0) {
-    const double cl = cost(best_h - 1.0);
-    const double cr = cost(best_h + 1.0);
+  double best_h = static_cast<double>(best_at) - 90.0;
+  // Parabolic refinement on the grid.
+  if (best_at > 0 && best_at + 1 < kN) {
+    const double cl = cost[best_at - 1] / norm;
+    const double cr = cost[best_at + 1] / norm;
     const double den = cl - 2.0 * best + cr;
     if (std::isfinite(cl) && std::isfinite(cr) && den > 0.0)
       best_h += std::clamp(0.5 * (cl - cr) / den, -0.5, 0.5);
@@ -237,6 +252,28 @@ std::optional<Direction> DirectionModel::beside(const std::vector<Peak>& harmoni
   d.confidence = std::clamp(1.0 - best, 0.0, 1.0);
   d.harmonics_used = static_cast<int>(harmonics.size());
   return d;
+}
+
+void DirectionModel::trialTransfers(double f_hz, std::array<double, kAzimuths>& phase,
+                                    std::array<double, kAzimuths>& level) const {
+  const double omega = 2.0 * M_PI * f_hz;
+  if (head_ == HeadGeometry::kNone) {
+    for (int a = 0; a < kAzimuths; ++a) {
+      const auto k = static_cast<std::size_t>(a);
+      phase[k] = omega * itd(f_hz, a - 90.0);
+      level[k] = 1.0;
+    }
+    return;
+  }
+  const double fx = std::clamp(f_hz / kTableStepHz, 0.0, table_freqs - 1.001);
+  const int f0 = static_cast<int>(fx);
+  const double wf = fx - f0;
+  const double* t = itd_table.data() + static_cast<std::size_t>(f0 * kAzimuths);
+  const double* g = ild_table.data() + static_cast<std::size_t>(f0 * kAzimuths);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(kAzimuths); ++k) {
+    phase[k] = omega * ((1 - wf) * t[k] + wf * t[k + kAzimuths]);
+    level[k] = (1 - wf) * g[k] + wf * g[k + kAzimuths];
+  }
 }
 
 }  // namespace avsa::audio

@@ -2,6 +2,7 @@
 // Sect. 7.3: the interaural model of the external pair (free field: Eq. (18); the rigid sphere:
 // tables of its phase delays and level ratios) and the direction of a pitch from its harmonics
 // by auditory epipolar geometry (Eq. 17, 18), alone or beside a sound an octave below.
+#include <array>
 #include <complex>
 #include <optional>
 #include <vector>
@@ -34,6 +35,9 @@ class DirectionModel {
   static constexpr int kAzimuths = 181;  // -90..90 deg, 1 deg
   void buildSphereTable();
   [[nodiscard]] double lookup(const std::vector<double>& table, double f, double h_deg) const;
+  /// At f, for every grid azimuth -90..90 (1 degree): omega ITD and |R| / |L|.
+  void trialTransfers(double f_hz, std::array<double, kAzimuths>& phase,
+                      std::array<double, kAzimuths>& level) const;
 
   HeadGeometry head_;
   double head_radius_;

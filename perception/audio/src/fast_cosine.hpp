@@ -22,4 +22,27 @@ inline double fastCosine(double x) {
   return 2.0 * c * c - 1.0;
 }
 
+/// cos(x) and sin(x) together, each to within 2e-8 for |x| < 1e6: one reduction as in
+/// fastCosine to y = r / 2, then cos r = 2 cos^2 y - 1 and sin r = 2 sin y cos y with the
+/// Taylor series of sin y to degree 13 (first omitted term below 7e-10 for |y| <= pi / 2).
+inline void fastCosineAndSine(double x, double& cosine, double& sine) {
+  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52: adding it rounds to an integer
+  const double turns = (x * (0.5 / M_PI) + kShift) - kShift;
+  const double y = 0.5 * (x - 2.0 * M_PI * turns);
+  const double y2 = y * y;
+  const double c =
+      1.0 + y2 * (-1.0 / 2 +
+                  y2 * (1.0 / 24 +
+                        y2 * (-1.0 / 720 + y2 * (1.0 / 40320 +
+                                                 y2 * (-1.0 / 3628800 + y2 * (1.0 / 479001600))))));
+  const double s =
+      y * (1.0 +
+           y2 * (-1.0 / 6 +
+                 y2 * (1.0 / 120 +
+                       y2 * (-1.0 / 5040 + y2 * (1.0 / 362880 + y2 * (-1.0 / 39916800 +
+                                                                      y2 * (1.0 / 6227020800)))))));
+  cosine = 2.0 * c * c - 1.0;
+  sine = 2.0 * s * c;
+}
+
 }  // namespace avsa::audio

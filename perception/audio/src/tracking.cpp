@@ -45,7 +45,10 @@ double SoundReference::residual(const Peak& pk, int n, const DirectionModel& hea
   std::complex<double> c = ratio[k];
   if (f_hz[k] > 0.0)
     c *= std::polar(1.0, 2.0 * M_PI * (pk.f_hz - f_hz[k]) * head.itd(pk.f_hz, h_alpha_deg));
-  return std::abs(pk.bin_right - c * pk.bin_left) / (std::abs(c) * std::abs(pk.bin_left) + 1e-30);
+  // |z| as sqrt(norm z): std::abs is a scaled hypot, an out-of-line call, and this runs for
+  // every harmonic of every followed pitch in every frame.
+  return std::sqrt(std::norm(pk.bin_right - c * pk.bin_left)) /
+         (std::sqrt(std::norm(c) * std::norm(pk.bin_left)) + 1e-30);
 }
 
 std::optional<double> SoundReference::medianResidual(const FramePitch& fp, int skip_multiples_of,

@@ -32,7 +32,7 @@ struct SoundReference {
 
   /// Whether harmonic n has a ratio.
   [[nodiscard]] bool has(int n) const {
-    return n >= 0 && n < kHarmonics && std::abs(ratio[static_cast<std::size_t>(n)]) > 0.0;
+    return n >= 0 && n < kHarmonics && std::norm(ratio[static_cast<std::size_t>(n)]) > 0.0;
   }
   /// How far a peak's right / left relation is from the sound's alone at harmonic n:
   /// |R - c L| / (|c| |L|), about 0 for the same sound from the same place, large when a second
