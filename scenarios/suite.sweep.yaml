@@ -32,4 +32,6 @@ scenarios:
   - suite/camera_noise.yaml
   - suite/talker_and_violin.yaml
   - suite/clap_draws_attention.yaml
+  - flute_violin_room.yaml
+  - suite/room_evening_light.yaml
 flags: {size: 320x240, no_video: true}

@@ -582,8 +582,8 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
   if (!overrides.empty() && !root.IsMap()) r.fail(root, "scenario", "a mapping");
   for (const auto& o : overrides) applyOverride(file, root, o);
   r.keys(root, "scenario",
-         {"name", "model", "seed", "sensors", "audio", "knowledge", "teacher", "objects",
-          "timeline", "expect"});
+         {"name", "model", "seed", "sensors", "lighting", "audio", "knowledge", "teacher",
+          "objects", "timeline", "expect"});
   Scenario s;
   s.file = file;
   s.name = root["name"] ? r.text(root["name"], "name") : file.stem().string();
@@ -600,6 +600,18 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
   }
   s.robot.acoustics.seed = s.seed;
   s.robot.camera_seed = s.seed;
+  if (const auto n = root["lighting"]) {  // docs/rendering.md, "Lighting"
+    r.keys(n, "lighting", {"scale", "rotate_deg", "tint"});
+    auto& l = s.robot.lighting;
+    if (n["scale"]) l.scale = r.number(n["scale"], "lighting.scale");
+    if (n["rotate_deg"]) l.rotate_deg = r.number(n["rotate_deg"], "lighting.rotate_deg");
+    if (const auto t = n["tint"]) {
+      if (!t.IsSequence() || t.size() != 3) r.fail(t, "lighting.tint", "three factors [r, g, b]");
+      for (std::size_t k = 0; k < 3; ++k)
+        l.tint[k] = r.number(t[k], "lighting.tint[" + std::to_string(k) + "]");
+    }
+    if (const auto p = l.check()) r.fail(n[p->field], "lighting." + p->field, p->expected);
+  }
   if (const auto n = root["sensors"]) {
     r.keys(n, "sensors",
            {"image", "frame_rate_hz", "quality", "multisamples", "audio_block_s", "camera"});

@@ -14,6 +14,7 @@ SimRobot::SimRobot(const std::filesystem::path& model_file, const SimRobotConfig
       // Two independent streams from one seed (splitmix64's increment apart).
       left_sensor_(config.camera, config.camera_seed),
       right_sensor_(config.camera, config.camera_seed + 0x9e3779b97f4a7c15ULL) {
+  world_.setLighting(config.lighting);
   acoustics_.capture(world_);
   renderer_.checkSize(world_, config.image_width,
                       config.image_height);  // fail early, not at the first frame

@@ -119,6 +119,63 @@ World::World(const std::filesystem::path& model_file) : model_file_(model_file) 
   mj_forward(m, data_.get());
   report_frame_ = robot::ReportFrame(
       0.5 * (cameraPose("left").translation() + cameraPose("right").translation()));
+  const auto n = static_cast<std::size_t>(3 * m->nlight);
+  light_base_.diffuse.assign(m->light_diffuse, m->light_diffuse + n);
+  light_base_.ambient.assign(m->light_ambient, m->light_ambient + n);
+  light_base_.specular.assign(m->light_specular, m->light_specular + n);
+  light_base_.pos.assign(m->light_pos, m->light_pos + n);
+  light_base_.dir.assign(m->light_dir, m->light_dir + n);
+  std::copy_n(m->vis.headlight.diffuse, 3, light_base_.head_diffuse.begin());
+  std::copy_n(m->vis.headlight.ambient, 3, light_base_.head_ambient.begin());
+  std::copy_n(m->vis.headlight.specular, 3, light_base_.head_specular.begin());
+}
+
+std::optional<Lighting::Problem> Lighting::check() const {
+  if (!(scale >= 0.05 && scale <= 4.0)) return Problem{"scale", "0.05 to 4"};
+  if (!(rotate_deg >= -180.0 && rotate_deg <= 180.0))
+    return Problem{"rotate_deg", "-180 to 180 degrees"};
+  for (const double c : tint) {
+    if (!(c >= 0.0 && c <= 2.0)) return Problem{"tint", "three factors 0 to 2 (r, g, b)"};
+  }
+  return std::nullopt;
+}
+
+void World::setLighting(const Lighting& lighting) {
+  if (const auto p = lighting.check())
+    throw Error(model_file_.string() + ": lighting." + p->field + ": expected " + p->expected);
+  mjModel* m = model_.get();
+  const double a = robot::degToRad(lighting.rotate_deg);
+  const double c = std::cos(a);
+  const double s = std::sin(a);
+  const auto colour = [&](float base, int channel) {
+    return static_cast<float>(base * lighting.scale *
+                              lighting.tint[static_cast<std::size_t>(channel)]);
+  };
+  for (int i = 0; i < m->nlight; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const auto j = static_cast<std::size_t>(3 * i + k);
+      m->light_diffuse[j] = colour(light_base_.diffuse[j], k);
+      m->light_ambient[j] = colour(light_base_.ambient[j], k);
+      m->light_specular[j] = colour(light_base_.specular[j], k);
+    }
+    // About the world's z axis: positions (of point and spot lights) and directions.
+    for (auto* v : {&light_base_.pos, &light_base_.dir}) {
+      const auto j = static_cast<std::size_t>(3 * i);
+      const double x = (*v)[j];
+      const double y = (*v)[j + 1];
+      double* out = v == &light_base_.pos ? m->light_pos : m->light_dir;
+      out[3 * i] = c * x - s * y;
+      out[3 * i + 1] = s * x + c * y;
+      out[3 * i + 2] = (*v)[j + 2];
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    m->vis.headlight.diffuse[k] = colour(light_base_.head_diffuse[static_cast<std::size_t>(k)], k);
+    m->vis.headlight.ambient[k] = colour(light_base_.head_ambient[static_cast<std::size_t>(k)], k);
+    m->vis.headlight.specular[k] =
+        colour(light_base_.head_specular[static_cast<std::size_t>(k)], k);
+  }
+  mj_forward(m, data_.get());  // lights' world poses (light_xpos, light_xdir) from the model's
 }
 
 World::~World() = default;

@@ -106,6 +106,27 @@ TEST(ScenarioOverride, EveryKindOfFieldCanBeSet) {
   EXPECT_EQ(s.expect.focus_sequence, base.expect.focus_sequence);
 }
 
+TEST(ScenarioOverride, LightingIsReadAndBadValuesNamed) {
+  const auto s = Scenario::load(kShipped, sets({"lighting.scale=0.5", "lighting.rotate_deg=45",
+                                                "lighting.tint=[1, 0.9, 0.8]"}));
+  EXPECT_DOUBLE_EQ(s.robot.lighting.scale, 0.5);
+  EXPECT_DOUBLE_EQ(s.robot.lighting.rotate_deg, 45.0);
+  EXPECT_EQ(s.robot.lighting.tint, (std::array<double, 3>{1.0, 0.9, 0.8}));
+  const auto plain = Scenario::load(kShipped);
+  EXPECT_DOUBLE_EQ(plain.robot.lighting.scale, 1.0);
+  const std::string file = kShipped.string();
+  EXPECT_EQ(overrideError({"lighting.scale=9"}),
+            file + ": --set lighting.scale=9: lighting.scale: expected 0.05 to 4");
+  EXPECT_EQ(overrideError({"lighting.tint=[1, 2]"}),
+            file + ": --set lighting.tint=[1, 2]: lighting.tint: expected three factors [r, g, b]");
+  EXPECT_EQ(overrideError({"lighting.tint=[1, 3, 1]"}),
+            file +
+                ": --set lighting.tint=[1, 3, 1]: lighting.tint: expected three factors 0 to 2 "
+                "(r, g, b)");
+  EXPECT_THAT(overrideError({"lighting.colour=red"}),
+              HasSubstr("lighting.colour: expected one of the known keys"));
+}
+
 TEST(ScenarioOverride, BadOverridesGetTheFilesFieldErrorsNamingTheSet) {
   const std::string file = kShipped.string();
   EXPECT_EQ(overrideError({"audio.room_order=9"}),

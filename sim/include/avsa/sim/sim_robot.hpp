@@ -18,6 +18,7 @@ struct SimRobotConfig {
   int image_height = 480;
   RenderQuality quality = RenderQuality::fast();
   CameraModel camera;             ///< the sensor on both cameras (default: none)
+  Lighting lighting;              ///< relative to the model's lights (default: as modelled)
   std::uint64_t camera_seed = 1;  ///< seeds both cameras' noise (each its own stream)
   AcousticConfig acoustics;
   std::vector<SoundSource> sounds;

@@ -4,6 +4,7 @@
 #include <array>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -34,6 +35,22 @@ struct StopperHit {
   robot::Joint joint = robot::Joint::kBodyYaw;
   bool upper = false;  ///< the upper (true) or lower stopper
   double speed = 0.0;  ///< joint speed just before the contact, rad/s
+};
+
+/// Lighting of a scene, relative to its model's (docs/rendering.md, "Lighting"): every light
+/// (the model's and the headlight) scaled and tinted, and the model's lights turned about the
+/// vertical, as daylight or a lamp varies from one room or hour to another.
+struct Lighting {
+  double scale = 1.0;       ///< diffuse, ambient and specular of every light (1: the model's)
+  double rotate_deg = 0.0;  ///< the model's lights turned about the world's vertical axis
+  std::array<double, 3> tint = {1.0, 1.0, 1.0};  ///< per colour channel (1: white)
+
+  struct Problem {
+    std::string field;     ///< scale, rotate_deg or tint
+    std::string expected;  ///< the range
+  };
+  /// The first field out of range, if any.
+  [[nodiscard]] std::optional<Problem> check() const;
 };
 
 class World {
@@ -91,6 +108,11 @@ class World {
   /// Pose of a camera's optical frame (x right, y down, z forward) in the world.
   [[nodiscard]] Eigen::Isometry3d cameraPose(std::string_view camera) const;
 
+  // --- lighting ---
+  /// Sets the lighting relative to the model's own (the same call twice gives the same
+  /// scene). Throws avsa::Error naming the field out of range.
+  void setLighting(const Lighting& lighting);
+
   // --- bodies, sites, ground truth ---
   /// Moves a mocap body (a scripted object). Throws if `body` is not a mocap body.
   void setMocapPose(std::string_view body, const Eigen::Vector3d& position,
@@ -130,8 +152,16 @@ class World {
   [[nodiscard]] int requireId(int type, std::string_view name, std::string_view what) const;
   [[nodiscard]] const Zoom& zoomOf(std::string_view camera) const;
 
+  /// The model's own lights, as compiled (setLighting works from them).
+  struct LightBase {
+    std::vector<float> diffuse, ambient, specular;  // 3 per light
+    std::vector<double> pos, dir;                   // 3 per light
+    std::array<float, 3> head_diffuse{}, head_ambient{}, head_specular{};
+  };
+
   std::filesystem::path model_file_;
   std::unique_ptr<mjModel_, ModelDeleter> model_;
+  LightBase light_base_;
   std::unique_ptr<mjData_, DataDeleter> data_;
   std::array<JointInfo, robot::kJointCount> joints_;
   std::array<Servo, robot::kJointCount> servos_;

@@ -1,0 +1,80 @@
+# The flute/violin scenario of Sect. 8.5 in a furnished, textured room
+# (models/flute_violin_room.xml): the same robot, plates, sounds and timeline as
+# flute_violin.yaml, with a plank floor, a rug, plastered walls, a picture, a bookshelf with
+# books, a table and a chair, a floor lamp and a plant in view. Expected: Table 1's foci, as in
+# flute_violin.yaml, by the same rules (docs/attention.md). The furniture is no object of the
+# knowledge: its outlines make clusters of corners that are neither the square nor the triangle
+# (a book's spine, a table's top in perspective, a chair), the teacher knows no name for them
+# (it answers only the two sounds), so they never enter the map and never draw attention; the
+# plates stand in front of plain wall, so their clusters are theirs alone. The teacher's
+# declined questions are in events.jsonl.
+name: flute_violin_room
+model: ../models/flute_violin_room.xml   # the same plates in a furnished, textured room
+seed: 1
+sensors:
+  image: 640x480                          # per camera
+  frame_rate_hz: 10
+  quality: fast                           # fast | best
+  multisamples: 4                         # anti-aliasing: edges blurred as by a lens
+audio:
+  self_noise_dbfs: -60
+  motor_noise: true
+  head: sphere
+knowledge: flute_violin.knowledge.yaml
+teacher:                                  # answers for what the knowledge does not cover
+  - {sound_hz: 262, name: violin}
+  - {sound_hz: 525, name: flute}
+objects:                                  # start positions: report frame, cm (x right, y up, z forward)
+  violin:
+    body: violin
+    position_cm: [27, -38, 183]
+    sound: {preset: violin, level_db_spl: 70}
+  flute:
+    body: flute
+    position_cm: [-123, -39, 183]         # outside the field of view at the start
+    sound: {preset: flute, level_db_spl: 70}
+timeline:
+  # t = 0: the violin is visible on the right; recognised, the robot turns to it.
+  - wait_settled: {timeout_s: 10, still_s: 0.5}
+  - key: "0"
+  # t = 1: the violin plays (audio and vision events).
+  - play: violin
+  - wait: 1.5
+  - key: "1"
+  - stop: violin
+  - wait: 0.5
+  # t = 1.1 .. 2: the violin moves 50 cm left; the robot follows it.
+  - move: {object: violin, by_cm: [-50, 0, 0], speed_cm_s: 20}
+  - wait_settled: {timeout_s: 10, still_s: 0.5}
+  - key: "2"
+  # t = 3: the invisible flute plays; the robot turns to the sound, then sees and centres it.
+  - play: flute
+  - wait: 1.5
+  - stop: flute
+  - wait_settled: {timeout_s: 10, still_s: 0.5}
+  - key: "3"
+  # t = 4: the violin moves another 30 cm left and comes into view on the right: a motion (0.6),
+  # but the flute, attended since its onset at about 6 s, is still at about 0.69 (> 0.6 - 0.02):
+  # the flute keeps the focus.
+  - move: {object: violin, by_cm: [-30, 0, 0], speed_cm_s: 40}
+  - wait: 0.3
+  - key: "4"
+  # t = 5: about 2 s later the violin moves the last 10 cm. The flute has faded and habituated
+  # to about 0.53 (exp(-4.8 s (1/30 + 1/10))): the motion (0.6) wins; the robot turns to it.
+  - wait: 1.5
+  - move: {object: violin, by_cm: [-10, 0, 0], speed_cm_s: 10}
+  - wait_settled: {timeout_s: 10, still_s: 0.3}
+  - key: "5"
+  # t = 6: 1 s later the flute plays again: its onset (0.6) against the violin, whose last
+  # motion was about 1.5 s before (0.6 exp(-1.5 s (1/30 + 1/10)) = 0.49): the flute wins.
+  - wait: 1.0
+  - play: flute
+  - wait: 1.0
+  - key: "6"
+  - stop: flute
+  - wait_settled: {timeout_s: 10, still_s: 0.5}
+expect:
+  focus_sequence: [violin, violin, violin, flute, flute, violin, flute]
+  focus_changes: 4                        # none -> violin -> flute -> violin -> flute
+  audio_error_deg: 5
+  vision_error_cm: 5
