@@ -5,7 +5,10 @@
 // Corner detectors on a photograph textured on a plane (tests/common/textured_plane.hpp), seen
 // from five robot poses: time per 640 x 480 image and repeatability at 1.5 px under the four
 // viewpoint changes, pooled, every detector at equal counts (ours, cv::cornerHarris,
-// cv::goodFeaturesToTrack, cv::FAST).
+// cv::goodFeaturesToTrack, cv::FAST). BM_FrontEndRoom and BM_GraphExtractionRoom: the front
+// end and graph extraction on the furnished room (models/flute_violin_room.xml) as the left
+// camera sees it at the flute/violin scenario's start (issue goals at 640 x 480 on 2 cores:
+// <= 25 ms and <= 5 ms per image).
 //
 //   build/release/bench/avsa_bench_vision
 #include <benchmark/benchmark.h>
@@ -23,8 +26,11 @@
 
 #include "../tests/common/baseline_detectors.hpp"
 #include "../tests/common/textured_plane.hpp"
+#include "avsa/sim/renderer.hpp"
+#include "avsa/sim/world.hpp"
 #include "avsa/vision/cell_model.hpp"
 #include "avsa/vision/evaluation.hpp"
+#include "avsa/vision/graph_extraction.hpp"
 #include "ratio_reporter.hpp"
 #include "scene_image.hpp"
 
@@ -36,6 +42,39 @@ void BM_CellModelFull(benchmark::State& state) {
   avsa::vision::CellModel model;
   model.process(img);  // plans and kernel spectra for this size
   for (auto _ : state) benchmark::DoNotOptimize(model.process(img).corners.data());
+}
+
+/// The furnished room from the left camera, the body turned 8 degrees right and the head 11
+/// degrees down (toward the violin's plate, as at the scenario's start).
+cv::Mat roomImage(int w, int h) {
+  avsa::sim::World world(AVSA_MODELS_DIR "/flute_violin_room.xml");
+  avsa::robot::GazeCommand c;
+  c.body_yaw = avsa::robot::degToRad(-8.0);
+  c.neck_tilt = avsa::robot::degToRad(-11.0);
+  world.command(c);
+  world.settle();
+  avsa::sim::Renderer renderer(world);
+  return renderer.render(world, "left", w, h).rgb;
+}
+
+void BM_FrontEndRoom(benchmark::State& state) {
+  const cv::Mat img = roomImage(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  avsa::vision::CellModel model;
+  model.process(img);
+  for (auto _ : state) benchmark::DoNotOptimize(model.process(img).corners.data());
+}
+
+void BM_GraphExtractionRoom(benchmark::State& state) {
+  const cv::Mat img = roomImage(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  avsa::vision::CellModel model;
+  const auto cells = model.process(img);
+  std::size_t vertices = 0;
+  for (auto _ : state) {
+    const auto g = avsa::vision::extractGraph(cells, model.parameters());
+    vertices = g.graph.vertices.size();
+    benchmark::DoNotOptimize(vertices);
+  }
+  state.counters["vertices"] = static_cast<double>(vertices);
 }
 
 void BM_GaborBankFft(benchmark::State& state) {
@@ -166,6 +205,8 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_CellModelFull)->Apply(sizes);
 BENCHMARK(BM_GaborBankFft)->Apply(sizes);
+BENCHMARK(BM_FrontEndRoom)->Apply(sizes);
+BENCHMARK(BM_GraphExtractionRoom)->Apply(sizes);
 BENCHMARK(BM_GaborBankFilter2D)->Apply(sizes);
 BENCHMARK(BM_CornerHarris)->Apply(sizes);
 BENCHMARK(BM_CornersOursOnPlane)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -3,7 +3,7 @@
 # job must meet its scenario's own expectations, each derived in the scenario's comments from
 # the rules of docs/attention.md before it was run. Each scenario runs with its own seed; the
 # flute/violin scenario's seeds 1 to 10 are suite_seeds.sweep.yaml. A scenario that fails waits
-# in suite/pending/, saying why, and joins this list when it passes (camera_noise_heavy waits).
+# in suite/pending/, saying why, and joins this list when it passes.
 name: suite
 scenarios:
   - flute_violin.yaml
@@ -30,6 +30,7 @@ scenarios:
   - suite/real_room.yaml
   - suite/sound_while_turning.yaml
   - suite/camera_noise.yaml
+  - suite/camera_noise_heavy.yaml
   - suite/talker_and_violin.yaml
   - suite/clap_draws_attention.yaml
   - flute_violin_room.yaml

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 namespace avsa::attention {
 namespace {
 
@@ -42,11 +44,35 @@ cv::Rect cropBox(const std::vector<cv::Point2d>& pts, const cv::Size& size) {
   return r & cv::Rect(cv::Point(0, 0), size);
 }
 
+/// Whether a triangulated polygon lies flat on the floor (world z = 0): its mean height within
+/// `band`, every corner within twice that (a shadow's soft edges give its corners more depth
+/// noise than an object's), and its least-squares plane (the covariance's least direction, which
+/// needs no corner order) within 60 degrees of horizontal, so that a small object standing on
+/// the floor, whose corners are all low, stays.
+bool onFloor(const std::vector<Eigen::Vector3d>& corners, double band) {
+  if (corners.size() < 3) return false;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& c : corners) {
+    if (std::abs(c.z()) > 2.0 * band) return false;
+    mean += c;
+  }
+  mean /= static_cast<double>(corners.size());
+  if (std::abs(mean.z()) > band) return false;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& c : corners) cov += (c - mean) * (c - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  return std::abs(eig.eigenvectors().col(0).z()) >= 0.5;  // eigenvalues ascending
+}
+
 }  // namespace
 
 StereoClusterPerception::StereoClusterPerception(vision::CellModelParameters cells,
-                                                 vision::GraphExtractionParameters graph)
-    : cells_(cells), graph_(graph), border_px_(2.0 * cells.sigma(cells.scales - 1)) {}
+                                                 vision::GraphExtractionParameters graph,
+                                                 double floor_band_m)
+    : cells_(cells),
+      graph_(graph),
+      border_px_(2.0 * cells.sigma(cells.scales - 1)),
+      floor_band_m_(floor_band_m) {}
 
 StereoPerception StereoClusterPerception::perceive(const robot::StereoFrame& f,
                                                    const robot::ReportFrame& report) {
@@ -83,6 +109,10 @@ StereoPerception StereoClusterPerception::perceive(const robot::StereoFrame& f,
   const Eigen::Matrix3d report_from_world =
       robot::ReportFrame::worldFromReportRotation().transpose();
   for (const auto& s : out.stereo) {
+    if (floor_band_m_ > 0.0 && s.has_depth && onFloor(s.corners_world, floor_band_m_)) {
+      ++out.on_floor;  // a shadow or a pattern on the floor, not an object standing there
+      continue;
+    }
     VisualObservation o;
     o.t = f.t;
     o.corners_left = s.left;

@@ -102,6 +102,65 @@ TEST(StereoOnRenders, SubPixelDisparityWorstDepthErrorOnePercentToTwoMetres) {
   }
 }
 
+// A cluster lying flat on the floor (a shadow, a mark) is no object: with shadows
+// (RenderQuality::best()), the plate 0.3 m above the floor at 1.5 to 2.1 m and the head tilted
+// 30 degrees down, the plate's shadow on the floor is a dark polygon that both cameras see and
+// stereo pairs, its centre within 5 cm of the floor (its corners, on the shadow's soft edges,
+// within 9 cm). It is counted and left out; the plate stays.
+TEST(StereoOnRenders, AShadowOnTheFloorIsNoObject) {
+  sim::SimRobotConfig c = config();
+  c.quality = sim::RenderQuality::best();
+  sim::SimRobot robot(kScene, c);
+  StereoClusterPerception perception;
+  StereoClusterPerception without_floor_test({}, {}, 0.0);
+  const auto& rf = robot.world().reportFrame();
+  robot::GazeCommand look_down;
+  look_down.neck_tilt = robot::degToRad(-30.0);
+  robot.command(look_down);
+  ASSERT_TRUE(robot.world().settle());
+  int shadows = 0;
+  int placements = 0;
+  for (const double z : {1.5, 1.8, 2.1}) {
+    for (const double lateral : {-0.2, 0.0, 0.2}) {
+      const Eigen::Vector3d centre(0.1 + z, -lateral, 0.3);  // world: x ahead, y left, z up
+      robot.world().setMocapPose("violin", centre);
+      robot.advance(0.01);
+      const auto frame = robot.captureStereo();
+      const auto p = perception.perceive(frame, rf);
+      const auto q = without_floor_test.perceive(frame, rf);
+      ++placements;
+      // The shadow: a stereo cluster whose centre is on the floor (within 5 cm).
+      int flat = 0;
+      for (const auto& st : q.stereo) flat += st.has_depth && std::abs(st.centre_world.z()) <= 0.05;
+      shadows += flat;
+      SCOPED_TRACE("z " + std::to_string(z) + " lateral " + std::to_string(lateral));
+      EXPECT_EQ(p.on_floor, flat);
+      EXPECT_EQ(p.observations.size() + static_cast<std::size_t>(flat), q.observations.size());
+      for (const auto& o : p.observations) {
+        if (o.center_world) {
+          EXPECT_GT(o.center_world->z(), 0.05);
+        }
+      }
+      const auto* plate = square(p);
+      ASSERT_NE(plate, nullptr);
+      ASSERT_TRUE(plate->center_world.has_value());
+      EXPECT_NEAR(plate->center_world->z(), 0.3, 0.03);
+    }
+  }
+  std::printf("%d placements with shadows: %d shadow clusters on the floor left out\n", placements,
+              shadows);
+  EXPECT_GT(shadows, 0);  // the shadows were there to leave out
+  // A small object standing on the floor (the flute's 10 cm triangle, its base on the floor:
+  // every corner within 9 cm, its centroid at 2.9 cm) stands upright: it stays an object.
+  robot.world().setMocapPose("violin", Eigen::Vector3d(1.9, 1.5, 0.3));  // out of view
+  robot.world().setMocapPose("flute", Eigen::Vector3d(1.8, 0.0, 0.0289));
+  robot.advance(0.01);
+  const auto p = perception.perceive(robot.captureStereo(), rf);
+  bool triangle = false;
+  for (const auto& o : p.observations) triangle = triangle || o.corners_left.size() == 3;
+  EXPECT_TRUE(triangle);
+}
+
 TEST(StereoOnRenders, AnObjectSeenByTheLeftCameraOnlyHasNoDepth) {
   sim::SimRobot robot(kScene, config());
   StereoClusterPerception perception;

@@ -211,6 +211,60 @@ TEST(GraphExtraction, AFrameOfThousandsOfBlobsStopsAtTheDocumentedBoundAndSaysSo
   EXPECT_TRUE(stopped.contours.empty());
 }
 
+// The thresholds follow the image's noise: sensor noise of standard deviation s gives C_avg^all
+// a median of about 1.02 s (measured on flat images of 320 x 240, seeds of their own), and T_C
+// becomes twice, T 1.5 times that. A clean image keeps the paper's T_C = 10 and T = 1; pure
+// noise of 10 grey levels, which without the rule makes hundreds of edge maxima (its C_avg^all
+// has its median at T_C), makes next to none; a dark plate on that noise stays one polygon of
+// four corners.
+TEST(GraphExtraction, ThresholdsFollowTheImagesNoiseAndAPlateOnNoiseStaysOnePolygon) {
+  CellModel model;
+  const auto edgeMaxima = [](const ExtractedGraph& g) {
+    int n = 0;
+    for (const auto& v : g.graph.vertices) n += v.type == 1 ? 1 : 0;
+    return n;
+  };
+  for (const double sigma : {0.0, 5.0, 10.0}) {
+    cv::Mat img(240, 320, CV_8UC3, cv::Scalar(180, 180, 180));
+    if (sigma > 0.0) testing::addNoise(img, sigma, 11);
+    const auto cells = model.process(img);
+    const auto g = extractGraph(cells, model.parameters());
+    GraphExtractionParameters fixed;
+    fixed.noise_edge_factor = 0.0;
+    fixed.noise_stop_factor = 0.0;
+    const auto g_fixed = extractGraph(cells, model.parameters(), fixed);
+    std::printf("noise %.0f: level %.3f, T_C %.2f, T %.2f; edge maxima %d (fixed thresholds: %d)\n",
+                sigma, g.noise_level, g.edge_threshold, g.stop_threshold, edgeMaxima(g),
+                edgeMaxima(g_fixed));
+    if (sigma == 0.0) {
+      EXPECT_LT(g.noise_level, 0.5);
+      EXPECT_EQ(g.edge_threshold, 10.0);
+      EXPECT_EQ(g.stop_threshold, 1.0);
+      continue;
+    }
+    EXPECT_NEAR(g.noise_level, 1.02 * sigma, 0.1 * sigma);
+    EXPECT_NEAR(g.edge_threshold, std::max(10.0, 2.0 * g.noise_level), 1e-12);
+    EXPECT_NEAR(g.stop_threshold, 1.5 * g.noise_level, 1e-12);
+    EXPECT_LE(edgeMaxima(g), 10);
+    if (sigma == 10.0) {
+      EXPECT_GT(edgeMaxima(g_fixed), 100);
+    }
+  }
+  const auto plate = testing::transformed(testing::rectangle(60, 60), 0, 1.0, {160.3, 119.8});
+  cv::Mat img =
+      testing::render({320, 240}, {plate}, cv::Scalar(30, 30, 30), cv::Scalar(190, 190, 190));
+  testing::addNoise(img, 10.0, 12);
+  const auto g = extractGraph(model.process(img), model.parameters());
+  const auto polygons = cornerPolygons(g.graph);
+  ASSERT_EQ(polygons.size(), 1u);
+  ASSERT_EQ(polygons[0].size(), 4u);
+  for (const auto& c : plate.corners) {
+    double best = 1e300;
+    for (const auto& p : polygons[0]) best = std::min(best, std::hypot(p.x - c.x, p.y - c.y));
+    EXPECT_LE(best, 1.5) << c;
+  }
+}
+
 TEST(CornerPolygons, SidesSplitByEdgeMaximaCloseAndDanglingContoursArePeeled) {
   // A square 0-1-2-3 whose first side is split by an edge maximum (4), with a self-loop on it
   // and a contour dangling from corner 2 to a lone corner (5); a separate triangle 6-7-8; an

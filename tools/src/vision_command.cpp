@@ -158,7 +158,10 @@ void run(const VisionOptions& o) {
                   {"contours", graph.contours.size()},
                   {"polygons", polygons.size()},
                   {"dropped_vertices", graph.dropped_vertices},
-                  {"steps_exhausted", graph.steps_exhausted}};
+                  {"steps_exhausted", graph.steps_exhausted},
+                  {"noise_level", graph.noise_level},
+                  {"edge_threshold", graph.edge_threshold},
+                  {"stop_threshold", graph.stop_threshold}};
     writeFileAtomically(o.json, j.dump(2) + "\n");
   }
 }

@@ -596,11 +596,34 @@ class Extractor {
   std::vector<Vertex> vertices_;
 };
 
+double noiseLevel(const cv::Mat& c_avg) {
+  // The median on a 4-pixel grid (a 16th of the pixels: the same median to a fraction of a
+  // grey level on noise, at a 16th of the cost).
+  std::vector<float> v;
+  v.reserve(static_cast<std::size_t>((c_avg.rows / 4 + 1) * (c_avg.cols / 4 + 1)));
+  for (int y = 2; y < c_avg.rows; y += 4) {
+    const float* row = c_avg.ptr<float>(y);
+    for (int x = 2; x < c_avg.cols; x += 4) v.push_back(row[x]);
+  }
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
 }  // namespace
 
 ExtractedGraph extractGraph(const CellModelResult& cells, const CellModelParameters& cell_params,
                             const GraphExtractionParameters& params) {
-  return Extractor(cells, cell_params, params).run();
+  GraphExtractionParameters p = params;
+  const double noise = noiseLevel(cells.c_avg);
+  p.edge_threshold = std::max(p.edge_threshold, p.noise_edge_factor * noise);
+  p.stop_threshold = std::max(p.stop_threshold, p.noise_stop_factor * noise);
+  ExtractedGraph g = Extractor(cells, cell_params, p).run();
+  g.noise_level = noise;
+  g.edge_threshold = p.edge_threshold;
+  g.stop_threshold = p.stop_threshold;
+  return g;
 }
 
 std::vector<std::vector<cv::Point2d>> cornerPolygons(const AttributedGraph& graph) {

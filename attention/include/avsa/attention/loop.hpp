@@ -29,22 +29,35 @@ struct StereoPerception {
   std::vector<std::vector<cv::Point2d>> right_polygons;
   std::vector<vision::StereoObject> stereo;  ///< one per left polygon
   std::vector<VisualObservation> observations;
+  /// Stereo clusters whose every corner lies on the floor (a shadow, a rug's pattern, a mark):
+  /// no objects, left out of observations.
+  int on_floor = 0;
 };
 
 /// Vision of the loop (Sect. 4 to 6): the cell model on both images, graph extraction, corner
 /// polygons, stereo pairing (polygons of the same corner count, by graph matching on the rows of
 /// the canonical rig) and triangulation; directions in the report frame. Clusters with a
-/// corner within 2 sigma_max of the image border are cut off by it and are dropped.
+/// corner within 2 sigma_max of the image border are cut off by it and are dropped, and so are
+/// clusters lying flat on the floor (world z = 0, where the robot's base stands): mean corner
+/// height within floor_band_m, every corner within twice that, the polygon's plane within 60
+/// degrees of horizontal.
 class StereoClusterPerception {
  public:
+  /// A cluster's mean corner height within this of the floor plane (m): on the floor. 5 cm is
+  /// twice the height error of a floor point seen from the head at 3.5 m with 2.5 % of depth
+  /// error.
+  static constexpr double kFloorBandM = 0.05;
+
   explicit StereoClusterPerception(vision::CellModelParameters cells = {},
-                                   vision::GraphExtractionParameters graph = {});
+                                   vision::GraphExtractionParameters graph = {},
+                                   double floor_band_m = kFloorBandM);
   StereoPerception perceive(const robot::StereoFrame& frame, const robot::ReportFrame& report);
 
  private:
   vision::CellModel cells_;
   vision::GraphExtractionParameters graph_;
-  double border_px_;  ///< clusters with a corner this close to the border are cut off: dropped
+  double border_px_;     ///< clusters with a corner this close to the border are cut off: dropped
+  double floor_band_m_;  ///< 0: no floor test
 };
 
 struct LoopParameters {

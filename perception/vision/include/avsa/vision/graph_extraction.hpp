@@ -26,6 +26,14 @@ struct GraphExtractionParameters {
   /// ... and at most this many contour-following steps per image pixel. Every stage after
   /// following is linear in the contour pixels, so these two bound the time of a frame.
   int max_steps_per_pixel = 16;
+  /// Thresholds that follow the image's own noise (as Canny's automatic ones do): T_C at least
+  /// noise_edge_factor and T at least noise_stop_factor times the noise level, the median of
+  /// C_avg^all (on a 4-pixel grid). Sensor noise of standard deviation s gives C_avg^all a
+  /// median of 1.02 s and a maximum below 2 medians over a 320 x 240 image (docs/vision.md,
+  /// "Noise"); a plain render's median is 0, so its thresholds stay the paper's. 0 turns
+  /// either off.
+  double noise_edge_factor = 2.0;
+  double noise_stop_factor = 1.5;
 };
 
 struct Contour {
@@ -42,6 +50,9 @@ struct ExtractedGraph {
   std::vector<Contour> contours;
   int dropped_vertices = 0;      ///< corners and edge maxima beyond max_vertices (weakest first)
   bool steps_exhausted = false;  ///< contour following stopped at max_steps_per_pixel
+  double noise_level = 0.0;      ///< the median of C_avg^all on a 4-pixel grid
+  double edge_threshold = 0.0;   ///< T_C as applied: the parameter's, or raised by the noise
+  double stop_threshold = 0.0;   ///< T as applied
   /// Whether the frame hit a work bound (the graph then lacks its weakest parts).
   [[nodiscard]] bool truncated() const { return dropped_vertices > 0 || steps_exhausted; }
 };

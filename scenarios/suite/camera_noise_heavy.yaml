@@ -1,16 +1,10 @@
-# PENDING (fails; not in suite.sweep.yaml): with photon noise of 0.5 x level (about 10 grey
-# levels on the bright wall) the violin is no longer recognised after the robot has turned to
-# the flute (no map update from 5.4 s on, at 320 x 240 and at 640 x 480), so its second motion
-# (t5) is never a stimulus: foci [violin, violin, violin, flute, flute, flute, flute], two focus
-# changes. Read noise 3 alone passes; so does suite/camera_noise.yaml (a camera's usual noise).
-# Why: not the corners (still the plates' 4 + 3 in a noisy frame) but the edges: noise of 10
-# grey levels puts C_avg^all above T_C = 10 (an edge of 5.6 grey levels) all over the wall, so
-# contour following makes chains through the noise that join the square's corners to the
-# triangle's and to noise vertices; cornerPolygons then returns one 8-corner cluster, which the
-# knowledge base does not know (the teacher is asked "an unknown shape with 8 corners" from
-# 8.5 s on). To do: an edge threshold from the image's own noise level (as Canny's automatic
-# thresholds do), or contours between corners that must follow an edge (mean C above T_C), as
-# free ends already must.
+# Heavy sensor noise (photon noise 0.5 x level: about 10 grey levels on the bright wall). It
+# waited in suite/pending/ while noise of that level put C_avg^all above T_C = 10 all over the
+# wall, so that contour following chained the square's corners to the triangle's through the
+# noise and the violin was lost after the turn to the flute. Graph extraction now raises T_C to
+# twice and the stop threshold T to 1.5 times the image's noise level (the median of C_avg^all,
+# 1.02 x the noise's standard deviation; docs/vision.md, "Noise"): the plates' edges, some 100
+# grey levels high, stay edges and the noise makes none.
 # The flute/violin scenario through a camera sensor: exposure, read and photon noise, motion
 # blur while the cameras rotate. The rules decide the foci from events, and vision events
 # come when the robot stops (no blur then); noise of 6 to 9 grey levels makes no corner (a
@@ -21,7 +15,7 @@
 # (0.6) does not beat the flute (0.69); t5 its second motion (0.6) beats the flute (0.54); t6 the
 # flute's onset (0.6) beats the violin (0.49). Four focus changes.
 name: camera_noise_heavy
-model: ../../../models/flute_violin.xml     # the scene: robot, room, the two plates (mocap bodies)
+model: ../../models/flute_violin.xml     # the scene: robot, room, the two plates (mocap bodies)
 seed: 1
 sensors:
   image: 640x480                          # per camera
@@ -36,7 +30,7 @@ audio:
   self_noise_dbfs: -60
   motor_noise: true
   head: sphere
-knowledge: ../../flute_violin.knowledge.yaml
+knowledge: ../flute_violin.knowledge.yaml
 teacher:                                  # answers for what the knowledge does not cover
   - {sound_hz: 262, name: violin}
   - {sound_hz: 525, name: flute}
