@@ -4,7 +4,8 @@ add_library(avsa_audio
   src/direction_model.cpp
   src/noise_cancellation.cpp
   src/pitch_grouping.cpp
-  src/spectra.cpp
+  src/peaks.cpp
+  src/stft.cpp
   src/tracking.cpp
 )
 add_library(avsa::audio ALIAS avsa_audio)

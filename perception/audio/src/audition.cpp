@@ -9,7 +9,8 @@
 #include "direction_model.hpp"
 #include "noise_cancellation.hpp"
 #include "pitch_grouping.hpp"
-#include "spectra.hpp"
+#include "peaks.hpp"
+#include "stft.hpp"
 #include "tracking.hpp"
 
 namespace avsa::audio {

@@ -29,8 +29,8 @@ struct StereoPerception {
   std::vector<std::vector<cv::Point2d>> right_polygons;
   std::vector<vision::StereoObject> stereo;  ///< one per left polygon
   std::vector<VisualObservation> observations;
-  /// Stereo clusters whose every corner lies on the floor (a shadow, a rug's pattern, a mark):
-  /// no objects, left out of observations.
+  /// Stereo clusters lying flat on the floor (a shadow, a rug's pattern, a mark): no objects,
+  /// left out of observations.
   int on_floor = 0;
 };
 

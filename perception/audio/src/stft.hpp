@@ -1,12 +1,11 @@
 #pragma once
-// The STFT of Sect. 7 and the interpolated peaks of the external pair (Eq. 14 to 16).
+// The STFT of Sect. 7: windowed real FFTs of one size (FFTW, planned once; RAII for the plan and
+// its buffers). The window is hannWindow (audition.hpp): 1024-point periodic Hann.
 #include <fftw3.h>
 
 #include <complex>
 #include <memory>
 #include <vector>
-
-#include "avsa/audio/audition.hpp"
 
 namespace avsa::audio {
 
@@ -31,14 +30,5 @@ class Stft {
   std::unique_ptr<fftwf_complex, FftwfFree> out_;
   std::unique_ptr<fftwf_plan_s, PlanDestroy> plan_;
 };
-
-/// The local maxima of the external pair's power p (after cancellation) up to
-/// max_harmonic_hz that stand peak_snr_db over the spectral floor and are not ignored,
-/// interpolated on both channels (Eq. 14 to 16). `power_db`, when given, receives the
-/// spectrogram's dB spectrum.
-std::vector<Peak> extractPeaks(const std::vector<std::complex<float>>& left_spectrum,
-                               const std::vector<std::complex<float>>& right_spectrum,
-                               const std::vector<double>& p, const std::vector<bool>& ignore,
-                               const AuditionParameters& params, std::vector<float>* power_db);
 
 }  // namespace avsa::audio

@@ -1,11 +1,10 @@
-// The STFT of Sect. 7 (1024-point periodic Hann windows) and its peaks: Eq. (14) to (16)
-// with the corrections of docs/audition.md, above the spectral floor.
-#include "spectra.hpp"
+// The peaks of Sect. 7: Eq. (14) to (16) with the corrections of docs/audition.md, above the
+// spectral floor.
+#include "peaks.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <mutex>
 
 #include "hann_kernel.hpp"
 #include "spectral_floor.hpp"
@@ -15,11 +14,6 @@ namespace {
 
 using C = std::complex<double>;
 constexpr double kFs = robot::AudioBlock::kSampleRate;
-
-void makePlannerThreadSafe() {
-  static std::once_flag once;
-  std::call_once(once, [] { fftwf_make_planner_thread_safe(); });
-}
 
 /// Eq. (14) with the sign that moves toward the larger neighbour: the two-bin ratio of the
 /// Hann window, delta = (2 y3 - y2) / (y2 + y3) bins.
@@ -35,13 +29,6 @@ double magnitude(std::complex<double> z) {
 }
 
 }  // namespace
-
-std::vector<float> hannWindow(int n) {
-  std::vector<float> w(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i)
-    w[static_cast<std::size_t>(i)] = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * M_PI * i / n));
-  return w;
-}
 
 InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int k, int n) {
   const auto at = [&](int j) {
@@ -95,25 +82,6 @@ InterpolatedPeak interpolatePeak(const std::vector<std::complex<float>>& s, int 
   // Amplitude and phase of the fitted exponential: c = (A / 2) e^{i phi} for A cos(w n + phi).
   // This is Eq. (15) and (16) evaluated exactly (docs/audition.md).
   return {k0, 2.0 * magnitude(c), std::arg(c)};
-}
-
-Stft::Stft(const std::vector<float>& window) : window_(window) {
-  makePlannerThreadSafe();
-  const auto n = window_.size();
-  bins_ = static_cast<int>(n / 2 + 1);
-  in_.reset(static_cast<float*>(fftwf_malloc(sizeof(float) * n)));
-  out_.reset(static_cast<fftwf_complex*>(
-      fftwf_malloc(sizeof(fftwf_complex) * static_cast<std::size_t>(bins_))));
-  plan_.reset(fftwf_plan_dft_r2c_1d(static_cast<int>(n), in_.get(), out_.get(), FFTW_ESTIMATE));
-}
-
-void Stft::spectrum(const float* x, std::vector<std::complex<float>>& s) {
-  const std::size_t n = window_.size();
-  for (std::size_t i = 0; i < n; ++i) in_.get()[i] = window_[i] * x[i];
-  fftwf_execute(plan_.get());
-  s.resize(static_cast<std::size_t>(bins_));
-  for (int k = 0; k < bins_; ++k)
-    s[static_cast<std::size_t>(k)] = {out_.get()[k][0], out_.get()[k][1]};
 }
 
 std::vector<Peak> extractPeaks(const std::vector<std::complex<float>>& left_spectrum,

@@ -1,5 +1,7 @@
-// The STFT and peak extraction stage on its own: tones at known frequencies and levels.
-#include "spectra.hpp"
+// Peak extraction (Eq. 14 to 16) on its own, on the STFT of tones at known frequencies and
+// levels.
+#include "peaks.hpp"
+#include "stft.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +14,7 @@ namespace {
 // Two tones (440.3 Hz at 0.1, 1234.5 Hz at 0.02) on both channels, the right one later by
 // 0.2 ms: two peaks at their frequencies within 0.1 Hz, their amplitudes within 0.5 %, the
 // phase difference 2 pi f 0.2 ms within 0.01 rad; an ignored bin removes its peak.
-TEST(Spectra, ExtractPeaksFindsTonesAtTheirFrequencyLevelAndPhase) {
+TEST(Peaks, ExtractPeaksFindsTonesAtTheirFrequencyLevelAndPhase) {
   const AuditionParameters params;
   const std::vector<float> window = hannWindow(params.fft_size);
   Stft stft(window);
