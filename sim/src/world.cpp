@@ -159,15 +159,14 @@ void World::setLighting(const Lighting& lighting) {
       m->light_specular[j] = colour(light_base_.specular[j], k);
     }
     // About the world's z axis: positions (of point and spot lights) and directions.
-    for (auto* v : {&light_base_.pos, &light_base_.dir}) {
+    const auto turn = [&](const std::vector<double>& base, double* out) {
       const auto j = static_cast<std::size_t>(3 * i);
-      const double x = (*v)[j];
-      const double y = (*v)[j + 1];
-      double* out = v == &light_base_.pos ? m->light_pos : m->light_dir;
-      out[3 * i] = c * x - s * y;
-      out[3 * i + 1] = s * x + c * y;
-      out[3 * i + 2] = (*v)[j + 2];
-    }
+      out[3 * i] = c * base[j] - s * base[j + 1];
+      out[3 * i + 1] = s * base[j] + c * base[j + 1];
+      out[3 * i + 2] = base[j + 2];
+    };
+    turn(light_base_.pos, m->light_pos);
+    turn(light_base_.dir, m->light_dir);
   }
   for (int k = 0; k < 3; ++k) {
     m->vis.headlight.diffuse[k] = colour(light_base_.head_diffuse[static_cast<std::size_t>(k)], k);

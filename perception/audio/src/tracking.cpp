@@ -232,7 +232,7 @@ void SoundTracker::summarise(TrackState& s) const {
   }
   if (s.world_den > 0.0) s.track.azimuth_world_deg = s.world_num / s.world_den;
   if (s.dir_den > 0.0) {
-    s.track.h_alpha_deg = s.dir_num / s.dir_den;
+    s.track.h_alpha_deg = s.reference.h_alpha_deg;
     s.track.confidence = s.dir_den / static_cast<double>(s.frames);
   }
 }
@@ -271,7 +271,7 @@ void SoundTracker::close(TrackState& s) {
   summarise(s);
   s.track.ended = true;
   if (s.announced && s.dir_den > 0.0) {
-    ended_.emplace_back(s.track.offset_s, s.dir_num / s.dir_den);
+    ended_.emplace_back(s.track.offset_s, s.reference.h_alpha_deg);
     while (ended_.size() > 1 && ended_.front().first < s.track.offset_s - 2.0) ended_.pop_front();
   }
   if (s.announced) {
@@ -319,7 +319,7 @@ void SoundTracker::announceBroadband() {
     // Announced, or on its way to be (a pitch held over 4 frames: noise makes pitches of a
     // frame or two): a voice's /h/ starts before its vowel's pitch is announced.
     return (t.announced || t.frames >= 4) && t.dir_den > 0.0 &&
-           std::abs(t.dir_num / t.dir_den - h) <= kBroadbandSameDeg;
+           std::abs(t.reference.h_alpha_deg - h) <= kBroadbandSameDeg;
   });
   const bool harmonic_near = std::any_of(ended_.begin(), ended_.end(), [&](const auto& e) {
     return bb_.onset - e.first <= kBroadbandNearS && std::abs(e.second - h) <= kBroadbandSameDeg;
