@@ -69,8 +69,9 @@ void BM_GraphExtractionRoom(benchmark::State& state) {
   avsa::vision::CellModel model;
   const auto cells = model.process(img);
   std::size_t vertices = 0;
+  avsa::vision::GraphExtractor extractor;  // as the loop runs it: maps kept between frames
   for (auto _ : state) {
-    const auto g = avsa::vision::extractGraph(cells, model.parameters());
+    const auto g = extractor.extract(cells, model.parameters());
     vertices = g.graph.vertices.size();
     benchmark::DoNotOptimize(vertices);
   }

@@ -79,8 +79,8 @@ StereoPerception StereoClusterPerception::perceive(const robot::StereoFrame& f,
   StereoPerception out;
   out.t = f.t;
   const auto& cp = cells_.parameters();
-  out.left_graph = vision::extractGraph(cells_.process(f.left.rgb), cp, graph_);
-  out.right_graph = vision::extractGraph(cells_.process(f.right.rgb), cp, graph_);
+  out.left_graph = graph_.extract(cells_.process(f.left.rgb), cp);
+  out.right_graph = graph_.extract(cells_.process(f.right.rgb), cp);
   // A cluster cut by the image border has false corners there: only whole ones count.
   const auto whole = [&](const cv::Mat& img, std::vector<std::vector<cv::Point2d>> polys) {
     const double m = border_px_;

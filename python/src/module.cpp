@@ -188,6 +188,7 @@ vision::CellModelParameters cellParameters(const py::kwargs& kw) {
   s.field("border_margin", &vision::CellModelParameters::border_margin);
   s.field("subpixel_radius", &vision::CellModelParameters::subpixel_radius);
   s.field("corner_separation", &vision::CellModelParameters::corner_separation);
+  s.field("spectral_floor", &vision::CellModelParameters::spectral_floor);
   s.finish();
   p.validate();
   return p;

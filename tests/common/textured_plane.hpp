@@ -12,13 +12,9 @@
 #include "avsa/robot/error.hpp"
 #include "avsa/sim/renderer.hpp"
 #include "avsa/sim/world.hpp"
+#include "photograph.hpp"
 
 namespace avsa::testing {
-
-/// Debian's matplotlib-data ships this photograph (not one of OpenCV's sample images, which
-/// stay an independent check).
-inline const std::filesystem::path kPhotograph =
-    "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg";
 
 struct TexturedPlaneViews {
   robot::CameraImage a;

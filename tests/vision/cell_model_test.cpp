@@ -7,6 +7,10 @@
 #include <cstdio>
 #include <random>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "../common/photograph.hpp"
 #include "avsa/robot/error.hpp"
 #include "synthetic.hpp"
 
@@ -262,6 +266,37 @@ TEST(CellModel, AGreyImageAfterAColourOneOfTheSameSizeIsAFreshModelsResult) {
   EXPECT_EQ(cv::norm(again.e_avg, fresh.e_avg, cv::NORM_INF), 0.0);
 }
 
+// The inverse transforms leave out the columns of each kernel's spectrum below spectral_floor
+// (1e-4) of its peak. On a photograph C_avg moves by less than that fraction of its maximum at
+// every pixel, E_avg (differences of C at shifted points) by less than 1e-3 of its own, and the
+// corners stay within 0.01 px.
+TEST(CellModel, LeavingOutTheKernelSpectraBelowTheirFloorKeepsMapsAndCorners) {
+  cv::Mat photo = cv::imread(avsa::testing::kPhotograph.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(photo.empty()) << avsa::testing::kPhotograph;
+  cv::cvtColor(photo, photo, cv::COLOR_BGR2RGB);
+  cv::resize(photo, photo, {320, 240}, 0, 0, cv::INTER_AREA);
+  CellModelParameters every_column;
+  every_column.spectral_floor = 0.0;
+  const auto floored = CellModel().process(photo);
+  const auto full = CellModel(every_column).process(photo);
+  double c_max = 0.0;
+  double e_max = 0.0;
+  cv::minMaxLoc(full.c_avg, nullptr, &c_max);
+  cv::minMaxLoc(full.e_avg, nullptr, &e_max);
+  const double dc = cv::norm(floored.c_avg, full.c_avg, cv::NORM_INF);
+  const double de = cv::norm(floored.e_avg, full.e_avg, cv::NORM_INF);
+  std::printf("photograph 320x240: C_avg moves %.2e of its maximum, E_avg %.2e; %zu corners\n",
+              dc / c_max, de / e_max, full.corners.size());
+  EXPECT_LT(dc, 1e-4 * c_max);
+  EXPECT_LT(de, 1e-3 * e_max);
+  ASSERT_GT(full.corners.size(), 50u);
+  ASSERT_EQ(floored.corners.size(), full.corners.size());
+  for (std::size_t i = 0; i < full.corners.size(); ++i) {
+    EXPECT_NEAR(floored.corners[i].x, full.corners[i].x, 0.01);
+    EXPECT_NEAR(floored.corners[i].y, full.corners[i].y, 0.01);
+  }
+}
+
 TEST(EndStoppedCorners, RoundedCornersAndLowContrastAreFoundTextureIsNot) {
   CellModel model;
   // A rounded square (corner radius 3 px), at two rotations.
@@ -351,6 +386,10 @@ TEST(CellModel, BadParametersAndImagesGiveClearErrors) {
   p.orientations = 3;
   EXPECT_THAT([&] { CellModel m(p); },
               ::testing::ThrowsMessage<Error>(::testing::HasSubstr("orientations")));
+  CellModelParameters floor;
+  floor.spectral_floor = -1e-5;
+  EXPECT_THAT([&] { CellModel m(floor); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("spectral_floor")));
   CellModel m;
   EXPECT_THAT([&] { (void)m.process(cv::Mat(10, 10, CV_8UC3, cv::Scalar(0))); },
               ::testing::ThrowsMessage<Error>(::testing::HasSubstr("smaller than")));

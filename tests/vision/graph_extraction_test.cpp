@@ -4,9 +4,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "../common/photograph.hpp"
 #include "synthetic.hpp"
 
 namespace avsa::vision {
@@ -263,6 +268,70 @@ TEST(GraphExtraction, ThresholdsFollowTheImagesNoiseAndAPlateOnNoiseStaysOnePoly
     for (const auto& p : polygons[0]) best = std::min(best, std::hypot(p.x - c.x, p.y - c.y));
     EXPECT_LE(best, 1.5) << c;
   }
+}
+
+/// Two graphs are the same: vertices, edges and every contour pixel.
+void expectSameGraph(const ExtractedGraph& a, const ExtractedGraph& b, const std::string& what) {
+  ASSERT_EQ(a.graph.vertices.size(), b.graph.vertices.size()) << what;
+  ASSERT_EQ(a.contours.size(), b.contours.size()) << what;
+  for (std::size_t i = 0; i < a.graph.vertices.size(); ++i) {
+    EXPECT_EQ(a.graph.vertices[i].position, b.graph.vertices[i].position) << what;
+    EXPECT_EQ(a.graph.vertices[i].type, b.graph.vertices[i].type) << what;
+  }
+  for (std::size_t i = 0; i < a.contours.size(); ++i) {
+    EXPECT_EQ(a.contours[i].a, b.contours[i].a) << what;
+    EXPECT_EQ(a.contours[i].b, b.contours[i].b) << what;
+    EXPECT_EQ(a.contours[i].pixels, b.contours[i].pixels) << what;
+  }
+  EXPECT_EQ(a.truncated(), b.truncated()) << what;
+}
+
+// The loop keeps one extractor (its per-pixel maps) for every frame of both cameras: each
+// frame's graph is the one a fresh extraction gives, whatever came before it (a frame of
+// thousands of blobs, one whose step budget ran out, another size).
+TEST(GraphExtractor, EveryFrameGivesItsOwnGraphWhateverTheExtractorSawBefore) {
+  cv::RNG rng(11);
+  cv::Mat blobs(240, 320, CV_8UC1);
+  rng.fill(blobs, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(blobs, blobs, cv::Size(0, 0), 1.5);
+  blobs.convertTo(blobs, CV_8U, 6.0, -6.0 * 128.0 + 128.0);
+  cv::Mat photo = cv::imread(avsa::testing::kPhotograph.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(photo.empty()) << avsa::testing::kPhotograph;
+  cv::cvtColor(photo, photo, cv::COLOR_BGR2RGB);
+  cv::resize(photo, photo, {320, 240}, 0, 0, cv::INTER_AREA);
+  const auto plates = [](cv::Size size, double angle) {
+    const double s = size.width / 320.0;
+    return testing::render(
+        size,
+        {testing::transformed(testing::rectangle(90, 60), angle, s, {100 * s, 90 * s}),
+         testing::transformed(testing::triangle(35), -angle, s, {230 * s, 150 * s})},
+        {40, 40, 40}, {210, 210, 210});
+  };
+  const std::vector<std::pair<std::string, cv::Mat>> frames = {
+      {"plates at 320x240", plates({320, 240}, 10.0)},
+      {"blobs", blobs},
+      {"photograph", photo},
+      {"plates turned", plates({320, 240}, 37.0)},
+      {"plates at 160x120", plates({160, 120}, 20.0)},
+      {"plates at 320x240 again", plates({320, 240}, 10.0)}};
+  CellModel model;
+  GraphExtractor every_frame;
+  GraphExtractionParameters short_budget;
+  short_budget.max_steps_per_pixel = 1;
+  GraphExtractor budgeted(short_budget);
+  std::size_t photo_vertices = 0;
+  for (const auto& [what, image] : frames) {
+    const auto cells = model.process(image);
+    const auto fresh = extractGraph(cells, model.parameters());
+    const auto kept = every_frame.extract(cells, model.parameters());
+    expectSameGraph(kept, fresh, what);
+    expectSameGraph(budgeted.extract(cells, model.parameters()),
+                    extractGraph(cells, model.parameters(), short_budget), what + ", short budget");
+    std::printf("%s: %zu vertices, %zu contours\n", what.c_str(), fresh.graph.vertices.size(),
+                fresh.contours.size());
+    if (what == "photograph") photo_vertices = fresh.graph.vertices.size();
+  }
+  EXPECT_GT(photo_vertices, 100u);  // a frame that leaves marks all over the maps
 }
 
 TEST(CornerPolygons, SidesSplitByEdgeMaximaCloseAndDanglingContoursArePeeled) {

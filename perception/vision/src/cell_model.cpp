@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <complex>
+#include <cstdint>
 #include <cstdlib>
 #include <mutex>
 #include <span>
@@ -111,9 +112,34 @@ struct Shift {
   [[nodiscard]] std::pair<const float*, const float*> rows(const cv::Mat& src, int m, int y) const {
     return {src.ptr<float>(y + m + iy) + m + ix, src.ptr<float>(y + m + iy + 1) + m + ix};
   }
+  /// A shift along one axis reads two values, a p[x] + b q[x]: the two taps whose weights are
+  /// not zero (the others add exact zeros in the four-tap read).
+  struct Pair {
+    const float* p;
+    const float* q;
+    float a, b;
+  };
+  [[nodiscard]] bool alongOneAxis() const {
+    return (w01 == 0 && w11 == 0) || (w10 == 0 && w11 == 0) || (w00 == 0 && w01 == 0);
+  }
+  [[nodiscard]] Pair pair(const cv::Mat& src, int m, int y) const {
+    const auto [r0, r1] = rows(src, m, y);
+    if (w01 == 0 && w11 == 0) return {r0, r1, w00, w10};  // vertical
+    if (w10 == 0 && w11 == 0) return {r0, r0 + 1, w00, w01};
+    return {r1, r1 + 1, w10, w11};
+  }
   int ix, iy;
   float w00 = 0, w01 = 0, w10 = 0, w11 = 0;
 };
+
+/// The direction of orientation i of n, (cos, sin) of i 180 / n deg, exact at 0 and 90 deg so
+/// that the shifts along the axes read two taps, not four.
+std::pair<double, double> orientationDirection(int i, int n) {
+  if (i == 0) return {1.0, 0.0};
+  if (2 * i == n) return {0.0, 1.0};
+  const double th = i * M_PI / n;
+  return {std::cos(th), std::sin(th)};
+}
 
 /// Eq. (5) and (6) for one row, the two shifted reads inline (restrict-qualified and not
 /// inlined, so that the loops vectorise): o += max(0, fwd - wt h) + max(0, bwd - wt h) +
@@ -156,6 +182,42 @@ AVSA_ROW_LOOP void endStoppedRow(const float* __restrict p0, const float* __rest
     const float ed = h[x] - 0.5f * plus2 - 0.5f * minus2;  // Eq. (4)
     // Eq. (7) for E^s at theta_i and theta_i + 180 deg (sign flipped) and E^d; Eq. (9).
     const float best = std::max({std::abs(es), ed, 0.0f});
+    o[x] = std::max(o[x], std::max(0.0f, best - inh[x]));
+  }
+}
+
+/// inhibitionRow for shifts along one axis (Shift::Pair): the same sums without the zero taps.
+AVSA_ROW_LOOP void inhibitionRowPairs(const float* __restrict fp, const float* __restrict fq,
+                                      float fa, float fb, const float* __restrict bp,
+                                      const float* __restrict bq, float ba, float bb,
+                                      const float* __restrict h, const float* __restrict q,
+                                      float wt, float wr, float* __restrict o, int n) {
+  for (int x = 0; x < n; ++x) {
+    const float fwd = fa * fp[x] + fb * fq[x];
+    const float bwd = ba * bp[x] + bb * bq[x];
+    o[x] = (o[x] + std::max(0.0f, fwd - wt * h[x])) + std::max(0.0f, bwd - wt * h[x]);
+  }
+  const float wr2 = 2.0f * wr;
+  for (int x = 0; x < n; ++x) o[x] += std::max(0.0f, (h[x] + h[x]) - wr2 * q[x]);
+}
+
+/// endStoppedRow for shifts along one axis (Shift::Pair).
+AVSA_ROW_LOOP void endStoppedRowPairs(const float* __restrict pp, const float* __restrict pq,
+                                      float pa, float pb, const float* __restrict mp,
+                                      const float* __restrict mq, float ma, float mb,
+                                      const float* __restrict qp, const float* __restrict qq,
+                                      float qa, float qb, const float* __restrict np,
+                                      const float* __restrict nq, float na, float nb,
+                                      const float* __restrict h, const float* __restrict inh,
+                                      float* __restrict o, int n) {
+  for (int x = 0; x < n; ++x) {
+    const float plus = pa * pp[x] + pb * pq[x];
+    const float minus = ma * mp[x] + mb * mq[x];
+    const float plus2 = qa * qp[x] + qb * qq[x];
+    const float minus2 = na * np[x] + nb * nq[x];
+    const float es = plus - minus;                          // Eq. (3), theta_i
+    const float ed = h[x] - 0.5f * plus2 - 0.5f * minus2;   // Eq. (4)
+    const float best = std::max({std::abs(es), ed, 0.0f});  // Eq. (7), (9)
     o[x] = std::max(o[x], std::max(0.0f, best - inh[x]));
   }
 }
@@ -224,6 +286,27 @@ void transposeBlock(const fftwf_complex* __restrict src, int stride, int length,
   }
 }
 
+/// As transposeBlock, but run i (i < length) is zeros where skip[i]: the columns of the grid that
+/// the inverse transform left out.
+void transposeBlockSkipping(const fftwf_complex* __restrict src, int stride, int length,
+                            const std::uint8_t* __restrict skip, fftwf_complex* __restrict dst,
+                            int dst_stride, int count) {
+  for (int i = 0; i < length; ++i) {
+    if (skip[i] != 0) {
+      for (int c = 0; c < count; ++c) {
+        dst[c * dst_stride + i][0] = 0.0f;
+        dst[c * dst_stride + i][1] = 0.0f;
+      }
+      continue;
+    }
+    const fftwf_complex* s = src + static_cast<std::size_t>(i) * static_cast<std::size_t>(stride);
+    for (int c = 0; c < count; ++c) {
+      dst[c * dst_stride + i][0] = s[c][0];
+      dst[c * dst_stride + i][1] = s[c][1];
+    }
+  }
+}
+
 }  // namespace
 
 double CellModelParameters::sigmaAverage() const {
@@ -251,6 +334,7 @@ void CellModelParameters::validate() const {
   if (subpixel_radius < 0 || subpixel_radius > 32) fail("subpixel_radius", "0..32 px");
   if (!(corner_separation >= 0.0 && corner_separation <= 32.0))
     fail("corner_separation", "0..32 px");
+  if (!(spectral_floor >= 0.0 && spectral_floor <= 1e-2)) fail("spectral_floor", "0..0.01");
 }
 
 GaborKernel::GaborKernel(double sigma, double theta, double one_norm) {
@@ -381,6 +465,12 @@ struct CellModel::Impl {
     cv::Mat padded;           ///< a reflection-padded channel
   };
 
+  /// The columns of a kernel spectrum that the inverse transforms use.
+  struct SpectralSupport {
+    std::vector<int> columns;        ///< in increasing order
+    std::vector<std::uint8_t> skip;  ///< per column: 1 where left out
+  };
+
   /// Plans and kernel spectra for an image size.
   void prepare(int w, int h) {
     if (w == width && h == height) return;
@@ -391,6 +481,7 @@ struct CellModel::Impl {
     const auto n = static_cast<std::size_t>(fw * fh);
     const auto nb = static_cast<std::size_t>(std::max(fw, fh) * kBlock);
     spectra.clear();
+    supports.clear();
     images.clear();
     // The maps of the old size go with their blocks.
     cells.clear();
@@ -446,8 +537,36 @@ struct CellModel::Impl {
           v[1] = k.imag().at<float>(ky + r, x + r);
         }
       });
+      supports.push_back(supportOf(s.get()));
       spectra.push_back(std::move(s));
     }
+  }
+
+  /// The columns of a kernel's spectrum (transposed, fw columns of fh) that hold more than
+  /// spectral_floor of its peak magnitude: the inverse transforms leave the others out. What
+  /// they drop is the ripple of the kernel's truncation at 3.5 sigma (docs/vision.md, "Cost").
+  [[nodiscard]] SpectralSupport supportOf(const fftwf_complex* spectrum) const {
+    std::vector<float> column_peak(static_cast<std::size_t>(fw), 0.0f);
+    float peak = 0.0f;
+    for (int kx = 0; kx < fw; ++kx) {
+      const fftwf_complex* col = spectrum + static_cast<std::size_t>(kx * fh);
+      float m = 0.0f;
+      for (int ky = 0; ky < fh; ++ky)
+        m = std::max(m, col[ky][0] * col[ky][0] + col[ky][1] * col[ky][1]);
+      column_peak[static_cast<std::size_t>(kx)] = m;
+      peak = std::max(peak, m);
+    }
+    const auto floor2 = static_cast<float>(params.spectral_floor * params.spectral_floor) * peak;
+    SpectralSupport s;
+    s.skip.assign(static_cast<std::size_t>(fw), 0);
+    for (int kx = 0; kx < fw; ++kx) {
+      if (params.spectral_floor > 0.0 && column_peak[static_cast<std::size_t>(kx)] < floor2) {
+        s.skip[static_cast<std::size_t>(kx)] = 1;
+      } else {
+        s.columns.push_back(kx);
+      }
+    }
+    return s;
   }
 
   /// The 2-D DFT of the fh x fw grid whose row y fill(y, row) writes, into out, transposed
@@ -480,11 +599,12 @@ struct CellModel::Impl {
   /// the FFT grid, size of mag) into mag: the column pass multiplies each column as it
   /// transforms it; then only the region's rows, in blocks, each gathered, transformed and
   /// turned into magnitudes while in cache.
-  void inverseMagnitude(const fftwf_complex* img, const fftwf_complex* ker, FftWorker& f, int x0,
-                        int y0, cv::Mat& mag, cv::Mat* odd) const {
+  void inverseMagnitude(const fftwf_complex* img, const fftwf_complex* ker,
+                        const SpectralSupport& support, FftWorker& f, int x0, int y0, cv::Mat& mag,
+                        cv::Mat* odd) const {
     fftwf_complex* grid = f.grid.get();
     fftwf_complex* line = f.line.get();
-    for (int kx = 0; kx < fw; ++kx) {
+    for (const int kx : support.columns) {
       const auto at = static_cast<std::size_t>(kx * fh);
       multiplySpectra(img + at, ker + at, line, fh);
       fftwf_execute_dft(f.column_inverse.get(), line, grid + at);
@@ -493,7 +613,7 @@ struct CellModel::Impl {
     const fftwf_complex* rows = f.block_out.get();
     for (int by = 0; by < mag.rows; by += kBlock) {
       const int bh = std::min(kBlock, mag.rows - by);
-      transposeBlock(grid + y0 + by, fh, fw, f.block.get(), fw, bh);
+      transposeBlockSkipping(grid + y0 + by, fh, fw, support.skip.data(), f.block.get(), fw, bh);
       fftwf_execute(f.row_inverse.get());
       for (int r = 0; r < bh; ++r) {
         magnitudeRow(rows + static_cast<std::size_t>(r * fw + x0), scale, mag.ptr<float>(by + r),
@@ -558,9 +678,9 @@ struct CellModel::Impl {
       const auto c = static_cast<std::size_t>(job / nk);
       const auto k = static_cast<std::size_t>(job % nk);
       // The finest scale's odd cells too: the sub-pixel corner estimate uses them.
-      inverseMagnitude(images[c].get(), spectra[k].get(), fft_workers[static_cast<std::size_t>(t)],
-                       pad - margin, pad - margin, cells[c][k],
-                       static_cast<int>(k) < n_or ? &odd_fine[c][k] : nullptr);
+      inverseMagnitude(images[c].get(), spectra[k].get(), supports[k],
+                       fft_workers[static_cast<std::size_t>(t)], pad - margin, pad - margin,
+                       cells[c][k], static_cast<int>(k) < n_or ? &odd_fine[c][k] : nullptr);
     });
     return {cells.data(), active};
   }
@@ -587,15 +707,23 @@ struct CellModel::Impl {
     const auto wt = static_cast<float>(params.w_t);
     const auto wr = static_cast<float>(params.w_r);
     for (int i = 0; i < n_or; ++i) {
-      const double th = i * M_PI / n_or;
+      const auto [cs, sn] = orientationDirection(i, n_or);
       const cv::Mat& ci = c[static_cast<std::size_t>(j * n_or + i)];
       const cv::Mat& here = c0[static_cast<std::size_t>(i)];
       const cv::Mat& orth = c0[static_cast<std::size_t>((i + n_or / 2) % n_or)];
       // Eq. (5): theta_i and theta_i + 180 deg sample at +-(d sigma cos, d sigma sin).
       // Eq. (6): both theta_i and theta_i + 180 deg contribute the same term. One pass.
-      const Shift fwd(ds * std::cos(th), ds * std::sin(th));
-      const Shift bwd(-ds * std::cos(th), -ds * std::sin(th));
+      const Shift fwd(ds * cs, ds * sn);
+      const Shift bwd(-ds * cs, -ds * sn);
+      const bool pairs = fwd.alongOneAxis() && bwd.alongOneAxis();
       for (int y = 0; y < height; ++y) {
+        if (pairs) {
+          const auto f = fwd.pair(ci, margin, y);
+          const auto b = bwd.pair(ci, margin, y);
+          inhibitionRowPairs(f.p, f.q, f.a, f.b, b.p, b.q, b.a, b.b, here.ptr<float>(y),
+                             orth.ptr<float>(y), wt, wr, inhib.ptr<float>(y), width);
+          continue;
+        }
         const auto [f0, f1] = fwd.rows(ci, margin, y);
         const auto [b0, b1] = bwd.rows(ci, margin, y);
         inhibitionRow(f0, f1, fwd, b0, b1, bwd, here.ptr<float>(y), orth.ptr<float>(y), wt, wr,
@@ -606,16 +734,28 @@ struct CellModel::Impl {
     e.create(size, CV_32F);
     e.setTo(0.0f);
     for (int i = 0; i < n_or; ++i) {
-      const double th = i * M_PI / n_or;
+      const auto [cs, sn] = orientationDirection(i, n_or);
       const cv::Mat& ci = c[static_cast<std::size_t>(j * n_or + i)];
       const cv::Mat& here = c0[static_cast<std::size_t>(i)];
-      const double ax = ds * std::sin(th);
-      const double ay = -ds * std::cos(th);
+      const double ax = ds * sn;
+      const double ay = -ds * cs;
       const Shift plus(ax, ay);
       const Shift minus(-ax, -ay);
       const Shift plus2(2 * ax, 2 * ay);
       const Shift minus2(-2 * ax, -2 * ay);
+      const bool pairs = plus.alongOneAxis() && minus.alongOneAxis() && plus2.alongOneAxis() &&
+                         minus2.alongOneAxis();
       for (int y = 0; y < height; ++y) {
+        if (pairs) {
+          const auto p = plus.pair(ci, margin, y);
+          const auto mi = minus.pair(ci, margin, y);
+          const auto q = plus2.pair(ci, margin, y);
+          const auto nn = minus2.pair(ci, margin, y);
+          endStoppedRowPairs(p.p, p.q, p.a, p.b, mi.p, mi.q, mi.a, mi.b, q.p, q.q, q.a, q.b, nn.p,
+                             nn.q, nn.a, nn.b, here.ptr<float>(y), inhib.ptr<float>(y),
+                             e.ptr<float>(y), width);
+          continue;
+        }
         const auto [p0, p1] = plus.rows(ci, margin, y);
         const auto [m0, m1] = minus.rows(ci, margin, y);
         const auto [q0, q1] = plus2.rows(ci, margin, y);
@@ -898,6 +1038,7 @@ struct CellModel::Impl {
   int fw = 0;
   int fh = 0;
   std::vector<ComplexBuffer> spectra;
+  std::vector<SpectralSupport> supports;  ///< per kernel spectrum
   std::vector<ComplexBuffer> images;
   std::vector<FftWorker> fft_workers;
   std::vector<std::vector<cv::Mat>> cells;

@@ -3,12 +3,57 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
+#include <unordered_map>
 
 namespace avsa::vision {
+
+/// The per-pixel maps of graph extraction, kept between frames of one size (allocating and
+/// clearing them per frame cost a fifth of its time at 640 x 480: page faults). Between frames
+/// owner and head hold -1 and near_corner 0 everywhere; visited and mark hold stamps, which only
+/// grow (a map is cleared when its stamp would overflow).
+struct GraphExtractor::Workspace {
+  cv::Mat owner;                 ///< the vertex that captures each pixel, or -1
+  std::vector<cv::Point> owned;  ///< the pixels owner gave a vertex this frame
+  cv::Mat visited;               ///< follow(): the stamp of the last contour through each pixel
+  int stamp = 0;
+  cv::Mat head;  ///< removeDoubles(): per pixel the newest cover entry, or -1
+  cv::Mat mark;  ///< sharedPixels(): the stamp of the last contour marked around each pixel
+  int mark_stamp = 0;
+  cv::Mat near_corner;  ///< pixels within 3 px of a corner (cleared after use)
+
+  void prepare(cv::Size size) {
+    if (owner.size() == size) return;
+    owner.create(size, CV_32S);
+    owner.setTo(-1);
+    owned.clear();
+    visited.create(size, CV_32S);
+    visited.setTo(0);
+    stamp = 0;
+    head.create(size, CV_32S);
+    head.setTo(-1);
+    mark.create(size, CV_32S);
+    mark.setTo(0);
+    mark_stamp = 0;
+    near_corner.create(size, CV_8U);
+    near_corner.setTo(0);
+  }
+};
+
 namespace {
+
+/// The next stamp of a stamped map: stamps only grow; before one would overflow the map is
+/// cleared and they start again.
+int nextStamp(cv::Mat& map, int& stamp) {
+  if (stamp == std::numeric_limits<int>::max()) {
+    map.setTo(0);
+    stamp = 0;
+  }
+  return ++stamp;
+}
 
 // The eight neighbours in Freeman order (0 = +x, counter-clockwise with y pointing down).
 const cv::Point kDirs[8] = {{1, 0}, {1, -1}, {0, -1}, {-1, -1}, {-1, 0}, {-1, 1}, {0, 1}, {1, 1}};
@@ -29,15 +74,14 @@ struct Vertex {
 class Extractor {
  public:
   Extractor(const CellModelResult& cells, const CellModelParameters& cp,
-            const GraphExtractionParameters& p)
+            const GraphExtractionParameters& p, GraphExtractor::Workspace& ws)
       : c_(cells.c_avg),
         p_(p),
         connect_(p.connect_sigmas * cp.sigmaAverage()),
         near_(3.0 * cp.sigma(cp.scales - 1)),
-        owner_(cells.c_avg.size(), CV_32S, cv::Scalar(-1)),
-        visited_(cells.c_avg.size(), CV_32S, cv::Scalar(0)),
-        head_(cells.c_avg.size(), CV_32S, cv::Scalar(-1)),
-        mark_(cells.c_avg.size(), CV_32S, cv::Scalar(0)),
+        ws_(ws),
+        owner_(ws.owner),
+        head_(ws.head),
         steps_left_(static_cast<long long>(p.max_steps_per_pixel) * cells.c_avg.total()) {
     // Corners first (strongest first, as the cell model orders them), then edge maxima, up to
     // max_vertices in all.
@@ -52,14 +96,18 @@ class Extractor {
     }
     // Pixels within 3 px of a corner: a per-pixel mask rather than a search of every corner
     // for every candidate.
-    cv::Mat near_corner(c_.size(), CV_8U, cv::Scalar(0));
+    cv::Mat& near_corner = ws_.near_corner;
+    std::vector<cv::Point> marked;
     for (const auto& v : vertices_) {
       for (int y = static_cast<int>(std::floor(v.position.y - 3.0));
            y <= static_cast<int>(std::ceil(v.position.y + 3.0)); ++y) {
         for (int x = static_cast<int>(std::floor(v.position.x - 3.0));
              x <= static_cast<int>(std::ceil(v.position.x + 3.0)); ++x) {
-          if (inside({x, y}) && std::hypot(v.position.x - x, v.position.y - y) <= 3.0)
+          if (inside({x, y}) && std::hypot(v.position.x - x, v.position.y - y) <= 3.0 &&
+              near_corner.at<std::uint8_t>(y, x) == 0) {
             near_corner.at<std::uint8_t>(y, x) = 1;
+            marked.emplace_back(x, y);
+          }
         }
       }
     }
@@ -92,6 +140,7 @@ class Extractor {
       dropped_ += static_cast<int>(maxima.size() - kept.size());
       maxima = std::move(kept);
     }
+    for (const auto& q : marked) near_corner.at<std::uint8_t>(q) = 0;
     for (const auto& m : maxima) {
       if (owner_.at<int>(m) >= 0) continue;  // captured by an earlier maximum's radius
       addVertex({static_cast<double>(m.x), static_cast<double>(m.y)}, m, 1);
@@ -151,8 +200,11 @@ class Extractor {
     for (int dy = -r; dy <= r; ++dy) {
       for (int dx = -r; dx <= r; ++dx) {
         const cv::Point q = px + cv::Point(dx, dy);
-        if (q.x >= 0 && q.y >= 0 && q.x < owner_.cols && q.y < owner_.rows && owner_.at<int>(q) < 0)
+        if (q.x >= 0 && q.y >= 0 && q.x < owner_.cols && q.y < owner_.rows &&
+            owner_.at<int>(q) < 0) {
           owner_.at<int>(q) = id;
+          ws_.owned.push_back(q);
+        }
       }
     }
     return id;
@@ -170,8 +222,9 @@ class Extractor {
     std::vector<cv::Point> seg = {start};
     // Pixels of this contour carry this call's stamp (a set per call cost a third of the time
     // on textured images).
-    const int stamp = ++stamp_;
-    visited_.at<int>(start) = stamp;
+    cv::Mat& visited = ws_.visited;
+    const int stamp = nextStamp(visited, ws_.stamp);
+    visited.at<int>(start) = stamp;
     cv::Point pp = start;
     cv::Point p = start + kDirs[d];
     int end = -1;
@@ -181,11 +234,11 @@ class Extractor {
         return;
       }
       if (at(p) < 0.0f) break;  // border
-      if (visited_.at<int>(p) == stamp) break;
+      if (visited.at<int>(p) == stamp) break;
       if (at(p) < p_.stop_threshold) break;
       const int o = owner_.at<int>(p);
       seg.push_back(p);
-      visited_.at<int>(p) = stamp;
+      visited.at<int>(p) = stamp;
       // Another vertex ends the contour; so does the start vertex once the contour has gone
       // round: a closed chain (the bowl of a P) from an edge maximum back to itself.
       if (o >= 0 && (o != v || seg.size() > static_cast<std::size_t>(4 * p_.capture_radius + 8))) {
@@ -222,6 +275,7 @@ class Extractor {
   void finish(Contour& c) const {
     // Make the chain 8-connected after snapping its end onto the vertex pixel.
     std::vector<cv::Point> px;
+    px.reserve(c.pixels.size() + 8);
     for (const auto& q : c.pixels) {
       while (!px.empty() &&
              std::max(std::abs(q.x - px.back().x), std::abs(q.y - px.back().y)) > 1) {
@@ -231,78 +285,124 @@ class Extractor {
       }
       if (px.empty() || q != px.back()) px.push_back(q);
     }
-    c.pixels = px;
+    c.pixels = std::move(px);
+    const std::vector<cv::Point>& chain = c.pixels;
     c.freeman.clear();
+    c.freeman.reserve(chain.size());
     c.length = 0.0;
     double sum = 0.0;
-    for (std::size_t i = 0; i < px.size(); ++i) {
-      sum += at(px[i]);
+    for (std::size_t i = 0; i < chain.size(); ++i) {
+      sum += at(chain[i]);
       if (i > 0) {
-        const int d = dirIndex(px[i] - px[i - 1]);
+        const int d = dirIndex(chain[i] - chain[i - 1]);
         c.freeman.push_back(static_cast<char>('0' + d));
         c.length += d % 2 == 0 ? 1.0 : std::sqrt(2.0);
       }
     }
-    c.mean_c = px.empty() ? 0.0 : sum / static_cast<double>(px.size());
+    c.mean_c = chain.empty() ? 0.0 : sum / static_cast<double>(chain.size());
   }
 
   /// Line 12: contours between the same vertices that share most of their pixels are one
   /// contour detected twice (from each end, or with a detour): the strongest stays. Parallel
   /// contours along different paths (the two halves of a loop) both stay.
-  std::vector<Contour> removeDoubles(std::vector<Contour> in) {
-    std::sort(in.begin(), in.end(),
-              [](const Contour& x, const Contour& y) { return x.mean_c > y.mean_c; });
-    // Which kept contours pass within a pixel of each pixel: per pixel a list (head_, then
-    // cover_[i].next) of kept contours, each once. A candidate counts its pixels in each kept
-    // contour's neighbourhood by walking those lists: time linear in the pixels, where
-    // comparing every pair of contours was quadratic in their number.
+  ///
+  /// `changed` (one flag per contour of `in`; null: all) says which contours are new or changed
+  /// since a removeDoubles that kept all the others: two unchanged contours were compared
+  /// then with the same outcome, so only pairs with a changed one are compared again (the
+  /// later passes change a few contours each). The result is the full comparison's.
+  std::vector<Contour> removeDoubles(std::vector<Contour> in,
+                                     const std::vector<bool>* changed = nullptr) {
+    std::vector<std::size_t> order(in.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t x, std::size_t y) { return in[x].mean_c > in[y].mean_c; });
+    // A contour between two vertices is compared with the kept ones between the same two
+    // (looked up by the pair; usually none); a free end with the kept contours through
+    // per-pixel lists of those passing within a pixel (head_, then cover_[i].next), which
+    // hold the changed kept contours: time linear in the pixels.
     std::vector<Contour> out;
+    std::vector<bool> out_changed;
+    std::unordered_map<std::uint64_t, std::vector<int>> by_ends;
+    const auto ends = [](const Contour& c) {
+      const auto [lo, hi] = std::minmax(c.a, c.b);
+      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(lo)) << 32) |
+             static_cast<std::uint32_t>(hi);
+    };
+    // The same contour when half the shorter one's pixels (a free end's own) lie within a
+    // pixel of the other (the ridge is two pixels wide).
+    const auto same = [](const Contour& c, const Contour& k, std::size_t shared) {
+      return 2 * shared >= (c.b < 0 ? c.pixels.size() : std::min(c.pixels.size(), k.pixels.size()));
+    };
     cover_.clear();
     shared_.clear();
     std::vector<int> touched;
     std::vector<cv::Point> used;  // head_ entries to reset
-    for (auto& c : in) {
-      touched.clear();
-      for (const auto& q : c.pixels) {
-        if (!inside(q)) continue;
-        for (int e = head_.at<int>(q); e >= 0; e = cover_[static_cast<std::size_t>(e)].next) {
-          const int k = cover_[static_cast<std::size_t>(e)].contour;
-          if (shared_[static_cast<std::size_t>(k)]++ == 0) touched.push_back(k);
-        }
-      }
+    for (const std::size_t i : order) {
+      Contour& c = in[i];
+      const bool ch = changed == nullptr || (*changed)[i];
       bool twice = false;
-      for (int ki : touched) {
-        const Contour& k = out[static_cast<std::size_t>(ki)];
-        const std::size_t shared = shared_[static_cast<std::size_t>(ki)];
-        shared_[static_cast<std::size_t>(ki)] = 0;
-        // Same end vertices, or a free end running along a kept contour: the same contour
-        // when half its pixels lie within a pixel of the other (the ridge is two pixels wide).
-        if (c.b >= 0 && (k.b < 0 || std::minmax(c.a, c.b) != std::minmax(k.a, k.b))) continue;
-        const std::size_t n =
-            c.b < 0 ? c.pixels.size() : std::min(c.pixels.size(), k.pixels.size());
-        twice = twice || 2 * shared >= n;
+      if (c.b >= 0) {
+        const auto it = by_ends.find(ends(c));
+        if (it != by_ends.end()) {
+          for (const int ki : it->second) {
+            const auto k = static_cast<std::size_t>(ki);
+            if ((ch || out_changed[k]) && same(c, out[k], sharedPixels(c, out[k]))) {
+              twice = true;
+              break;
+            }
+          }
+        }
+      } else if (ch && changed != nullptr) {
+        // A changed free end against every kept contour (rare: a contraction moved its start).
+        for (const Contour& k : out) {
+          if (same(c, k, sharedPixels(c, k))) {
+            twice = true;
+            break;
+          }
+        }
+      } else {
+        touched.clear();
+        for (const auto& q : c.pixels) {
+          if (!inside(q)) continue;
+          for (int e = head_.at<int>(q); e >= 0; e = cover_[static_cast<std::size_t>(e)].next) {
+            const int k = cover_[static_cast<std::size_t>(e)].contour;
+            if (shared_[static_cast<std::size_t>(k)]++ == 0) touched.push_back(k);
+          }
+        }
+        for (const int ki : touched) {
+          const auto k = static_cast<std::size_t>(ki);
+          twice = twice || same(c, out[k], shared_[k]);
+          shared_[k] = 0;
+        }
       }
       if (twice) continue;
       const int id = static_cast<int>(out.size());
+      if (c.b >= 0) by_ends[ends(c)].push_back(id);
       shared_.push_back(0);
-      for (const auto& q : c.pixels) {
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dx = -1; dx <= 1; ++dx) {
-            const cv::Point r(q.x + dx, q.y + dy);
-            if (!inside(r)) continue;
-            int& head = head_.at<int>(r);
-            // Entries of one contour are added together: the newest at r tells if it is there.
-            if (head >= 0 && cover_[static_cast<std::size_t>(head)].contour == id) continue;
-            if (head < 0) used.push_back(r);
-            cover_.push_back({id, head});
-            head = static_cast<int>(cover_.size()) - 1;
-          }
-        }
-      }
+      if (ch) cover(c, id, used);
+      out_changed.push_back(ch);
       out.push_back(std::move(c));
     }
     for (const auto& r : used) head_.at<int>(r) = -1;
     return out;
+  }
+
+  /// Adds kept contour `id` to the per-pixel lists of the pixels within a pixel of it.
+  void cover(const Contour& c, int id, std::vector<cv::Point>& used) {
+    for (const auto& q : c.pixels) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const cv::Point r(q.x + dx, q.y + dy);
+          if (!inside(r)) continue;
+          int& head = head_.at<int>(r);
+          // Entries of one contour are added together: the newest at r tells if it is there.
+          if (head >= 0 && cover_[static_cast<std::size_t>(head)].contour == id) continue;
+          if (head < 0) used.push_back(r);
+          cover_.push_back({id, head});
+          head = static_cast<int>(cover_.size()) - 1;
+        }
+      }
+    }
   }
 
   [[nodiscard]] bool inside(cv::Point p) const {
@@ -403,6 +503,7 @@ class Extractor {
       }
       if (!merged) return in;
       std::vector<Contour> out;
+      std::vector<bool> changed;
       for (auto& x : in) {
         const int a = x.a >= 0 && into[static_cast<std::size_t>(x.a)] >= 0
                           ? into[static_cast<std::size_t>(x.a)]
@@ -412,16 +513,18 @@ class Extractor {
                           : x.b;
         if (a == b && target[static_cast<std::size_t>(a)] && x.length < 2.0 * near_)
           continue;  // a contracted edge
-        if (a != x.a || b != x.b) {
+        const bool moved = a != x.a || b != x.b;
+        if (moved) {
           x.a = a;
           x.b = b;
           x.pixels.front() = vertices_[static_cast<std::size_t>(a)].pixel;
           if (b >= 0) x.pixels.back() = vertices_[static_cast<std::size_t>(b)].pixel;
           finish(x);
         }
+        changed.push_back(moved);
         out.push_back(std::move(x));
       }
-      in = removeDoubles(std::move(out));
+      in = removeDoubles(std::move(out), &changed);
     }
   }
 
@@ -432,6 +535,7 @@ class Extractor {
   /// the contour pixels.
   std::vector<Contour> dissolveEdgeMaxima(std::vector<Contour> in) {
     std::vector<bool> alive(in.size(), true);
+    const std::size_t original = in.size();
     std::vector<std::vector<int>> inc(vertices_.size());
     const auto attach = [&](int i) {
       const Contour& c = in[static_cast<std::size_t>(i)];
@@ -510,25 +614,29 @@ class Extractor {
     }
     if (!merged_any) return in;
     std::vector<Contour> out;
+    std::vector<bool> changed;  // the merged contours, appended after the first `original`
     for (std::size_t i = 0; i < in.size(); ++i) {
-      if (alive[i]) out.push_back(std::move(in[i]));
+      if (!alive[i]) continue;
+      out.push_back(std::move(in[i]));
+      changed.push_back(i >= original);
     }
-    return removeDoubles(std::move(out));
+    return removeDoubles(std::move(out), &changed);
   }
 
   /// Pixels of `c` within a pixel of `k`.
   std::size_t sharedPixels(const Contour& c, const Contour& k) {
-    const int stamp = ++mark_stamp_;
+    cv::Mat& mark = ws_.mark;
+    const int stamp = nextStamp(mark, ws_.mark_stamp);
     for (const auto& q : k.pixels) {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
           const cv::Point r(q.x + dx, q.y + dy);
-          if (inside(r)) mark_.at<int>(r) = stamp;
+          if (inside(r)) mark.at<int>(r) = stamp;
         }
       }
     }
     std::size_t n = 0;
-    for (const auto& q : c.pixels) n += inside(q) && mark_.at<int>(q) == stamp ? 1 : 0;
+    for (const auto& q : c.pixels) n += inside(q) && mark.at<int>(q) == stamp ? 1 : 0;
     return n;
   }
 
@@ -574,18 +682,15 @@ class Extractor {
   GraphExtractionParameters p_;
   double connect_;
   double near_;
-  cv::Mat owner_;
-  cv::Mat visited_;  ///< follow(): the stamp of the last contour through each pixel
-  int stamp_ = 0;
-  cv::Mat head_;  ///< removeDoubles(): per pixel the newest cover_ entry, or -1
+  GraphExtractor::Workspace& ws_;
+  cv::Mat& owner_;
+  cv::Mat& head_;
   struct Cover {
     int contour = 0;
     int next = -1;
   };
   std::vector<Cover> cover_;
   std::vector<std::size_t> shared_;
-  cv::Mat mark_;  ///< sharedPixels(): the stamp of the last contour marked around each pixel
-  int mark_stamp_ = 0;
   long long steps_left_;  ///< contour-following steps left in this frame
   bool exhausted_ = false;
   int dropped_ = 0;
@@ -613,17 +718,37 @@ double noiseLevel(const cv::Mat& c_avg) {
 
 }  // namespace
 
-ExtractedGraph extractGraph(const CellModelResult& cells, const CellModelParameters& cell_params,
-                            const GraphExtractionParameters& params) {
-  GraphExtractionParameters p = params;
+GraphExtractor::GraphExtractor(GraphExtractionParameters params)
+    : params_(params), ws_(std::make_unique<Workspace>()) {}
+GraphExtractor::~GraphExtractor() = default;
+GraphExtractor::GraphExtractor(GraphExtractor&&) noexcept = default;
+GraphExtractor& GraphExtractor::operator=(GraphExtractor&&) noexcept = default;
+
+ExtractedGraph GraphExtractor::extract(const CellModelResult& cells,
+                                       const CellModelParameters& cell_params) {
+  GraphExtractionParameters p = params_;
   const double noise = noiseLevel(cells.c_avg);
   p.edge_threshold = std::max(p.edge_threshold, p.noise_edge_factor * noise);
   p.stop_threshold = std::max(p.stop_threshold, p.noise_stop_factor * noise);
-  ExtractedGraph g = Extractor(cells, cell_params, p).run();
+  ws_->prepare(cells.c_avg.size());
+  ExtractedGraph g;
+  try {
+    g = Extractor(cells, cell_params, p, *ws_).run();
+  } catch (...) {
+    *ws_ = Workspace();  // a half-finished frame leaves its marks: start afresh
+    throw;
+  }
+  for (const auto& q : ws_->owned) ws_->owner.at<int>(q) = -1;
+  ws_->owned.clear();
   g.noise_level = noise;
   g.edge_threshold = p.edge_threshold;
   g.stop_threshold = p.stop_threshold;
   return g;
+}
+
+ExtractedGraph extractGraph(const CellModelResult& cells, const CellModelParameters& cell_params,
+                            const GraphExtractionParameters& params) {
+  return GraphExtractor(params).extract(cells, cell_params);
 }
 
 std::vector<std::vector<cv::Point2d>> cornerPolygons(const AttributedGraph& graph) {

@@ -55,7 +55,7 @@ class StereoClusterPerception {
 
  private:
   vision::CellModel cells_;
-  vision::GraphExtractionParameters graph_;
+  vision::GraphExtractor graph_;  ///< both cameras in turn (its maps kept between frames)
   double border_px_;     ///< clusters with a corner this close to the border are cut off: dropped
   double floor_band_m_;  ///< 0: no floor test
 };

@@ -2,6 +2,7 @@
 // Graph extraction (Sect. 5, Figs. 4 and 5): corners and local edge maxima are marked, contours
 // are followed between them on C_avg^all, corners are connected to contours passing within
 // d sigma_avg, and the result becomes an attributed graph.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -57,7 +58,28 @@ struct ExtractedGraph {
   [[nodiscard]] bool truncated() const { return dropped_vertices > 0 || steps_exhausted; }
 };
 
-/// Extracts the graph of one image from the cell model's maps and corners.
+/// Graph extraction that keeps its per-pixel maps between frames of one size (a new size
+/// allocates them again): the loop's way, one per camera stream. Not thread-safe.
+class GraphExtractor {
+ public:
+  explicit GraphExtractor(GraphExtractionParameters params = {});
+  ~GraphExtractor();
+  GraphExtractor(GraphExtractor&&) noexcept;
+  GraphExtractor& operator=(GraphExtractor&&) noexcept;
+
+  /// The graph of one image from the cell model's maps and corners.
+  ExtractedGraph extract(const CellModelResult& cells, const CellModelParameters& cell_params);
+  [[nodiscard]] const GraphExtractionParameters& parameters() const { return params_; }
+
+  struct Workspace;  ///< the maps (graph_extraction.cpp)
+
+ private:
+  GraphExtractionParameters params_;
+  std::unique_ptr<Workspace> ws_;
+};
+
+/// Extracts the graph of one image from the cell model's maps and corners (a GraphExtractor
+/// for this one image).
 ExtractedGraph extractGraph(const CellModelResult& cells, const CellModelParameters& cell_params,
                             const GraphExtractionParameters& params = {});
 
