@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
+#include <opencv2/imgproc.hpp>
 
 namespace avsa::attention {
 namespace {
@@ -64,15 +65,57 @@ bool onFloor(const std::vector<Eigen::Vector3d>& corners, double band) {
   return std::abs(eig.eigenvectors().col(0).z()) >= 0.5;  // eigenvalues ascending
 }
 
+/// Whether the polygon is its surround darkened alike in every channel (CastShadowTest).
+bool castShadow(const cv::Mat& rgb, const std::vector<cv::Point2d>& poly, const CastShadowTest& t) {
+  if (!(t.min_ratio > 0.0) || poly.size() < 3 || rgb.type() != CV_8UC3) return false;
+  constexpr int kOut = 8;  // the surround's outer edge (px outside the sides)
+  const cv::Rect box = cropBox(poly, rgb.size()) & cv::Rect(0, 0, rgb.cols, rgb.rows);
+  const cv::Rect roi = cv::Rect(box.x - kOut - 1, box.y - kOut - 1, box.width + 2 * kOut + 2,
+                                box.height + 2 * kOut + 2) &
+                       cv::Rect(0, 0, rgb.cols, rgb.rows);
+  if (roi.empty()) return false;
+  constexpr int kShift = 4;  // sub-pixel corners, 1/16 px
+  std::vector<cv::Point> pts;
+  for (const auto& p : poly) {
+    pts.emplace_back(static_cast<int>(std::lround((p.x - roi.x) * (1 << kShift))),
+                     static_cast<int>(std::lround((p.y - roi.y) * (1 << kShift))));
+  }
+  cv::Mat shape = cv::Mat::zeros(roi.size(), CV_8U);
+  cv::fillPoly(shape, std::vector<std::vector<cv::Point>>{pts}, cv::Scalar(255), cv::LINE_8,
+               kShift);
+  const auto disc = [](int r) {
+    return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+  };
+  cv::Mat inside, near, far;
+  cv::erode(shape, inside, disc(2));
+  cv::dilate(shape, near, disc(3));
+  cv::dilate(shape, far, disc(kOut));
+  const cv::Mat ring = far & ~near;
+  if (cv::countNonZero(inside) < 9 || cv::countNonZero(ring) < 9) return false;
+  const cv::Mat patch = rgb(roi);
+  const cv::Scalar in = cv::mean(patch, inside);
+  const cv::Scalar out = cv::mean(patch, ring);
+  double lo = 1e9;
+  double hi = 0.0;
+  for (int c = 0; c < 3; ++c) {
+    if (out[c] < t.min_surround) return false;
+    const double r = in[c] / out[c];
+    lo = std::min(lo, r);
+    hi = std::max(hi, r);
+  }
+  return lo >= t.min_ratio && hi <= t.max_ratio && hi <= lo * (1.0 + t.chroma_tolerance);
+}
+
 }  // namespace
 
 StereoClusterPerception::StereoClusterPerception(vision::CellModelParameters cells,
                                                  vision::GraphExtractionParameters graph,
-                                                 double floor_band_m)
+                                                 double floor_band_m, CastShadowTest shadows)
     : cells_(cells),
       graph_(graph),
       border_px_(2.0 * cells.sigma(cells.scales - 1)),
-      floor_band_m_(floor_band_m) {}
+      floor_band_m_(floor_band_m),
+      shadows_(shadows) {}
 
 StereoPerception StereoClusterPerception::perceive(const robot::StereoFrame& f,
                                                    const robot::ReportFrame& report) {
@@ -111,6 +154,10 @@ StereoPerception StereoClusterPerception::perceive(const robot::StereoFrame& f,
   for (const auto& s : out.stereo) {
     if (floor_band_m_ > 0.0 && s.has_depth && onFloor(s.corners_world, floor_band_m_)) {
       ++out.on_floor;  // a shadow or a pattern on the floor, not an object standing there
+      continue;
+    }
+    if (castShadow(f.left.rgb, s.left, shadows_)) {
+      ++out.cast_shadows;
       continue;
     }
     VisualObservation o;

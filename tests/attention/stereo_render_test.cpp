@@ -112,13 +112,16 @@ TEST(StereoOnRenders, AShadowOnTheFloorIsNoObject) {
   c.quality = sim::RenderQuality::best();
   sim::SimRobot robot(kScene, c);
   StereoClusterPerception perception;
-  StereoClusterPerception without_floor_test({}, {}, 0.0);
+  CastShadowTest off;  // the floor rule alone (the shadows on the floor pass both)
+  off.min_ratio = 0.0;
+  StereoClusterPerception without_floor_test({}, {}, 0.0, off);
   const auto& rf = robot.world().reportFrame();
   robot::GazeCommand look_down;
   look_down.neck_tilt = robot::degToRad(-30.0);
   robot.command(look_down);
   ASSERT_TRUE(robot.world().settle());
   int shadows = 0;
+  int dark = 0;
   int placements = 0;
   for (const double z : {1.5, 1.8, 2.1}) {
     for (const double lateral : {-0.2, 0.0, 0.2}) {
@@ -135,7 +138,11 @@ TEST(StereoOnRenders, AShadowOnTheFloorIsNoObject) {
       shadows += flat;
       SCOPED_TRACE("z " + std::to_string(z) + " lateral " + std::to_string(lateral));
       EXPECT_EQ(p.on_floor, flat);
-      EXPECT_EQ(p.observations.size() + static_cast<std::size_t>(flat), q.observations.size());
+      // What is left of the shadows (one seen by a single camera has no depth for the floor
+      // rule) is a cast shadow by its colour.
+      EXPECT_EQ(p.observations.size() + static_cast<std::size_t>(flat + p.cast_shadows),
+                q.observations.size());
+      dark += p.cast_shadows;
       for (const auto& o : p.observations) {
         if (o.center_world) {
           EXPECT_GT(o.center_world->z(), 0.05);
@@ -147,8 +154,10 @@ TEST(StereoOnRenders, AShadowOnTheFloorIsNoObject) {
       EXPECT_NEAR(plate->center_world->z(), 0.3, 0.03);
     }
   }
-  std::printf("%d placements with shadows: %d shadow clusters on the floor left out\n", placements,
-              shadows);
+  std::printf(
+      "%d placements with shadows: %d shadow clusters on the floor left out, %d more by "
+      "their colour\n",
+      placements, shadows, dark);
   EXPECT_GT(shadows, 0);  // the shadows were there to leave out
   // A small object standing on the floor (the flute's 10 cm triangle, its base on the floor:
   // every corner within 9 cm, its centroid at 2.9 cm) stands upright: it stays an object.
@@ -159,6 +168,61 @@ TEST(StereoOnRenders, AShadowOnTheFloorIsNoObject) {
   bool triangle = false;
   for (const auto& o : p.observations) triangle = triangle || o.corners_left.size() == 3;
   EXPECT_TRUE(triangle);
+}
+
+// A cast shadow on a wall is no object either. With shadows (RenderQuality::best()) the plate
+// 1.15 m up at 3 m (18 placements spanning a pixel of disparity, as above) casts its shadow on
+// the back wall 3.5 m away, low down: a grey polygon that stereo pairs and triangulates on the
+// wall. It is the wall's colour with the key light blocked (inside / outside alike in every
+// channel, between 0.5 and 0.95); the black plate is 0.05 of the wall. Each shadow cluster is
+// counted and left out; the plate stays every time.
+TEST(StereoOnRenders, APlatesShadowOnTheWallIsNoObject) {
+  sim::SimRobotConfig c = config();
+  c.quality = sim::RenderQuality::best();
+  sim::SimRobot robot(kScene, c);
+  StereoClusterPerception perception;
+  CastShadowTest off;
+  off.min_ratio = 0.0;
+  StereoClusterPerception without_shadow_test({}, {}, StereoClusterPerception::kFloorBandM, off);
+  const auto& rf = robot.world().reportFrame();
+  const auto probe = robot.captureStereo();
+  const double fb = probe.left.intrinsics.fx * (probe.left.world_from_camera.translation() -
+                                                probe.right.world_from_camera.translation())
+                                                   .norm();
+  int shadows = 0;
+  for (int k = 0; k < 18; ++k) {
+    const double z = 3.0 + k * 9.0 / (18.0 * fb);
+    const double lateral = 0.1 * (k % 3 - 1);
+    const Eigen::Vector3d centre = rf.toWorld({lateral, -0.05, z + 0.005});
+    robot.world().setMocapPose("violin", centre);
+    robot.advance(0.01);
+    const auto frame = robot.captureStereo();
+    const auto p = perception.perceive(frame, rf);
+    const auto q = without_shadow_test.perceive(frame, rf);
+    SCOPED_TRACE("placement " + std::to_string(k));
+    // The shadow: a cluster on the back wall (x = 3.45 m, its face), far from the plate.
+    int on_wall = 0;
+    for (const auto& st : q.stereo) {
+      on_wall += st.has_depth && std::abs(st.centre_world.x() - 3.45) < 0.15 &&
+                 (st.centre_world - centre).norm() > 0.3;
+    }
+    shadows += on_wall;
+    EXPECT_GE(p.cast_shadows, on_wall);
+    EXPECT_EQ(p.observations.size() + static_cast<std::size_t>(p.cast_shadows),
+              q.observations.size());
+    for (const auto& o : p.observations) {
+      if (o.center_world) {
+        EXPECT_LT((*o.center_world - centre).norm(), 0.2);  // only the plate is left
+      }
+    }
+    const auto* plate = square(p);
+    ASSERT_NE(plate, nullptr);
+    ASSERT_TRUE(plate->center_world.has_value());
+    EXPECT_LT((*plate->center_world - centre).norm(), 0.1);
+  }
+  std::printf("18 placements at 3 m with shadows: %d shadow clusters on the wall left out\n",
+              shadows);
+  EXPECT_GT(shadows, 0);  // the shadows were there to leave out
 }
 
 TEST(StereoOnRenders, AnObjectSeenByTheLeftCameraOnlyHasNoDepth) {

@@ -32,6 +32,23 @@ struct StereoPerception {
   /// Stereo clusters lying flat on the floor (a shadow, a rug's pattern, a mark): no objects,
   /// left out of observations.
   int on_floor = 0;
+  /// Clusters that are their surround darkened alike in every colour channel (cast shadows on
+  /// a wall or anywhere else): no objects, left out of observations.
+  int cast_shadows = 0;
+};
+
+/// A cast shadow is the surface around it with one light blocked: the same colour, darker by
+/// one factor in every channel, the other lights and the ambient still there. A cluster whose
+/// mean colour inside (2 px in from its sides) is its surround's (3 to 8 px outside) times a
+/// factor between min_ratio and max_ratio, in every channel within chroma_tolerance of the
+/// others, is taken for one. docs/attention.md, "Shadows", derives the bounds and says what
+/// they cost: a neutral object of 50 to 95 % of its background's brightness would be taken for
+/// a shadow too.
+struct CastShadowTest {
+  double min_ratio = 0.5;  ///< 0 turns the test off
+  double max_ratio = 0.95;
+  double chroma_tolerance = 0.04;  ///< (largest / smallest channel ratio) - 1
+  double min_surround = 40.0;      ///< grey levels: darker surrounds give no reliable ratio
 };
 
 /// Vision of the loop (Sect. 4 to 6): the cell model on both images, graph extraction, corner
@@ -40,7 +57,7 @@ struct StereoPerception {
 /// corner within 2 sigma_max of the image border are cut off by it and are dropped, and so are
 /// clusters lying flat on the floor (world z = 0, where the robot's base stands): mean corner
 /// height within floor_band_m, every corner within twice that, the polygon's plane within 60
-/// degrees of horizontal.
+/// degrees of horizontal; and cast shadows (CastShadowTest).
 class StereoClusterPerception {
  public:
   /// A cluster's mean corner height within this of the floor plane (m): on the floor. 5 cm is
@@ -50,7 +67,7 @@ class StereoClusterPerception {
 
   explicit StereoClusterPerception(vision::CellModelParameters cells = {},
                                    vision::GraphExtractionParameters graph = {},
-                                   double floor_band_m = kFloorBandM);
+                                   double floor_band_m = kFloorBandM, CastShadowTest shadows = {});
   StereoPerception perceive(const robot::StereoFrame& frame, const robot::ReportFrame& report);
 
  private:
@@ -58,6 +75,7 @@ class StereoClusterPerception {
   vision::GraphExtractor graph_;  ///< both cameras in turn (its maps kept between frames)
   double border_px_;     ///< clusters with a corner this close to the border are cut off: dropped
   double floor_band_m_;  ///< 0: no floor test
+  CastShadowTest shadows_;
 };
 
 struct LoopParameters {
