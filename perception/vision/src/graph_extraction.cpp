@@ -7,7 +7,6 @@
 #include <map>
 #include <numeric>
 #include <set>
-#include <unordered_map>
 
 namespace avsa::vision {
 
@@ -20,7 +19,9 @@ struct GraphExtractor::Workspace {
   std::vector<cv::Point> owned;  ///< the pixels owner gave a vertex this frame
   cv::Mat visited;               ///< follow(): the stamp of the last contour through each pixel
   int stamp = 0;
-  cv::Mat head;  ///< removeDoubles(): per pixel the newest cover entry, or -1
+  /// removeDoubles(): per pixel the newest cover entry (-1: none) and the contour it lists
+  /// (read together: one cache line).
+  cv::Mat head;
   cv::Mat mark;  ///< sharedPixels(): the stamp of the last contour marked around each pixel
   int mark_stamp = 0;
   cv::Mat near_corner;  ///< pixels within 3 px of a corner (cleared after use)
@@ -33,8 +34,8 @@ struct GraphExtractor::Workspace {
     visited.create(size, CV_32S);
     visited.setTo(0);
     stamp = 0;
-    head.create(size, CV_32S);
-    head.setTo(-1);
+    head.create(size, CV_32SC2);
+    head.setTo(cv::Scalar(-1, -1));
     mark.create(size, CV_32S);
     mark.setTo(0);
     mark_stamp = 0;
@@ -115,12 +116,19 @@ class Extractor {
     // away from the corners (whose own neighbourhoods they would duplicate).
     std::vector<cv::Point> maxima;
     for (int y = 1; y < c_.rows - 1; ++y) {
+      const float* up = c_.ptr<float>(y - 1);
+      const float* row = c_.ptr<float>(y);
+      const float* down = c_.ptr<float>(y + 1);
+      const int* own = owner_.ptr<int>(y);
+      const std::uint8_t* by_corner = near_corner.ptr<std::uint8_t>(y);
       for (int x = 1; x < c_.cols - 1; ++x) {
-        const float v = c_.at<float>(y, x);
-        if (v <= p_.edge_threshold || owner_.at<int>(y, x) >= 0) continue;
-        bool max = true;
-        for (const auto& d : kDirs) max = max && v > c_.at<float>(y + d.y, x + d.x);
-        if (!max || near_corner.at<std::uint8_t>(y, x) != 0) continue;
+        const float v = row[x];
+        if (v <= p_.edge_threshold || own[x] >= 0) continue;
+        if (!(v > row[x + 1] && v > up[x + 1] && v > up[x] && v > up[x - 1] && v > row[x - 1] &&
+              v > down[x - 1] && v > down[x] && v > down[x + 1])) {
+          continue;
+        }
+        if (by_corner[x] != 0) continue;
         maxima.emplace_back(x, y);
       }
     }
@@ -317,17 +325,14 @@ class Extractor {
     std::sort(order.begin(), order.end(),
               [&](std::size_t x, std::size_t y) { return in[x].mean_c > in[y].mean_c; });
     // A contour between two vertices is compared with the kept ones between the same two
-    // (looked up by the pair; usually none); a free end with the kept contours through
+    // (listed at the lower vertex; usually none); a free end with the kept contours through
     // per-pixel lists of those passing within a pixel (head_, then cover_[i].next), which
     // hold the changed kept contours: time linear in the pixels.
     std::vector<Contour> out;
     std::vector<bool> out_changed;
-    std::unordered_map<std::uint64_t, std::vector<int>> by_ends;
-    const auto ends = [](const Contour& c) {
-      const auto [lo, hi] = std::minmax(c.a, c.b);
-      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(lo)) << 32) |
-             static_cast<std::uint32_t>(hi);
-    };
+    // Kept contours between two vertices, at the lower vertex: (the other vertex, kept id).
+    by_vertex_.resize(vertices_.size());
+    for (auto& l : by_vertex_) l.clear();
     // The same contour when half the shorter one's pixels (a free end's own) lie within a
     // pixel of the other (the ridge is two pixels wide).
     const auto same = [](const Contour& c, const Contour& k, std::size_t shared) {
@@ -342,14 +347,12 @@ class Extractor {
       const bool ch = changed == nullptr || (*changed)[i];
       bool twice = false;
       if (c.b >= 0) {
-        const auto it = by_ends.find(ends(c));
-        if (it != by_ends.end()) {
-          for (const int ki : it->second) {
-            const auto k = static_cast<std::size_t>(ki);
-            if ((ch || out_changed[k]) && same(c, out[k], sharedPixels(c, out[k]))) {
-              twice = true;
-              break;
-            }
+        const auto [lo, hi] = std::minmax(c.a, c.b);
+        for (const auto& [other, ki] : by_vertex_[static_cast<std::size_t>(lo)]) {
+          const auto k = static_cast<std::size_t>(ki);
+          if (other == hi && (ch || out_changed[k]) && same(c, out[k], sharedPixels(c, out[k]))) {
+            twice = true;
+            break;
           }
         }
       } else if (ch && changed != nullptr) {
@@ -364,7 +367,8 @@ class Extractor {
         touched.clear();
         for (const auto& q : c.pixels) {
           if (!inside(q)) continue;
-          for (int e = head_.at<int>(q); e >= 0; e = cover_[static_cast<std::size_t>(e)].next) {
+          for (int e = head_.at<cv::Vec2i>(q)[0]; e >= 0;
+               e = cover_[static_cast<std::size_t>(e)].next) {
             const int k = cover_[static_cast<std::size_t>(e)].contour;
             if (shared_[static_cast<std::size_t>(k)]++ == 0) touched.push_back(k);
           }
@@ -377,13 +381,16 @@ class Extractor {
       }
       if (twice) continue;
       const int id = static_cast<int>(out.size());
-      if (c.b >= 0) by_ends[ends(c)].push_back(id);
+      if (c.b >= 0) {
+        const auto [lo, hi] = std::minmax(c.a, c.b);
+        by_vertex_[static_cast<std::size_t>(lo)].emplace_back(hi, id);
+      }
       shared_.push_back(0);
       if (ch) cover(c, id, used);
       out_changed.push_back(ch);
       out.push_back(std::move(c));
     }
-    for (const auto& r : used) head_.at<int>(r) = -1;
+    for (const auto& r : used) head_.at<cv::Vec2i>(r) = cv::Vec2i(-1, -1);
     return out;
   }
 
@@ -394,12 +401,12 @@ class Extractor {
         for (int dx = -1; dx <= 1; ++dx) {
           const cv::Point r(q.x + dx, q.y + dy);
           if (!inside(r)) continue;
-          int& head = head_.at<int>(r);
+          cv::Vec2i& head = head_.at<cv::Vec2i>(r);
           // Entries of one contour are added together: the newest at r tells if it is there.
-          if (head >= 0 && cover_[static_cast<std::size_t>(head)].contour == id) continue;
-          if (head < 0) used.push_back(r);
-          cover_.push_back({id, head});
-          head = static_cast<int>(cover_.size()) - 1;
+          if (head[1] == id) continue;
+          if (head[0] < 0) used.push_back(r);
+          cover_.push_back({id, head[0]});
+          head = cv::Vec2i(static_cast<int>(cover_.size()) - 1, id);
         }
       }
     }
@@ -691,6 +698,7 @@ class Extractor {
   };
   std::vector<Cover> cover_;
   std::vector<std::size_t> shared_;
+  std::vector<std::vector<std::pair<int, int>>> by_vertex_;  ///< removeDoubles()
   long long steps_left_;  ///< contour-following steps left in this frame
   bool exhausted_ = false;
   int dropped_ = 0;
