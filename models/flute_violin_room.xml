@@ -4,7 +4,9 @@
   flute_violin.xml), and a room as a camera would see it: a plank floor with a rug, plastered
   walls with a skirting board, a framed picture, a bookshelf with books, a table and a chair, a
   floor lamp and a plant. Every texture is one of MuJoCo's procedural ones (checker, gradient,
-  flat with random marks) on a plane, so the model needs no image files; the furniture stands where a room
+  flat with random marks), so the model needs no image files: on planes (floor, walls, rug,
+  picture) and on the furniture's boards, which are meshes/board.obj (a cube with texture
+  coordinates on every face) scaled to each board's size. The furniture stands where a room
   would have it, not behind the plates' paths (the scenario moves the violin 90 cm left).
 
   Report frame (DESIGN.md section 3) and the plates' ground truth: as flute_violin.xml.
@@ -37,13 +39,31 @@
     <material name="picture" texture="picture" specular="0" shininess="0"/>
     <material name="frame" rgba="0.22 0.16 0.10 1" specular="0" shininess="0"/>
     <material name="skirting" rgba="0.93 0.93 0.91 1" specular="0" shininess="0"/>
-    <!-- Wood of the furniture: a flat brown (boxes' side faces would streak a 2D texture). -->
-    <material name="wood" rgba="0.45 0.30 0.18 1" specular="0.1" shininess="0.1"/>
+    <!-- Wood of the furniture: a gradient of two close browns with darker specks, on boards
+         that are meshes with texture coordinates (a box primitive's side faces would streak a
+         2D texture); each face holds the texture once (MuJoCo 2.2's texrepeat does not apply
+         to a mesh's own coordinates). -->
+    <texture name="grain" type="2d" builtin="gradient" width="256" height="256"
+             rgb1="0.48 0.32 0.20" rgb2="0.40 0.26 0.15" mark="random" random="0.03"
+             markrgb="0.32 0.20 0.11"/>
+    <material name="wood" texture="grain" specular="0.1" shininess="0.1"/>
+    <!-- The chair's cover: blue-grey with lighter flecks. -->
+    <texture name="weave" type="2d" builtin="flat" width="256" height="256"
+             rgb1="0.30 0.34 0.40" mark="random" random="0.08" markrgb="0.36 0.40 0.46"/>
+    <material name="fabric" texture="weave" specular="0" shininess="0"/>
+    <!-- Boards: the unit cube with texture coordinates, scaled to each board (full sizes, m). -->
+    <mesh name="shelf_side" file="meshes/board.obj" scale="0.3 0.02 1.8"/>
+    <mesh name="shelf_back" file="meshes/board.obj" scale="0.01 0.8 1.8"/>
+    <mesh name="shelf_board" file="meshes/board.obj" scale="0.3 0.78 0.02"/>
+    <mesh name="shelf_top" file="meshes/board.obj" scale="0.3 0.82 0.02"/>
+    <mesh name="table_top" file="meshes/board.obj" scale="0.6 1.0 0.04"/>
+    <mesh name="table_leg" file="meshes/board.obj" scale="0.05 0.05 0.72"/>
+    <mesh name="chair_seat" file="meshes/board.obj" scale="0.42 0.42 0.04"/>
+    <mesh name="chair_back" file="meshes/board.obj" scale="0.04 0.42 0.44"/>
     <material name="book_red" rgba="0.55 0.12 0.10 1" specular="0" shininess="0"/>
     <material name="book_blue" rgba="0.14 0.22 0.45 1" specular="0" shininess="0"/>
     <material name="book_green" rgba="0.16 0.36 0.20 1" specular="0" shininess="0"/>
     <material name="book_cream" rgba="0.82 0.76 0.60 1" specular="0" shininess="0"/>
-    <material name="fabric" rgba="0.30 0.34 0.40 1" specular="0" shininess="0"/>
     <material name="metal" rgba="0.60 0.60 0.58 1" specular="0.3" shininess="0.3"/>
     <material name="shade" rgba="0.92 0.88 0.76 1" specular="0" shininess="0"/>
     <material name="pot" rgba="0.62 0.34 0.22 1" specular="0" shininess="0"/>
@@ -99,21 +119,21 @@
     <!-- A bookshelf against the back wall on the right: 0.8 m wide, 1.8 m high, 0.3 m deep,
          four shelves with books. -->
     <body name="bookshelf" pos="3.29 -1.9 0">
-      <geom name="shelf_side_l" type="box" size="0.15 0.01 0.9" pos="0 0.4 0.9" material="wood"
+      <geom name="shelf_side_l" type="mesh" mesh="shelf_side" pos="0 0.4 0.9" material="wood"
             contype="0" conaffinity="0"/>
-      <geom name="shelf_side_r" type="box" size="0.15 0.01 0.9" pos="0 -0.4 0.9" material="wood"
+      <geom name="shelf_side_r" type="mesh" mesh="shelf_side" pos="0 -0.4 0.9" material="wood"
             contype="0" conaffinity="0"/>
-      <geom name="shelf_back" type="box" size="0.005 0.4 0.9" pos="0.145 0 0.9" material="wood"
+      <geom name="shelf_back" type="mesh" mesh="shelf_back" pos="0.145 0 0.9" material="wood"
             contype="0" conaffinity="0"/>
-      <geom name="shelf_0" type="box" size="0.15 0.39 0.01" pos="0 0 0.05" material="wood"
+      <geom name="shelf_0" type="mesh" mesh="shelf_board" pos="0 0 0.05" material="wood"
             contype="0" conaffinity="0"/>
-      <geom name="shelf_1" type="box" size="0.15 0.39 0.01" pos="0 0 0.48" material="wood"
+      <geom name="shelf_1" type="mesh" mesh="shelf_board" pos="0 0 0.48" material="wood"
             contype="0" conaffinity="0"/>
-      <geom name="shelf_2" type="box" size="0.15 0.39 0.01" pos="0 0 0.91" material="wood"
+      <geom name="shelf_2" type="mesh" mesh="shelf_board" pos="0 0 0.91" material="wood"
             contype="0" conaffinity="0"/>
-      <geom name="shelf_3" type="box" size="0.15 0.39 0.01" pos="0 0 1.34" material="wood"
+      <geom name="shelf_3" type="mesh" mesh="shelf_board" pos="0 0 1.34" material="wood"
             contype="0" conaffinity="0"/>
-      <geom name="shelf_top" type="box" size="0.15 0.41 0.01" pos="0 0 1.79" material="wood"
+      <geom name="shelf_top" type="mesh" mesh="shelf_top" pos="0 0 1.79" material="wood"
             contype="0" conaffinity="0"/>
       <!-- Books on the lower shelves: spines 2-5 cm wide, 20-30 cm high. -->
       <geom name="book_0" type="box" size="0.1 0.02 0.12" pos="0.02 0.33 0.18" material="book_red"
@@ -140,21 +160,21 @@
 
     <!-- A table with a chair on the left, beyond the flute: top 1.0 x 0.6 m at 0.74 m. -->
     <body name="table" pos="2.9 2.85 0">
-      <geom name="table_top" type="box" size="0.3 0.5 0.02" pos="0 0 0.74" material="wood"
+      <geom name="table_top" type="mesh" mesh="table_top" pos="0 0 0.74" material="wood"
             contype="0" conaffinity="0"/>
-      <geom name="table_leg_0" type="box" size="0.025 0.025 0.36" pos="0.25 0.45 0.36"
+      <geom name="table_leg_0" type="mesh" mesh="table_leg" pos="0.25 0.45 0.36"
             material="wood" contype="0" conaffinity="0"/>
-      <geom name="table_leg_1" type="box" size="0.025 0.025 0.36" pos="0.25 -0.45 0.36"
+      <geom name="table_leg_1" type="mesh" mesh="table_leg" pos="0.25 -0.45 0.36"
             material="wood" contype="0" conaffinity="0"/>
-      <geom name="table_leg_2" type="box" size="0.025 0.025 0.36" pos="-0.25 0.45 0.36"
+      <geom name="table_leg_2" type="mesh" mesh="table_leg" pos="-0.25 0.45 0.36"
             material="wood" contype="0" conaffinity="0"/>
-      <geom name="table_leg_3" type="box" size="0.025 0.025 0.36" pos="-0.25 -0.45 0.36"
+      <geom name="table_leg_3" type="mesh" mesh="table_leg" pos="-0.25 -0.45 0.36"
             material="wood" contype="0" conaffinity="0"/>
     </body>
     <body name="chair" pos="2.35 2.75 0" euler="0 0 20">
-      <geom name="chair_seat" type="box" size="0.21 0.21 0.02" pos="0 0 0.45" material="fabric"
+      <geom name="chair_seat" type="mesh" mesh="chair_seat" pos="0 0 0.45" material="fabric"
             contype="0" conaffinity="0"/>
-      <geom name="chair_back" type="box" size="0.02 0.21 0.22" pos="-0.2 0 0.69" material="fabric"
+      <geom name="chair_back" type="mesh" mesh="chair_back" pos="-0.2 0 0.69" material="fabric"
             contype="0" conaffinity="0"/>
       <geom name="chair_leg_0" type="cylinder" size="0.015 0.22" pos="0.18 0.18 0.22"
             material="metal" contype="0" conaffinity="0"/>

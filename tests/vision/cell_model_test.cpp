@@ -7,9 +7,6 @@
 #include <cstdio>
 #include <random>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "../common/photograph.hpp"
 #include "avsa/robot/error.hpp"
 #include "synthetic.hpp"
@@ -271,10 +268,8 @@ TEST(CellModel, AGreyImageAfterAColourOneOfTheSameSizeIsAFreshModelsResult) {
 // every pixel, E_avg (differences of C at shifted points) by less than 1e-3 of its own, and the
 // corners stay within 0.01 px.
 TEST(CellModel, LeavingOutTheKernelSpectraBelowTheirFloorKeepsMapsAndCorners) {
-  cv::Mat photo = cv::imread(avsa::testing::kPhotograph.string(), cv::IMREAD_COLOR);
+  const cv::Mat photo = avsa::testing::photographRgb({320, 240});
   ASSERT_FALSE(photo.empty()) << avsa::testing::kPhotograph;
-  cv::cvtColor(photo, photo, cv::COLOR_BGR2RGB);
-  cv::resize(photo, photo, {320, 240}, 0, 0, cv::INTER_AREA);
   CellModelParameters every_column;
   every_column.spectral_floor = 0.0;
   const auto floored = CellModel().process(photo);

@@ -3,12 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "../common/photograph.hpp"
@@ -173,15 +173,21 @@ TEST(GraphExtraction, ARoundHoleIsOneClosedChainWithOneEdgeMaximum) {
   }
 }
 
-// Blurred, contrast-stretched noise: thousands of blobs, a corner or an edge maximum every few
-// pixels. The work bound keeps the strongest vertices and says how many it dropped; a spent
-// step budget ends following and says so; within the bound the graph is what it always was.
-TEST(GraphExtraction, AFrameOfThousandsOfBlobsStopsAtTheDocumentedBoundAndSaysSo) {
-  cv::RNG rng(7);
+/// 320 x 240 of blurred, contrast-stretched uniform noise (seeded).
+cv::Mat blobs(std::uint64_t seed) {
+  cv::RNG rng(seed);
   cv::Mat noise(240, 320, CV_8UC1);
   rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
   cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.5);
   noise.convertTo(noise, CV_8U, 6.0, -6.0 * 128.0 + 128.0);
+  return noise;
+}
+
+// Blurred, contrast-stretched noise: thousands of blobs, a corner or an edge maximum every few
+// pixels. The work bound keeps the strongest vertices and says how many it dropped; a spent
+// step budget ends following and says so; within the bound the graph is what it always was.
+TEST(GraphExtraction, AFrameOfThousandsOfBlobsStopsAtTheDocumentedBoundAndSaysSo) {
+  const cv::Mat noise = blobs(7);
   CellModel model;
   const auto cells = model.process(noise);
   std::printf("%zu corners in 320 x 240 of blobs\n", cells.corners.size());
@@ -290,15 +296,8 @@ void expectSameGraph(const ExtractedGraph& a, const ExtractedGraph& b, const std
 // frame's graph is the one a fresh extraction gives, whatever came before it (a frame of
 // thousands of blobs, one whose step budget ran out, another size).
 TEST(GraphExtractor, EveryFrameGivesItsOwnGraphWhateverTheExtractorSawBefore) {
-  cv::RNG rng(11);
-  cv::Mat blobs(240, 320, CV_8UC1);
-  rng.fill(blobs, cv::RNG::UNIFORM, 0, 256);
-  cv::GaussianBlur(blobs, blobs, cv::Size(0, 0), 1.5);
-  blobs.convertTo(blobs, CV_8U, 6.0, -6.0 * 128.0 + 128.0);
-  cv::Mat photo = cv::imread(avsa::testing::kPhotograph.string(), cv::IMREAD_COLOR);
+  const cv::Mat photo = avsa::testing::photographRgb({320, 240});
   ASSERT_FALSE(photo.empty()) << avsa::testing::kPhotograph;
-  cv::cvtColor(photo, photo, cv::COLOR_BGR2RGB);
-  cv::resize(photo, photo, {320, 240}, 0, 0, cv::INTER_AREA);
   const auto plates = [](cv::Size size, double angle) {
     const double s = size.width / 320.0;
     return testing::render(
@@ -309,7 +308,7 @@ TEST(GraphExtractor, EveryFrameGivesItsOwnGraphWhateverTheExtractorSawBefore) {
   };
   const std::vector<std::pair<std::string, cv::Mat>> frames = {
       {"plates at 320x240", plates({320, 240}, 10.0)},
-      {"blobs", blobs},
+      {"blobs", blobs(11)},
       {"photograph", photo},
       {"plates turned", plates({320, 240}, 37.0)},
       {"plates at 160x120", plates({160, 120}, 20.0)},
