@@ -41,9 +41,9 @@ struct StereoPerception {
 /// one factor in every channel, the other lights and the ambient still there. A cluster whose
 /// mean colour inside (2 px in from its sides) is its surround's (3 to 8 px outside) times a
 /// factor between min_ratio and max_ratio, in every channel within chroma_tolerance of the
-/// others, is taken for one. docs/attention.md, "Shadows", derives the bounds and says what
-/// they cost: a neutral object of 50 to 95 % of its background's brightness would be taken for
-/// a shadow too.
+/// others, is taken for one. docs/vision.md, "Cast shadows anywhere", derives the bounds and
+/// says what they cost: a neutral object of 50 to 95 % of its background's brightness would be
+/// taken for a shadow too.
 struct CastShadowTest {
   double min_ratio = 0.5;  ///< 0 turns the test off
   double max_ratio = 0.95;
