@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
+#include <thread>
 
 #include <Eigen/Eigenvalues>
 #include <opencv2/imgproc.hpp>
@@ -106,13 +108,21 @@ bool castShadow(const cv::Mat& rgb, const std::vector<cv::Point2d>& poly, const 
   return lo >= t.min_ratio && hi <= t.max_ratio && hi <= lo * (1.0 + t.chroma_tolerance);
 }
 
+/// Worker threads of each camera's front end: half the machine, as the two images run side by
+/// side.
+int imageThreads() {
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2);
+}
+
 }  // namespace
 
 StereoClusterPerception::StereoClusterPerception(vision::CellModelParameters cells,
                                                  vision::GraphExtractionParameters graph,
                                                  double floor_band_m, CastShadowTest shadows)
-    : cells_(cells),
-      graph_(graph),
+    : left_cells_(cells, imageThreads()),
+      right_cells_(cells, imageThreads()),
+      left_graph_(graph),
+      right_graph_(graph),
       border_px_(2.0 * cells.sigma(cells.scales - 1)),
       floor_band_m_(floor_band_m),
       shadows_(shadows) {}
@@ -121,9 +131,14 @@ StereoPerception StereoClusterPerception::perceive(const robot::StereoFrame& f,
                                                    const robot::ReportFrame& report) {
   StereoPerception out;
   out.t = f.t;
-  const auto& cp = cells_.parameters();
-  out.left_graph = graph_.extract(cells_.process(f.left.rgb), cp);
-  out.right_graph = graph_.extract(cells_.process(f.right.rgb), cp);
+  const auto& cp = left_cells_.parameters();
+  // The right image on a thread of its own while this one does the left (the results do not
+  // depend on the order); the future's destructor waits for it if the left one throws.
+  auto right = std::async(std::launch::async, [&] {
+    return right_graph_.extract(right_cells_.process(f.right.rgb), cp);
+  });
+  out.left_graph = left_graph_.extract(left_cells_.process(f.left.rgb), cp);
+  out.right_graph = right.get();
   // A cluster cut by the image border has false corners there: only whole ones count.
   const auto whole = [&](const cv::Mat& img, std::vector<std::vector<cv::Point2d>> polys) {
     const double m = border_px_;

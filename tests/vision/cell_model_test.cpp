@@ -292,6 +292,29 @@ TEST(CellModel, LeavingOutTheKernelSpectraBelowTheirFloorKeepsMapsAndCorners) {
   }
 }
 
+// The worker count only says who computes which (channel, scale): one, two and three workers
+// give the same maps and corners bit for bit (a photograph, 640x480: each worker takes several
+// jobs of every scale). A negative count is refused.
+TEST(CellModel, EveryWorkerCountGivesTheSameResult) {
+  const cv::Mat photo = avsa::testing::photographRgb({640, 480});
+  ASSERT_FALSE(photo.empty()) << avsa::testing::kPhotograph;
+  const auto one = CellModel({}, 1).process(photo, true);
+  ASSERT_GT(one.corners.size(), 100u);
+  for (const int threads : {2, 3}) {
+    const auto more = CellModel({}, threads).process(photo, true);
+    EXPECT_EQ(cv::norm(one.c_avg, more.c_avg, cv::NORM_INF), 0.0) << threads;
+    EXPECT_EQ(cv::norm(one.e_avg, more.e_avg, cv::NORM_INF), 0.0) << threads;
+    for (std::size_t j = 0; j < one.e_per_scale.size(); ++j)
+      EXPECT_EQ(cv::norm(one.e_per_scale[j], more.e_per_scale[j], cv::NORM_INF), 0.0) << j;
+    ASSERT_EQ(one.corners.size(), more.corners.size()) << threads;
+    for (std::size_t i = 0; i < one.corners.size(); ++i) {
+      EXPECT_EQ(one.corners[i].x, more.corners[i].x);
+      EXPECT_EQ(one.corners[i].y, more.corners[i].y);
+    }
+  }
+  EXPECT_THROW(CellModel({}, -1), avsa::Error);
+}
+
 TEST(EndStoppedCorners, RoundedCornersAndLowContrastAreFoundTextureIsNot) {
   CellModel model;
   // A rounded square (corner radius 3 px), at two rotations.

@@ -75,19 +75,17 @@ std::vector<cv::Mat> mapsInOneBlock(std::size_t count, int rows, int cols,
   return maps;
 }
 
-/// Smallest n' >= n of the form 2^a 3^b 5^c with a >= 2 and c <= 1. Multiples of 4 keep every
-/// row and column of a buffer on FFTW's 32-byte SIMD alignment (one plan runs on all of them);
-/// a single factor 5 because transforms of 300 points ran the 320x240 front end 17 % slower
-/// than the 6 % longer ones of 320 (measured back to back).
+/// Smallest n' >= n of the form 2^a, 3 2^a or 5 2^a with a >= 2. Multiples of 4 keep every row
+/// and column of a buffer on FFTW's 32-byte SIMD alignment (one plan runs on all of them); at
+/// most one factor other than 2 because FFTW's estimated plans for the others run slower than a
+/// longer transform (measured, 16 transforms at a time: 720 = 2^4 3^2 5 points 0.97 us, 768 =
+/// 2^8 3 0.81 us; 540 0.64 us, 640 0.40 us).
 int niceFftSize(int n) {
-  for (int m = n;; ++m) {
+  for (int m = std::max(n, 4);; ++m) {
     int r = m;
     int twos = 0;
-    int fives = 0;
     while (r % 2 == 0) r /= 2, ++twos;
-    while (r % 3 == 0) r /= 3;
-    while (r % 5 == 0) r /= 5, ++fives;
-    if (r == 1 && twos >= 2 && fives <= 1) return m;
+    if (twos >= 2 && (r == 1 || r == 3 || r == 5)) return m;
   }
 }
 
@@ -434,8 +432,9 @@ std::vector<Corner> localMaxima(const cv::Mat& map, double threshold, int margin
 }
 
 struct CellModel::Impl {
-  explicit Impl(CellModelParameters p) : params(p) {
+  Impl(CellModelParameters p, int threads) : params(p) {
     params.validate();
+    if (threads < 0) throw Error("vision: threads: expected 0 (the machine's cores) or more");
     for (int j = 0; j < params.scales; ++j) {
       for (int i = 0; i < params.orientations; ++i) {
         kernels.emplace_back(params.sigma(j), i * M_PI / params.orientations,
@@ -445,7 +444,8 @@ struct CellModel::Impl {
     const double sigma_max = params.sigma(params.scales - 1);
     margin = static_cast<int>(std::ceil(2.0 * params.d * sigma_max)) + 2;
     pad = margin + kernels.back().radius();  // no wrap-around into the region
-    workers = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
+    workers = std::clamp(
+        threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
   }
 
   /// Per-worker buffers and plans of the 2-D transforms, each done as two passes of 1-D
@@ -487,6 +487,7 @@ struct CellModel::Impl {
     cells.clear();
     odd_fine.clear();
     e_sigma.clear();
+    c_max.clear();
     c_scale.clear();
     e_scale.clear();
     best.clear();
@@ -595,13 +596,15 @@ struct CellModel::Impl {
     }
   }
 
-  /// |inverse DFT of img * ker| / n (both transposed spectra) over the region (origin x0, y0 in
-  /// the FFT grid, size of mag) into mag: the column pass multiplies each column as it
-  /// transforms it; then only the region's rows, in blocks, each gathered, transformed and
-  /// turned into magnitudes while in cache.
-  void inverseMagnitude(const fftwf_complex* img, const fftwf_complex* ker,
-                        const SpectralSupport& support, FftWorker& f, int x0, int y0, cv::Mat& mag,
-                        cv::Mat* odd) const {
+  /// |inverse DFT of images[c] * spectra[k]| / n (both transposed spectra) over the region
+  /// (origin x0, y0 in the FFT grid) into cells[c][k], and its imaginary part into
+  /// odd_fine[c][k] if `odd`: the column pass multiplies each column as it transforms it; then
+  /// only the region's rows, in blocks, each gathered, transformed and turned into magnitudes
+  /// while in cache.
+  void inverseMagnitude(std::size_t c, std::size_t k, FftWorker& f, int x0, int y0, bool odd) {
+    const fftwf_complex* ker = spectra[k].get();
+    const fftwf_complex* img = images[c].get();
+    const SpectralSupport& support = supports[k];
     fftwf_complex* grid = f.grid.get();
     fftwf_complex* line = f.line.get();
     for (const int kx : support.columns) {
@@ -609,6 +612,13 @@ struct CellModel::Impl {
       multiplySpectra(img + at, ker + at, line, fh);
       fftwf_execute_dft(f.column_inverse.get(), line, grid + at);
     }
+    inverseRows(grid, support, f, x0, y0, cells[c][k], odd ? &odd_fine[c][k] : nullptr);
+  }
+
+  /// The row pass of an inverse transform whose column pass left `grid`: magnitudes (and
+  /// imaginary parts) of the region's rows into mag (and odd).
+  void inverseRows(const fftwf_complex* grid, const SpectralSupport& support, FftWorker& f, int x0,
+                   int y0, cv::Mat& mag, cv::Mat* odd) const {
     const float scale = 1.0f / static_cast<float>(fw * fh);
     const fftwf_complex* rows = f.block_out.get();
     for (int by = 0; by < mag.rows; by += kBlock) {
@@ -645,7 +655,11 @@ struct CellModel::Impl {
   /// Index: [channel][j * N + i].
   /// The maps of the channels in use (a grey image after a colour one of the same size uses
   /// the first channel's only; the others' blocks stay for the next colour image).
-  std::span<const std::vector<cv::Mat>> complexCells(const std::vector<cv::Mat>& channels) {
+  /// One job per (channel, scale) computes the scale's N orientations and then runs
+  /// scale_done(worker, channel, j) while they are still in cache (the end-stopped stage).
+  template <class ScaleDone>
+  std::span<const std::vector<cv::Mat>> complexCells(const std::vector<cv::Mat>& channels,
+                                                     ScaleDone scale_done) {
     const int nk = static_cast<int>(kernels.size());
     const auto n = static_cast<std::size_t>(fw * fh);
     const int region_w = width + 2 * margin;
@@ -674,13 +688,19 @@ struct CellModel::Impl {
                          }
                        });
     });
-    parallelFor(static_cast<int>(channels.size()) * nk, [&](int t, int job) {
-      const auto c = static_cast<std::size_t>(job / nk);
-      const auto k = static_cast<std::size_t>(job % nk);
-      // The finest scale's odd cells too: the sub-pixel corner estimate uses them.
-      inverseMagnitude(images[c].get(), spectra[k].get(), supports[k],
-                       fft_workers[static_cast<std::size_t>(t)], pad - margin, pad - margin,
-                       cells[c][k], static_cast<int>(k) < n_or ? &odd_fine[c][k] : nullptr);
+    // One job per (channel, scale), scale by scale, the finest (the widest spectra, the longest
+    // jobs) first, so that the shortest come last when the workers run out of jobs.
+    const int n_ch = static_cast<int>(channels.size());
+    parallelFor(n_ch * params.scales, [&](int t, int job) {
+      const int c = job % n_ch;
+      const int j = job / n_ch;
+      for (int i = 0; i < n_or; ++i) {
+        // The finest scale's odd cells too: the sub-pixel corner estimate uses them.
+        inverseMagnitude(static_cast<std::size_t>(c), static_cast<std::size_t>(j * n_or + i),
+                         fft_workers[static_cast<std::size_t>(t)], pad - margin, pad - margin,
+                         j == 0);
+      }
+      scale_done(t, c, j);
     });
     return {cells.data(), active};
   }
@@ -688,7 +708,6 @@ struct CellModel::Impl {
   /// Per-worker maps of the end-stopped stage, allocated once per image size.
   struct Scratch {
     cv::Mat inhib;
-    std::vector<float> row;
   };
 
   /// E_sigma (Eq. 3 to 7 and 9) of one channel at scale j from its C maps (with margin), into e.
@@ -941,11 +960,38 @@ struct CellModel::Impl {
     return channels;
   }
 
+  /// C_sigma of one channel at scale j, the strongest orientation at each pixel (Eq. 8), into m.
+  void strongestOrientation(const std::vector<cv::Mat>& c, int j, cv::Mat& m) const {
+    const int n_or = params.orientations;
+    for (int y = 0; y < height; ++y) {
+      const auto row = [&](int i) {
+        return c[static_cast<std::size_t>(j * n_or + i)].ptr<float>(y + margin) + margin;
+      };
+      float* out = m.ptr<float>(y);
+      std::copy_n(row(0), width, out);
+      for (int i = 1; i < n_or; ++i) maxInto(row(i), out, width);
+    }
+  }
+
   CellModelResult process(const cv::Mat& image, bool keep) {
-    const auto cells = complexCells(channelsOf(image));
+    const auto channels = channelsOf(image);
     const int n_or = params.orientations;
     const int s = params.scales;
     const int half = std::max(1, (s + 1) / 2);
+    // Per (channel, scale): its end-stopped cells and its strongest orientation, computed in
+    // the job that computed the scale's complex cells.
+    const int n_ch = static_cast<int>(channels.size());
+    if (e_sigma.size() < static_cast<std::size_t>(n_ch * s)) {
+      e_sigma = mapsInOneBlock(static_cast<std::size_t>(n_ch * s), height, width, blocks);
+      c_max = mapsInOneBlock(static_cast<std::size_t>(n_ch * s), height, width, blocks);
+    }
+    scratch.resize(static_cast<std::size_t>(workers));
+    const auto cells = complexCells(channels, [&](int t, int ch, int j) {
+      const auto& maps = this->cells[static_cast<std::size_t>(ch)];
+      const auto at = static_cast<std::size_t>(ch * s + j);
+      endStopped(maps, j, scratch[static_cast<std::size_t>(t)], e_sigma[at]);
+      strongestOrientation(maps, j, c_max[at]);
+    });
     CellModelResult r;
     r.c_avg = cv::Mat::zeros(height, width, CV_32F);
     r.e_avg = cv::Mat::zeros(height, width, CV_32F);
@@ -956,25 +1002,14 @@ struct CellModel::Impl {
     }
     best_scale.setTo(0.0f);
     best_e.setTo(0.0f);
-    // End-stopped cells of every (channel, scale), in parallel.
-    const int n_ch = static_cast<int>(cells.size());
-    if (e_sigma.size() < static_cast<std::size_t>(n_ch * s))
-      e_sigma = mapsInOneBlock(static_cast<std::size_t>(n_ch * s), height, width, blocks);
-    scratch.resize(static_cast<std::size_t>(workers));
-    parallelFor(n_ch * s, [&](int t, int job) {
-      endStopped(cells[static_cast<std::size_t>(job / s)], job % s,
-                 scratch[static_cast<std::size_t>(t)], e_sigma[static_cast<std::size_t>(job)]);
-    });
-    // Eq. (8), (10), (11), (12), (13) in bands of rows, in parallel; for each row the scales in
+    // Eq. (10), (11), (12), (13) in bands of rows, in parallel; for each row the scales in
     // order, as one pass over the maps would.
     if (c_scale.empty()) {
       c_scale = mapsInOneBlock(static_cast<std::size_t>(s), height, width, blocks);
       e_scale = mapsInOneBlock(static_cast<std::size_t>(s), height, width, blocks);
     }
     constexpr int kBandRows = 16;
-    parallelFor((height + kBandRows - 1) / kBandRows, [&](int t, int band) {
-      std::vector<float>& cm = scratch[static_cast<std::size_t>(t)].row;
-      cm.resize(static_cast<std::size_t>(width));
+    parallelFor((height + kBandRows - 1) / kBandRows, [&](int /*worker*/, int band) {
       for (int y = band * kBandRows; y < std::min(height, (band + 1) * kBandRows); ++y) {
         for (int j = 0; j < s; ++j) {
           float* ca = c_scale[static_cast<std::size_t>(j)].ptr<float>(y);
@@ -982,14 +1017,9 @@ struct CellModel::Impl {
           std::fill_n(ca, width, 0.0f);
           std::fill_n(ea, width, 0.0f);
           for (int ch = 0; ch < n_ch; ++ch) {
-            const auto& maps = cells[static_cast<std::size_t>(ch)];
-            const auto row = [&](int i) {
-              return maps[static_cast<std::size_t>(j * n_or + i)].ptr<float>(y + margin) + margin;
-            };
-            std::copy_n(row(0), width, cm.data());
-            for (int i = 1; i < n_or; ++i) maxInto(row(i), cm.data(), width);  // Eq. (8)
-            addSquares(cm.data(), ca, width);                                  // Eq. (10)
-            addSquares(e_sigma[static_cast<std::size_t>(ch * s + j)].ptr<float>(y), ea, width);
+            const auto at = static_cast<std::size_t>(ch * s + j);
+            addSquares(c_max[at].ptr<float>(y), ca, width);  // Eq. (10)
+            addSquares(e_sigma[at].ptr<float>(y), ea, width);
           }
           finishRow(ca, ea, static_cast<float>(params.sigma(j)),
                     j < half ? 1.0f / static_cast<float>(half) : 0.0f, 1.0f / static_cast<float>(s),
@@ -1045,7 +1075,8 @@ struct CellModel::Impl {
   /// The odd simple cells of the finest scale per channel and orientation (with margin).
   std::vector<std::vector<cv::Mat>> odd_fine;
   std::size_t active = 0;  ///< channels of the current image (cells and odd_fine may hold more)
-  std::vector<cv::Mat> e_sigma;
+  std::vector<cv::Mat> e_sigma;  ///< E_sigma per (channel, scale): [channel * S + j]
+  std::vector<cv::Mat> c_max;    ///< C_sigma's strongest orientation (Eq. 8), the same index
   std::vector<Scratch> scratch;
   std::vector<cv::Mat> c_scale;  ///< C^all_sigma per scale (Eq. 10, 11)
   std::vector<cv::Mat> e_scale;  ///< E^all_sigma per scale
@@ -1056,7 +1087,8 @@ struct CellModel::Impl {
   std::vector<HugeBlock> blocks;  ///< the memory of the maps above, for this image size
 };
 
-CellModel::CellModel(CellModelParameters params) : impl_(std::make_unique<Impl>(params)) {}
+CellModel::CellModel(CellModelParameters params, int threads)
+    : impl_(std::make_unique<Impl>(params, threads)) {}
 CellModel::~CellModel() = default;
 CellModel::CellModel(CellModel&&) noexcept = default;
 CellModel& CellModel::operator=(CellModel&&) noexcept = default;
@@ -1071,7 +1103,7 @@ const CellModelParameters& CellModel::parameters() const {
 
 std::vector<std::vector<cv::Mat>> CellModel::complexCells(const cv::Mat& rgb) {
   Impl& m = *impl_;
-  const auto cells = m.complexCells(m.channelsOf(rgb));
+  const auto cells = m.complexCells(m.channelsOf(rgb), [](int, int, int) {});
   std::vector<std::vector<cv::Mat>> out;
   for (const auto& channel : cells) {
     std::vector<cv::Mat> maps;

@@ -71,8 +71,12 @@ class StereoClusterPerception {
   StereoPerception perceive(const robot::StereoFrame& frame, const robot::ReportFrame& report);
 
  private:
-  vision::CellModel cells_;
-  vision::GraphExtractor graph_;  ///< both cameras in turn (its maps kept between frames)
+  // One front end and graph extractor per camera, so that the two images are processed side
+  // by side (each keeps its maps between frames).
+  vision::CellModel left_cells_;
+  vision::CellModel right_cells_;
+  vision::GraphExtractor left_graph_;
+  vision::GraphExtractor right_graph_;
   double border_px_;     ///< clusters with a corner this close to the border are cut off: dropped
   double floor_band_m_;  ///< 0: no floor test
   CastShadowTest shadows_;

@@ -88,7 +88,9 @@ struct CellModelResult {
 /// of that size (a new size re-plans). Not thread-safe: one per thread.
 class CellModel {
  public:
-  explicit CellModel(CellModelParameters params = {});
+  /// `threads`: worker threads for one image, 0 for the machine's cores (at most 4 either way);
+  /// the results do not depend on it. Throws avsa::Error for a negative count.
+  explicit CellModel(CellModelParameters params = {}, int threads = 0);
   ~CellModel();
   CellModel(CellModel&&) noexcept;
   CellModel& operator=(CellModel&&) noexcept;
