@@ -39,6 +39,21 @@ void BM_SimRendererStereo(benchmark::State& state) {
   state.SetLabel(shadows ? "shadows" : "no shadows");
 }
 
+/// The furnished, textured room (models/flute_violin_room.xml) at the default quality: what the
+/// room scenario's loop renders every frame.
+void BM_SimRendererStereoRoom(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0));
+  const int h = static_cast<int>(state.range(1));
+  avsa::sim::World world(AVSA_MODELS_DIR "/flute_violin_room.xml");
+  avsa::sim::Renderer renderer(world);
+  for (auto _ : state) {
+    auto frame = renderer.renderStereo(world, w, h);
+    benchmark::DoNotOptimize(frame.left.rgb.data);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel("room, no shadows, 4x MSAA");
+}
+
 /// The cost of RenderQuality::best(): 4096 shadow map and 4x multisampling.
 void BM_SimRendererStereoBest(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0));
@@ -115,6 +130,13 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_BareMujocoStereo)->Apply(sizes);
 BENCHMARK(BM_SimRendererStereo)->Apply(sizes);
+BENCHMARK(BM_SimRendererStereoRoom)
+    ->Args({320, 240})
+    ->Args({640, 480})
+    ->ArgNames({"w", "h"})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0)
+    ->UseRealTime();
 BENCHMARK(BM_SimRendererStereoBest)
     ->Args({320, 240})
     ->Args({640, 480})

@@ -263,10 +263,12 @@ TEST(CellModel, AGreyImageAfterAColourOneOfTheSameSizeIsAFreshModelsResult) {
   EXPECT_EQ(cv::norm(again.e_avg, fresh.e_avg, cv::NORM_INF), 0.0);
 }
 
-// The inverse transforms leave out the columns of each kernel's spectrum below spectral_floor
-// (1e-4) of its peak. On a photograph C_avg moves by less than that fraction of its maximum at
-// every pixel, E_avg (differences of C at shifted points) by less than 1e-3 of its own, and the
-// corners stay within 0.01 px.
+// The inverse transforms leave out the values of each kernel's spectrum below spectral_floor
+// (1e-4) of its peak (whole columns, and the rows of a column outside the run that holds its
+// values above the floor). On a photograph C_avg moves by less than that fraction of its maximum
+// at every pixel, E_avg (differences of C at shifted points) by less than 1e-3 of its own, and
+// every corner stays within 0.01 px (two corners of nearly equal strength may swap places in the
+// ranking: each is matched to the nearest of the other result).
 TEST(CellModel, LeavingOutTheKernelSpectraBelowTheirFloorKeepsMapsAndCorners) {
   const cv::Mat photo = avsa::testing::photographRgb({320, 240});
   ASSERT_FALSE(photo.empty()) << avsa::testing::kPhotograph;
@@ -286,10 +288,15 @@ TEST(CellModel, LeavingOutTheKernelSpectraBelowTheirFloorKeepsMapsAndCorners) {
   EXPECT_LT(de, 1e-3 * e_max);
   ASSERT_GT(full.corners.size(), 50u);
   ASSERT_EQ(floored.corners.size(), full.corners.size());
-  for (std::size_t i = 0; i < full.corners.size(); ++i) {
-    EXPECT_NEAR(floored.corners[i].x, full.corners[i].x, 0.01);
-    EXPECT_NEAR(floored.corners[i].y, full.corners[i].y, 0.01);
+  double worst = 0.0;
+  for (const Corner& c : full.corners) {
+    double nearest = 1e9;
+    for (const Corner& f : floored.corners)
+      nearest = std::min(nearest, std::hypot(f.x - c.x, f.y - c.y));
+    worst = std::max(worst, nearest);
   }
+  std::printf("corners within %.2e px\n", worst);
+  EXPECT_LT(worst, 0.01);
 }
 
 // The worker count only says who computes which (channel, scale): one, two and three workers

@@ -465,10 +465,16 @@ struct CellModel::Impl {
     cv::Mat padded;           ///< a reflection-padded channel
   };
 
-  /// The columns of a kernel spectrum that the inverse transforms use.
-  struct SpectralSupport {
-    std::vector<int> columns;        ///< in increasing order
-    std::vector<std::uint8_t> skip;  ///< per column: 1 where left out
+  /// What the inverse transforms use of a kernel's spectrum (transposed: fw columns of fh): the
+  /// columns that reach spectral_floor of its peak and, in each, the one cyclic run of rows that
+  /// holds every value at or above the floor, its values stored one run after another.
+  struct KernelSpectrum {
+    std::vector<int> columns;         ///< in increasing order
+    std::vector<std::uint8_t> skip;   ///< per column: 1 where left out
+    std::vector<int> first;           ///< per kept column: its run's first row
+    std::vector<int> length;          ///< per kept column: its run's length (wrapping at fh)
+    std::vector<std::size_t> offset;  ///< per kept column: where its run starts in values
+    ComplexBuffer values;
   };
 
   /// Plans and kernel spectra for an image size.
@@ -480,8 +486,7 @@ struct CellModel::Impl {
     fh = niceFftSize(h + 2 * pad);
     const auto n = static_cast<std::size_t>(fw * fh);
     const auto nb = static_cast<std::size_t>(std::max(fw, fh) * kBlock);
-    spectra.clear();
-    supports.clear();
+    kernel_spectra.clear();
     images.clear();
     // The maps of the old size go with their blocks.
     cells.clear();
@@ -525,9 +530,9 @@ struct CellModel::Impl {
       }
     }
     // Kernel spectra: each kernel centred on (0, 0) with wrap-around, transformed once.
+    ComplexBuffer s = allocComplex(n);
     for (const GaborKernel& k : kernels) {
       const int r = k.radius();
-      ComplexBuffer s = allocComplex(n);
       forwardTransform(fft_workers[0], s.get(), [&](int y, fftwf_complex* row) {
         std::fill_n(reinterpret_cast<float*>(row), 2 * fw, 0.0f);
         const int ky = y <= r ? y : y - fh;  // kernel row at grid row y
@@ -538,36 +543,58 @@ struct CellModel::Impl {
           v[1] = k.imag().at<float>(ky + r, x + r);
         }
       });
-      supports.push_back(supportOf(s.get()));
-      spectra.push_back(std::move(s));
+      kernel_spectra.push_back(compacted(s.get()));
     }
   }
 
-  /// The columns of a kernel's spectrum (transposed, fw columns of fh) that hold more than
-  /// spectral_floor of its peak magnitude: the inverse transforms leave the others out. What
-  /// they drop is the ripple of the kernel's truncation at 3.5 sigma (docs/vision.md, "Cost").
-  [[nodiscard]] SpectralSupport supportOf(const fftwf_complex* spectrum) const {
-    std::vector<float> column_peak(static_cast<std::size_t>(fw), 0.0f);
+  /// The columns and runs of a kernel's spectrum that hold its values of more than
+  /// spectral_floor of its peak magnitude: the inverse transforms leave the rest out (exact
+  /// zeros in their place). What they drop is the ripple of the kernel's truncation at 3.5 sigma
+  /// (docs/vision.md, "Cost"). spectral_floor 0 keeps every value.
+  [[nodiscard]] KernelSpectrum compacted(const fftwf_complex* spectrum) const {
+    const auto power = [&](int kx, int ky) {
+      const fftwf_complex& v = spectrum[static_cast<std::size_t>(kx * fh + ky)];
+      return v[0] * v[0] + v[1] * v[1];
+    };
     float peak = 0.0f;
     for (int kx = 0; kx < fw; ++kx) {
-      const fftwf_complex* col = spectrum + static_cast<std::size_t>(kx * fh);
-      float m = 0.0f;
-      for (int ky = 0; ky < fh; ++ky)
-        m = std::max(m, col[ky][0] * col[ky][0] + col[ky][1] * col[ky][1]);
-      column_peak[static_cast<std::size_t>(kx)] = m;
-      peak = std::max(peak, m);
+      for (int ky = 0; ky < fh; ++ky) peak = std::max(peak, power(kx, ky));
     }
     const auto floor2 = static_cast<float>(params.spectral_floor * params.spectral_floor) * peak;
-    SpectralSupport s;
-    s.skip.assign(static_cast<std::size_t>(fw), 0);
+    const bool every = params.spectral_floor <= 0.0;
+    KernelSpectrum ks;
+    ks.skip.assign(static_cast<std::size_t>(fw), 1);
+    std::size_t total = 0;
     for (int kx = 0; kx < fw; ++kx) {
-      if (params.spectral_floor > 0.0 && column_peak[static_cast<std::size_t>(kx)] < floor2) {
-        s.skip[static_cast<std::size_t>(kx)] = 1;
-      } else {
-        s.columns.push_back(kx);
+      // The longest cyclic run of values below the floor: the column keeps the rest.
+      int longest = 0;
+      int longest_end = 0;  // one past its last row
+      int run = 0;
+      for (int i = 0; i < 2 * fh && longest < fh; ++i) {
+        run = !every && power(kx, i % fh) < floor2 ? run + 1 : 0;
+        if (run > longest) {
+          longest = std::min(run, fh);
+          longest_end = (i + 1) % fh;
+        }
+      }
+      if (longest == fh) continue;  // the whole column is below the floor
+      ks.skip[static_cast<std::size_t>(kx)] = 0;
+      ks.columns.push_back(kx);
+      ks.first.push_back(longest == 0 ? 0 : longest_end);
+      ks.length.push_back(fh - longest);
+      ks.offset.push_back(total);
+      total += static_cast<std::size_t>(fh - longest);
+    }
+    ks.values = allocComplex(std::max<std::size_t>(total, 1));
+    for (std::size_t c = 0; c < ks.columns.size(); ++c) {
+      for (int i = 0; i < ks.length[c]; ++i) {
+        const int ky = (ks.first[c] + i) % fh;
+        const fftwf_complex& v = spectrum[static_cast<std::size_t>(ks.columns[c] * fh + ky)];
+        ks.values.get()[ks.offset[c] + static_cast<std::size_t>(i)][0] = v[0];
+        ks.values.get()[ks.offset[c] + static_cast<std::size_t>(i)][1] = v[1];
       }
     }
-    return s;
+    return ks;
   }
 
   /// The 2-D DFT of the fh x fw grid whose row y fill(y, row) writes, into out, transposed
@@ -596,28 +623,34 @@ struct CellModel::Impl {
     }
   }
 
-  /// |inverse DFT of images[c] * spectra[k]| / n (both transposed spectra) over the region
+  /// |inverse DFT of images[c] * kernel_spectra[k]| / n (both transposed spectra) over the region
   /// (origin x0, y0 in the FFT grid) into cells[c][k], and its imaginary part into
   /// odd_fine[c][k] if `odd`: the column pass multiplies each column as it transforms it; then
   /// only the region's rows, in blocks, each gathered, transformed and turned into magnitudes
   /// while in cache.
   void inverseMagnitude(std::size_t c, std::size_t k, FftWorker& f, int x0, int y0, bool odd) {
-    const fftwf_complex* ker = spectra[k].get();
+    const KernelSpectrum& ks = kernel_spectra[k];
     const fftwf_complex* img = images[c].get();
-    const SpectralSupport& support = supports[k];
     fftwf_complex* grid = f.grid.get();
     fftwf_complex* line = f.line.get();
-    for (const int kx : support.columns) {
-      const auto at = static_cast<std::size_t>(kx * fh);
-      multiplySpectra(img + at, ker + at, line, fh);
+    for (std::size_t i = 0; i < ks.columns.size(); ++i) {
+      const auto at = static_cast<std::size_t>(ks.columns[i] * fh);
+      const fftwf_complex* run = ks.values.get() + ks.offset[i];
+      // The run from its first row to the column's end, then what wraps round to row 0.
+      const int first = ks.first[i];
+      const int upper = std::min(ks.length[i], fh - first);
+      const int lower = ks.length[i] - upper;
+      std::fill_n(reinterpret_cast<float*>(line), 2 * fh, 0.0f);
+      multiplySpectra(img + at + first, run, line + first, upper);
+      multiplySpectra(img + at, run + upper, line, lower);
       fftwf_execute_dft(f.column_inverse.get(), line, grid + at);
     }
-    inverseRows(grid, support, f, x0, y0, cells[c][k], odd ? &odd_fine[c][k] : nullptr);
+    inverseRows(grid, ks, f, x0, y0, cells[c][k], odd ? &odd_fine[c][k] : nullptr);
   }
 
   /// The row pass of an inverse transform whose column pass left `grid`: magnitudes (and
   /// imaginary parts) of the region's rows into mag (and odd).
-  void inverseRows(const fftwf_complex* grid, const SpectralSupport& support, FftWorker& f, int x0,
+  void inverseRows(const fftwf_complex* grid, const KernelSpectrum& support, FftWorker& f, int x0,
                    int y0, cv::Mat& mag, cv::Mat* odd) const {
     const float scale = 1.0f / static_cast<float>(fw * fh);
     const fftwf_complex* rows = f.block_out.get();
@@ -1067,8 +1100,7 @@ struct CellModel::Impl {
   int height = 0;
   int fw = 0;
   int fh = 0;
-  std::vector<ComplexBuffer> spectra;
-  std::vector<SpectralSupport> supports;  ///< per kernel spectrum
+  std::vector<KernelSpectrum> kernel_spectra;
   std::vector<ComplexBuffer> images;
   std::vector<FftWorker> fft_workers;
   std::vector<std::vector<cv::Mat>> cells;
