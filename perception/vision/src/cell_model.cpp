@@ -490,6 +490,7 @@ struct CellModel::Impl {
     images.clear();
     // The maps of the old size go with their blocks.
     cells.clear();
+    worker_maps.clear();
     odd_fine.clear();
     e_sigma.clear();
     c_max.clear();
@@ -624,11 +625,11 @@ struct CellModel::Impl {
   }
 
   /// |inverse DFT of images[c] * kernel_spectra[k]| / n (both transposed spectra) over the region
-  /// (origin x0, y0 in the FFT grid) into cells[c][k], and its imaginary part into
-  /// odd_fine[c][k] if `odd`: the column pass multiplies each column as it transforms it; then
-  /// only the region's rows, in blocks, each gathered, transformed and turned into magnitudes
-  /// while in cache.
-  void inverseMagnitude(std::size_t c, std::size_t k, FftWorker& f, int x0, int y0, bool odd) {
+  /// (origin x0, y0 in the FFT grid) into mag, and its imaginary part into odd if not null: the
+  /// column pass multiplies each column as it transforms it; then only the region's rows, in
+  /// blocks, each gathered, transformed and turned into magnitudes while in cache.
+  void inverseMagnitude(std::size_t c, std::size_t k, FftWorker& f, int x0, int y0, cv::Mat& mag,
+                        cv::Mat* odd) {
     const KernelSpectrum& ks = kernel_spectra[k];
     const fftwf_complex* img = images[c].get();
     fftwf_complex* grid = f.grid.get();
@@ -645,7 +646,7 @@ struct CellModel::Impl {
       multiplySpectra(img + at, run + upper, line, lower);
       fftwf_execute_dft(f.column_inverse.get(), line, grid + at);
     }
-    inverseRows(grid, ks, f, x0, y0, cells[c][k], odd ? &odd_fine[c][k] : nullptr);
+    inverseRows(grid, ks, f, x0, y0, mag, odd);
   }
 
   /// The row pass of an inverse transform whose column pass left `grid`: magnitudes (and
@@ -684,26 +685,35 @@ struct CellModel::Impl {
     for (auto& th : threads) th.join();
   }
 
-  /// C_{sigma_j, theta_i} of every channel (Eq. 2), each with a margin around the image.
-  /// Index: [channel][j * N + i].
-  /// The maps of the channels in use (a grey image after a colour one of the same size uses
-  /// the first channel's only; the others' blocks stay for the next colour image).
-  /// One job per (channel, scale) computes the scale's N orientations and then runs
-  /// scale_done(worker, channel, j) while they are still in cache (the end-stopped stage).
+  /// C_{sigma_j, theta_i} of every channel (Eq. 2), each with a margin around the image. One job
+  /// per (channel, scale) computes the scale's N orientations and then runs
+  /// scale_done(worker, channel, j, maps), the N maps, while they are still in cache (the
+  /// end-stopped stage). The first `kept` channels' maps stay, index [channel][j * N + i], and
+  /// are returned; the others' are the worker's, overwritten by its next job (at 640 x 480 the
+  /// 48 maps would take 63 MB, and a new place for each map keeps no cache warm).
   template <class ScaleDone>
   std::span<const std::vector<cv::Mat>> complexCells(const std::vector<cv::Mat>& channels,
-                                                     ScaleDone scale_done) {
+                                                     std::size_t kept, ScaleDone scale_done) {
     const int nk = static_cast<int>(kernels.size());
     const auto n = static_cast<std::size_t>(fw * fh);
     const int region_w = width + 2 * margin;
     const int region_h = height + 2 * margin;
+    const int n_or = params.orientations;
+    kept = std::min(kept, channels.size());
     // Buffers persist between frames of one size: allocating them per frame costs more than
     // the arithmetic (page faults).
     while (images.size() < channels.size()) images.push_back(allocComplex(n));
-    const int n_or = params.orientations;
-    while (cells.size() < channels.size()) {
-      cells.push_back(mapsInOneBlock(static_cast<std::size_t>(nk), region_h, region_w, blocks));
+    while (odd_fine.size() < channels.size()) {
       odd_fine.push_back(
+          mapsInOneBlock(static_cast<std::size_t>(n_or), region_h, region_w, blocks));
+    }
+    if (cells.size() < kept) cells.resize(kept);
+    for (std::size_t c = 0; c < kept; ++c) {
+      if (cells[c].empty())
+        cells[c] = mapsInOneBlock(static_cast<std::size_t>(nk), region_h, region_w, blocks);
+    }
+    while (worker_maps.size() < static_cast<std::size_t>(workers)) {
+      worker_maps.push_back(
           mapsInOneBlock(static_cast<std::size_t>(n_or), region_h, region_w, blocks));
     }
     active = channels.size();
@@ -721,21 +731,26 @@ struct CellModel::Impl {
                          }
                        });
     });
-    // One job per (channel, scale), scale by scale, the finest (the widest spectra, the longest
-    // jobs) first, so that the shortest come last when the workers run out of jobs.
+    // Jobs scale by scale, the finest (the widest spectra, the longest jobs) first, so that the
+    // shortest come last when the workers run out of jobs.
     const int n_ch = static_cast<int>(channels.size());
     parallelFor(n_ch * params.scales, [&](int t, int job) {
-      const int c = job % n_ch;
+      const auto c = static_cast<std::size_t>(job % n_ch);
       const int j = job / n_ch;
+      const std::span<cv::Mat> maps =
+          c < kept ? std::span<cv::Mat>(cells[c]).subspan(static_cast<std::size_t>(j * n_or),
+                                                          static_cast<std::size_t>(n_or))
+                   : std::span<cv::Mat>(worker_maps[static_cast<std::size_t>(t)]);
       for (int i = 0; i < n_or; ++i) {
         // The finest scale's odd cells too: the sub-pixel corner estimate uses them.
-        inverseMagnitude(static_cast<std::size_t>(c), static_cast<std::size_t>(j * n_or + i),
+        inverseMagnitude(c, static_cast<std::size_t>(j * n_or + i),
                          fft_workers[static_cast<std::size_t>(t)], pad - margin, pad - margin,
-                         j == 0);
+                         maps[static_cast<std::size_t>(i)],
+                         j == 0 ? &odd_fine[c][static_cast<std::size_t>(i)] : nullptr);
       }
-      scale_done(t, c, j);
+      scale_done(t, static_cast<int>(c), j, std::span<const cv::Mat>(maps));
     });
-    return {cells.data(), active};
+    return {cells.data(), kept};
   }
 
   /// Per-worker maps of the end-stopped stage, allocated once per image size.
@@ -743,15 +758,16 @@ struct CellModel::Impl {
     cv::Mat inhib;
   };
 
-  /// E_sigma (Eq. 3 to 7 and 9) of one channel at scale j from its C maps (with margin), into e.
-  void endStopped(const std::vector<cv::Mat>& c, int j, Scratch& w, cv::Mat& e) const {
+  /// E_sigma (Eq. 3 to 7 and 9) of one channel at scale j from its N C maps (with margin), into
+  /// e.
+  void endStopped(std::span<const cv::Mat> c, int j, Scratch& w, cv::Mat& e) const {
     const int n_or = params.orientations;
     const double ds = params.d * params.sigma(j);
     const cv::Size size(width, height);
     std::vector<cv::Mat> c0(static_cast<std::size_t>(n_or));
     for (int i = 0; i < n_or; ++i) {
       c0[static_cast<std::size_t>(i)] =
-          c[static_cast<std::size_t>(j * n_or + i)](cv::Rect(margin, margin, width, height));
+          c[static_cast<std::size_t>(i)](cv::Rect(margin, margin, width, height));
     }
     w.inhib.create(size, CV_32F);
     cv::Mat& inhib = w.inhib;
@@ -760,7 +776,7 @@ struct CellModel::Impl {
     const auto wr = static_cast<float>(params.w_r);
     for (int i = 0; i < n_or; ++i) {
       const auto [cs, sn] = orientationDirection(i, n_or);
-      const cv::Mat& ci = c[static_cast<std::size_t>(j * n_or + i)];
+      const cv::Mat& ci = c[static_cast<std::size_t>(i)];
       const cv::Mat& here = c0[static_cast<std::size_t>(i)];
       const cv::Mat& orth = c0[static_cast<std::size_t>((i + n_or / 2) % n_or)];
       // Eq. (5): theta_i and theta_i + 180 deg sample at +-(d sigma cos, d sigma sin).
@@ -787,7 +803,7 @@ struct CellModel::Impl {
     e.setTo(0.0f);
     for (int i = 0; i < n_or; ++i) {
       const auto [cs, sn] = orientationDirection(i, n_or);
-      const cv::Mat& ci = c[static_cast<std::size_t>(j * n_or + i)];
+      const cv::Mat& ci = c[static_cast<std::size_t>(i)];
       const cv::Mat& here = c0[static_cast<std::size_t>(i)];
       const double ax = ds * sn;
       const double ay = -ds * cs;
@@ -993,12 +1009,13 @@ struct CellModel::Impl {
     return channels;
   }
 
-  /// C_sigma of one channel at scale j, the strongest orientation at each pixel (Eq. 8), into m.
-  void strongestOrientation(const std::vector<cv::Mat>& c, int j, cv::Mat& m) const {
+  /// C_sigma of one channel at one scale from its N maps, the strongest orientation at each
+  /// pixel (Eq. 8), into m.
+  void strongestOrientation(std::span<const cv::Mat> c, cv::Mat& m) const {
     const int n_or = params.orientations;
     for (int y = 0; y < height; ++y) {
       const auto row = [&](int i) {
-        return c[static_cast<std::size_t>(j * n_or + i)].ptr<float>(y + margin) + margin;
+        return c[static_cast<std::size_t>(i)].ptr<float>(y + margin) + margin;
       };
       float* out = m.ptr<float>(y);
       std::copy_n(row(0), width, out);
@@ -1019,12 +1036,13 @@ struct CellModel::Impl {
       c_max = mapsInOneBlock(static_cast<std::size_t>(n_ch * s), height, width, blocks);
     }
     scratch.resize(static_cast<std::size_t>(workers));
-    const auto cells = complexCells(channels, [&](int t, int ch, int j) {
-      const auto& maps = this->cells[static_cast<std::size_t>(ch)];
-      const auto at = static_cast<std::size_t>(ch * s + j);
-      endStopped(maps, j, scratch[static_cast<std::size_t>(t)], e_sigma[at]);
-      strongestOrientation(maps, j, c_max[at]);
-    });
+    // The grey channel's maps stay when they are asked for (c_grey).
+    const auto cells = complexCells(
+        channels, keep ? 1 : 0, [&](int t, int ch, int j, std::span<const cv::Mat> maps) {
+          const auto at = static_cast<std::size_t>(ch * s + j);
+          endStopped(maps, j, scratch[static_cast<std::size_t>(t)], e_sigma[at]);
+          strongestOrientation(maps, c_max[at]);
+        });
     CellModelResult r;
     r.c_avg = cv::Mat::zeros(height, width, CV_32F);
     r.e_avg = cv::Mat::zeros(height, width, CV_32F);
@@ -1103,7 +1121,8 @@ struct CellModel::Impl {
   std::vector<KernelSpectrum> kernel_spectra;
   std::vector<ComplexBuffer> images;
   std::vector<FftWorker> fft_workers;
-  std::vector<std::vector<cv::Mat>> cells;
+  std::vector<std::vector<cv::Mat>> cells;        ///< kept channels' C maps (complexCells)
+  std::vector<std::vector<cv::Mat>> worker_maps;  ///< per worker: one job's N C maps
   /// The odd simple cells of the finest scale per channel and orientation (with margin).
   std::vector<std::vector<cv::Mat>> odd_fine;
   std::size_t active = 0;  ///< channels of the current image (cells and odd_fine may hold more)
@@ -1135,7 +1154,9 @@ const CellModelParameters& CellModel::parameters() const {
 
 std::vector<std::vector<cv::Mat>> CellModel::complexCells(const cv::Mat& rgb) {
   Impl& m = *impl_;
-  const auto cells = m.complexCells(m.channelsOf(rgb), [](int, int, int) {});
+  const auto channels = m.channelsOf(rgb);
+  const auto cells =
+      m.complexCells(channels, channels.size(), [](int, int, int, std::span<const cv::Mat>) {});
   std::vector<std::vector<cv::Mat>> out;
   for (const auto& channel : cells) {
     std::vector<cv::Mat> maps;
