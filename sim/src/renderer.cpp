@@ -2,6 +2,7 @@
 #define GL_GLEXT_PROTOTYPES
 #include "avsa/sim/renderer.hpp"
 
+#include <GL/gl.h>
 #include <GL/glext.h>
 #include <GL/osmesa.h>
 #include <mujoco/mujoco.h>
