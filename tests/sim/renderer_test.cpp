@@ -1,10 +1,14 @@
 #include "avsa/sim/renderer.hpp"
 
+#include <GL/osmesa.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
 #include <cstdlib>
+#include <memory>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "avsa/robot/error.hpp"
 #include "avsa/robot/frames.hpp"
@@ -207,6 +211,74 @@ TEST_F(RendererTest, RendersAreDeterministic) {
   // A second renderer with the same settings gives the same bytes too.
   Renderer other(world_, RenderQuality::best());
   EXPECT_EQ(cv::norm(a.left.rgb, other.render(world_, "left", 320, 240).rgb, cv::NORM_INF), 0.0);
+}
+
+/// What any MuJoCo program gets for one camera: its own OSMesa context, mjv_updateScene,
+/// mjr_render and mjr_readPixels (RGB), the rows flipped to run top-down. The same settings as
+/// the renderer's: multisamples, no shadows, reflections or skybox.
+cv::Mat bareMujocoImage(const World& world, const char* camera, int w, int h, int multisamples) {
+  std::unique_ptr<mjModel, void (*)(mjModel*)> m(mj_copyModel(nullptr, &world.model()),
+                                                 mj_deleteModel);
+  m->vis.quality.offsamples = multisamples;
+  m->vis.quality.shadowsize = 1;
+  OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
+  std::vector<unsigned char> fb(4 * 64 * 64);
+  OSMesaMakeCurrent(ctx, fb.data(), GL_UNSIGNED_BYTE, 64, 64);
+  mjvScene scn;
+  mjrContext con;
+  mjvOption opt;
+  mjv_defaultOption(&opt);
+  mjv_defaultScene(&scn);
+  mjr_defaultContext(&con);
+  mjv_makeScene(m.get(), &scn, 2000);
+  mjr_makeContext(m.get(), &con, mjFONTSCALE_100);
+  mjr_setBuffer(mjFB_OFFSCREEN, &con);
+  scn.flags[mjRND_SHADOW] = 0;
+  scn.flags[mjRND_REFLECTION] = 0;
+  scn.flags[mjRND_SKYBOX] = 0;
+  mjvCamera cam;
+  mjv_defaultCamera(&cam);
+  cam.type = mjCAMERA_FIXED;
+  cam.fixedcamid = mj_name2id(m.get(), mjOBJ_CAMERA, camera);
+  mjv_updateScene(m.get(), const_cast<mjData*>(&world.data()), &opt, nullptr, &cam, mjCAT_ALL,
+                  &scn);
+  const mjrRect vp{0, 0, w, h};
+  mjr_render(vp, &scn, &con);
+  cv::Mat up(h, w, CV_8UC3);
+  mjr_readPixels(up.data, nullptr, vp, &con);
+  mjr_freeContext(&con);
+  mjv_freeScene(&scn);
+  OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+  OSMesaDestroyContext(ctx);
+  cv::Mat image;
+  cv::flip(up, image, 0);
+  return image;
+}
+
+// The renderer reads the off-screen buffer its own way (RGBA, resolved as mjr_readPixels
+// resolves): byte for byte MuJoCo's own readback, with and without multisampling, at a width
+// whose RGB rows are no multiple of 4 bytes, on the plates and on the furnished room.
+TEST_F(RendererTest, ImagesAreByteForByteWhatMuJoCosOwnReadbackGives) {
+  World room(AVSA_MODELS_DIR "/flute_violin_room.xml");
+  for (World* w : {&world_, &room}) {
+    for (const int samples : {0, 4}) {
+      RenderQuality q = RenderQuality::fast();
+      q.multisamples = samples;
+      Renderer renderer(*w, q);
+      for (const cv::Size size : {cv::Size(320, 240), cv::Size(333, 201)}) {
+        const cv::Mat ours = renderer.render(*w, "left", size.width, size.height).rgb;
+        const cv::Mat bare = bareMujocoImage(*w, "left", size.width, size.height, samples);
+        ASSERT_EQ(ours.size(), bare.size());
+        EXPECT_EQ(cv::norm(ours, bare, cv::NORM_INF), 0.0)
+            << w->modelFile() << " " << samples << " samples, " << size;
+        // Not a blank image on both sides: the plates and the room have light and dark.
+        double lo = 0.0;
+        double hi = 0.0;
+        cv::minMaxLoc(ours.reshape(1), &lo, &hi);
+        EXPECT_GT(hi - lo, 100.0);
+      }
+    }
+  }
 }
 
 TEST_F(RendererTest, StereoFrameCarriesTimeAndBothCameras) {
