@@ -1,6 +1,7 @@
 // Stereo pairs per second of sim::Renderer on the flute/violin scene, next to a bare MuJoCo
-// render loop (OSMesa context, mjv_updateScene, mjr_render, mjr_readPixels) of the same scene in
-// the same run. The figure is the ratio of the two rates (goal: within 10 %).
+// render loop (OSMesa context, mjv_updateScene, mjr_render, mjr_readPixels) of the same scene at
+// the same quality (RenderQuality::fast()'s multisamples) in the same run. The figure is the
+// ratio of the two rates (goal: within 10 %).
 //
 //   build/release/bench/avsa_bench_render
 #include <GL/osmesa.h>
@@ -77,7 +78,9 @@ void BM_BareMujocoStereo(benchmark::State& state) {
   std::unique_ptr<mjModel, void (*)(mjModel*)> m(mj_loadXML(kScene, nullptr, error, 1000),
                                                  mj_deleteModel);
   if (!m) throw std::runtime_error(error);
-  m->vis.quality.offsamples = 0;
+  // The default quality's multisamples (RenderQuality::fast()), so that both sides render the
+  // same image.
+  m->vis.quality.offsamples = avsa::sim::RenderQuality::fast().multisamples;
   m->vis.quality.shadowsize = shadows ? 4096 : 1;
   std::unique_ptr<mjData, void (*)(mjData*)> d(mj_makeData(m.get()), mj_deleteData);
   mj_forward(m.get(), d.get());

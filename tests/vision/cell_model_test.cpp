@@ -263,9 +263,8 @@ TEST(CellModel, AGreyImageAfterAColourOneOfTheSameSizeIsAFreshModelsResult) {
   EXPECT_EQ(cv::norm(again.e_avg, fresh.e_avg, cv::NORM_INF), 0.0);
 }
 
-// The inverse transforms leave out the values of each kernel's spectrum below spectral_floor
-// (1e-4) of its peak (whole columns, and the rows of a column outside the run that holds its
-// values above the floor). On a photograph C_avg moves by less than that fraction of its maximum
+// The inverse transforms leave out the columns of each kernel's spectrum below spectral_floor
+// (1e-4) of its peak. On a photograph C_avg moves by less than that fraction of its maximum
 // at every pixel, E_avg (differences of C at shifted points) by less than 1e-3 of its own, and
 // every corner stays within 0.01 px (two corners of nearly equal strength may swap places in the
 // ranking: each is matched to the nearest of the other result).

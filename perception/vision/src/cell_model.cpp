@@ -466,15 +466,11 @@ struct CellModel::Impl {
   };
 
   /// What the inverse transforms use of a kernel's spectrum (transposed: fw columns of fh): the
-  /// columns that reach spectral_floor of its peak and, in each, the one cyclic run of rows that
-  /// holds every value at or above the floor, its values stored one run after another.
+  /// columns that reach spectral_floor of its peak, their values stored one after another.
   struct KernelSpectrum {
-    std::vector<int> columns;         ///< in increasing order
-    std::vector<std::uint8_t> skip;   ///< per column: 1 where left out
-    std::vector<int> first;           ///< per kept column: its run's first row
-    std::vector<int> length;          ///< per kept column: its run's length (wrapping at fh)
-    std::vector<std::size_t> offset;  ///< per kept column: where its run starts in values
-    ComplexBuffer values;
+    std::vector<int> columns;        ///< in increasing order
+    std::vector<std::uint8_t> skip;  ///< per column: 1 where left out
+    ComplexBuffer values;            ///< kept column i at values + i fh
   };
 
   /// Plans and kernel spectra for an image size.
@@ -548,52 +544,37 @@ struct CellModel::Impl {
     }
   }
 
-  /// The columns and runs of a kernel's spectrum that hold its values of more than
-  /// spectral_floor of its peak magnitude: the inverse transforms leave the rest out (exact
-  /// zeros in their place). What they drop is the ripple of the kernel's truncation at 3.5 sigma
-  /// (docs/vision.md, "Cost"). spectral_floor 0 keeps every value.
+  /// The columns of a kernel's spectrum that hold more than spectral_floor of its peak
+  /// magnitude: the inverse transforms leave the others out. What they drop is the ripple of the
+  /// kernel's truncation at 3.5 sigma (docs/vision.md, "Cost"). spectral_floor 0 keeps every
+  /// column.
   [[nodiscard]] KernelSpectrum compacted(const fftwf_complex* spectrum) const {
-    const auto power = [&](int kx, int ky) {
-      const fftwf_complex& v = spectrum[static_cast<std::size_t>(kx * fh + ky)];
-      return v[0] * v[0] + v[1] * v[1];
-    };
+    std::vector<float> column_peak(static_cast<std::size_t>(fw), 0.0f);
     float peak = 0.0f;
     for (int kx = 0; kx < fw; ++kx) {
-      for (int ky = 0; ky < fh; ++ky) peak = std::max(peak, power(kx, ky));
+      const fftwf_complex* col = spectrum + static_cast<std::size_t>(kx * fh);
+      float m = 0.0f;
+      for (int ky = 0; ky < fh; ++ky)
+        m = std::max(m, col[ky][0] * col[ky][0] + col[ky][1] * col[ky][1]);
+      column_peak[static_cast<std::size_t>(kx)] = m;
+      peak = std::max(peak, m);
     }
     const auto floor2 = static_cast<float>(params.spectral_floor * params.spectral_floor) * peak;
-    const bool every = params.spectral_floor <= 0.0;
     KernelSpectrum ks;
-    ks.skip.assign(static_cast<std::size_t>(fw), 1);
-    std::size_t total = 0;
+    ks.skip.assign(static_cast<std::size_t>(fw), 0);
     for (int kx = 0; kx < fw; ++kx) {
-      // The longest cyclic run of values below the floor: the column keeps the rest.
-      int longest = 0;
-      int longest_end = 0;  // one past its last row
-      int run = 0;
-      for (int i = 0; i < 2 * fh && longest < fh; ++i) {
-        run = !every && power(kx, i % fh) < floor2 ? run + 1 : 0;
-        if (run > longest) {
-          longest = std::min(run, fh);
-          longest_end = (i + 1) % fh;
-        }
+      if (params.spectral_floor > 0.0 && column_peak[static_cast<std::size_t>(kx)] < floor2) {
+        ks.skip[static_cast<std::size_t>(kx)] = 1;
+      } else {
+        ks.columns.push_back(kx);
       }
-      if (longest == fh) continue;  // the whole column is below the floor
-      ks.skip[static_cast<std::size_t>(kx)] = 0;
-      ks.columns.push_back(kx);
-      ks.first.push_back(longest == 0 ? 0 : longest_end);
-      ks.length.push_back(fh - longest);
-      ks.offset.push_back(total);
-      total += static_cast<std::size_t>(fh - longest);
     }
-    ks.values = allocComplex(std::max<std::size_t>(total, 1));
-    for (std::size_t c = 0; c < ks.columns.size(); ++c) {
-      for (int i = 0; i < ks.length[c]; ++i) {
-        const int ky = (ks.first[c] + i) % fh;
-        const fftwf_complex& v = spectrum[static_cast<std::size_t>(ks.columns[c] * fh + ky)];
-        ks.values.get()[ks.offset[c] + static_cast<std::size_t>(i)][0] = v[0];
-        ks.values.get()[ks.offset[c] + static_cast<std::size_t>(i)][1] = v[1];
-      }
+    const auto column = static_cast<std::size_t>(fh);
+    ks.values = allocComplex(std::max<std::size_t>(ks.columns.size(), 1) * column);
+    for (std::size_t i = 0; i < ks.columns.size(); ++i) {
+      const auto* from = reinterpret_cast<const float*>(
+          spectrum + static_cast<std::size_t>(ks.columns[i]) * column);
+      std::copy_n(from, 2 * column, reinterpret_cast<float*>(ks.values.get() + i * column));
     }
     return ks;
   }
@@ -636,14 +617,7 @@ struct CellModel::Impl {
     fftwf_complex* line = f.line.get();
     for (std::size_t i = 0; i < ks.columns.size(); ++i) {
       const auto at = static_cast<std::size_t>(ks.columns[i] * fh);
-      const fftwf_complex* run = ks.values.get() + ks.offset[i];
-      // The run from its first row to the column's end, then what wraps round to row 0.
-      const int first = ks.first[i];
-      const int upper = std::min(ks.length[i], fh - first);
-      const int lower = ks.length[i] - upper;
-      std::fill_n(reinterpret_cast<float*>(line), 2 * fh, 0.0f);
-      multiplySpectra(img + at + first, run, line + first, upper);
-      multiplySpectra(img + at, run + upper, line, lower);
+      multiplySpectra(img + at, ks.values.get() + i * static_cast<std::size_t>(fh), line, fh);
       fftwf_execute_dft(f.column_inverse.get(), line, grid + at);
     }
     inverseRows(grid, ks, f, x0, y0, mag, odd);

@@ -34,11 +34,10 @@ struct CellModelParameters {
   /// One point per corner: of corners closer than this (px) after sub-pixel refinement, the
   /// strongest stays (the two to four maxima of an X-junction meet at its saddle).
   double corner_separation = 3.0;
-  /// The inverse transforms leave out the values of a kernel's spectrum below this fraction of
-  /// its peak magnitude (the ripple of the kernel's truncation at 3.5 sigma): whole columns, and
-  /// in a kept column the rows outside the one run that holds its values above it. 12.5 % of the
-  /// values stay at the defaults (640 x 480); C_avg moves by 3.4e-5 of its maximum on a
-  /// photograph. 0 keeps every value. docs/vision.md, "Cost".
+  /// The inverse transforms leave out the columns of a kernel's spectrum whose magnitude stays
+  /// below this fraction of its peak (the ripple of the kernel's truncation at 3.5 sigma): 58 %
+  /// of them at the defaults, which changes C by at most 5e-5 of its maximum on a photograph;
+  /// 0 keeps every column. docs/vision.md, "Cost".
   double spectral_floor = 1e-4;
 
   /// sigma_j for j < scales.
