@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "../tests/common/bare_mujoco.hpp"
 #include "avsa/sim/renderer.hpp"
 #include "avsa/sim/world.hpp"
 #include "ratio_reporter.hpp"
@@ -69,7 +70,9 @@ void BM_SimRendererStereoBest(benchmark::State& state) {
   state.SetLabel("shadows + 4x MSAA");
 }
 
-/// The baseline: what any MuJoCo program must do to get two RGB images off-screen.
+/// The baseline: what any MuJoCo program must do to get two RGB images off-screen, at the
+/// default quality's multisamples (RenderQuality::fast()), so that both sides render the same
+/// image.
 void BM_BareMujocoStereo(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0));
   const int h = static_cast<int>(state.range(1));
@@ -78,48 +81,20 @@ void BM_BareMujocoStereo(benchmark::State& state) {
   std::unique_ptr<mjModel, void (*)(mjModel*)> m(mj_loadXML(kScene, nullptr, error, 1000),
                                                  mj_deleteModel);
   if (!m) throw std::runtime_error(error);
-  // The default quality's multisamples (RenderQuality::fast()), so that both sides render the
-  // same image.
-  m->vis.quality.offsamples = avsa::sim::RenderQuality::fast().multisamples;
-  m->vis.quality.shadowsize = shadows ? 4096 : 1;
   std::unique_ptr<mjData, void (*)(mjData*)> d(mj_makeData(m.get()), mj_deleteData);
   mj_forward(m.get(), d.get());
-  OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
-  std::vector<unsigned char> fb(4 * 64 * 64);
-  OSMesaMakeCurrent(ctx, fb.data(), GL_UNSIGNED_BYTE, 64, 64);
-  mjvScene scn;
-  mjrContext con;
-  mjvOption opt;
-  mjv_defaultOption(&opt);
-  mjv_defaultScene(&scn);
-  mjr_defaultContext(&con);
-  mjv_makeScene(m.get(), &scn, 2000);
-  mjr_makeContext(m.get(), &con, mjFONTSCALE_100);
-  mjr_setBuffer(mjFB_OFFSCREEN, &con);
-  scn.flags[mjRND_SHADOW] = shadows ? 1 : 0;
-  scn.flags[mjRND_REFLECTION] = 0;
-  scn.flags[mjRND_SKYBOX] = 0;
+  avsa::testing::BareMujocoRenderer bare(*m, avsa::sim::RenderQuality::fast().multisamples,
+                                         shadows);
   std::vector<unsigned char> rgb(static_cast<std::size_t>(3 * w * h));
-  const int cams[2] = {mj_name2id(m.get(), mjOBJ_CAMERA, "left"),
-                       mj_name2id(m.get(), mjOBJ_CAMERA, "right")};
+  const int cams[2] = {bare.cameraId("left"), bare.cameraId("right")};
   for (auto _ : state) {
     for (int id : cams) {
-      mjvCamera cam;
-      mjv_defaultCamera(&cam);
-      cam.type = mjCAMERA_FIXED;
-      cam.fixedcamid = id;
-      mjv_updateScene(m.get(), d.get(), &opt, nullptr, &cam, mjCAT_ALL, &scn);
-      const mjrRect vp{0, 0, w, h};
-      mjr_render(vp, &scn, &con);
-      mjr_readPixels(rgb.data(), nullptr, vp, &con);
+      bare.render(*d, id, w, h, rgb.data());
       benchmark::DoNotOptimize(rgb.data());
     }
   }
   state.SetItemsProcessed(state.iterations());
   state.SetLabel(shadows ? "shadows" : "no shadows");
-  mjr_freeContext(&con);
-  mjv_freeScene(&scn);
-  OSMesaDestroyContext(ctx);
 }
 
 void sizes(benchmark::internal::Benchmark* b) {
@@ -133,20 +108,14 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_BareMujocoStereo)->Apply(sizes);
 BENCHMARK(BM_SimRendererStereo)->Apply(sizes);
-BENCHMARK(BM_SimRendererStereoRoom)
-    ->Args({320, 240})
-    ->Args({640, 480})
-    ->ArgNames({"w", "h"})
-    ->Unit(benchmark::kMillisecond)
-    ->MinTime(1.0)
-    ->UseRealTime();
-BENCHMARK(BM_SimRendererStereoBest)
-    ->Args({320, 240})
-    ->Args({640, 480})
-    ->ArgNames({"w", "h"})
-    ->Unit(benchmark::kMillisecond)
-    ->MinTime(1.0)
-    ->UseRealTime();
+/// The two image sizes, for the benchmarks with a fixed quality.
+void sizesOnly(benchmark::internal::Benchmark* b) {
+  b->Args({320, 240})->Args({640, 480})->ArgNames({"w", "h"});
+  b->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
+}
+
+BENCHMARK(BM_SimRendererStereoRoom)->Apply(sizesOnly);
+BENCHMARK(BM_SimRendererStereoBest)->Apply(sizesOnly);
 
 }  // namespace
 

@@ -1,15 +1,13 @@
 #include "avsa/sim/renderer.hpp"
 
-#include <GL/osmesa.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <mujoco/mujoco.h>
 
 #include <cstdlib>
-#include <memory>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "../common/bare_mujoco.hpp"
 #include "avsa/robot/error.hpp"
 #include "avsa/robot/frames.hpp"
 
@@ -97,7 +95,7 @@ double worstCornerError(const std::vector<Eigen::Vector2d>& measured,
   return worst;
 }
 
-class RendererTest : public testing::Test {
+class RendererTest : public ::testing::Test {
  protected:
   /// Places the violin plate in front of the left camera, rotated about the optical axis.
   Eigen::Isometry3d placePlate(double distance, double roll_deg, double dy = 0.04,
@@ -213,43 +211,11 @@ TEST_F(RendererTest, RendersAreDeterministic) {
   EXPECT_EQ(cv::norm(a.left.rgb, other.render(world_, "left", 320, 240).rgb, cv::NORM_INF), 0.0);
 }
 
-/// What any MuJoCo program gets for one camera: its own OSMesa context, mjv_updateScene,
-/// mjr_render and mjr_readPixels (RGB), the rows flipped to run top-down. The same settings as
-/// the renderer's: multisamples, no shadows, reflections or skybox.
+/// MuJoCo's own readback of the left camera, its rows flipped to run top-down.
 cv::Mat bareMujocoImage(const World& world, const char* camera, int w, int h, int multisamples) {
-  std::unique_ptr<mjModel, void (*)(mjModel*)> m(mj_copyModel(nullptr, &world.model()),
-                                                 mj_deleteModel);
-  m->vis.quality.offsamples = multisamples;
-  m->vis.quality.shadowsize = 1;
-  OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
-  std::vector<unsigned char> fb(4 * 64 * 64);
-  OSMesaMakeCurrent(ctx, fb.data(), GL_UNSIGNED_BYTE, 64, 64);
-  mjvScene scn;
-  mjrContext con;
-  mjvOption opt;
-  mjv_defaultOption(&opt);
-  mjv_defaultScene(&scn);
-  mjr_defaultContext(&con);
-  mjv_makeScene(m.get(), &scn, 2000);
-  mjr_makeContext(m.get(), &con, mjFONTSCALE_100);
-  mjr_setBuffer(mjFB_OFFSCREEN, &con);
-  scn.flags[mjRND_SHADOW] = 0;
-  scn.flags[mjRND_REFLECTION] = 0;
-  scn.flags[mjRND_SKYBOX] = 0;
-  mjvCamera cam;
-  mjv_defaultCamera(&cam);
-  cam.type = mjCAMERA_FIXED;
-  cam.fixedcamid = mj_name2id(m.get(), mjOBJ_CAMERA, camera);
-  mjv_updateScene(m.get(), const_cast<mjData*>(&world.data()), &opt, nullptr, &cam, mjCAT_ALL,
-                  &scn);
-  const mjrRect vp{0, 0, w, h};
-  mjr_render(vp, &scn, &con);
+  avsa::testing::BareMujocoRenderer bare(world.model(), multisamples, false);
   cv::Mat up(h, w, CV_8UC3);
-  mjr_readPixels(up.data, nullptr, vp, &con);
-  mjr_freeContext(&con);
-  mjv_freeScene(&scn);
-  OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
-  OSMesaDestroyContext(ctx);
+  bare.render(world.data(), bare.cameraId(camera), w, h, up.data);
   cv::Mat image;
   cv::flip(up, image, 0);
   return image;
@@ -300,13 +266,13 @@ TEST_F(RendererTest, BadRequestsGiveClearErrors) {
     (void)renderer.render(world_, "middle", 320, 240);
     FAIL() << "expected avsa::Error";
   } catch (const Error& e) {
-    EXPECT_THAT(e.what(), testing::HasSubstr("no camera named 'middle'"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("no camera named 'middle'"));
   }
   try {
     (void)renderer.render(world_, "left", 4000, 3000);
     FAIL() << "expected avsa::Error";
   } catch (const Error& e) {
-    EXPECT_THAT(e.what(), testing::HasSubstr("1280x960"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("1280x960"));
   }
   World other(kScene);
   EXPECT_THROW((void)renderer.render(other, "left", 320, 240), Error);
