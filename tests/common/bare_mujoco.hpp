@@ -19,7 +19,10 @@ class BareMujocoRenderer {
       : model_(mj_copyModel(nullptr, &model), mj_deleteModel),
         ctx_(OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr)),
         fb_(4 * 64 * 64) {
-    if (!model_ || ctx_ == nullptr) throw std::runtime_error("bare MuJoCo: no model or context");
+    if (!model_ || ctx_ == nullptr) {
+      if (ctx_ != nullptr) OSMesaDestroyContext(ctx_);
+      throw std::runtime_error("bare MuJoCo: no model or context");
+    }
     model_->vis.quality.offsamples = multisamples;
     model_->vis.quality.shadowsize = shadows ? 4096 : 1;
     makeCurrent();

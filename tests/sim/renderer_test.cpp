@@ -211,7 +211,7 @@ TEST_F(RendererTest, RendersAreDeterministic) {
   EXPECT_EQ(cv::norm(a.left.rgb, other.render(world_, "left", 320, 240).rgb, cv::NORM_INF), 0.0);
 }
 
-/// MuJoCo's own readback of the left camera, its rows flipped to run top-down.
+/// MuJoCo's own readback of a camera, its rows flipped to run top-down.
 cv::Mat bareMujocoImage(const World& world, const char* camera, int w, int h, int multisamples) {
   avsa::testing::BareMujocoRenderer bare(world.model(), multisamples, false);
   cv::Mat up(h, w, CV_8UC3);
