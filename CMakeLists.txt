@@ -29,7 +29,7 @@ if(AVSA_WARNINGS_AS_ERRORS)
   target_compile_options(avsa_warnings INTERFACE -Werror)
 endif()
 # No code here reads errno after a math call; with it kept, GCC cannot vectorise std::sqrt
-# (the magnitude of every complex cell: 3x slower measured). Results are bit-identical.
+# (the magnitude of every complex cell). Results are bit-identical.
 target_compile_options(avsa_warnings INTERFACE -fno-math-errno)
 if(AVSA_SANITIZE)
   target_compile_options(avsa_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
@@ -60,12 +60,14 @@ find_package(PNG REQUIRED)
 
 set(AVSA_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 
+add_subdirectory(common)
 add_subdirectory(robot)
 add_subdirectory(sim)
 add_subdirectory(perception/vision)
 add_subdirectory(perception/audio)
 add_subdirectory(attention)
 add_subdirectory(drivers)
+add_subdirectory(experiment)
 add_subdirectory(tools)
 
 if(AVSA_BUILD_TESTS)

@@ -2,6 +2,10 @@ add_library(avsa_attention
   src/gaze.cpp
   src/knowledge.cpp
   src/attention.cpp
+  src/attention_map.cpp
+  src/recognizers.cpp
+  src/teachers.cpp
+  src/vision_events.cpp
   src/loop.cpp
 )
 add_library(avsa::attention ALIAS avsa_attention)

@@ -20,7 +20,7 @@
 #include <fstream>
 #include <string>
 
-#include "../tests/common/child_usage.hpp"
+#include "../tests/support/child_usage.hpp"
 #include "avsa/audio/audition.hpp"
 #include "avsa/robot/wav.hpp"
 #include "avsa/sim/acoustics.hpp"

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "../tests/common/bare_mujoco.hpp"
+#include "../tests/support/bare_mujoco.hpp"
 #include "avsa/sim/renderer.hpp"
 #include "avsa/sim/world.hpp"
 #include "ratio_reporter.hpp"

@@ -2,7 +2,7 @@
 // orientations), our Gabor bank alone (FFT), the same Gabor bank with cv::filter2D (baseline;
 // OpenCV switches to its DFT path for kernels this large), and cv::cornerHarris for reference,
 // in the same run. Goal: full front end at 320x240 <= 12 ms, Gabor bank >= 10x filter2D.
-// Corner detectors on a photograph textured on a plane (tests/common/textured_plane.hpp), seen
+// Corner detectors on a photograph textured on a plane (tests/support/textured_plane.hpp), seen
 // from five robot poses: time per 640 x 480 image and repeatability at 1.5 px under the four
 // viewpoint changes, pooled, every detector at equal counts (ours, cv::cornerHarris,
 // cv::goodFeaturesToTrack, cv::FAST). BM_FrontEndRoom and BM_GraphExtractionRoom: the front
@@ -24,8 +24,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "../tests/common/baseline_detectors.hpp"
-#include "../tests/common/textured_plane.hpp"
+#include "../tests/support/baseline_detectors.hpp"
+#include "../tests/support/textured_plane.hpp"
 #include "avsa/sim/renderer.hpp"
 #include "avsa/sim/world.hpp"
 #include "avsa/vision/cell_model.hpp"

@@ -1,8 +1,8 @@
 <!--
-  The flute/violin scene of Sect. 8.5 (DESIGN.md section 7): the SIG robot, a room with a light
+  The flute/violin scene of Sect. 8.5 (docs/architecture.md, "The flute/violin scenario"): the SIG robot, a room with a light
   background, and two flat black plates that the scenario moves (mocap bodies).
 
-  Report frame (DESIGN.md section 3): origin at the midpoint of the two cameras at the zero pose,
+  Report frame (docs/architecture.md): origin at the midpoint of the two cameras at the zero pose,
   which is world (0.10, 0, 1.20); report x right = -world y, report y up = world z,
   report z forward = world x. Ground truth at the start, report frame (cm):
     violin (27, -38, 183)  ->  world (1.93, -0.27, 0.82)

@@ -9,7 +9,7 @@
   coordinates on every face) scaled to each board's size. The furniture stands where a room
   would have it, not behind the plates' paths (the scenario moves the violin 90 cm left).
 
-  Report frame (DESIGN.md section 3) and the plates' ground truth: as flute_violin.xml.
+  Report frame (docs/architecture.md) and the plates' ground truth: as flute_violin.xml.
   World frame: x ahead of the robot, y left, z up; the robot stands at the origin.
 -->
 <mujoco model="flute_violin_room">

@@ -1,5 +1,5 @@
 <!--
-  SIG upper-torso humanoid (Lourens, Nakadai, Okuno, Kitano; DESIGN.md section 4).
+  SIG upper-torso humanoid (Lourens, Nakadai, Okuno, Kitano; docs/model.md).
 
   Frames follow REP-103 (x forward, y left, z up). At the zero pose the robot faces +x.
   Every dimension, limit and rate of the robot lives in this file; C++ code reads them from the
@@ -39,7 +39,7 @@
   </visual>
 
   <custom>
-    <!-- Speed limits of the position servos (DESIGN.md section 4: 60 deg/s for the body DOFs).
+    <!-- Speed limits of the position servos (docs/model.md: 60 deg/s for the body DOFs).
          The camera pan/tilt heads are EVI-G20-like: 80 deg/s is assumed, the data sheet's
          range being "up to about 100". Units: deg/s. -->
     <numeric name="speed_limit_deg_s:body_yaw" data="60"/>

@@ -10,8 +10,14 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
 set(AVSA_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
-pybind11_add_module(_avsa MODULE NO_EXTRAS src/module.cpp)
-target_link_libraries(_avsa PRIVATE avsa_tools avsa_warnings)
+pybind11_add_module(_avsa MODULE NO_EXTRAS
+  src/module.cpp
+  src/conversions.cpp
+  src/audition_bindings.cpp
+  src/vision_bindings.cpp
+  src/scenario_bindings.cpp
+  src/environment_bindings.cpp)
+target_link_libraries(_avsa PRIVATE avsa_experiment avsa_warnings)
 set_target_properties(_avsa PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AVSA_PYTHON_DIR}/avsa
                                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 

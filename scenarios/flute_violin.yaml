@@ -1,4 +1,4 @@
-# The flute/violin scenario of Sect. 8.5 (DESIGN.md section 7, Table 1), played headless by
+# The flute/violin scenario of Sect. 8.5 (Table 1; docs/architecture.md), played headless by
 # `avsa run scenarios/flute_violin.yaml --out DIR`. docs/scenario-format.md explains every field.
 name: flute_violin
 model: ../models/flute_violin.xml        # the scene: robot, room, the two plates (mocap bodies)

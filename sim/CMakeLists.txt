@@ -3,9 +3,14 @@ add_library(avsa_sim
   src/renderer.cpp
   src/sim_robot.cpp
   src/acoustics.cpp
+  src/motor_noise.cpp
+  src/source_signal.cpp
   src/room_reverb.cpp
   src/head_filters.cpp
   src/scenario.cpp
+  src/scenario_sounds.cpp
+  src/scene_model.cpp
+  src/scenario_player.cpp
   src/camera_model.cpp
   src/real_sounds.cpp
 )
@@ -13,6 +18,6 @@ add_library(avsa::sim ALIAS avsa_sim)
 target_include_directories(avsa_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_sim
   PUBLIC avsa_robot
-  PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA PkgConfig::FFTW3 fftw3f_threads
+  PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA
           spdlog::spdlog opencv_imgproc PkgConfig::FLUIDSYNTH PkgConfig::ESPEAKNG
           PkgConfig::SAMPLERATE)

@@ -17,6 +17,7 @@ endif()
 if(AVSA_FUZZ)
   return()  # the fuzz preset builds and runs the fuzz targets only
 endif()
+add_subdirectory(common)
 add_subdirectory(robot)
 add_subdirectory(sim)
 add_subdirectory(tools)
@@ -27,6 +28,9 @@ if(AVSA_HAVE_DRIVERS)
   add_subdirectory(drivers)
 endif()
 
-# Layering: perception and attention include no backend header (sim, drivers, MuJoCo, GL).
-add_test(NAME Layering.PerceptionAndAttentionIncludeOnlyRobotHeaders
+# Layering (docs/architecture.md): each layer includes only its own headers and those below it.
+add_test(NAME Layering.EachLayerIncludesOnlyTheLayersBelowIt
          COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
+# docs/architecture.md names only files of the checkout, and no file cites the starting design.
+add_test(NAME Docs.FileIndexExistsAndNoFileCitesTheStartingDesign
+         COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/architecture_paths.cmake)

@@ -12,35 +12,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::attention {
 namespace {
-
-/// Corners in order around their centroid (a simple polygon for convex clusters).
-std::vector<cv::Point2d> ordered(std::vector<cv::Point2d> pts) {
-  cv::Point2d c(0, 0);
-  for (const auto& p : pts) c += p;
-  c *= 1.0 / std::max<std::size_t>(1, pts.size());
-  std::sort(pts.begin(), pts.end(), [&](const cv::Point2d& a, const cv::Point2d& b) {
-    return std::atan2(a.y - c.y, a.x - c.x) < std::atan2(b.y - c.y, b.x - c.x);
-  });
-  return pts;
-}
-
-/// Interior angles (degrees) of a polygon, sorted: invariant to translation, rotation, scale.
-std::vector<double> interiorAngles(const std::vector<cv::Point2d>& poly) {
-  std::vector<double> out;
-  const std::size_t n = poly.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const cv::Point2d a = poly[(i + n - 1) % n] - poly[i];
-    const cv::Point2d b = poly[(i + 1) % n] - poly[i];
-    const double cosang = a.dot(b) / std::max(1e-12, std::hypot(a.x, a.y) * std::hypot(b.x, b.y));
-    out.push_back(std::acos(std::clamp(cosang, -1.0, 1.0)) * 180.0 / M_PI);
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 double angleDiff(double a, double b) {
   return std::abs(std::remainder(a - b, 360.0));
@@ -77,94 +52,6 @@ AuditoryObservation fromAudioEvent(const audio::AudioEvent& e, const audio::Pitc
   o.azimuth_deg = e.azimuth_world_deg ? *e.azimuth_world_deg : e.h_alpha_deg - head_yaw_deg;
   o.confidence = track.confidence;
   return o;
-}
-
-std::optional<std::string> ScriptedTeacher::ask(const Question& q) {
-  ++asked_;
-  for (const auto& a : answers_) {
-    if (a.kind != q.kind) continue;
-    if (q.kind == Question::Kind::kSound && std::abs(q.f0_hz - a.f0_hz) <= 0.03 * a.f0_hz)
-      return a.name;
-    if (q.kind == Question::Kind::kShape && q.corners == a.corners) return a.name;
-  }
-  return std::nullopt;
-}
-
-std::optional<std::string> InteractiveTeacher::ask(const Question& q) {
-  std::string where;
-  if (!q.crop.empty()) {
-    std::filesystem::create_directories(crop_dir_);
-    const auto path = crop_dir_ / ("question_" + std::to_string(++count_) + ".png");
-    cv::Mat bgr;
-    cv::cvtColor(q.crop, bgr, cv::COLOR_RGB2BGR);
-    if (cv::imwrite(path.string(), bgr)) where = " (see " + path.string() + ")";
-  }
-  out_ << "[teacher] t = " << q.t << " s: " << q.text << where << "\n"
-       << "[teacher] what is it? (a name, or an empty line to decline) " << std::flush;
-  std::string line;
-  if (!std::getline(in_, line)) return std::nullopt;
-  line.erase(0, line.find_first_not_of(" \t"));
-  line.erase(line.find_last_not_of(" \t\r") + 1);
-  if (line.empty()) return std::nullopt;
-  return line;
-}
-
-std::optional<std::string> PolygonShapeRecognizer::recognise(const VisualObservation& o,
-                                                             const KnowledgeBase& kb) {
-  ++calls_;
-  const auto seen = interiorAngles(ordered(o.corners_left));
-  std::optional<std::string> best;
-  double best_err = 1e300;
-  for (const auto& m : kb.shapes()) {
-    if (m.vertices.size() != o.corners_left.size()) continue;
-    const auto model = interiorAngles(m.vertices);
-    double worst = 0.0;
-    for (std::size_t i = 0; i < model.size(); ++i)
-      worst = std::max(worst, std::abs(model[i] - seen[i]));
-    if (worst <= tol_ && worst < best_err) {
-      best_err = worst;
-      best = m.name;
-    }
-  }
-  return best;
-}
-
-std::optional<std::string> GraphShapeRecognizer::recognise(const VisualObservation& o,
-                                                           const KnowledgeBase& kb) {
-  ++calls_;
-  if (o.corners_left.size() < 3) return std::nullopt;
-  const auto corners = ordered(o.corners_left);
-  std::vector<std::pair<int, int>> ring;
-  for (std::size_t i = 0; i < corners.size(); ++i) {
-    ring.emplace_back(static_cast<int>(i), static_cast<int>((i + 1) % corners.size()));
-  }
-  const auto image = vision::AttributedGraph::fromPolygonEdges(corners, ring);
-  std::optional<std::string> best;
-  double best_diff = 1e300;
-  for (const auto& m : kb.shapes()) {
-    const auto model = vision::AttributedGraph::fromPolygonEdges(m.vertices, m.edges);
-    for (const auto& match : vision::GraphMatcher(model, tol_).findCopies(image)) {
-      // A model must explain the whole cluster, not a part of it.
-      if (match.mapping.size() != corners.size()) continue;
-      if (match.avg_angle_diff_deg < best_diff) {
-        best_diff = match.avg_angle_diff_deg;
-        best = m.name;
-      }
-    }
-  }
-  return best;
-}
-
-const MapObject* AttentionMap::find(const std::string& name) const {
-  const auto it = std::find_if(objects.begin(), objects.end(),
-                               [&](const MapObject& o) { return o.name == name; });
-  return it == objects.end() ? nullptr : &*it;
-}
-
-const MapObject* AttentionMap::byKey(int key) const {
-  const auto it = std::find_if(objects.begin(), objects.end(),
-                               [&](const MapObject& o) { return o.key == key; });
-  return it == objects.end() ? nullptr : &*it;
 }
 
 SelectiveAttention::SelectiveAttention(KnowledgeBase kb, Teacher& teacher,
@@ -217,7 +104,7 @@ std::optional<std::string> SelectiveAttention::recogniseVisual(const VisualObser
   if (!answer) return std::nullopt;
   ++answers_;
   ShapeModel m;
-  m.vertices = ordered(o.corners_left);
+  m.vertices = orderedAroundCentroid(o.corners_left);
   for (std::size_t i = 0; i < m.vertices.size(); ++i) {
     m.edges.emplace_back(static_cast<int>(i), static_cast<int>((i + 1) % m.vertices.size()));
   }
@@ -485,49 +372,6 @@ Decision SelectiveAttention::process(robot::Timestamp t,
         {"cause", stimulusJson(*d.focus_cause)}};
   }
   return d;
-}
-
-cv::Mat VisionEventDetector::reduce(const cv::Mat& rgb) const {
-  cv::Mat grey;
-  if (rgb.channels() == 3) {
-    cv::cvtColor(rgb, grey, cv::COLOR_RGB2GRAY);
-  } else {
-    grey = rgb;
-  }
-  cv::Mat small;
-  const double s = 160.0 / grey.cols;
-  cv::resize(grey, small, cv::Size(), s, s, cv::INTER_AREA);
-  cv::GaussianBlur(small, small, cv::Size(5, 5), 1.0);
-  return small;
-}
-
-double VisionEventDetector::difference(const cv::Mat& a, const cv::Mat& b) const {
-  cv::Mat d;
-  cv::absdiff(reduce(a), reduce(b), d);
-  cv::Mat changed = d > p_.pixel_threshold;
-  return static_cast<double>(cv::countNonZero(changed)) / static_cast<double>(changed.total());
-}
-
-std::optional<std::string> VisionEventDetector::update(const cv::Mat& rgb, bool moving) {
-  std::optional<std::string> event;
-  if (first_) {
-    event = "first frame";
-  } else if (was_moving_ && !moving) {
-    event = "robot stopped";
-  } else if (!moving && !reference_.empty()) {
-    cv::Mat d;
-    cv::absdiff(reduce(rgb), reference_, d);
-    cv::Mat changed = d > p_.pixel_threshold;
-    if (static_cast<double>(cv::countNonZero(changed)) / static_cast<double>(changed.total()) >
-        p_.changed_fraction) {
-      event = "scene changed";
-    }
-  }
-  if (!event && p_.every_frame) event = "frame";
-  if (event && !moving) reference_ = reduce(rgb);
-  first_ = false;
-  was_moving_ = moving;
-  return event;
 }
 
 }  // namespace avsa::attention

@@ -4,44 +4,41 @@
 #include <cmath>
 #include <set>
 
-#include "avsa/robot/atomic_file.hpp"
-#include "avsa/robot/error.hpp"
-#include "avsa/robot/yaml_fields.hpp"
+#include "avsa/common/atomic_file.hpp"
+#include "avsa/common/error.hpp"
+#include "avsa/common/yaml_reader.hpp"
 
 namespace avsa::attention {
-using yaml::fail;
-using yaml::number;
-using yaml::onlyKeys;
-using yaml::text;
 
 KnowledgeBase KnowledgeBase::load(const std::filesystem::path& file) {
   const YAML::Node root = yaml::load(file, "knowledge file");
+  const yaml::Reader r(file);
   KnowledgeBase kb;
   if (root.IsNull()) return kb;
-  if (!root.IsMap()) fail(file, root, "(top level)", "a mapping with sounds, shapes and objects");
-  onlyKeys(file, root, "knowledge", {"sounds", "shapes", "objects"});
+  if (!root.IsMap()) r.fail(root, "(top level)", "a mapping with sounds, shapes and objects");
+  r.onlyKeys(root, "knowledge", {"sounds", "shapes", "objects"});
   for (const char* list : {"sounds", "shapes", "objects"})
     if (root[list] && !root[list].IsNull() && !root[list].IsSequence())
-      fail(file, root[list], list, "a list");
+      r.fail(root[list], list, "a list");
   for (std::size_t i = 0; root["sounds"] && i < root["sounds"].size(); ++i) {
     const YAML::Node s = root["sounds"][i];
     const std::string where = "sounds[" + std::to_string(i) + "]";
-    if (!s.IsMap()) fail(file, s, where, "a mapping");
-    onlyKeys(file, s, where, {"name", "f0_hz", "tolerance", "harmonics"});
+    if (!s.IsMap()) r.fail(s, where, "a mapping");
+    r.onlyKeys(s, where, {"name", "f0_hz", "tolerance", "harmonics"});
     SoundParticle p;
-    p.name = text(file, s["name"], where + ".name");
-    p.f0_hz = number(file, s["f0_hz"], where + ".f0_hz");
+    p.name = r.text(s["name"], where + ".name");
+    p.f0_hz = r.number(s["f0_hz"], where + ".f0_hz");
     if (!(p.f0_hz > 0.0 && p.f0_hz <= 20000.0))
-      fail(file, s["f0_hz"], where + ".f0_hz", "a frequency > 0 Hz, at most 20000 Hz");
-    if (s["tolerance"]) p.tolerance = number(file, s["tolerance"], where + ".tolerance");
+      r.fail(s["f0_hz"], where + ".f0_hz", "a frequency > 0 Hz, at most 20000 Hz");
+    if (s["tolerance"]) p.tolerance = r.number(s["tolerance"], where + ".tolerance");
     if (!(p.tolerance > 0.0 && p.tolerance < 0.5))
-      fail(file, s["tolerance"], where + ".tolerance", "0 < tolerance < 0.5");
+      r.fail(s["tolerance"], where + ".tolerance", "0 < tolerance < 0.5");
     if (s["harmonics"] && !s["harmonics"].IsSequence())
-      fail(file, s["harmonics"], where + ".harmonics", "a list of harmonic numbers");
+      r.fail(s["harmonics"], where + ".harmonics", "a list of harmonic numbers");
     for (std::size_t h = 0; s["harmonics"] && h < s["harmonics"].size(); ++h) {
-      const double n = number(file, s["harmonics"][h], where + ".harmonics");
+      const double n = r.number(s["harmonics"][h], where + ".harmonics");
       if (n < 1 || n > 1000 || n != std::floor(n))
-        fail(file, s["harmonics"][h], where + ".harmonics", "whole numbers 1 to 1000");
+        r.fail(s["harmonics"][h], where + ".harmonics", "whole numbers 1 to 1000");
       p.harmonics.push_back(static_cast<int>(n));
     }
     kb.sounds_.push_back(p);
@@ -49,31 +46,30 @@ KnowledgeBase KnowledgeBase::load(const std::filesystem::path& file) {
   for (std::size_t i = 0; root["shapes"] && i < root["shapes"].size(); ++i) {
     const YAML::Node s = root["shapes"][i];
     const std::string where = "shapes[" + std::to_string(i) + "]";
-    if (!s.IsMap()) fail(file, s, where, "a mapping");
-    onlyKeys(file, s, where, {"name", "vertices", "edges"});
+    if (!s.IsMap()) r.fail(s, where, "a mapping");
+    r.onlyKeys(s, where, {"name", "vertices", "edges"});
     ShapeModel m;
-    m.name = text(file, s["name"], where + ".name");
+    m.name = r.text(s["name"], where + ".name");
     if (!s["vertices"] || !s["vertices"].IsSequence() || s["vertices"].size() < 2) {
-      fail(file, s["vertices"], where + ".vertices", "a list of at least two [x, y] points");
+      r.fail(s["vertices"], where + ".vertices", "a list of at least two [x, y] points");
     }
     for (const auto& v : s["vertices"]) {
-      if (!v.IsSequence() || v.size() != 2) fail(file, v, where + ".vertices", "[x, y] points");
-      const cv::Point2d p(number(file, v[0], where + ".vertices"),
-                          number(file, v[1], where + ".vertices"));
+      if (!v.IsSequence() || v.size() != 2) r.fail(v, where + ".vertices", "[x, y] points");
+      const cv::Point2d p(r.number(v[0], where + ".vertices"), r.number(v[1], where + ".vertices"));
       for (const auto& q : m.vertices)
-        if (q == p) fail(file, v, where + ".vertices", "distinct points (this one repeats)");
+        if (q == p) r.fail(v, where + ".vertices", "distinct points (this one repeats)");
       m.vertices.push_back(p);
     }
     if (s["edges"] && !s["edges"].IsSequence())
-      fail(file, s["edges"], where + ".edges", "a list of [a, b] vertex index pairs");
+      r.fail(s["edges"], where + ".edges", "a list of [a, b] vertex index pairs");
     for (const auto& e : s["edges"]) {
       if (!e.IsSequence() || e.size() != 2)
-        fail(file, e, where + ".edges", "[a, b] vertex index pairs");
-      const double a = number(file, e[0], where + ".edges");
-      const double b = number(file, e[1], where + ".edges");
+        r.fail(e, where + ".edges", "[a, b] vertex index pairs");
+      const double a = r.number(e[0], where + ".edges");
+      const double b = r.number(e[1], where + ".edges");
       const auto n = static_cast<double>(m.vertices.size());
       if (a < 0 || b < 0 || a >= n || b >= n || a == b || a != std::floor(a) || b != std::floor(b))
-        fail(file, e, where + ".edges", "indices of two different vertices");
+        r.fail(e, where + ".edges", "indices of two different vertices");
       m.edges.emplace_back(static_cast<int>(a), static_cast<int>(b));
     }
     kb.shapes_.push_back(m);
@@ -81,19 +77,19 @@ KnowledgeBase KnowledgeBase::load(const std::filesystem::path& file) {
   for (std::size_t i = 0; root["objects"] && i < root["objects"].size(); ++i) {
     const YAML::Node o = root["objects"][i];
     const std::string where = "objects[" + std::to_string(i) + "]";
-    if (!o.IsMap()) fail(file, o, where, "a mapping");
-    onlyKeys(file, o, where, {"name", "shape", "sound"});
+    if (!o.IsMap()) r.fail(o, where, "a mapping");
+    r.onlyKeys(o, where, {"name", "shape", "sound"});
     KnownObject k;
-    k.name = text(file, o["name"], where + ".name");
+    k.name = r.text(o["name"], where + ".name");
     if (o["shape"]) {
-      k.shape = text(file, o["shape"], where + ".shape");
+      k.shape = r.text(o["shape"], where + ".shape");
       if (kb.shape(k.shape) == nullptr)
-        fail(file, o["shape"], where + ".shape", "the name of a shape in shapes");
+        r.fail(o["shape"], where + ".shape", "the name of a shape in shapes");
     }
     if (o["sound"]) {
-      k.sound = text(file, o["sound"], where + ".sound");
+      k.sound = r.text(o["sound"], where + ".sound");
       if (kb.sound(k.sound) == nullptr)
-        fail(file, o["sound"], where + ".sound", "the name of a sound in sounds");
+        r.fail(o["sound"], where + ".sound", "the name of a sound in sounds");
     }
     kb.objects_.push_back(k);
   }

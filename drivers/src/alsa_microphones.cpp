@@ -5,7 +5,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 #include "clock.hpp"
 
 namespace avsa::drivers {

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <thread>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
+#include "avsa/common/yaml_reader.hpp"
 #include "avsa/robot/frames.hpp"
-#include "avsa/robot/yaml_fields.hpp"
 
 namespace avsa::drivers {
 namespace {
@@ -29,59 +29,55 @@ Eigen::Isometry3d opticalFrame(const Eigen::Isometry3d& cyclops, double side, do
 
 HardwareConfig HardwareConfig::load(const std::filesystem::path& file) {
   const auto root = yaml::load(file, "backend config file");
-  yaml::onlyKeys(file, root, "config", {"cameras", "ptz", "microphones", "motors"});
+  const yaml::Reader r(file);
+  r.onlyKeys(root, "config", {"cameras", "ptz", "microphones", "motors"});
   HardwareConfig c;
   const auto need = [&](const YAML::Node& n, const std::string& field) {
-    if (!n || !n.IsMap()) yaml::fail(file, n ? n : root, field, "a mapping");
+    if (!n || !n.IsMap()) r.fail(n ? n : root, field, "a mapping");
     return n;
   };
-  const auto number = [&](const YAML::Node& n, const std::string& f) {
-    return yaml::number(file, n, f);
-  };
+  const auto number = [&](const YAML::Node& n, const std::string& f) { return r.number(n, f); };
   const auto cams = need(root["cameras"], "cameras");
-  yaml::onlyKeys(file, cams, "cameras", {"left", "right", "pairing_tolerance_s", "fovy_deg"});
+  r.onlyKeys(cams, "cameras", {"left", "right", "pairing_tolerance_s", "fovy_deg"});
   for (const auto& [name, cfg] : {std::pair{"left", &c.left}, std::pair{"right", &c.right}}) {
-    cfg->source = yaml::text(file, cams[name], std::string("cameras.") + name);
+    cfg->source = r.text(cams[name], std::string("cameras.") + name);
     if (cams["fovy_deg"]) cfg->fovy_deg = number(cams["fovy_deg"], "cameras.fovy_deg");
   }
   if (cams["pairing_tolerance_s"])
     c.pairing_tolerance_s = number(cams["pairing_tolerance_s"], "cameras.pairing_tolerance_s");
   const auto ptz = need(root["ptz"], "ptz");
-  yaml::onlyKeys(file, ptz, "ptz", {"left", "right", "address", "timeout_ms"});
-  c.ptz_left.port = yaml::text(file, ptz["left"], "ptz.left");
-  c.ptz_right.port = yaml::text(file, ptz["right"], "ptz.right");
+  r.onlyKeys(ptz, "ptz", {"left", "right", "address", "timeout_ms"});
+  c.ptz_left.port = r.text(ptz["left"], "ptz.left");
+  c.ptz_right.port = r.text(ptz["right"], "ptz.right");
   if (ptz["timeout_ms"]) {
     c.ptz_left.reply_timeout_ms = c.ptz_right.reply_timeout_ms =
         static_cast<int>(number(ptz["timeout_ms"], "ptz.timeout_ms"));
   }
   const auto mic = need(root["microphones"], "microphones");
-  yaml::onlyKeys(file, mic, "microphones", {"pcm", "config_text", "channel_map", "format"});
-  c.microphones.pcm = yaml::text(file, mic["pcm"], "microphones.pcm");
+  r.onlyKeys(mic, "microphones", {"pcm", "config_text", "channel_map", "format"});
+  c.microphones.pcm = r.text(mic["pcm"], "microphones.pcm");
   if (mic["config_text"])
-    c.microphones.config_text = yaml::text(file, mic["config_text"], "microphones.config_text");
+    c.microphones.config_text = r.text(mic["config_text"], "microphones.config_text");
   if (const auto m = mic["channel_map"]) {
     if (!m.IsSequence() || m.size() != 4)
-      yaml::fail(file, m, "microphones.channel_map",
-                 "four device channels [extL, extR, intL, intR]");
+      r.fail(m, "microphones.channel_map", "four device channels [extL, extR, intL, intR]");
     for (std::size_t i = 0; i < 4; ++i)
       c.microphones.channel_map[i] = static_cast<int>(number(m[i], "microphones.channel_map"));
   }
   if (mic["format"]) {
-    const auto f = yaml::text(file, mic["format"], "microphones.format");
-    if (f != "S16" && f != "S32")
-      yaml::fail(file, mic["format"], "microphones.format", "S16 or S32");
+    const auto f = r.text(mic["format"], "microphones.format");
+    if (f != "S16" && f != "S32") r.fail(mic["format"], "microphones.format", "S16 or S32");
     c.microphones.format =
         f == "S16" ? AlsaMicrophoneConfig::Format::kS16 : AlsaMicrophoneConfig::Format::kS32;
   }
   const auto mot = need(root["motors"], "motors");
-  yaml::onlyKeys(
-      file, mot, "motors",
+  r.onlyKeys(
+      mot, "motors",
       {"tcp_host", "tcp_port", "rtu_device", "rtu_baud", "slave", "timeout_ms", "watchdog_ms"});
-  if (mot["tcp_host"]) c.motors.tcp_host = yaml::text(file, mot["tcp_host"], "motors.tcp_host");
+  if (mot["tcp_host"]) c.motors.tcp_host = r.text(mot["tcp_host"], "motors.tcp_host");
   if (mot["tcp_port"])
     c.motors.tcp_port = static_cast<int>(number(mot["tcp_port"], "motors.tcp_port"));
-  if (mot["rtu_device"])
-    c.motors.rtu_device = yaml::text(file, mot["rtu_device"], "motors.rtu_device");
+  if (mot["rtu_device"]) c.motors.rtu_device = r.text(mot["rtu_device"], "motors.rtu_device");
   if (mot["rtu_baud"])
     c.motors.rtu_baud = static_cast<int>(number(mot["rtu_baud"], "motors.rtu_baud"));
   if (mot["slave"]) c.motors.slave = static_cast<int>(number(mot["slave"], "motors.slave"));
@@ -90,7 +86,7 @@ HardwareConfig HardwareConfig::load(const std::filesystem::path& file) {
   if (mot["watchdog_ms"])
     c.motors.watchdog_ms = static_cast<int>(number(mot["watchdog_ms"], "motors.watchdog_ms"));
   if (c.motors.tcp_host.empty() == c.motors.rtu_device.empty())
-    yaml::fail(file, mot, "motors", "one of tcp_host or rtu_device");
+    r.fail(mot, "motors", "one of tcp_host or rtu_device");
   return c;
 }
 

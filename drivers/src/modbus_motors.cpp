@@ -13,7 +13,7 @@
 #include <cerrno>
 #include <cmath>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::drivers {
 namespace {

@@ -6,7 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/robot/frames.hpp"
 #include "clock.hpp"
 

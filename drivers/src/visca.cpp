@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::drivers::visca {
 namespace {

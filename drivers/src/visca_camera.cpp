@@ -13,7 +13,7 @@
 #include <cstring>
 #include <optional>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::drivers {
 

@@ -12,4 +12,4 @@ add_library(avsa::audio ALIAS avsa_audio)
 target_include_directories(avsa_audio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_audio
   PUBLIC avsa_robot
-  PRIVATE avsa_warnings PkgConfig::FFTW3 fftw3f_threads)
+  PRIVATE avsa_warnings)

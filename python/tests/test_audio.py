@@ -28,7 +28,7 @@ def violin_wav(tmp_path_factory):
 
 def truth_h_alpha_deg():
     """The violin's azimuth in the head frame at the zero pose, positive right: its report-frame
-    position (27, -38, 183) cm seen from the camera midpoint (DESIGN.md section 3), as the
+    position (27, -38, 183) cm seen from the camera midpoint (docs/architecture.md), as the
     lateral angle asin(u . e) that an ear pair measures, e the ear axis (x right)."""
     x, y, z = 27.0, -38.0, 183.0
     return math.degrees(math.asin(x / math.sqrt(x * x + y * y + z * z)))

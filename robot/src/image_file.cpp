@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::robot {
 namespace {

@@ -14,8 +14,8 @@
 #include <opencv2/imgproc.hpp>
 #include "avsa/robot/image_file.hpp"
 
-#include "avsa/robot/atomic_file.hpp"
-#include "avsa/robot/error.hpp"
+#include "avsa/common/atomic_file.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/robot/wav.hpp"
 
 namespace avsa::robot {

@@ -5,7 +5,7 @@
 #include <optional>
 #include <vector>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::robot {
 

@@ -11,8 +11,8 @@
 #include <memory>
 #include <string_view>
 
-#include "avsa/robot/atomic_file.hpp"
-#include "avsa/robot/error.hpp"
+#include "avsa/common/atomic_file.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::robot {
 namespace {

@@ -7,12 +7,14 @@
 #include <map>
 #include <optional>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/robot/sphere_head.hpp"
 #include "avsa/robot/wav.hpp"
 #include "dsp.hpp"
 #include "head_filters.hpp"
+#include "motor_noise.hpp"
 #include "room_reverb.hpp"
+#include "source_signal.hpp"
 
 namespace avsa::sim {
 namespace {
@@ -29,33 +31,6 @@ constexpr int kFirTaps = HeadFilterBank::kTaps;
 constexpr double kMotorReferenceM = 0.1;
 constexpr double kMinMotorDistanceM = 0.02;
 const char* const kMicSites[4] = {"mic_ext_left", "mic_ext_right", "mic_int_left", "mic_int_right"};
-
-std::vector<float> loadWav(const SoundSource& src, const WavSignal& wav) {
-  const std::string where = "source '" + src.name + "': wav '" + wav.path.string() + "'";
-  robot::WavData data;
-  try {
-    data = robot::readWav(wav.path);
-  } catch (const Error& e) {
-    throw Error("source '" + src.name + "': wav: " + e.what());
-  }
-  if (data.sample_rate != AudioBlock::kSampleRate) {
-    throw Error(where + ": sample rate " + std::to_string(data.sample_rate) +
-                " Hz; expected 48000 Hz (resample it first, e.g. sox IN.wav -r 48000 OUT.wav)");
-  }
-  // Several channels are mixed down to one.
-  std::vector<float> mono(data.frames());
-  double energy = 0.0;
-  for (std::size_t i = 0; i < mono.size(); ++i) {
-    double sum = 0.0;
-    for (int c = 0; c < data.channels; ++c)
-      sum += data.interleaved[i * static_cast<std::size_t>(data.channels) +
-                              static_cast<std::size_t>(c)];
-    mono[i] = static_cast<float>(sum / data.channels);
-    energy += static_cast<double>(mono[i]) * mono[i];
-  }
-  if (mono.empty() || energy == 0.0) throw Error(where + ": the file is empty or silent");
-  return mono;
-}
 
 /// The direct path of a source whose pattern changes with frequency: y = h * x with h's
 /// response a(f) (the pattern's band values at their centres, joined by cos^2 crossovers in
@@ -97,11 +72,6 @@ double lerp(double a, double b, double w) {
   return a + w * (b - a);
 }
 
-/// Complex product without the C99 Annex G NaN recovery that operator* calls out of line for.
-std::complex<double> mul(std::complex<double> a, std::complex<double> b) {
-  return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
-}
-
 /// One propagation path's state for accumulatePath().
 struct PathRun {
   const float* ring;  // the source's doubled history ring
@@ -120,7 +90,7 @@ struct PathRun {
 /// Adds one path's sound over [n0, n0 + len) to out: fractional delay and gain interpolated
 /// linearly over the control segment (sample i is at i_seg + i of it), then the head FIR.
 /// Multiversioned with its dot products inlined: the innermost loop of the propagator.
-AVSA_SIM_MULTIVERSIONED
+AVSA_TARGET_CLONES
 void accumulatePath(PathRun& p, std::int64_t i_seg, std::int64_t n0, std::size_t len, double* out) {
   // len <= kControl: render() never lets a range cross a control segment.
   // Read positions in ring coordinates from the segment's start (fits an int, and a sample's
@@ -273,30 +243,9 @@ struct AcousticPropagator::Impl {
     std::array<double, kJointCount> speed{};
   };
 
-  struct Event {
-    std::int64_t sample;
-    bool on;
-  };
-
-  struct Source {
-    SoundSource spec;
-    double amplitude = 0.0;  // RMS target / RMS of the unit signal
-    std::vector<double> partials;
-    std::vector<float> wav;  // a WAV's, an instrument's or speech's samples
-    bool wav_loop = true;
-    std::size_t wav_pos = 0;
-    double phase = 0.0;  // cycles of the fundamental
-    // Constant-pitch tones: each partial's phasor e^{i 2 pi h phase} (re, im), advanced by its
-    // step e^{i 2 pi h f0 / fs}, valid for sample osc_n and resynchronised from `phase` on the
-    // control grid (independent of the block size).
-    std::vector<double> osc_re, osc_im, step_re, step_im;
-    std::int64_t osc_n = -1;
-    std::vector<Event> events;
-    std::size_t next_event = 0;
-    bool gate = false;
-    double env = 0.0;
-    dsp::Rng rng;
-    dsp::PinkFilter pink;
+  /// A source: its signal and the history of it that the paths read.
+  struct Source : SignalGenerator {
+    using SignalGenerator::SignalGenerator;
     std::vector<float> ring = std::vector<float>(2 * kRing, 0.0f);  // doubled for contiguous reads
     // A pattern that changes with frequency: x is delayed by the filter's delay into `ring`,
     // its a(f)-filtered copy goes into ring_a (both doubled).
@@ -325,29 +274,6 @@ struct AcousticPropagator::Impl {
     double tau = -1.0;  // travel time at the last control point (s): the next one's first guess
   };
 
-  struct Burst {
-    std::int64_t start = 0;
-    double amplitude = 0.0;
-  };
-
-  struct Motor {
-    double amplitude_full = 0.0;
-    double speed_limit = 1.0;
-    double threshold = 0.0;
-    dsp::Rng rng;
-    dsp::Rng burst_rng;
-    dsp::Biquad band;
-    double band_scale = 1.0;
-    double tone_phase = 0.0;
-    // The tone as a phasor z = exp(i 2 pi tone_phase), advanced by a rotation r that itself
-    // turns by e each sample (the speed, hence the frequency, is linear over a segment).
-    std::complex<double> z{1.0, 0.0}, r{1.0, 0.0}, e{1.0, 0.0};
-    std::int64_t osc_n = -1;  // the sample z is valid for
-    std::vector<Burst> bursts;
-    double s0 = 0.0, s1 = 0.0;         // |speed| at the segment's ends
-    std::array<double, 4> g0{}, g1{};  // gains to the four microphones (0.1 m / distance)
-  };
-
   Impl(const World& world, AcousticConfig c, std::vector<SoundSource> specs_in)
       : cfg(std::move(c)),
         head(world.numeric("cover_radius_m").at(0), checkedSpeed(cfg.speed_of_sound)),
@@ -359,52 +285,13 @@ struct AcousticPropagator::Impl {
       min_head_range = std::max(HeadFilterBank::kRanges.front(), reader * cfg.speed_of_sound);
     }
     for (std::size_t i = 0; i < specs.size(); ++i) {
-      Source s;
-      s.spec = specs[i];
-      s.rng = dsp::Rng(cfg.seed, 100 + i);
-      double unit_rms = 1.0;
-      if (const auto* tone = std::get_if<HarmonicTone>(&s.spec.signal)) {
-        double power = 0.0;
-        for (std::size_t h = 0; h < tone->harmonic_amplitudes.size(); ++h) {
-          if ((h + 1) * tone->f0_hz * (1.0 + tone->vibrato_depth) >= 20000.0) break;
-          s.partials.push_back(tone->harmonic_amplitudes[h]);
-          power += 0.5 * tone->harmonic_amplitudes[h] * tone->harmonic_amplitudes[h];
-        }
-        unit_rms = std::sqrt(power);
-        for (std::size_t h = 1; h <= s.partials.size(); ++h) {
-          const double w = 2.0 * M_PI * static_cast<double>(h) * tone->f0_hz / kFs;
-          s.step_re.push_back(std::cos(w));
-          s.step_im.push_back(std::sin(w));
-        }
-        s.osc_re.assign(s.partials.size(), 0.0);
-        s.osc_im.assign(s.partials.size(), 0.0);
-      } else if (const auto* wav = std::get_if<WavSignal>(&s.spec.signal)) {
-        s.wav = loadWav(s.spec, *wav);
-        s.wav_loop = wav->loop;
-        double e = 0.0;
-        for (float v : s.wav) e += static_cast<double>(v) * v;
-        unit_rms = std::sqrt(e / static_cast<double>(s.wav.size()));
-      } else if (const auto* inst = std::get_if<InstrumentSignal>(&s.spec.signal)) {
-        RenderedSound r = renderInstrument(*inst, "source '" + s.spec.name + "'");
-        s.wav = std::move(r.samples);
-        s.wav_loop = inst->loop;
-        unit_rms = r.active_rms;
-      } else if (const auto* speech = std::get_if<SpeechSignal>(&s.spec.signal)) {
-        RenderedSound r = renderSpeech(*speech, "source '" + s.spec.name + "'");
-        s.wav = std::move(r.samples);
-        s.wav_loop = speech->loop;
-        unit_rms = r.active_rms;
-      }
-      s.amplitude = splToAmplitude(s.spec.level_db_spl, cfg.full_scale_db_spl) / unit_rms;
+      Source s(specs[i], cfg.full_scale_db_spl, dsp::Rng(cfg.seed, 100 + i));
       s.spec.directivity.facing_world.normalize();
       if (s.spec.directivity.frequencyDependent()) {
         s.dir_fir = directivityFir(s.spec.directivity.alpha());
         s.dir_hist.assign(2 * kDirectivityTaps, 0.0f);
         s.ring_a.assign(2 * kRing, 0.0f);
       }
-      s.events.push_back({std::llround(s.spec.start_s * kFs), true});
-      if (std::isfinite(s.spec.stop_s))
-        s.events.push_back({std::llround(s.spec.stop_s * kFs), false});
       sources.push_back(std::move(s));
     }
     for (int s = 0; s < static_cast<int>(sources.size()); ++s) {
@@ -427,16 +314,10 @@ struct AcousticPropagator::Impl {
       tl_motor[side] = tl_outside[side];
     }
     for (int j = 0; j < kJointCount; ++j) {
-      Motor& m = motors[static_cast<std::size_t>(j)];
       const JointInfo& info = world.joint(static_cast<robot::Joint>(j));
-      m.amplitude_full = splToAmplitude(cfg.motors.level_db_spl[static_cast<std::size_t>(j)],
-                                        cfg.full_scale_db_spl);
-      m.speed_limit = info.speed_limit;
-      m.threshold = robot::degToRad(world.numeric("moving_threshold_deg_s").at(0));
-      m.rng = dsp::Rng(cfg.seed, 200 + static_cast<std::uint64_t>(j));
-      m.burst_rng = dsp::Rng(cfg.seed, 300 + static_cast<std::uint64_t>(j));
-      m.band = dsp::Biquad::bandPass(cfg.motors.broadband_center_hz, 0.5, kFs);
-      m.band_scale = 1.0 / std::sqrt(m.band.whiteNoisePowerGain());
+      motors[static_cast<std::size_t>(j)] = MotorNoise(
+          cfg.motors, static_cast<std::size_t>(j), cfg.full_scale_db_spl, info.speed_limit,
+          robot::degToRad(world.numeric("moving_threshold_deg_s").at(0)), cfg.seed);
     }
     for (int c = 0; c < 4; ++c)
       self_noise.emplace_back(cfg.seed, 400 + static_cast<std::uint64_t>(c));
@@ -687,7 +568,7 @@ struct AcousticPropagator::Impl {
 
   void motorCtrl(const Snapshot& g, bool end) {
     for (std::size_t j = 0; j < kJointCount; ++j) {
-      Motor& m = motors[j];
+      MotorNoise& m = motors[j];
       (end ? m.s1 : m.s0) = std::abs(g.speed[j]);
       auto& gains = end ? m.g1 : m.g0;
       for (std::size_t k = 0; k < 4; ++k) {
@@ -716,7 +597,7 @@ struct AcousticPropagator::Impl {
       }
     }
     if (next) {
-      for (Motor& m : motors) {
+      for (MotorNoise& m : motors) {
         m.s0 = m.s1;
         m.g0 = m.g1;
       }
@@ -727,126 +608,6 @@ struct AcousticPropagator::Impl {
     // Geometry older than the longest path's travel time is no longer needed.
     const double t0 = static_cast<double>(k * kControl) / kFs - static_cast<double>(kRing) / kFs;
     while (snaps.size() > 1 && snaps[1].t <= t0) snaps.pop_front();
-  }
-
-  double sourceSample(Source& s, std::int64_t n) {
-    while (s.next_event < s.events.size() && s.events[s.next_event].sample <= n) {
-      const bool on = s.events[s.next_event++].on;
-      if (on && !s.gate) s.wav_pos = 0;  // a WAV plays from its start at each onset
-      s.gate = on;
-    }
-    const double attack = std::max(s.spec.attack_s * kFs, 1.0);
-    const double release = std::max(s.spec.release_s * kFs, 1.0);
-    s.env = s.gate ? std::min(1.0, s.env + 1.0 / attack) : std::max(0.0, s.env - 1.0 / release);
-    // Raised-cosine ramps; no cosine while the source is steadily on or off.
-    const double gain =
-        s.env >= 1.0 ? 1.0 : (s.env <= 0.0 ? 0.0 : 0.5 - 0.5 * std::cos(M_PI * s.env));
-    double x = 0.0;
-    if (const auto* tone = std::get_if<HarmonicTone>(&s.spec.signal)) {
-      if (tone->vibrato_depth == 0.0) {
-        x = steadyToneSample(s, n, gain > 0.0);
-        s.phase += tone->f0_hz / kFs;
-      } else {
-        if (gain > 0.0) {
-          const double w = 2.0 * M_PI * s.phase;
-          const double s1 = std::sin(w);
-          const double c2 = 2.0 * std::cos(w);
-          double prev = 0.0;  // sin(0 w)
-          double cur = s1;    // sin(1 w)
-          for (double a : s.partials) {
-            x += a * cur;
-            const double nxt = c2 * cur - prev;
-            prev = cur;
-            cur = nxt;
-          }
-        }
-        const double t = static_cast<double>(n) / kFs;
-        s.phase += tone->f0_hz *
-                   (1.0 + tone->vibrato_depth * std::sin(2.0 * M_PI * tone->vibrato_rate_hz * t)) /
-                   kFs;
-      }
-      s.phase -= std::floor(s.phase);
-    } else if (!s.wav.empty()) {  // a WAV, an instrument or speech
-      if (gain > 0.0 && s.wav_pos < s.wav.size()) {
-        x = s.wav[s.wav_pos++];
-        if (s.wav_loop && s.wav_pos == s.wav.size()) s.wav_pos = 0;
-      }
-    } else if (gain > 0.0) {
-      const auto& noise = std::get<NoiseSignal>(s.spec.signal);
-      const double w = s.rng.gaussian();
-      x = noise.color == NoiseSignal::Color::kPink ? s.pink(w) : w;
-    }
-    return s.amplitude * gain * x;
-  }
-
-  /// sum_h a_h sin(2 pi h phase) of a constant-pitch tone by per-partial phasors: no sines per
-  /// sample, and the partials are independent (vectorisable) where a Chebyshev recurrence is a
-  /// serial chain.
-  static double steadyToneSample(Source& s, std::int64_t n, bool audible) {
-    const std::size_t np = s.partials.size();
-    if (s.osc_n != n || n % kControl == 0) {  // resynchronise from the exact phase
-      const double w = 2.0 * M_PI * s.phase;
-      const double c1 = std::cos(w);
-      const double s1 = std::sin(w);
-      double re = 1.0;
-      double im = 0.0;
-      for (std::size_t h = 0; h < np; ++h) {
-        const double r = re * c1 - im * s1;
-        im = re * s1 + im * c1;
-        re = r;
-        s.osc_re[h] = re;
-        s.osc_im[h] = im;
-      }
-    }
-    double acc[4] = {0.0, 0.0, 0.0, 0.0};
-    if (audible) {
-      for (std::size_t h = 0; h < np; ++h) acc[h % 4] += s.partials[h] * s.osc_im[h];
-    }
-    double* re = s.osc_re.data();
-    double* im = s.osc_im.data();
-    const double* sr = s.step_re.data();
-    const double* si = s.step_im.data();
-    for (std::size_t h = 0; h < np; ++h) {
-      const double r = re[h] * sr[h] - im[h] * si[h];
-      im[h] = re[h] * si[h] + im[h] * sr[h];
-      re[h] = r;
-    }
-    s.osc_n = n + 1;
-    return (acc[0] + acc[2]) + (acc[1] + acc[3]);
-  }
-
-  double motorSample(Motor& m, std::int64_t n, double speed) {
-    double x = 0.0;
-    if (speed > m.threshold) {
-      const double a = m.amplitude_full * std::min(speed / m.speed_limit, 2.0);
-      const double tone_frac = cfg.motors.tone_power_fraction;
-      x += a * std::sqrt(1.0 - tone_frac) * m.band_scale * m.band(m.rng.gaussian());
-      const double k = 2.0 * M_PI * cfg.motors.tone_hz_per_rad_s / kFs;  // rad/sample per rad/s
-      if (m.osc_n != n || n % kControl == 0) {  // resynchronise from the exact phase
-        m.z = std::polar(1.0, 2.0 * M_PI * m.tone_phase);
-        m.r = std::polar(1.0, k * speed);
-        m.e = std::polar(1.0, k * (m.s1 - m.s0) / kControl);
-      }
-      const double sw = m.z.imag();
-      const double cw = m.z.real();
-      // Three harmonics 1, 1/2, 1/4: unit RMS after the sqrt(2 / 1.3125) normalisation;
-      // sin 2w = 2 sin w cos w and sin 3w = sin w (4 cos^2 w - 1).
-      x += a * std::sqrt(tone_frac) * 1.2344 *
-           (sw + 0.5 * (2.0 * sw * cw) + 0.25 * (sw * (4.0 * cw * cw - 1.0)));
-      m.z = mul(m.z, m.r);
-      m.r = mul(m.r, m.e);
-      m.osc_n = n + 1;
-      m.tone_phase += cfg.motors.tone_hz_per_rad_s * speed / kFs;
-      m.tone_phase -= std::floor(m.tone_phase);
-    }
-    const double tau = cfg.motors.burst_decay_s * kFs;
-    for (const Burst& b : m.bursts) {
-      if (n >= b.start && n < b.start + static_cast<std::int64_t>(8 * tau)) {
-        x += b.amplitude * std::exp(-static_cast<double>(n - b.start) / tau) *
-             m.burst_rng.gaussian();
-      }
-    }
-    return x;
   }
 
   ReverbGeometry reverbGeometry(std::size_t source, const Snapshot& g) const {
@@ -894,7 +655,7 @@ struct AcousticPropagator::Impl {
     const std::int64_t seg_start = segment * kControl;
     for (Source& s : sources) {
       for (std::int64_t n = n0; n < n1; ++n) {
-        auto v = static_cast<float>(sourceSample(s, n));
+        auto v = static_cast<float>(s.sample(n));
         const auto at = static_cast<std::size_t>(n & kRingMask);
         if (!s.dir_fir.empty()) {
           s.dir_pos = (s.dir_pos + 1) % kDirectivityTaps;
@@ -938,8 +699,8 @@ struct AcousticPropagator::Impl {
       const double w = static_cast<double>(n - seg_start) / kControl;
       std::array<double, 4> motor{};  // motor sound at each microphone (before the cover)
       if (motors_on) {
-        for (Motor& m : motors) {
-          const double x = motorSample(m, n, lerp(m.s0, m.s1, w));
+        for (MotorNoise& m : motors) {
+          const double x = m.sample(cfg.motors, n, lerp(m.s0, m.s1, w));
           if (x == 0.0) continue;
           for (std::size_t k = 0; k < 4; ++k) motor[k] += lerp(m.g0[k], m.g1[k], w) * x;
         }
@@ -967,8 +728,8 @@ struct AcousticPropagator::Impl {
     }
     // Bursts that are over no longer need checking.
     const auto tau8 = static_cast<std::int64_t>(8 * cfg.motors.burst_decay_s * kFs);
-    for (Motor& m : motors) {
-      std::erase_if(m.bursts, [&](const Burst& b) { return b.start + tau8 < n1; });
+    for (MotorNoise& m : motors) {
+      std::erase_if(m.bursts, [&](const MotorBurst& b) { return b.start + tau8 < n1; });
     }
   }
 
@@ -984,7 +745,7 @@ struct AcousticPropagator::Impl {
   std::vector<Source> sources;
   std::vector<std::unique_ptr<RoomReverb>> reverbs;  // per source, from the first block
   std::vector<Path> paths;
-  std::array<Motor, kJointCount> motors;
+  std::array<MotorNoise, kJointCount> motors;
   std::array<dsp::Biquad, 2> tl_outside;
   std::array<dsp::Biquad, 2> tl_motor;
   std::vector<dsp::Rng> self_noise;
@@ -1056,7 +817,7 @@ void AcousticPropagator::setSourceActive(std::string_view name, bool active, dou
     const std::int64_t at = std::max<std::int64_t>(std::llround(t * kFs), impl_->next);
     auto it = std::upper_bound(s.events.begin() + static_cast<std::ptrdiff_t>(s.next_event),
                                s.events.end(), at,
-                               [](std::int64_t v, const Impl::Event& e) { return v < e.sample; });
+                               [](std::int64_t v, const SourceEvent& e) { return v < e.sample; });
     s.events.insert(it, {at, active});
     return;
   }

@@ -5,7 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::sim {
 

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <vector>
 
+#include "avsa/common/simd.hpp"
+
 namespace avsa::sim::dsp {
 
 /// Tables of the ziggurat method for the standard normal (Marsaglia & Tsang 2000), 256 layers
@@ -238,14 +240,6 @@ class KaiserSincKernel {
 
 /// The direct paths' reader: 16 taps, cut-off 0.9 x Nyquist, beta 7.
 using FractionalDelayKernel = KaiserSincKernel<16, 1024>;
-
-/// Marks a hot loop to be compiled for AVX2 and for the x86-64 baseline, chosen at load time
-/// (GCC function multiversioning); the inline helpers it calls are compiled into each version.
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-#define AVSA_SIM_MULTIVERSIONED __attribute__((target_clones("avx2", "default")))
-#else
-#define AVSA_SIM_MULTIVERSIONED
-#endif
 
 /// Sum of a[j] * b[j] for j < n with eight independent partial sums (one eight-lane vector where
 /// the compiler has vector extensions: with a constant n the autovectoriser would rather unroll

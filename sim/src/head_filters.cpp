@@ -1,22 +1,12 @@
 #include "head_filters.hpp"
 
-#include <fftw3.h>
-
 #include <algorithm>
 #include <cmath>
 #include <memory>
 
+#include "avsa/common/fftw.hpp"
+
 namespace avsa::sim {
-namespace {
-
-struct FftwFree {
-  void operator()(void* p) const { fftw_free(p); }
-};
-struct PlanDestroy {
-  void operator()(fftw_plan_s* p) const { fftw_destroy_plan(p); }
-};
-
-}  // namespace
 
 HeadFilterBank::HeadFilterBank(const robot::SphereHead& head, double sample_rate)
     : head_(head), fs_(sample_rate) {
@@ -28,11 +18,11 @@ const float* HeadFilterBank::table(std::size_t r) const {
   if (!t.empty()) return t.data();
   constexpr int kFft = 1024;
   t.assign(static_cast<std::size_t>(grid_ * kTaps), 0.0f);
-  std::unique_ptr<fftw_complex, FftwFree> spec(
-      static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * (kFft / 2 + 1))));
-  std::unique_ptr<double, FftwFree> ir(static_cast<double*>(fftw_malloc(sizeof(double) * kFft)));
-  std::unique_ptr<fftw_plan_s, PlanDestroy> plan(
-      fftw_plan_dft_c2r_1d(kFft, spec.get(), ir.get(), FFTW_ESTIMATE));
+  auto spec = fftw::allocateDouble<fftw_complex>(kFft / 2 + 1);
+  auto ir = fftw::allocateDouble<double>(kFft);
+  const auto plan = fftw::planDouble("acoustics: head filters", [&] {
+    return fftw_plan_dft_c2r_1d(kFft, spec.get(), ir.get(), FFTW_ESTIMATE);
+  });
   // The sphere at every angle of the grid, one frequency at a time (its series terms once).
   std::vector<double> angles(static_cast<std::size_t>(grid_));
   for (int g = 0; g < grid_; ++g) angles[static_cast<std::size_t>(g)] = g * kStepDeg * M_PI / 180.0;

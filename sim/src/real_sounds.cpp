@@ -16,7 +16,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/robot/types.hpp"
 #include "avsa/sim/acoustics.hpp"
 

@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::sim {
 namespace {
@@ -155,8 +155,7 @@ robot::CameraImage Renderer::render(const World& world, std::string_view camera,
   mjr_render(viewport, &r.scene, &r.context);
 
   // What mjr_readPixels does (resolve the multisamples, read), but read as RGBA: Mesa reads
-  // RGBA straight and RGB through a slow path (measured on the furnished room: 0.45 against
-  // 0.83-1.17 ms at 320 x 240, 1.76 against 3.0 ms at 640 x 480, the same bytes).
+  // RGBA straight and RGB through a slow path, with the same bytes (docs/rendering.md).
   // Errors MuJoCo's own calls may have left are not this read's (at most one flag per kind).
   for (int i = 0; i < 16 && glGetError() != GL_NO_ERROR; ++i) {
   }

@@ -1,14 +1,13 @@
 #include "room_reverb.hpp"
 
-#include <fftw3.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
 #include <mutex>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
+#include "avsa/common/fftw.hpp"
 #include "avsa/robot/types.hpp"
 #include "dsp.hpp"
 
@@ -27,36 +26,19 @@ constexpr std::size_t kBands = kOctaveBandsHz.size();
 using Kernel = dsp::KaiserSincKernel<32, 2048>;
 using cf = std::complex<float>;
 
-void makePlannerThreadSafe() {
-  static std::once_flag once;
-  std::call_once(once, [] { fftwf_make_planner_thread_safe(); });
-}
-
-struct FftwFree {
-  void operator()(void* p) const { fftwf_free(p); }
-};
-struct PlanFree {
-  void operator()(fftwf_plan_s* p) const { fftwf_destroy_plan(p); }
-};
-using Plan = std::unique_ptr<fftwf_plan_s, PlanFree>;
-
 /// An FFTW-aligned array (plans made on one such array run on any other).
 template <typename T>
 class Aligned {
  public:
   Aligned() = default;
-  explicit Aligned(std::size_t n)
-      : p_(static_cast<T*>(fftwf_malloc(sizeof(T) * std::max<std::size_t>(n, 1)))), n_(n) {
-    if (!p_) throw std::bad_alloc();
-    std::fill_n(p_.get(), n, T{});
-  }
+  explicit Aligned(std::size_t n) : p_(fftw::allocateFloat<T>(n)), n_(n) {}
   T* data() const { return p_.get(); }
   std::size_t size() const { return n_; }
   T& operator[](std::size_t i) const { return p_.get()[i]; }
   void zero() const { std::fill_n(p_.get(), n_, T{}); }
 
  private:
-  std::unique_ptr<T, FftwFree> p_;
+  fftw::FloatBuffer<T> p_;
   std::size_t n_ = 0;
 };
 
@@ -69,15 +51,18 @@ struct RealFft {
   int n = 0;
   Aligned<float> time;
   Aligned<cf> freq;
-  Plan fwd, inv;
+  fftw::FloatPlan fwd, inv;
   explicit RealFft(int size)
       : n(size),
         time(static_cast<std::size_t>(size)),
         freq(static_cast<std::size_t>(size / 2 + 1)) {
-    makePlannerThreadSafe();
-    fwd.reset(fftwf_plan_dft_r2c_1d(n, time.data(), fc(freq.data()), FFTW_ESTIMATE));
-    inv.reset(fftwf_plan_dft_c2r_1d(n, fc(freq.data()), time.data(), FFTW_ESTIMATE));
-    if (!fwd || !inv) throw Error("acoustics: room: cannot plan an FFT of " + std::to_string(n));
+    const std::string what = "acoustics: room: an FFT of " + std::to_string(n);
+    fwd = fftw::planFloat(what, [&] {
+      return fftwf_plan_dft_r2c_1d(n, time.data(), fc(freq.data()), FFTW_ESTIMATE);
+    });
+    inv = fftw::planFloat(what, [&] {
+      return fftwf_plan_dft_c2r_1d(n, fc(freq.data()), time.data(), FFTW_ESTIMATE);
+    });
   }
   void forward(const float* in, cf* out) const {
     fftwf_execute_dft_r2c(fwd.get(), const_cast<float*>(in), fc(out));
@@ -190,7 +175,7 @@ std::vector<ImageSource> imageSources(const RoomConfig& room, int lo, int hi) {
 
 /// out[i] = sum_t hr[t] x[i + t] for t < taps: a short FIR, multiversioned with its dot product
 /// inlined.
-AVSA_SIM_MULTIVERSIONED
+AVSA_TARGET_CLONES
 void firRun(const float* hr, int taps, const float* x, std::size_t len, float* out) {
   for (std::size_t i = 0; i < len; ++i) out[i] = taps > 0 ? dsp::dot(hr, x + i, taps) : 0.0f;
 }

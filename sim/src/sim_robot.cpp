@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::sim {
 

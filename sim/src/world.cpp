@@ -7,7 +7,7 @@
 #include <cmath>
 #include <mutex>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::sim {
 namespace {

@@ -1,4 +1,5 @@
 #include "avsa/attention/attention.hpp"
+#include "avsa/attention/vision_events.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,7 +12,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::attention {
 namespace {

@@ -12,9 +12,16 @@
 #include "avsa/attention/loop.hpp"
 #include "avsa/sim/sim_robot.hpp"
 #include "avsa/vision/stereo.hpp"
+#include "avsa/vision/stereo_clusters.hpp"
 
 namespace avsa::attention {
 namespace {
+
+// The stereo clustering is vision's (perception/vision, Sect. 6.5); the motion gate at the end
+// is attention's, on the same renders.
+using vision::CastShadowTest;
+using vision::StereoClusterPerception;
+using vision::StereoPerception;
 
 const char* kScene = AVSA_MODELS_DIR "/flute_violin.xml";
 
@@ -319,6 +326,8 @@ TEST(GraphsOnRenders, RenderedSquaresAndTrianglesAtAnyRotationGiveTheirCornersWi
 
 namespace avsa::attention {
 namespace {
+
+using vision::StereoClusterPerception;
 
 KnowledgeBase squareKnowledge() {
   const std::filesystem::path p = std::filesystem::temp_directory_path() / "avsa_kb_square.yaml";

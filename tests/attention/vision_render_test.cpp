@@ -1,5 +1,5 @@
 // Interest points on rendered images with exact ground truth: a photograph textured on a plane,
-// seen from two robot poses (tests/common/textured_plane.hpp), so that the homography between
+// seen from two robot poses (tests/support/textured_plane.hpp), so that the homography between
 // the views is known exactly.
 #include <gtest/gtest.h>
 
@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <string>
 
-#include "../common/baseline_detectors.hpp"
-#include "../common/temp_dir.hpp"
-#include "../common/textured_plane.hpp"
+#include "../support/baseline_detectors.hpp"
+#include "../support/temp_dir.hpp"
+#include "../support/textured_plane.hpp"
 #include "avsa/vision/evaluation.hpp"
 
 namespace avsa::vision {

@@ -10,7 +10,7 @@
 #include <optional>
 #include <random>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/robot/sphere_head.hpp"
 
 namespace avsa::audio {

@@ -15,8 +15,8 @@
 #include <fstream>
 #include <thread>
 
-#include "../common/temp_dir.hpp"
-#include "avsa/robot/error.hpp"
+#include "../support/temp_dir.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::drivers {
 namespace {

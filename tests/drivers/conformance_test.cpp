@@ -13,7 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "../common/temp_dir.hpp"
+#include "../support/temp_dir.hpp"
 #include "avsa/drivers/hardware_robot.hpp"
 #include "avsa/robot/session.hpp"
 #include "avsa/sim/sim_robot.hpp"

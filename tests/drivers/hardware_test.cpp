@@ -13,9 +13,9 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "../common/temp_dir.hpp"
+#include "../support/temp_dir.hpp"
 #include "avsa/attention/loop.hpp"
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::drivers {
 namespace {
@@ -95,7 +95,7 @@ TEST(HardwareBackend, TheFullStackRunsOnTheEmulatorsAVideoFileAndAnAlsaFileSourc
     double azimuth = 0.0;
     int gazes = 0;
     void onFrame(const robot::StereoFrame&, const std::optional<std::string>&,
-                 const attention::StereoPerception*) override {
+                 const vision::StereoPerception*) override {
       ++frames;
     }
     void onAudioEvent(const audio::AudioEvent&, const attention::AuditoryObservation& o) override {

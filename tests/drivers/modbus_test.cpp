@@ -7,7 +7,7 @@
 #include <cmath>
 #include <thread>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::drivers {
 namespace {

@@ -9,8 +9,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "../common/temp_dir.hpp"
-#include "avsa/robot/error.hpp"
+#include "../support/temp_dir.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::drivers {
 namespace {

@@ -6,8 +6,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "avsa/common/error.hpp"
 #include "avsa/drivers/visca_camera.hpp"
-#include "avsa/robot/error.hpp"
 
 namespace avsa::drivers {
 namespace {

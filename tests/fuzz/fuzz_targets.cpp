@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "../common/temp_dir.hpp"
+#include "../support/temp_dir.hpp"
 #include "avsa/attention/knowledge.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/drivers/modbus_motors.hpp"
 #include "avsa/drivers/visca.hpp"
-#include "avsa/robot/error.hpp"
 #include "avsa/robot/session.hpp"
 #include "avsa/robot/wav.hpp"
 #include "avsa/sim/scenario.hpp"

@@ -1,3 +1,3 @@
 avsa_add_test(avsa_robot_tests
-  SOURCES frames_test.cpp types_test.cpp atomic_file_test.cpp wav_test.cpp session_test.cpp
+  SOURCES frames_test.cpp types_test.cpp wav_test.cpp session_test.cpp
   LIBS avsa_robot PkgConfig::SNDFILE)

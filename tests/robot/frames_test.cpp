@@ -11,8 +11,8 @@ const Eigen::Vector3d kOrigin(0.10, 0.0, 1.20);
 
 TEST(ReportFrame, ViolinGroundTruthMapsToTheSceneFilePosition) {
   const ReportFrame frame(kOrigin);
-  // DESIGN.md section 7: violin at (27, -38, 183) cm in the report frame; x right = -y world,
-  // y up = z world, z depth = x world.
+  // docs/architecture.md, "The flute/violin scenario": violin at (27, -38, 183) cm in the report
+  // frame; x right = -y world, y up = z world, z depth = x world.
   const Eigen::Vector3d world = frame.toWorldFromCm({27, -38, 183});
   EXPECT_NEAR(world.x(), 0.10 + 1.83, 1e-12);
   EXPECT_NEAR(world.y(), -0.27, 1e-12);

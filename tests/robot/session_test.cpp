@@ -7,8 +7,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "../common/temp_dir.hpp"
-#include "avsa/robot/error.hpp"
+#include "../support/temp_dir.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::robot {
 namespace {

@@ -6,7 +6,7 @@
 
 #include <filesystem>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::robot {
 namespace {

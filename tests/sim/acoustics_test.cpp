@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <numeric>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/robot/sphere_head.hpp"
 
 namespace avsa::sim {

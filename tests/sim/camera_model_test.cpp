@@ -10,7 +10,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/sim/sim_robot.hpp"
 
 namespace avsa::sim {

@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/robot/sphere_head.hpp"
 #include "head_filters.hpp"
 
@@ -25,7 +25,7 @@ TEST(SphereHead, LowFrequencyLimitsAreTheKnownOnes) {
     // Kuhn's low-frequency ITD of a sphere: 3 (a / c) sin(azimuth).
     EXPECT_NEAR(head.interauralPhaseDelay(30.0, a), 3.0 * kA / kC * std::sin(a), 2e-6);
   }
-  // DESIGN.md section 5: ILD at 90 degrees about 0.3 dB at 262 Hz and 2 dB at 525 Hz.
+  // The sphere's ILD at 90 degrees (docs/acoustics.md): about 0.3 dB at 262 Hz and 2 dB at 525 Hz.
   EXPECT_NEAR(head.interauralLevelDifferenceDb(262.0, M_PI / 2), 0.3, 0.1);
   EXPECT_NEAR(head.interauralLevelDifferenceDb(525.0, M_PI / 2), 2.0, 0.2);
   // Pressure doubling on the lit pole at high frequency: +6 dB.

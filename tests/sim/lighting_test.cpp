@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <opencv2/core.hpp>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/sim/renderer.hpp"
 #include "avsa/sim/world.hpp"
 

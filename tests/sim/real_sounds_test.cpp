@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <numeric>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/sim/acoustics.hpp"
 
 namespace avsa::sim {

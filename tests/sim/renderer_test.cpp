@@ -7,8 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-#include "../common/bare_mujoco.hpp"
-#include "avsa/robot/error.hpp"
+#include "../support/bare_mujoco.hpp"
+#include "avsa/common/error.hpp"
 #include "avsa/robot/frames.hpp"
 
 namespace avsa::sim {

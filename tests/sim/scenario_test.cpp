@@ -1,4 +1,6 @@
 #include "avsa/sim/scenario.hpp"
+#include "avsa/sim/scenario_player.hpp"
+#include "avsa/sim/scene_model.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,8 +14,8 @@
 #include <variant>
 #include <vector>
 
-#include "../common/temp_dir.hpp"
-#include "avsa/robot/error.hpp"
+#include "../support/temp_dir.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::sim {
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::sim {
 namespace {
@@ -26,7 +26,7 @@ struct ExpectedJoint {
   double speed_deg_s;
 };
 
-// DESIGN.md section 4 (body DOFs, 60 deg/s) and the EVI-G20-like camera heads (80 deg/s, the
+// docs/model.md (body DOFs, 60 deg/s) and the EVI-G20-like camera heads (80 deg/s, the
 // value models/sig.xml documents).
 const ExpectedJoint kExpected[] = {
     {Joint::kBodyYaw, -90, 90, 60},     {Joint::kNeckPan, -45, 45, 60},

@@ -16,7 +16,7 @@ add_dependencies(avsa_scenario_tests avsa)
 # Sweeps: plans, the local executor (a killed job, a resume), the report in headless Chromium.
 avsa_add_test(avsa_sweep_tests
   SOURCES sweep_test.cpp
-  LIBS avsa_tools opencv_imgcodecs nlohmann_json::nlohmann_json)
+  LIBS avsa_experiment opencv_imgcodecs nlohmann_json::nlohmann_json)
 target_compile_definitions(avsa_sweep_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
                                                     AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
                                                    AVSA_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")

@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "../common/child_usage.hpp"
-#include "../common/temp_dir.hpp"
+#include "../support/child_usage.hpp"
+#include "../support/temp_dir.hpp"
 #include "run_cli.hpp"
 
 namespace {

@@ -1,7 +1,7 @@
 // The flute/violin scenario of Sect. 8.5 as a regression: the whole closed loop (render ->
 // vision, acoustics -> audition -> attention -> gaze -> simulation) through `avsa run`, at the
 // scenario's own 640 x 480 and 10 Hz, checked against the ground truth and the paper's focus
-// sequence (Table 1, DESIGN.md section 7).
+// sequence (Table 1, docs/architecture.md).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -16,7 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-#include "../common/temp_dir.hpp"
+#include "../support/temp_dir.hpp"
 
 namespace {
 

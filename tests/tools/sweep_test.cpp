@@ -19,16 +19,16 @@
 #include <string>
 #include <thread>
 
-#include "../common/temp_dir.hpp"
-#include "avsa/robot/error.hpp"
+#include "../support/temp_dir.hpp"
+#include "avsa/common/error.hpp"
+#include "avsa/experiment/sweep.hpp"
 #include "run_cli.hpp"
-#include "sweep.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using avsa::tools::sweep::Layout;
-using avsa::tools::sweep::Sweep;
+using avsa::experiment::sweep::Layout;
+using avsa::experiment::sweep::Sweep;
 using testing::HasSubstr;
 
 const std::string kScenario = AVSA_SCENARIOS_DIR "/flute_violin.yaml";
@@ -91,8 +91,8 @@ TEST(SweepPlan, AGridCrossesEveryValueWithEverySeedTheLastParameterFastest) {
   EXPECT_EQ(combos.size(), jobs.size());
   // The plan file keeps every job as it is, the columns in the sweep's order.
   const Layout layout{d / "out"};
-  avsa::tools::sweep::writePlan(layout, jobs);
-  const auto back = avsa::tools::sweep::readPlan(layout);
+  avsa::experiment::sweep::writePlan(layout, jobs);
+  const auto back = avsa::experiment::sweep::readPlan(layout);
   ASSERT_EQ(back.size(), jobs.size());
   for (std::size_t i = 0; i < jobs.size(); ++i)
     EXPECT_EQ(back[i].toJson().dump(), jobs[i].toJson().dump());

@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <random>
 
-#include "../common/photograph.hpp"
-#include "avsa/robot/error.hpp"
+#include "../support/photograph.hpp"
+#include "avsa/common/error.hpp"
 #include "synthetic.hpp"
 
 namespace avsa::vision {

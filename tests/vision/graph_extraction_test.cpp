@@ -11,7 +11,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "../common/photograph.hpp"
+#include "../support/photograph.hpp"
 #include "synthetic.hpp"
 
 namespace avsa::vision {

@@ -5,7 +5,7 @@
 
 #include <fstream>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::vision {
 namespace {

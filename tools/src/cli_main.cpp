@@ -6,8 +6,8 @@
 #include <exception>
 #include <filesystem>
 
-#include "avsa/robot/error.hpp"
-#include "staged_output.hpp"
+#include "avsa/common/error.hpp"
+#include "avsa/experiment/staged_output.hpp"
 
 namespace avsa::tools {
 
@@ -27,7 +27,7 @@ int runApp(CLI::App& app, int argc, char** argv) {
     // --help and --version exit 0; every other command-line error is bad input (1), not
     // CLI11's own codes.
     return app.exit(e) == 0 ? 0 : 1;
-  } catch (const Interrupted& e) {
+  } catch (const experiment::Interrupted& e) {
     std::fprintf(stderr, "\navsa: interrupted by signal %d; nothing was published\n", e.signal);
     return 128 + e.signal;
   } catch (const Error& e) {

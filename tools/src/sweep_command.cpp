@@ -7,15 +7,15 @@
 #include <fstream>
 #include <memory>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
+#include "avsa/experiment/sweep.hpp"
 #include "commands.hpp"
-#include "sweep.hpp"
 
 namespace avsa::tools {
 namespace {
 
 namespace fs = std::filesystem;
-using namespace sweep;
+using namespace experiment::sweep;
 
 /// This executable, for the jobs it starts (the same build runs every job).
 fs::path selfExecutable() {

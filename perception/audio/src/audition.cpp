@@ -4,12 +4,12 @@
 #include <array>
 #include <cmath>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 #include "broadband.hpp"
 #include "direction_model.hpp"
 #include "noise_cancellation.hpp"
-#include "pitch_grouping.hpp"
 #include "peaks.hpp"
+#include "pitch_grouping.hpp"
 #include "stft.hpp"
 #include "tracking.hpp"
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "avsa/robot/multiversion.hpp"
+#include "avsa/common/simd.hpp"
 #include "avsa/robot/sphere_head.hpp"
 #include "fast_cosine.hpp"
 
@@ -190,7 +190,7 @@ std::optional<Direction> DirectionModel::of(const std::vector<Peak>& harmonics) 
   }
   Direction d;
   d.h_alpha_deg = best_h;
-  d.theta_deg = 90.0 - best_h;  // H_alpha = 90 - theta (DESIGN.md section 3)
+  d.theta_deg = 90.0 - best_h;  // H_alpha = 90 - theta (Eq. 18)
   d.confidence = std::max(0.0, best / total);
   d.harmonics_used = static_cast<int>(harmonics.size());
   return d;

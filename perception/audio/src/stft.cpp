@@ -2,20 +2,10 @@
 #include "stft.hpp"
 
 #include <cmath>
-#include <mutex>
 
 #include "avsa/audio/audition.hpp"
 
 namespace avsa::audio {
-namespace {
-
-void makePlannerThreadSafe() {
-  static std::once_flag once;
-  std::call_once(once, [] { fftwf_make_planner_thread_safe(); });
-}
-
-}  // namespace
-
 std::vector<float> hannWindow(int n) {
   std::vector<float> w(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i)
@@ -24,13 +14,13 @@ std::vector<float> hannWindow(int n) {
 }
 
 Stft::Stft(const std::vector<float>& window) : window_(window) {
-  makePlannerThreadSafe();
   const auto n = window_.size();
   bins_ = static_cast<int>(n / 2 + 1);
-  in_.reset(static_cast<float*>(fftwf_malloc(sizeof(float) * n)));
-  out_.reset(static_cast<fftwf_complex*>(
-      fftwf_malloc(sizeof(fftwf_complex) * static_cast<std::size_t>(bins_))));
-  plan_.reset(fftwf_plan_dft_r2c_1d(static_cast<int>(n), in_.get(), out_.get(), FFTW_ESTIMATE));
+  in_ = fftw::allocateFloat<float>(n);
+  out_ = fftw::allocateFloat<fftwf_complex>(static_cast<std::size_t>(bins_));
+  plan_ = fftw::planFloat("audition: the STFT", [&] {
+    return fftwf_plan_dft_r2c_1d(static_cast<int>(n), in_.get(), out_.get(), FFTW_ESTIMATE);
+  });
 }
 
 void Stft::spectrum(const float* x, std::vector<std::complex<float>>& s) {

@@ -1,11 +1,10 @@
 #pragma once
 // The STFT of Sect. 7: windowed real FFTs of one size (FFTW, planned once; RAII for the plan and
 // its buffers). The window is hannWindow (audition.hpp): 1024-point periodic Hann.
-#include <fftw3.h>
-
 #include <complex>
-#include <memory>
 #include <vector>
+
+#include "avsa/common/fftw.hpp"
 
 namespace avsa::audio {
 
@@ -18,17 +17,11 @@ class Stft {
   void spectrum(const float* x, std::vector<std::complex<float>>& s);
 
  private:
-  struct FftwfFree {
-    void operator()(void* p) const { fftwf_free(p); }
-  };
-  struct PlanDestroy {
-    void operator()(fftwf_plan_s* p) const { fftwf_destroy_plan(p); }
-  };
   std::vector<float> window_;
   int bins_ = 0;
-  std::unique_ptr<float, FftwfFree> in_;
-  std::unique_ptr<fftwf_complex, FftwfFree> out_;
-  std::unique_ptr<fftwf_plan_s, PlanDestroy> plan_;
+  fftw::FloatBuffer<float> in_;
+  fftw::FloatBuffer<fftwf_complex> out_;
+  fftw::FloatPlan plan_;
 };
 
 }  // namespace avsa::audio

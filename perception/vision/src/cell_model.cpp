@@ -1,97 +1,25 @@
 #include "avsa/vision/cell_model.hpp"
 
-#include <fftw3.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <complex>
 #include <cstdint>
 #include <cstdlib>
-#include <mutex>
 #include <span>
 #include <thread>
 
-#include <sys/mman.h>
-
 #include <opencv2/imgproc.hpp>
 
-#include "avsa/robot/error.hpp"
-#include "avsa/robot/multiversion.hpp"
+#include "avsa/common/error.hpp"
+#include "avsa/common/fftw.hpp"
+#include "avsa/common/simd.hpp"
+#include "cell_buffers.hpp"
+#include "corners.hpp"
+#include "gabor_fft.hpp"
 
 namespace avsa::vision {
 namespace {
-
-/// FFTW's planner is not thread-safe by default (executing plans is); every avsa library that
-/// plans single-precision transforms switches it to its thread-safe mode first.
-std::mutex& plannerMutex() {
-  static std::once_flag once;
-  std::call_once(once, [] { fftwf_make_planner_thread_safe(); });
-  static std::mutex m;
-  return m;
-}
-
-struct Free {
-  void operator()(void* p) const { std::free(p); }
-};
-struct FftwfPlanDestroy {
-  void operator()(fftwf_plan_s* p) const {
-    const std::lock_guard<std::mutex> lock(plannerMutex());
-    fftwf_destroy_plan(p);
-  }
-};
-using ComplexBuffer = std::unique_ptr<fftwf_complex, Free>;
-using HugeBlock = std::unique_ptr<float, Free>;
-using Plan = std::unique_ptr<fftwf_plan_s, FftwfPlanDestroy>;
-
-/// Memory for the front end's buffers (some 300 MB at 640 x 480): blocks of 2 MiB or more are
-/// 2 MiB aligned and advised as transparent huge pages, so that touching them the first time
-/// costs one page fault per 2 MiB rather than per 4 KiB (measured once with a timer around the
-/// first 640 x 480 frame: 0.54 s, 0.4 s of it page faults; 0.14-0.40 s after). Smaller ones are
-/// 64-byte aligned (FFTW's SIMD needs 32).
-void* allocBuffer(std::size_t bytes) {
-  constexpr std::size_t kHuge = std::size_t{2} << 20;
-  const std::size_t align = bytes >= kHuge ? kHuge : 64;
-  const std::size_t rounded = (std::max<std::size_t>(bytes, 1) + align - 1) / align * align;
-  void* p = std::aligned_alloc(align, rounded);
-  if (p == nullptr) throw Error("vision: out of memory for the cell model's buffers");
-  if (align == kHuge) ::madvise(p, rounded, MADV_HUGEPAGE);  // advice only: may be ignored
-  return p;
-}
-
-ComplexBuffer allocComplex(std::size_t n) {
-  return ComplexBuffer(static_cast<fftwf_complex*>(allocBuffer(sizeof(fftwf_complex) * n)));
-}
-
-/// `count` maps of rows x cols floats in one block, which `owner` keeps.
-std::vector<cv::Mat> mapsInOneBlock(std::size_t count, int rows, int cols,
-                                    std::vector<HugeBlock>& owner) {
-  // Each map starts on a 64-byte boundary.
-  const std::size_t per = (static_cast<std::size_t>(rows * cols) + 15) / 16 * 16;
-  owner.emplace_back(static_cast<float*>(allocBuffer(per * count * sizeof(float))));
-  std::vector<cv::Mat> maps;
-  for (std::size_t i = 0; i < count; ++i)
-    maps.emplace_back(rows, cols, CV_32F, owner.back().get() + i * per);
-  return maps;
-}
-
-/// Smallest n' >= n of the form 2^a, 3 2^a or 5 2^a with a >= 2. Multiples of 4 keep every row
-/// and column of a buffer on FFTW's 32-byte SIMD alignment (one plan runs on all of them); at
-/// most one factor other than 2 because FFTW's estimated plans for the others run slower than a
-/// longer transform (measured, 16 transforms at a time: 720 = 2^4 3^2 5 points 0.97 us, 768 =
-/// 2^8 3 0.81 us; 540 0.64 us, 640 0.40 us).
-int niceFftSize(int n) {
-  for (int m = std::max(n, 4);; ++m) {
-    int r = m;
-    int twos = 0;
-    while (r % 2 == 0) r /= 2, ++twos;
-    if (twos >= 2 && (r == 1 || r == 3 || r == 5)) return m;
-  }
-}
-
-/// Rows or columns per block of a transform's second pass: a block of 16 x 384 complex values
-/// (48 KB) stays in cache between gather, transform and use.
-constexpr int kBlock = 16;
 
 /// A bilinear shift: out(y, x) = src(y + m + dy, x + m + dx) for the interior of a map with a
 /// margin m on every side (|dx|, |dy| < m), as its integer part and four weights. The row
@@ -248,63 +176,6 @@ AVSA_ROW_LOOP void finishRow(float* __restrict ca, float* __restrict ea, float s
   }
 }
 
-/// out = a * b over n complex values (interleaved re, im).
-AVSA_ROW_LOOP void multiplySpectra(const fftwf_complex* __restrict a,
-                                   const fftwf_complex* __restrict b, fftwf_complex* __restrict out,
-                                   int n) {
-  for (int q = 0; q < n; ++q) {
-    out[q][0] = a[q][0] * b[q][0] - a[q][1] * b[q][1];
-    out[q][1] = a[q][0] * b[q][1] + a[q][1] * b[q][0];
-  }
-}
-
-/// out[x] = scale |v[x]| for x < n.
-AVSA_ROW_LOOP void magnitudeRow(const fftwf_complex* __restrict v, float scale,
-                                float* __restrict out, int n) {
-  for (int x = 0; x < n; ++x) out[x] = scale * std::sqrt(v[x][0] * v[x][0] + v[x][1] * v[x][1]);
-}
-
-/// out[x] = scale Im(v[x]) for x < n: the odd simple cell (Eq. 1's imaginary part).
-AVSA_ROW_LOOP void imaginaryRow(const fftwf_complex* __restrict v, float scale,
-                                float* __restrict out, int n) {
-  for (int x = 0; x < n; ++x) out[x] = scale * v[x][1];
-}
-
-/// count (at most kBlock) runs of `length` values, run c starting at src + c and stepping by
-/// stride, into dst + c * dst_stride, one after the other: up to kBlock columns of a row-major
-/// grid become contiguous.
-void transposeBlock(const fftwf_complex* __restrict src, int stride, int length,
-                    fftwf_complex* __restrict dst, int dst_stride, int count) {
-  for (int i = 0; i < length; ++i) {
-    const fftwf_complex* s = src + static_cast<std::size_t>(i) * static_cast<std::size_t>(stride);
-    for (int c = 0; c < count; ++c) {
-      dst[c * dst_stride + i][0] = s[c][0];
-      dst[c * dst_stride + i][1] = s[c][1];
-    }
-  }
-}
-
-/// As transposeBlock, but run i (i < length) is zeros where skip[i]: the columns of the grid that
-/// the inverse transform left out.
-void transposeBlockSkipping(const fftwf_complex* __restrict src, int stride, int length,
-                            const std::uint8_t* __restrict skip, fftwf_complex* __restrict dst,
-                            int dst_stride, int count) {
-  for (int i = 0; i < length; ++i) {
-    if (skip[i] != 0) {
-      for (int c = 0; c < count; ++c) {
-        dst[c * dst_stride + i][0] = 0.0f;
-        dst[c * dst_stride + i][1] = 0.0f;
-      }
-      continue;
-    }
-    const fftwf_complex* s = src + static_cast<std::size_t>(i) * static_cast<std::size_t>(stride);
-    for (int c = 0; c < count; ++c) {
-      dst[c * dst_stride + i][0] = s[c][0];
-      dst[c * dst_stride + i][1] = s[c][1];
-    }
-  }
-}
-
 }  // namespace
 
 double CellModelParameters::sigmaAverage() const {
@@ -402,35 +273,6 @@ std::array<cv::Mat, 3> opponentChannels(const cv::Mat& rgb) {
   return out;
 }
 
-std::vector<Corner> localMaxima(const cv::Mat& map, double threshold, int margin) {
-  std::vector<Corner> out;
-  const int m = std::max(margin, 1);
-  for (int y = m; y < map.rows - m; ++y) {
-    const float* r0 = map.ptr<float>(y - 1);
-    const float* r1 = map.ptr<float>(y);
-    const float* r2 = map.ptr<float>(y + 1);
-    for (int x = m; x < map.cols - m; ++x) {
-      const float v = r1[x];
-      if (v <= threshold) continue;
-      // Strict maximum, with ties broken toward the top-left so that a plateau gives one.
-      if (!(v > r0[x - 1] && v > r0[x] && v > r0[x + 1] && v > r1[x - 1] && v >= r1[x + 1] &&
-            v >= r2[x - 1] && v >= r2[x] && v >= r2[x + 1])) {
-        continue;
-      }
-      // Quadratic refinement along each axis.
-      const double dxx = r1[x - 1] - 2.0 * v + r1[x + 1];
-      const double dyy = r0[x] - 2.0 * v + r2[x];
-      const double ox =
-          dxx < 0.0 ? std::clamp(0.5 * (r1[x - 1] - r1[x + 1]) / dxx, -0.5, 0.5) : 0.0;
-      const double oy = dyy < 0.0 ? std::clamp(0.5 * (r0[x] - r2[x]) / dyy, -0.5, 0.5) : 0.0;
-      out.push_back({x + ox, y + oy, v, 0.0});
-    }
-  }
-  std::sort(out.begin(), out.end(),
-            [](const Corner& a, const Corner& b) { return a.strength > b.strength; });
-  return out;
-}
-
 struct CellModel::Impl {
   Impl(CellModelParameters p, int threads) : params(p) {
     params.validate();
@@ -448,41 +290,13 @@ struct CellModel::Impl {
         threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
   }
 
-  /// Per-worker buffers and plans of the 2-D transforms, each done as two passes of 1-D
-  /// transforms (FFTW_ESTIMATE's 2-D plans for these sizes copy the grid and allocate buffers
-  /// on every call: a third of the front end's time, measured). Spectra are kept transposed
-  /// (column kx is a contiguous run of fh values), so that the forward transform ends and the
-  /// inverse one begins on contiguous columns, and the inverse one ends on image rows.
-  struct FftWorker {
-    ComplexBuffer line;       ///< max(fw, fh): one row or column before its transform
-    ComplexBuffer grid;       ///< fh x fw after the forward row pass; fw x fh in the inverse
-    ComplexBuffer block;      ///< kBlock rows of fw, or columns of fh, gathered from grid
-    ComplexBuffer block_out;  ///< their transforms
-    Plan row_forward;         ///< line (fw) -> a row of grid
-    Plan column_forward;      ///< block (kBlock columns of fh) -> kBlock columns of a spectrum
-    Plan column_inverse;      ///< line (fh) -> a column of grid
-    Plan row_inverse;         ///< block (kBlock rows of fw) -> block_out
-    cv::Mat padded;           ///< a reflection-padded channel
-  };
-
-  /// What the inverse transforms use of a kernel's spectrum (transposed: fw columns of fh): the
-  /// columns that reach spectral_floor of its peak, their values stored one after another.
-  struct KernelSpectrum {
-    std::vector<int> columns;        ///< in increasing order
-    std::vector<std::uint8_t> skip;  ///< per column: 1 where left out
-    ComplexBuffer values;            ///< kept column i at values + i fh
-  };
-
-  /// Plans and kernel spectra for an image size.
+  /// Plans, kernel spectra and maps for an image size.
   void prepare(int w, int h) {
     if (w == width && h == height) return;
     width = w;
     height = h;
-    fw = niceFftSize(w + 2 * pad);
-    fh = niceFftSize(h + 2 * pad);
-    const auto n = static_cast<std::size_t>(fw * fh);
-    const auto nb = static_cast<std::size_t>(std::max(fw, fh) * kBlock);
-    kernel_spectra.clear();
+    fw = GaborTransforms::niceSize(w + 2 * pad);
+    fh = GaborTransforms::niceSize(h + 2 * pad);
     images.clear();
     // The maps of the old size go with their blocks.
     cells.clear();
@@ -497,151 +311,7 @@ struct CellModel::Impl {
     best_e = cv::Mat();
     e_fine = cv::Mat();
     blocks.clear();
-    fft_workers.clear();
-    {
-      const std::lock_guard<std::mutex> lock(plannerMutex());
-      // FFTW_ESTIMATE: the plans (and so every bit of the result) do not depend on timing.
-      // Every row and column of grid and of a spectrum has the alignment of the first (fw and
-      // fh are multiples of 4), so the plans apply to all of them.
-      const auto check = [](fftwf_plan_s* plan) {
-        if (plan == nullptr) throw Error("vision: FFTW could not plan a transform");
-        return Plan(plan);
-      };
-      for (int t = 0; t < workers; ++t) {
-        FftWorker f;
-        f.line = allocComplex(static_cast<std::size_t>(std::max(fw, fh)));
-        f.grid = allocComplex(n);
-        f.block = allocComplex(nb);
-        f.block_out = allocComplex(nb);
-        fftwf_complex* line = f.line.get();
-        fftwf_complex* grid = f.grid.get();
-        f.row_forward = check(fftwf_plan_dft_1d(fw, line, grid, FFTW_FORWARD, FFTW_ESTIMATE));
-        f.column_inverse = check(fftwf_plan_dft_1d(fh, line, grid, FFTW_BACKWARD, FFTW_ESTIMATE));
-        f.column_forward = check(fftwf_plan_many_dft(1, &fh, kBlock, f.block.get(), nullptr, 1, fh,
-                                                     f.block_out.get(), nullptr, 1, fh,
-                                                     FFTW_FORWARD, FFTW_ESTIMATE));
-        f.row_inverse = check(fftwf_plan_many_dft(1, &fw, kBlock, f.block.get(), nullptr, 1, fw,
-                                                  f.block_out.get(), nullptr, 1, fw, FFTW_BACKWARD,
-                                                  FFTW_ESTIMATE));
-        fft_workers.push_back(std::move(f));
-      }
-    }
-    // Kernel spectra: each kernel centred on (0, 0) with wrap-around, transformed once.
-    ComplexBuffer s = allocComplex(n);
-    for (const GaborKernel& k : kernels) {
-      const int r = k.radius();
-      forwardTransform(fft_workers[0], s.get(), [&](int y, fftwf_complex* row) {
-        std::fill_n(reinterpret_cast<float*>(row), 2 * fw, 0.0f);
-        const int ky = y <= r ? y : y - fh;  // kernel row at grid row y
-        if (ky < -r || ky > r) return;
-        for (int x = -r; x <= r; ++x) {
-          fftwf_complex& v = row[(x + fw) % fw];
-          v[0] = k.real().at<float>(ky + r, x + r);
-          v[1] = k.imag().at<float>(ky + r, x + r);
-        }
-      });
-      kernel_spectra.push_back(compacted(s.get()));
-    }
-  }
-
-  /// The columns of a kernel's spectrum that hold more than spectral_floor of its peak
-  /// magnitude: the inverse transforms leave the others out. What they drop is the ripple of the
-  /// kernel's truncation at 3.5 sigma (docs/vision.md, "Cost"). spectral_floor 0 keeps every
-  /// column.
-  [[nodiscard]] KernelSpectrum compacted(const fftwf_complex* spectrum) const {
-    std::vector<float> column_peak(static_cast<std::size_t>(fw), 0.0f);
-    float peak = 0.0f;
-    for (int kx = 0; kx < fw; ++kx) {
-      const fftwf_complex* col = spectrum + static_cast<std::size_t>(kx * fh);
-      float m = 0.0f;
-      for (int ky = 0; ky < fh; ++ky)
-        m = std::max(m, col[ky][0] * col[ky][0] + col[ky][1] * col[ky][1]);
-      column_peak[static_cast<std::size_t>(kx)] = m;
-      peak = std::max(peak, m);
-    }
-    const auto floor2 = static_cast<float>(params.spectral_floor * params.spectral_floor) * peak;
-    KernelSpectrum ks;
-    ks.skip.assign(static_cast<std::size_t>(fw), 0);
-    for (int kx = 0; kx < fw; ++kx) {
-      if (params.spectral_floor > 0.0 && column_peak[static_cast<std::size_t>(kx)] < floor2) {
-        ks.skip[static_cast<std::size_t>(kx)] = 1;
-      } else {
-        ks.columns.push_back(kx);
-      }
-    }
-    const auto column = static_cast<std::size_t>(fh);
-    ks.values = allocComplex(std::max<std::size_t>(ks.columns.size(), 1) * column);
-    for (std::size_t i = 0; i < ks.columns.size(); ++i) {
-      const auto* from = reinterpret_cast<const float*>(
-          spectrum + static_cast<std::size_t>(ks.columns[i]) * column);
-      std::copy_n(from, 2 * column, reinterpret_cast<float*>(ks.values.get() + i * column));
-    }
-    return ks;
-  }
-
-  /// The 2-D DFT of the fh x fw grid whose row y fill(y, row) writes, into out, transposed
-  /// (out[kx * fh + ky]).
-  template <class FillRow>
-  void forwardTransform(FftWorker& f, fftwf_complex* out, FillRow fill) const {
-    fftwf_complex* grid = f.grid.get();
-    fftwf_complex* line = f.line.get();
-    for (int y = 0; y < fh; ++y) {
-      fill(y, line);
-      fftwf_execute_dft(f.row_forward.get(), line, grid + static_cast<std::size_t>(y * fw));
-    }
-    // Columns in blocks of kBlock, each transformed straight into its place in out (a last,
-    // narrower block through block_out).
-    for (int bx = 0; bx < fw; bx += kBlock) {
-      const int bw = std::min(kBlock, fw - bx);
-      transposeBlock(grid + bx, fw, fh, f.block.get(), fh, bw);
-      fftwf_complex* dst = out + static_cast<std::size_t>(bx * fh);
-      if (bw == kBlock) {
-        fftwf_execute_dft(f.column_forward.get(), f.block.get(), dst);
-      } else {
-        fftwf_execute(f.column_forward.get());
-        const auto* from = reinterpret_cast<const float*>(f.block_out.get());
-        std::copy_n(from, 2 * static_cast<std::size_t>(bw * fh), reinterpret_cast<float*>(dst));
-      }
-    }
-  }
-
-  /// |inverse DFT of images[c] * kernel_spectra[k]| / n (both transposed spectra) over the region
-  /// (origin x0, y0 in the FFT grid) into mag, and its imaginary part into odd if not null: the
-  /// column pass multiplies each column as it transforms it; then only the region's rows, in
-  /// blocks, each gathered, transformed and turned into magnitudes while in cache.
-  void inverseMagnitude(std::size_t c, std::size_t k, FftWorker& f, int x0, int y0, cv::Mat& mag,
-                        cv::Mat* odd) {
-    const KernelSpectrum& ks = kernel_spectra[k];
-    const fftwf_complex* img = images[c].get();
-    fftwf_complex* grid = f.grid.get();
-    fftwf_complex* line = f.line.get();
-    for (std::size_t i = 0; i < ks.columns.size(); ++i) {
-      const auto at = static_cast<std::size_t>(ks.columns[i] * fh);
-      multiplySpectra(img + at, ks.values.get() + i * static_cast<std::size_t>(fh), line, fh);
-      fftwf_execute_dft(f.column_inverse.get(), line, grid + at);
-    }
-    inverseRows(grid, ks, f, x0, y0, mag, odd);
-  }
-
-  /// The row pass of an inverse transform whose column pass left `grid`: magnitudes (and
-  /// imaginary parts) of the region's rows into mag (and odd).
-  void inverseRows(const fftwf_complex* grid, const KernelSpectrum& support, FftWorker& f, int x0,
-                   int y0, cv::Mat& mag, cv::Mat* odd) const {
-    const float scale = 1.0f / static_cast<float>(fw * fh);
-    const fftwf_complex* rows = f.block_out.get();
-    for (int by = 0; by < mag.rows; by += kBlock) {
-      const int bh = std::min(kBlock, mag.rows - by);
-      transposeBlockSkipping(grid + y0 + by, fh, fw, support.skip.data(), f.block.get(), fw, bh);
-      fftwf_execute(f.row_inverse.get());
-      for (int r = 0; r < bh; ++r) {
-        magnitudeRow(rows + static_cast<std::size_t>(r * fw + x0), scale, mag.ptr<float>(by + r),
-                     mag.cols);
-        if (odd != nullptr) {
-          imaginaryRow(rows + static_cast<std::size_t>(r * fw + x0), scale, odd->ptr<float>(by + r),
-                       mag.cols);
-        }
-      }
-    }
+    fft.prepare(fw, fh, workers, kernels, params.spectral_floor);
   }
 
   /// Runs job(worker, i) for i < jobs on every worker thread, each taking the next job when it
@@ -664,7 +334,7 @@ struct CellModel::Impl {
   /// scale_done(worker, channel, j, maps), the N maps, while they are still in cache (the
   /// end-stopped stage). The first `kept` channels' maps stay, index [channel][j * N + i], and
   /// are returned; the others' are the worker's, overwritten by its next job (at 640 x 480 the
-  /// 48 maps would take 63 MB, and a new place for each map keeps no cache warm).
+  /// 48 maps would take tens of megabytes, and a new place for each map keeps no cache warm).
   template <class ScaleDone>
   std::span<const std::vector<cv::Mat>> complexCells(const std::vector<cv::Mat>& channels,
                                                      std::size_t kept, ScaleDone scale_done) {
@@ -693,17 +363,16 @@ struct CellModel::Impl {
     active = channels.size();
     // Forward transforms of the reflection-padded channels.
     parallelFor(static_cast<int>(channels.size()), [&](int t, int c) {
-      FftWorker& fwk = fft_workers[static_cast<std::size_t>(t)];
+      GaborTransforms::Worker& fwk = fft.worker(t);
       cv::copyMakeBorder(channels[static_cast<std::size_t>(c)], fwk.padded, pad, fh - height - pad,
                          pad, fw - width - pad, cv::BORDER_REFLECT_101);
-      forwardTransform(fwk, images[static_cast<std::size_t>(c)].get(),
-                       [&](int y, fftwf_complex* row) {
-                         const float* src = fwk.padded.ptr<float>(y);
-                         for (int x = 0; x < fw; ++x) {
-                           row[x][0] = src[x];
-                           row[x][1] = 0.0f;
-                         }
-                       });
+      fft.forward(fwk, images[static_cast<std::size_t>(c)].get(), [&](int y, fftwf_complex* row) {
+        const float* src = fwk.padded.ptr<float>(y);
+        for (int x = 0; x < fw; ++x) {
+          row[x][0] = src[x];
+          row[x][1] = 0.0f;
+        }
+      });
     });
     // Jobs scale by scale, the finest (the widest spectra, the longest jobs) first, so that the
     // shortest come last when the workers run out of jobs.
@@ -717,10 +386,9 @@ struct CellModel::Impl {
                    : std::span<cv::Mat>(worker_maps[static_cast<std::size_t>(t)]);
       for (int i = 0; i < n_or; ++i) {
         // The finest scale's odd cells too: the sub-pixel corner estimate uses them.
-        inverseMagnitude(c, static_cast<std::size_t>(j * n_or + i),
-                         fft_workers[static_cast<std::size_t>(t)], pad - margin, pad - margin,
-                         maps[static_cast<std::size_t>(i)],
-                         j == 0 ? &odd_fine[c][static_cast<std::size_t>(i)] : nullptr);
+        fft.inverseMagnitude(images[c].get(), static_cast<std::size_t>(j * n_or + i), fft.worker(t),
+                             pad - margin, pad - margin, maps[static_cast<std::size_t>(i)],
+                             j == 0 ? &odd_fine[c][static_cast<std::size_t>(i)] : nullptr);
       }
       scale_done(t, static_cast<int>(c), j, std::span<const cv::Mat>(maps));
     });
@@ -806,154 +474,6 @@ struct CellModel::Impl {
                       here.ptr<float>(y), inhib.ptr<float>(y), e.ptr<float>(y), width);
       }
     }
-  }
-
-  /// Moves a corner to the strongest finest-scale E^all within `reach` pixels, sub-pixel.
-  void refineOnFinestScale(Corner& c, int reach) const {
-    const int cx = static_cast<int>(std::lround(c.x));
-    const int cy = static_cast<int>(std::lround(c.y));
-    int bx = cx;
-    int by = cy;
-    float best = -1.0f;
-    for (int y = std::max(1, cy - reach); y <= std::min(height - 2, cy + reach); ++y) {
-      for (int x = std::max(1, cx - reach); x <= std::min(width - 2, cx + reach); ++x) {
-        if ((x - cx) * (x - cx) + (y - cy) * (y - cy) > reach * reach) continue;
-        const float v = e_fine.at<float>(y, x);
-        if (v > best) {
-          best = v;
-          bx = x;
-          by = y;
-        }
-      }
-    }
-    if (best <= 0.0f) return;
-    const auto at = [&](int x, int y) { return static_cast<double>(e_fine.at<float>(y, x)); };
-    const double dxx = at(bx - 1, by) - 2 * best + at(bx + 1, by);
-    const double dyy = at(bx, by - 1) - 2 * best + at(bx, by + 1);
-    c.x =
-        bx + (dxx < 0 ? std::clamp(0.5 * (at(bx - 1, by) - at(bx + 1, by)) / dxx, -0.5, 0.5) : 0.0);
-    c.y =
-        by + (dyy < 0 ? std::clamp(0.5 * (at(bx, by - 1) - at(bx, by + 1)) / dyy, -0.5, 0.5) : 0.0);
-  }
-
-  /// Foerstner's corner estimate: the point nearest, in least squares, to the edge lines
-  /// through every pixel of a disc, sum g g^T (x - q) = 0, with each pixel's gradient from the
-  /// finest odd simple cells, g = sum_i O_i n_i (n_i the carrier direction of orientation i;
-  /// 2/N times that for a derivative filter), summed over the channels. It is the vertex of an
-  /// L and the saddle of an X, where the end-stopped peak lies inside an L by up to a pixel
-  /// (docs/vision.md). Iterated on a disc re-centred at each estimate; kept only where the disc
-  /// holds two edge directions (the smaller eigenvalue at least 5 % of the larger), the edge
-  /// lines meet in a point (below) and the estimate stays within `reach` of the peak.
-  void foerstner(Corner& c, int reach) const {
-    const int w = params.subpixel_radius;
-    const int n_or = params.orientations;
-    std::vector<double> cs(static_cast<std::size_t>(n_or));
-    std::vector<double> sn(static_cast<std::size_t>(n_or));
-    for (int i = 0; i < n_or; ++i) {
-      cs[static_cast<std::size_t>(i)] = std::cos(i * M_PI / n_or);
-      sn[static_cast<std::size_t>(i)] = std::sin(i * M_PI / n_or);
-    }
-    constexpr double kResidualPx2 = 4.0;  // (2 px)^2: the Cauchy weights' scale
-    double spread = 0.0;  // sum of w |g|^2 r^2: how far the edge lines pass from the estimate
-    double mass = 0.0;
-    double x = c.x;
-    double y = c.y;
-    for (int it = 0; it < 6; ++it) {
-      const int xi = static_cast<int>(std::lround(x));
-      const int yi = static_cast<int>(std::lround(y));
-      double a = 0.0;
-      double b = 0.0;
-      double d = 0.0;
-      double rx = 0.0;
-      double ry = 0.0;
-      spread = 0.0;
-      mass = 0.0;
-      for (int py = std::max(yi - w, -margin); py <= std::min(yi + w, height + margin - 1); ++py) {
-        for (int px = std::max(xi - w, -margin); px <= std::min(xi + w, width + margin - 1); ++px) {
-          if ((px - x) * (px - x) + (py - y) * (py - y) > static_cast<double>(w * w)) continue;
-          for (std::size_t ch = 0; ch < active; ++ch) {
-            const auto& odd = odd_fine[ch];
-            double gx = 0.0;
-            double gy = 0.0;
-            for (int i = 0; i < n_or; ++i) {
-              const double o = odd[static_cast<std::size_t>(i)].at<float>(py + margin, px + margin);
-              gx += o * cs[static_cast<std::size_t>(i)];
-              gy += o * sn[static_cast<std::size_t>(i)];
-            }
-            // After the first pass, Cauchy weights on the distance of the estimate from this
-            // pixel's edge line: edges that do not pass through the corner (a parallel side
-            // a few pixels away) stop pulling at it.
-            const double g2 = gx * gx + gy * gy;
-            const double r = g2 > 0.0 ? (gx * (x - px) + gy * (y - py)) / std::sqrt(g2) : 0.0;
-            const double wq = it > 0 ? 1.0 / (1.0 + r * r / kResidualPx2) : 1.0;
-            spread += wq * g2 * r * r;
-            mass += wq * g2;
-            a += wq * gx * gx;
-            b += wq * gx * gy;
-            d += wq * gy * gy;
-            rx += wq * (gx * gx * px + gx * gy * py);
-            ry += wq * (gx * gy * px + gy * gy * py);
-          }
-        }
-      }
-      const double det = a * d - b * b;
-      const double half = 0.5 * (a + d);
-      const double lo = half - std::sqrt(std::max(0.0, half * half - det));
-      const double hi = a + d - lo;
-      if (!(det > 0.0) || lo < 0.05 * hi) return;  // one edge direction: no corner to locate
-      const double nx = (d * rx - b * ry) / det;
-      const double ny = (a * ry - b * rx) / det;
-      if (std::hypot(nx - c.x, ny - c.y) > reach) return;
-      const bool settled = it > 0 && std::hypot(nx - x, ny - y) < 0.01;
-      x = nx;
-      y = ny;
-      if (settled) break;
-    }
-    // The edge lines of a corner meet in a point: their weighted RMS distance from it is
-    // (printed once from the tests' images) 0.90 px (median; at most 1.0) on rendered polygons and
-    // chessboards, where it is only the blur of the cells; on photographed texture it is 1.5 px
-    // (median; 1.05 at the 10th percentile), lines of several structures, and the estimate moved
-    // between two views of the same point (repeatability 0.82 against 0.91 with the peak). There
-    // the peak stays.
-    constexpr double kMaxLineRmsPx = 1.1;
-    if (!(mass > 0.0) || std::sqrt(spread / mass) > kMaxLineRmsPx) return;
-    c.x = x;
-    c.y = y;
-  }
-
-  /// Strongest first, a corner within corner_separation of a stronger one is the same corner.
-  std::vector<Corner> separated(std::vector<Corner> in) const {
-    std::sort(in.begin(), in.end(),
-              [](const Corner& p, const Corner& q) { return p.strength > q.strength; });
-    const double sep = params.corner_separation;
-    if (sep <= 0.0) return in;
-    // Kept corners by grid cell of side sep: each candidate looks at the 3 x 3 cells around it.
-    const int gw = static_cast<int>(width / sep) + 3;
-    const int gh = static_cast<int>(height / sep) + 3;
-    std::vector<std::vector<std::size_t>> grid(static_cast<std::size_t>(gw * gh));
-    const auto cell = [&](double v, int n) {
-      return std::clamp(static_cast<int>(std::floor(v / sep)) + 1, 0, n - 1);
-    };
-    std::vector<Corner> out;
-    for (const Corner& c : in) {
-      const int cx = cell(c.x, gw);
-      const int cy = cell(c.y, gh);
-      bool near = false;
-      for (int gy = std::max(0, cy - 1); gy <= std::min(gh - 1, cy + 1) && !near; ++gy) {
-        for (int gx = std::max(0, cx - 1); gx <= std::min(gw - 1, cx + 1) && !near; ++gx) {
-          for (std::size_t k : grid[static_cast<std::size_t>(gy * gw + gx)]) {
-            if (std::hypot(out[k].x - c.x, out[k].y - c.y) < sep) {
-              near = true;
-              break;
-            }
-          }
-        }
-      }
-      if (near) continue;
-      grid[static_cast<std::size_t>(cy * gw + cx)].push_back(out.size());
-      out.push_back(c);
-    }
-    return out;
   }
 
   std::vector<cv::Mat> channelsOf(const cv::Mat& image) {
@@ -1076,10 +596,12 @@ struct CellModel::Impl {
       // The scale where E_avg^all peaks (a refined point can land where no scale responds).
       c.scale = best_scale.at<float>(static_cast<int>(std::lround(c.y)),
                                      static_cast<int>(std::lround(c.x)));
-      refineOnFinestScale(c, reach);
-      if (params.subpixel_radius > 0) foerstner(c, reach);
+      refineOnFinestScale(c, reach, e_fine);
+      if (params.subpixel_radius > 0)
+        foerstner(c, reach, std::span<const std::vector<cv::Mat>>(odd_fine.data(), active),
+                  params.subpixel_radius, margin);
     }
-    r.corners = separated(std::move(r.corners));
+    r.corners = separated(std::move(r.corners), params.corner_separation, width, height);
     return r;
   }
 
@@ -1092,9 +614,8 @@ struct CellModel::Impl {
   int height = 0;
   int fw = 0;
   int fh = 0;
-  std::vector<KernelSpectrum> kernel_spectra;
-  std::vector<ComplexBuffer> images;
-  std::vector<FftWorker> fft_workers;
+  GaborTransforms fft;                            ///< plans and kernel spectra for this size
+  std::vector<ComplexBuffer> images;              ///< each channel's spectrum
   std::vector<std::vector<cv::Mat>> cells;        ///< kept channels' C maps (complexCells)
   std::vector<std::vector<cv::Mat>> worker_maps;  ///< per worker: one job's N C maps
   /// The odd simple cells of the finest scale per channel and orientation (with margin).
@@ -1109,7 +630,7 @@ struct CellModel::Impl {
   cv::Mat best_e;
   std::vector<cv::Mat> best;  ///< best_scale and best_e in one block
   cv::Mat e_fine;
-  std::vector<HugeBlock> blocks;  ///< the memory of the maps above, for this image size
+  std::vector<FloatBlock> blocks;  ///< the memory of the maps above, for this image size
 };
 
 CellModel::CellModel(CellModelParameters params, int threads)

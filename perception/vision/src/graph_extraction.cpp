@@ -11,8 +11,7 @@
 namespace avsa::vision {
 
 /// The per-pixel maps of graph extraction, kept between frames of one size (allocated and
-/// cleared per frame, they showed in perf under load as page faults, 15 % of the time; quiet
-/// runs measured no difference). Between frames
+/// cleared per frame, they cost page faults under load; docs/vision.md). Between frames
 /// owner and head hold -1 and near_corner 0 everywhere; visited and mark hold stamps, which only
 /// grow (a map is cleared when its stamp would overflow).
 struct GraphExtractor::Workspace {

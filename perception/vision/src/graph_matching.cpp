@@ -6,7 +6,7 @@
 #include <map>
 #include <set>
 
-#include "avsa/robot/error.hpp"
+#include "avsa/common/error.hpp"
 
 namespace avsa::vision {
 namespace {

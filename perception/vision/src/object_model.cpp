@@ -4,57 +4,56 @@
 #include <numeric>
 #include <set>
 
-#include "avsa/robot/atomic_file.hpp"
-#include "avsa/robot/error.hpp"
-#include "avsa/robot/yaml_fields.hpp"
+#include "avsa/common/atomic_file.hpp"
+#include "avsa/common/error.hpp"
+#include "avsa/common/yaml_reader.hpp"
 
 namespace avsa::vision {
-using yaml::fail;
-using yaml::number;
 
 ObjectModel loadObjectModel(const std::filesystem::path& file) {
   const YAML::Node root = yaml::load(file, "model file");
-  if (!root.IsMap()) fail(file, root, "(top level)", "a mapping with name, vertices, edges");
+  const yaml::Reader r(file);
+  if (!root.IsMap()) r.fail(root, "(top level)", "a mapping with name, vertices, edges");
   const std::set<std::string> keys = {"name", "vertices", "edges", "tolerances"};
   for (const auto& kv : root) {
     if (keys.count(kv.first.as<std::string>()) == 0)
-      fail(file, kv.first, kv.first.as<std::string>(),
-           "a known key (name, vertices, edges, tolerances)");
+      r.fail(kv.first, kv.first.as<std::string>(),
+             "a known key (name, vertices, edges, tolerances)");
   }
   ObjectModel m;
-  m.name = yaml::text(file, root["name"], "name");
+  m.name = r.text(root["name"], "name");
   std::vector<cv::Point2d> pts;
   if (!root["vertices"] || !root["vertices"].IsSequence() || root["vertices"].size() < 2) {
-    fail(file, root["vertices"], "vertices", "a list of at least two [x, y] points");
+    r.fail(root["vertices"], "vertices", "a list of at least two [x, y] points");
   }
   for (const auto& v : root["vertices"]) {
-    if (!v.IsSequence() || v.size() != 2) fail(file, v, "vertices", "[x, y] points");
-    const cv::Point2d p(number(file, v[0], "vertices"), number(file, v[1], "vertices"));
+    if (!v.IsSequence() || v.size() != 2) r.fail(v, "vertices", "[x, y] points");
+    const cv::Point2d p(r.number(v[0], "vertices"), r.number(v[1], "vertices"));
     if (std::find(pts.begin(), pts.end(), p) != pts.end())
-      fail(file, v, "vertices", "distinct points (this one repeats)");
+      r.fail(v, "vertices", "distinct points (this one repeats)");
     pts.push_back(p);
   }
   std::vector<std::pair<int, int>> edges;
   if (!root["edges"] || !root["edges"].IsSequence() || root["edges"].size() == 0)
-    fail(file, root["edges"], "edges", "a list of [a, b] vertex index pairs");
+    r.fail(root["edges"], "edges", "a list of [a, b] vertex index pairs");
   for (const auto& e : root["edges"]) {
-    if (!e.IsSequence() || e.size() != 2) fail(file, e, "edges", "[a, b] vertex index pairs");
-    const double a = number(file, e[0], "edges");
-    const double b = number(file, e[1], "edges");
+    if (!e.IsSequence() || e.size() != 2) r.fail(e, "edges", "[a, b] vertex index pairs");
+    const double a = r.number(e[0], "edges");
+    const double b = r.number(e[1], "edges");
     const auto n = static_cast<double>(pts.size());
     if (a < 0 || b < 0 || a >= n || b >= n || a == b || a != std::floor(a) || b != std::floor(b)) {
-      fail(file, e, "edges",
-           "indices of two different vertices (0.." + std::to_string(pts.size() - 1) + ")");
+      r.fail(e, "edges",
+             "indices of two different vertices (0.." + std::to_string(pts.size() - 1) + ")");
     }
     edges.emplace_back(static_cast<int>(a), static_cast<int>(b));
   }
   m.graph = AttributedGraph::fromPolygonEdges(pts, edges);
   if (const auto t = root["tolerances"]) {
-    if (!t.IsMap()) fail(file, t, "tolerances", "a mapping");
+    if (!t.IsMap()) r.fail(t, "tolerances", "a mapping");
     for (const auto& kv : t) {
       const auto k = kv.first.as<std::string>();
-      const double v = number(file, kv.second, "tolerances." + k);
-      if (!(v >= 0.0)) fail(file, kv.second, "tolerances." + k, "a non-negative number");
+      const double v = r.number(kv.second, "tolerances." + k);
+      if (!(v >= 0.0)) r.fail(kv.second, "tolerances." + k, "a non-negative number");
       if (k == "angle_deg")
         m.tolerances.angle_deg = v;
       else if (k == "average_angle_deg")
@@ -66,10 +65,10 @@ ObjectModel loadObjectModel(const std::filesystem::path& file) {
       else if (k == "max_missing_cost")
         m.tolerances.max_missing_cost = v;
       else
-        fail(file, kv.first, "tolerances." + k,
-             "angle_deg, average_angle_deg, ratio, average_ratio or max_missing_cost");
+        r.fail(kv.first, "tolerances." + k,
+               "angle_deg, average_angle_deg, ratio, average_ratio or max_missing_cost");
     }
-    if (m.tolerances.ratio < 1.0) fail(file, t["ratio"], "tolerances.ratio", "a ratio >= 1");
+    if (m.tolerances.ratio < 1.0) r.fail(t["ratio"], "tolerances.ratio", "a ratio >= 1");
   }
   return m;
 }

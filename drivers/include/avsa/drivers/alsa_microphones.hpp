@@ -20,7 +20,7 @@ struct AlsaMicrophoneConfig {
   std::string config_text;
   int device_channels = 4;
   /// Device channel of each robot channel: external left, external right, internal left,
-  /// internal right (DESIGN.md section 3).
+  /// internal right (docs/architecture.md).
   std::array<int, robot::AudioBlock::kChannels> channel_map{0, 1, 2, 3};
   enum class Format { kS16, kS32 };
   Format format = Format::kS32;

@@ -1,6 +1,6 @@
 #pragma once
-// Record and replay of a robot session (DESIGN.md section 1: the third backend). A recording is
-// a folder:
+// Record and replay of a robot session (docs/architecture.md, "The loop": the third backend). A
+// recording is a folder:
 //   session.json        format, backend, report-frame origin, frame count, sample count
 //   frames.jsonl        one line per stereo frame: t, sequence, both cameras' intrinsics,
 //                       poses and zoom; the images are frames/NNNNNN_left.png, _right.png

@@ -1,6 +1,7 @@
 #pragma once
 // The I/O contract between the robot (simulated, hardware or replayed) and everything above it.
-// Units are SI (m, s, rad); frames follow REP-103 unless a name says otherwise (DESIGN.md sec. 3).
+// Units are SI (m, s, rad); frames follow REP-103 unless a name says otherwise
+// (docs/architecture.md, "Frames, units, conventions").
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -56,7 +57,8 @@ struct StereoFrame {
   CameraImage right;
 };
 
-/// Four microphone channels, float32 in [-1, 1] (DESIGN.md section 3).
+/// Four microphone channels, float32 in [-1, 1] (docs/architecture.md, "Frames, units,
+/// conventions").
 struct AudioBlock {
   static constexpr int kSampleRate = 48000;
   static constexpr int kChannels = 4;

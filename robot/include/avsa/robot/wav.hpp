@@ -6,7 +6,7 @@
 #include <memory>
 #include <vector>
 
-#include "avsa/robot/atomic_file.hpp"
+#include "avsa/common/atomic_file.hpp"
 #include "avsa/robot/types.hpp"
 
 namespace avsa::robot {
@@ -24,8 +24,9 @@ struct WavData {
 /// Reads a whole sound file. Throws avsa::Error naming the file and libsndfile's reason.
 WavData readWav(const std::filesystem::path& path);
 
-/// Reads a four-channel 48 kHz recording into an AudioBlock (channel order of DESIGN.md
-/// section 3). Throws avsa::Error naming the file if it has another channel count or rate.
+/// Reads a four-channel 48 kHz recording into an AudioBlock (channel order of
+/// docs/architecture.md, "Frames, units, conventions"). Throws avsa::Error naming the file if it
+/// has another channel count or rate.
 AudioBlock readAudioWav(const std::filesystem::path& path);
 
 /// A four-channel 48 kHz recording read block by block (memory independent of its length),

@@ -1,8 +1,8 @@
 #pragma once
 // Synthetic acoustics of the simulated scene: sound sources attached to bodies, propagation to
 // the robot's four microphones (delay, 1/r, rigid-sphere head, head cover), motor noise, stopper
-// bursts, an optional shoebox room and microphone self-noise (DESIGN.md section 5;
-// docs/acoustics.md documents the models and their measured accuracy).
+// bursts, an optional shoebox room and microphone self-noise (docs/acoustics.md
+// documents the models and their measured accuracy).
 //
 // Lockstep use: after each World step call capture(world, hits); render(frames) then produces
 // the next `frames` samples. Geometry between snapshots is interpolated linearly on a 1 ms

@@ -1,7 +1,7 @@
 #pragma once
 // Off-screen rendering of the World's cameras with OSMesa (no display needed).
 //
-// Cost on Mesa llvmpipe (DESIGN.md section 8; `bench/avsa_bench_render` prints it on the machine at
+// Cost on Mesa llvmpipe (docs/rendering.md; `bench/avsa_bench_render` prints it on the machine at
 // hand): shadows and multisampling dominate. A 640 x 480 frame with MuJoCo's default 4096 shadow
 // map and 4x multisampling takes several times as long as one with both off. RenderQuality::fast()
 // (no shadows, 4x multisampling) is the default; best() is for figures and videos.

@@ -1,7 +1,8 @@
 #pragma once
 // Scenario files (docs/scenario-format.md): the scene, its objects and sounds, the sensors, the
 // knowledge and the teacher's answers, a timeline of actions and the expectations that
-// `avsa run` checks; and the player that performs the timeline on a SimRobot in lockstep.
+// `avsa run` checks. The scene they run in is scene_model.hpp; the timeline's player
+// scenario_player.hpp.
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -95,60 +96,6 @@ struct Scenario {
   static Scenario load(const std::filesystem::path& file,
                        std::span<const ScenarioOverride> overrides = {});
   [[nodiscard]] const ScenarioObject* object(const std::string& name) const;
-};
-
-/// The scene a scenario runs in: its model file, or, when objects have shapes, a generated copy
-/// (the model's folder copied to a temporary folder, so that its includes resolve, and the
-/// objects' bodies appended) that is removed with this object. Load the World while it lives.
-class SceneModel {
- public:
-  explicit SceneModel(const Scenario& scenario);
-  ~SceneModel();
-  SceneModel(const SceneModel&) = delete;
-  SceneModel& operator=(const SceneModel&) = delete;
-  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
-  /// The MJCF text added for the objects with shapes (empty when there are none).
-  static std::string generatedBodies(const Scenario& scenario);
-
- private:
-  std::filesystem::path dir_;  ///< temporary folder, empty when the model is used as it is
-  std::filesystem::path path_;
-};
-
-/// Performs a scenario's timeline on a SimRobot: call update() at every tick of the loop (after
-/// the robot advanced); actions run in order, `wait` and `wait_settled` hold the timeline,
-/// moves run at their speed until they arrive.
-class ScenarioPlayer {
- public:
-  /// Places the objects at their start positions and registers their sounds (silent).
-  ScenarioPlayer(const Scenario& scenario, SimRobot& robot);
-
-  /// Performs the actions due at the robot's current time.
-  void update();
-  [[nodiscard]] bool finished() const { return next_ >= scenario_.timeline.size(); }
-  /// The key timestamps reached so far: label and simulated time.
-  [[nodiscard]] const std::vector<std::pair<std::string, double>>& keys() const { return keys_; }
-  /// A key was reached in the last update().
-  [[nodiscard]] std::optional<std::string> takeKey();
-  /// Ground truth: an object's centre in the world frame now.
-  [[nodiscard]] Eigen::Vector3d objectWorld(const std::string& name) const;
-  /// Whether an object's sound plays now.
-  [[nodiscard]] bool playing(const std::string& name) const;
-  /// Sound sources for SimRobotConfig (one per object with a sound, silent until played).
-  static std::vector<SoundSource> sounds(const Scenario& scenario);
-
- private:
-  bool step(const ScenarioAction& a, double t);  ///< true when the action is done
-
-  const Scenario& scenario_;
-  SimRobot& robot_;
-  std::size_t next_ = 0;
-  double action_start_ = -1.0;
-  double still_since_ = -1.0;
-  Eigen::Vector3d move_from_ = Eigen::Vector3d::Zero();
-  std::map<std::string, bool> playing_;
-  std::vector<std::pair<std::string, double>> keys_;
-  std::optional<std::string> new_key_;
 };
 
 }  // namespace avsa::sim

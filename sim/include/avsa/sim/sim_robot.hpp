@@ -14,7 +14,7 @@
 namespace avsa::sim {
 
 struct SimRobotConfig {
-  int image_width = 640;  ///< NTSC 640 x 480 by default (DESIGN.md section 4)
+  int image_width = 640;  ///< NTSC 640 x 480 by default (docs/model.md)
   int image_height = 480;
   RenderQuality quality = RenderQuality::fast();
   CameraModel camera;             ///< the sensor on both cameras (default: none)

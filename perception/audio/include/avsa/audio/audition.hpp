@@ -72,7 +72,7 @@ struct Peak {
 
 /// Direction of one pitch in one frame.
 struct Direction {
-  double h_alpha_deg = 0.0;  ///< azimuth in the head frame, positive right (DESIGN.md sec. 3)
+  double h_alpha_deg = 0.0;  ///< azimuth in the head frame, positive right (docs/architecture.md)
   double theta_deg = 90.0;   ///< Eq. (18)'s theta: 0 = right ear axis, 90 = ahead
   double confidence = 0.0;   ///< 0..1: agreement of the harmonics' IPDs with the direction
   int harmonics_used = 0;

@@ -1,0 +1,73 @@
+#pragma once
+// Learning by asking (Sect. 8.3): what the robot cannot evaluate is put to a teacher, who
+// names it or declines.
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "avsa/robot/types.hpp"
+
+namespace avsa::attention {
+
+/// Something the robot cannot evaluate, put to the teacher.
+struct Question {
+  enum class Kind { kSound, kShape };
+  Kind kind = Kind::kSound;
+  robot::Timestamp t = 0.0;
+  std::string text;
+  double f0_hz = 0.0;
+  int corners = 0;
+  cv::Mat crop;
+};
+
+class Teacher {
+ public:
+  virtual ~Teacher() = default;
+  /// The object's name, or nothing if the teacher declines.
+  virtual std::optional<std::string> ask(const Question& q) = 0;
+};
+
+/// Answers given in advance (the scenario file): for sounds by frequency, for shapes by corner
+/// count.
+class ScriptedTeacher final : public Teacher {
+ public:
+  struct Answer {
+    Question::Kind kind = Question::Kind::kSound;
+    double f0_hz = 0.0;  ///< sounds: matches within 3 %
+    int corners = 0;     ///< shapes: matches this corner count
+    std::string name;
+  };
+  explicit ScriptedTeacher(std::vector<Answer> answers) : answers_(std::move(answers)) {}
+  std::optional<std::string> ask(const Question& q) override;
+  [[nodiscard]] int questionsAsked() const { return asked_; }
+
+ private:
+  std::vector<Answer> answers_;
+  int asked_ = 0;
+};
+
+/// Asks a person on a terminal; the cluster's crop is saved as a PNG for them to look at.
+class InteractiveTeacher final : public Teacher {
+ public:
+  InteractiveTeacher(std::istream& in, std::ostream& out, std::filesystem::path crop_dir)
+      : in_(in), out_(out), crop_dir_(std::move(crop_dir)) {}
+  std::optional<std::string> ask(const Question& q) override;
+
+ private:
+  std::istream& in_;
+  std::ostream& out_;
+  std::filesystem::path crop_dir_;
+  int count_ = 0;
+};
+
+/// Never answers: unknown things stay unknown.
+class DecliningTeacher final : public Teacher {
+ public:
+  std::optional<std::string> ask(const Question&) override { return std::nullopt; }
+};
+
+}  // namespace avsa::attention

@@ -1,0 +1,226 @@
+// `avsa run` in simulation: the closed loop, headless, with its report; the run's options and
+// set-up for every backend.
+#include "avsa/experiment/run.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include "avsa/attention/loop.hpp"
+#include "avsa/common/atomic_file.hpp"
+#include "avsa/common/error.hpp"
+#include "avsa/robot/session.hpp"
+#ifdef AVSA_HAVE_DRIVERS
+#include "avsa/drivers/hardware_robot.hpp"
+#endif
+#include "avsa/experiment/parse.hpp"
+#include "avsa/experiment/run.hpp"
+#include "avsa/experiment/staged_output.hpp"
+#include "avsa/sim/scenario.hpp"
+#include "avsa/sim/scenario_player.hpp"
+#include "avsa/sim/scene_model.hpp"
+#include "cognition.hpp"
+#include "event_log.hpp"
+#include "recorder.hpp"
+#include "run_outputs.hpp"
+
+namespace avsa::experiment {
+
+namespace fs = std::filesystem;
+
+void stageSession(const RunOptions& o, std::optional<StagedDirectory>& session) {
+  if (o.record.empty()) return;
+  if (fs::exists(o.record)) throw Error(o.record + ": exists (a session folder must be new)");
+  session.emplace(o.record);
+}
+
+void publishOutputs(const RunOptions& o, StagedDirectory& run,
+                    std::optional<StagedDirectory>& session) {
+  checkInterrupt();
+  if (session) {
+    for (const auto& [from, name] : o.record_inputs)
+      fs::copy_file(from, session->path() / name, fs::copy_options::overwrite_existing);
+    session->publish();
+  }
+  run.publish();
+}
+
+namespace {
+
+void progress(double sim, double wall, int events) {
+  std::fprintf(stderr, "\r[avsa run] simulated %6.1f s  wall %6.1f s  events %d ", sim, wall,
+               events);
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+/// The teacher's answers of a scenario.
+std::vector<attention::ScriptedTeacher::Answer> teacherAnswers(const sim::Scenario& scenario) {
+  std::vector<attention::ScriptedTeacher::Answer> answers;
+  for (const auto& a : scenario.teacher) {
+    answers.push_back({a.kind == sim::TeacherAnswer::Kind::kSound
+                           ? attention::Question::Kind::kSound
+                           : attention::Question::Kind::kShape,
+                       a.f0_hz, a.corners, a.name});
+  }
+  return answers;
+}
+
+/// The loop's settings for a scenario and the command line's ablations (the same for every
+/// backend).
+attention::LoopParameters loopParameters(const sim::Scenario& scenario,
+                                         const robot::ReportFrame& report, const RunOptions& o) {
+  attention::LoopParameters lp;
+  lp.frame_period_s = 1.0 / scenario.frame_rate_hz;
+  lp.audio_block_s = scenario.audio_block_s;
+  lp.report_frame = report;
+  lp.audition.speed_of_sound = scenario.robot.acoustics.speed_of_sound;
+  lp.audition.head = scenario.robot.acoustics.head == sim::HeadModel::kSphere
+                         ? audio::HeadGeometry::kSphere
+                         : audio::HeadGeometry::kNone;
+  lp.audio = !o.no_audio;
+  lp.vision = !o.no_vision;
+  lp.vision_events.every_frame = o.every_frame;
+  lp.audition.noise_cancellation = !o.no_cancellation;
+  return lp;
+}
+
+void applyRunOptions(sim::Scenario& scenario, const RunOptions& o) {
+  if (o.seed) {
+    scenario.seed = *o.seed;
+    scenario.robot.acoustics.seed = *o.seed;
+  }
+  if (!o.size.empty()) {
+    const auto [w, h] = parseSize("--size", o.size);
+    if (w < 16 || h < 16 || w > 4096 || h > 4096)
+      throw Error("--size '" + o.size + "': expected WIDTHxHEIGHT, 16 to 4096 each, e.g. 320x240");
+    scenario.robot.image_width = w;
+    scenario.robot.image_height = h;
+  }
+  if (o.frame_rate > 0.0) scenario.frame_rate_hz = o.frame_rate;
+  if (!o.until_key.empty()) {  // the timeline ends at that key; so do the expected foci
+    std::size_t keys = 0;
+    bool found = false;
+    for (std::size_t i = 0; i < scenario.timeline.size() && !found; ++i) {
+      if (scenario.timeline[i].kind != sim::ScenarioAction::Kind::kKey) continue;
+      ++keys;
+      if (scenario.timeline[i].key == o.until_key) {
+        scenario.timeline.resize(i + 1);
+        found = true;
+      }
+    }
+    if (!found)
+      throw Error("--until-key " + o.until_key + ": " + scenario.file.string() +
+                  " has no key of that label in its timeline");
+    if (scenario.expect.focus_sequence.size() > keys) scenario.expect.focus_sequence.resize(keys);
+    // The number of focus changes is the whole timeline's: a part of it has its own.
+    scenario.expect.focus_changes.reset();
+  }
+}
+
+nlohmann::json runScenario(const RunOptions& o) {
+  std::vector<sim::ScenarioOverride> overrides;
+  for (const auto& spec : o.set) overrides.push_back(sim::ScenarioOverride::parse(spec));
+  auto scenario = sim::Scenario::load(o.scenario, overrides);
+  applyRunOptions(scenario, o);
+  if (o.backend == "replay") return runReplay(o, scenario);
+  if (o.backend == "hw") return runHardware(o, scenario);
+  if (o.backend != "sim") throw Error("--backend " + o.backend + ": expected sim, hw or replay");
+  return runSimulated(o, scenario);
+}
+
+nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) {
+  // Everything goes to a staging directory beside the output; it replaces DIR when complete.
+  // So does a recorded session. SIGINT and SIGTERM stop the loop and remove both.
+  const InterruptScope interrupts;
+  const fs::path out = fs::absolute(o.out);
+  StagedDirectory staged(out);
+  const fs::path& staging = staged.path();
+  std::optional<StagedDirectory> staged_session;
+  stageSession(o, staged_session);
+  {
+    auto cfg = scenario.robot;
+    cfg.sounds = sim::ScenarioPlayer::sounds(scenario);
+    std::optional<sim::SimRobot> robot_holder;
+    {
+      const sim::SceneModel scene(scenario);  // a generated copy lives only while it loads
+      robot_holder.emplace(scene.path(), cfg);
+    }
+    sim::SimRobot& robot = *robot_holder;
+    sim::ScenarioPlayer player(scenario, robot);
+    RecorderOptions ro;
+    ro.video = !o.no_video;
+    const bool terminal = ::isatty(2) != 0;
+    RunRecorder rec(scenario, player, robot, staging, ro);
+
+    const auto lp = loopParameters(scenario, robot.world().reportFrame(), o);
+    // --record: the loop talks to the robot through a recorder (the scenario still drives the
+    // simulation itself); the key times go beside it for a replay.
+    std::optional<robot::RecordingRobot> recording;
+    std::optional<std::ofstream> recorded_keys;
+    if (staged_session) {
+      recording.emplace(robot, staged_session->path(), robot.world().reportFrame().originWorld(),
+                        "sim");
+      recorded_keys.emplace(staged_session->path() / "keys.jsonl");
+    }
+    robot::RobotIO& io = recording ? static_cast<robot::RobotIO&>(*recording) : robot;
+    Cognition cognition(
+        scenario, io, lp, &rec,
+        [&rec](const attention::Question& q, const std::optional<std::string>& a) {
+          rec.log(events::teacher(q, a));
+        },
+        staging / "knowledge.yaml");
+    auto& att = cognition.attention();
+    auto& loop = cognition.loop();
+    const auto start = std::chrono::steady_clock::now();
+    const auto wall = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    double next_progress = 0.0;
+    constexpr double kMaxSimS = 3600.0;
+    while (true) {
+      player.update();
+      if (const auto k = player.takeKey()) {
+        rec.onKey(*k, robot.now(), att.map());
+        if (recorded_keys)
+          *recorded_keys << nlohmann::json({{"key", *k}, {"t", robot.now()}}).dump() << '\n';
+      }
+      if (player.finished()) break;
+      checkInterrupt();
+      if (robot.now() > kMaxSimS)
+        throw Error(scenario.file.string() +
+                    ": the timeline did not end within an hour of simulated time");
+      loop.tick();
+      if (terminal && wall() >= next_progress) {
+        progress(robot.now(), wall(), loop.visionEvents() + loop.audioEvents());
+        next_progress = wall() + 0.5;
+      }
+    }
+    loop.finish();
+    if (recording) recording->close();
+    if (recorded_keys) recorded_keys->close();
+    if (terminal) std::fprintf(stderr, "\n");
+    const auto summary = rec.finish(loop, wall());
+    att.knowledge().save(staging / "knowledge.yaml");
+    publishOutputs(o, staged, staged_session);
+    spdlog::info("{}: simulated {:.1f} s in {:.1f} s (real-time factor {:.2f})", scenario.name,
+                 summary["sim_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
+                 summary["real_time_factor"].get<double>());
+    spdlog::info("focus sequence: {}", summary["focus_sequence"].dump());
+    for (const auto& c : summary["checks"]) {
+      spdlog::info("{} {}: {}", c["passed"].get<bool>() ? "passed" : "FAILED",
+                   c["name"].get<std::string>(), c["detail"].get<std::string>());
+    }
+    spdlog::info("report: {}", (out / "report.html").string());
+    return summary;
+  }
+}
+
+}  // namespace avsa::experiment

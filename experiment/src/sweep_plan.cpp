@@ -1,0 +1,474 @@
+// Sweep files and their expansion into a plan of jobs (docs/sweeps.md).
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <set>
+
+#include "avsa/common/atomic_file.hpp"
+#include "avsa/common/error.hpp"
+#include "avsa/common/yaml_reader.hpp"
+#include "avsa/experiment/parse.hpp"
+#include "avsa/experiment/sweep.hpp"
+#include "avsa/sim/scenario.hpp"
+
+namespace avsa::experiment::sweep {
+namespace {
+
+using ojson = nlohmann::ordered_json;
+
+/// The flags of avsa run a sweep may set, and their kinds.
+enum class FlagKind { kSwitch, kText, kNumber };
+const std::map<std::string, FlagKind>& knownFlags() {
+  static const std::map<std::string, FlagKind> k = {
+      {"size", FlagKind::kText},          {"frame_rate", FlagKind::kNumber},
+      {"every_frame", FlagKind::kSwitch}, {"no_audio", FlagKind::kSwitch},
+      {"no_vision", FlagKind::kSwitch},   {"no_cancellation", FlagKind::kSwitch},
+      {"no_video", FlagKind::kSwitch},    {"until_key", FlagKind::kText}};
+  return k;
+}
+
+/// A YAML value as JSON (numbers stay numbers, booleans booleans, the rest strings).
+ojson toJson(const YAML::Node& n) {
+  if (n.IsSequence()) {
+    ojson a = ojson::array();
+    for (const auto& e : n) a.push_back(toJson(e));
+    return a;
+  }
+  if (n.IsMap()) {
+    ojson o = ojson::object();
+    for (const auto& kv : n) o[kv.first.as<std::string>()] = toJson(kv.second);
+    return o;
+  }
+  if (!n.IsScalar()) return nullptr;
+  const auto s = n.as<std::string>();
+  if (n.Tag() != "!") {  // plain scalars may be numbers or booleans; quoted ones stay text
+    if (const auto v = parseNumber<long long>(s)) return *v;
+    try {
+      return n.as<double>();
+    } catch (const YAML::Exception&) {
+    }
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+    }
+  }
+  return s;
+}
+
+/// A value as the YAML text of a --set (flow style: [-100, -39, 183]).
+std::string yamlText(const ojson& v) {
+  if (v.is_string()) {
+    YAML::Emitter e;
+    e << YAML::DoubleQuoted << v.get<std::string>();
+    return e.c_str();
+  }
+  if (v.is_number_float()) {
+    char b[64];
+    std::snprintf(b, sizeof(b), "%.12g", v.get<double>());
+    return b;
+  }
+  return v.dump();  // integers, booleans, lists and mappings: JSON is flow YAML
+}
+
+/// Deterministic draws whatever the standard library: mt19937_64 is specified bit for bit,
+/// the distributions on top of it are ours.
+class Draws {
+ public:
+  explicit Draws(std::uint64_t seed) : gen_(seed) {}
+  double uniform() { return static_cast<double>(gen_() >> 11) * 0x1.0p-53; }  // [0, 1)
+  double normal() {                                                           // Box-Muller
+    const double u1 = 1.0 - uniform();
+    const double u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+
+ private:
+  std::mt19937_64 gen_;
+};
+
+using yaml::Reader;
+
+/// A flag's value, checked against its kind.
+ojson flagValue(const Reader& r, const YAML::Node& n, const std::string& flag,
+                const std::string& field) {
+  const auto it = knownFlags().find(flag);
+  if (it == knownFlags().end())
+    r.fail(n, field,
+           "a flag of avsa run: size, frame_rate, every_frame, no_audio, no_vision, "
+           "no_cancellation, no_video or until_key");
+  switch (it->second) {
+    case FlagKind::kSwitch:
+      try {
+        if (n.IsScalar()) return n.as<bool>();
+      } catch (const YAML::Exception&) {
+      }
+      r.fail(n, field, "true or false");
+    case FlagKind::kNumber: {
+      const double v = r.number(n, field);
+      if (flag == "frame_rate" && !(v >= 0.5 && v <= 60.0)) r.fail(n, field, "0.5 to 60 Hz");
+      return v;
+    }
+    case FlagKind::kText: {
+      const auto v = r.text(n, field);
+      if (flag == "size") {
+        const auto x = v.find('x');
+        const auto w = x == std::string::npos ? std::nullopt : parseNumber<int>(v.substr(0, x));
+        const auto h = x == std::string::npos ? std::nullopt : parseNumber<int>(v.substr(x + 1));
+        if (!w || !h || *w < 16 || *h < 16 || *w > 4096 || *h > 4096)
+          r.fail(n, field, "WIDTHxHEIGHT, e.g. 320x240 (16 to 4096 each)");
+      }
+      return v;
+    }
+  }
+  r.fail(n, field, "a flag value");
+}
+
+/// A parameter's values: `values`, `range` or `random`.
+std::vector<ojson> parameterValues(const Reader& r, const YAML::Node& n, const std::string& w) {
+  std::vector<ojson> out;
+  const int kinds = (n["values"] ? 1 : 0) + (n["range"] ? 1 : 0) + (n["random"] ? 1 : 0);
+  if (kinds != 1) r.fail(n, w, "exactly one of values, range or random");
+  if (const auto v = n["values"]) {
+    if (!v.IsSequence() || v.size() == 0) r.fail(v, w + ".values", "a non-empty list of values");
+    for (const auto& e : v) out.push_back(toJson(e));
+  } else if (const auto g = n["range"]) {
+    r.keys(g, w + ".range", {"from", "to", "step"});
+    const double from = r.number(g["from"], w + ".range.from");
+    const double to = r.number(g["to"], w + ".range.to");
+    const double step = g["step"] ? r.number(g["step"], w + ".range.step") : 1.0;
+    if (!std::isfinite(from) || !std::isfinite(to) || !(step > 0) || !std::isfinite(step))
+      r.fail(g, w + ".range", "finite from and to, and a positive step");
+    if (to < from) r.fail(g["to"], w + ".range.to", "at least from");
+    const double count = std::floor((to - from) / step + 1e-9) + 1;
+    if (count > 100000) r.fail(g, w + ".range", "at most 100000 values");
+    const bool integral = from == std::floor(from) && step == std::floor(step);
+    for (int i = 0; i < static_cast<int>(count); ++i) {
+      const double x = from + i * step;
+      if (integral) {
+        out.emplace_back(static_cast<long long>(std::llround(x)));
+      } else {
+        out.emplace_back(std::round(x * 1e9) / 1e9);  // 0.1 + 2 * 0.1 is 0.3
+      }
+    }
+  } else {
+    const auto d = n["random"];
+    const std::string f = w + ".random";
+    r.keys(d, f, {"uniform", "normal", "integer", "count", "seed"});
+    const auto count = r.integer(d["count"], f + ".count");
+    if (count < 1 || count > 100000) r.fail(d["count"], f + ".count", "an integer 1 to 100000");
+    const auto seed = r.integer(d["seed"], f + ".seed");
+    if (seed < 0) r.fail(d["seed"], f + ".seed", "a non-negative integer");
+    Draws draws(static_cast<std::uint64_t>(seed));
+    const int dists = (d["uniform"] ? 1 : 0) + (d["normal"] ? 1 : 0) + (d["integer"] ? 1 : 0);
+    if (dists != 1)
+      r.fail(d, f, "exactly one of uniform: [lo, hi], normal: [mean, sd], integer: [lo, hi]");
+    const auto pair = [&](const char* key) {
+      const auto p = d[key];
+      if (!p.IsSequence() || p.size() != 2) r.fail(p, f + "." + key, "a list of two numbers");
+      const double a = r.number(p[0], f + "." + key + "[0]");
+      const double b = r.number(p[1], f + "." + key + "[1]");
+      if (!std::isfinite(a) || !std::isfinite(b)) r.fail(p, f + "." + key, "finite numbers");
+      return std::pair{a, b};
+    };
+    for (std::int64_t i = 0; i < count; ++i) {
+      if (d["uniform"]) {
+        const auto [lo, hi] = pair("uniform");
+        if (!(hi > lo)) r.fail(d["uniform"], f + ".uniform", "lo < hi");
+        out.emplace_back(std::round((lo + (hi - lo) * draws.uniform()) * 1e6) / 1e6);
+      } else if (d["normal"]) {
+        const auto [mean, sd] = pair("normal");
+        if (!(sd > 0)) r.fail(d["normal"], f + ".normal", "a positive standard deviation");
+        out.emplace_back(std::round((mean + sd * draws.normal()) * 1e6) / 1e6);
+      } else {
+        const auto [lo, hi] = pair("integer");
+        if (lo != std::floor(lo) || hi != std::floor(hi) || hi < lo)
+          r.fail(d["integer"], f + ".integer", "integers lo <= hi");
+        const auto span = static_cast<long long>(hi - lo) + 1;
+        out.emplace_back(static_cast<long long>(lo) +
+                         std::min(span - 1, static_cast<long long>(draws.uniform() * span)));
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+ojson Job::toJson() const {
+  ojson j;
+  j["id"] = id;
+  j["scenario"] = scenario.string();
+  j["seed"] = seed ? ojson(*seed) : ojson(nullptr);
+  j["set"] = set;
+  j["flags"] = flags;
+  j["params"] = params;
+  return j;
+}
+
+Job Job::fromJson(const ojson& j, const fs::path& file, int line) {
+  try {
+    Job job;
+    job.id = j.at("id").get<std::string>();
+    job.scenario = j.at("scenario").get<std::string>();
+    if (!j.at("seed").is_null()) job.seed = j.at("seed").get<std::uint64_t>();
+    job.set = j.at("set").get<std::vector<std::string>>();
+    job.flags = j.at("flags");
+    job.params = j.at("params");
+    if (job.id.empty() || job.id.find('/') != std::string::npos || job.id[0] == '.')
+      throw Error("an id that is a file name");
+    if (!job.flags.is_object() || !job.params.is_object())
+      throw Error("flags and params as objects");
+    for (const auto& [flag, value] : job.flags.items())
+      if (!(value.is_boolean() || value.is_string() || value.is_number()))
+        throw Error("flag " + flag + " as true/false, text or a number");
+    return job;
+  } catch (const std::exception& e) {
+    throw Error(file.string() + ":" + std::to_string(line) +
+                ": expected a job {id, scenario, seed, set, flags, params} (" + e.what() + ")");
+  }
+}
+
+std::vector<std::string> Job::runArguments(const fs::path& out) const {
+  std::vector<std::string> a = {"run", scenario.string(), "--out", out.string()};
+  if (seed) a.insert(a.end(), {"--seed", std::to_string(*seed)});
+  for (const auto& s : set) a.insert(a.end(), {"--set", s});
+  for (const auto& [flag, value] : flags.items()) {
+    std::string option = "--" + flag;
+    for (auto& c : option) c = c == '_' ? '-' : c;
+    if (value.is_boolean()) {
+      if (value.get<bool>()) a.push_back(option);
+    } else if (value.is_string()) {
+      a.insert(a.end(), {option, value.get<std::string>()});
+    } else {
+      char b[64];
+      std::snprintf(b, sizeof(b), "%.12g", value.get<double>());
+      a.insert(a.end(), {option, b});
+    }
+  }
+  return a;
+}
+
+Sweep Sweep::load(const fs::path& file) {
+  const Reader r(file);
+  const YAML::Node root = yaml::load(file, "sweep file");
+  r.keys(root, "sweep",
+         {"name", "scenarios", "seeds", "combine", "flags", "parameters", "max_attempts"});
+  Sweep s;
+  s.file = file;
+  s.name = root["name"] ? r.text(root["name"], "name") : file.stem().string();
+  const auto sc = root["scenarios"];
+  if (!sc || !(sc.IsSequence() || sc.IsScalar()) || (sc.IsSequence() && sc.size() == 0))
+    r.fail(sc ? sc : root, "scenarios", "a scenario file or a non-empty list of them");
+  const auto addScenario = [&](const YAML::Node& n, const std::string& field) {
+    fs::path p = r.text(n, field);
+    if (p.is_relative()) p = file.parent_path() / p;
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) r.fail(n, field, "an existing scenario file: " + p.string());
+    s.scenarios.push_back(fs::absolute(p).lexically_normal());
+  };
+  if (sc.IsScalar()) {
+    addScenario(sc, "scenarios");
+  } else {
+    for (std::size_t i = 0; i < sc.size(); ++i)
+      addScenario(sc[i], "scenarios[" + std::to_string(i) + "]");
+  }
+  if (const auto n = root["seeds"]) {
+    const auto seed = [&](const YAML::Node& x, const std::string& field) {
+      const auto v = r.integer(x, field);
+      if (v < 0) r.fail(x, field, "a non-negative integer");
+      return static_cast<std::uint64_t>(v);
+    };
+    if (n.IsSequence()) {
+      if (n.size() == 0) r.fail(n, "seeds", "a non-empty list of seeds or {from, to}");
+      for (std::size_t i = 0; i < n.size(); ++i)
+        s.seeds.push_back(seed(n[i], "seeds[" + std::to_string(i) + "]"));
+    } else if (n.IsMap()) {
+      r.keys(n, "seeds", {"from", "to"});
+      const auto from = seed(n["from"], "seeds.from");
+      const auto to = seed(n["to"], "seeds.to");
+      if (to < from || to - from >= 100000) r.fail(n, "seeds", "from <= to, at most 100000 seeds");
+      for (auto x = from; x <= to; ++x) s.seeds.push_back(x);
+    } else {
+      s.seeds.push_back(seed(n, "seeds"));
+    }
+  }
+  if (const auto n = root["combine"]) {
+    const auto c = r.text(n, "combine");
+    if (c != "grid" && c != "zip") r.fail(n, "combine", "grid or zip");
+    s.zip = c == "zip";
+  }
+  s.flags = ojson::object();
+  s.flags["no_video"] = true;  // a sweep's runs skip run.mp4 unless the file asks for it
+  if (const auto n = root["flags"]) {
+    r.keys(n, "flags",
+           {"size", "frame_rate", "every_frame", "no_audio", "no_vision", "no_cancellation",
+            "no_video", "until_key"});
+    for (const auto& kv : n) {
+      const auto flag = kv.first.as<std::string>();
+      s.flags[flag] = flagValue(r, kv.second, flag, "flags." + flag);
+    }
+  }
+  if (const auto n = root["max_attempts"]) {
+    const auto m = r.integer(n, "max_attempts");
+    if (m < 1 || m > 100) r.fail(n, "max_attempts", "an integer 1 to 100");
+    s.max_attempts = static_cast<int>(m);
+  }
+  std::set<std::string> names;
+  if (const auto ps = root["parameters"]) {
+    if (!ps.IsSequence()) r.fail(ps, "parameters", "a list of {set|flag, values|range|random}");
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      const auto& n = ps[i];
+      const std::string w = "parameters[" + std::to_string(i) + "]";
+      r.keys(n, w, {"set", "flag", "name", "values", "range", "random"});
+      Parameter p;
+      if (n["set"] && !n["flag"]) {
+        p.set = r.text(n["set"], w + ".set");
+        (void)sim::ScenarioOverride::parse(p.set + "=0");  // the path's form
+        p.name = p.set;
+      } else if (n["flag"] && !n["set"]) {
+        p.flag = r.text(n["flag"], w + ".flag");
+        if (knownFlags().count(p.flag) == 0)
+          (void)flagValue(r, n["flag"], p.flag, w + ".flag");  // names the known flags
+        p.name = p.flag;
+      } else {
+        r.fail(n, w, "one of set (a scenario field) or flag (an option of avsa run)");
+      }
+      if (n["name"]) p.name = r.text(n["name"], w + ".name");
+      if (p.name == "seed" || p.name == "scenario" || !names.insert(p.name).second)
+        r.fail(n, w + ".name", "a column name of its own (not seed, scenario or another's)");
+      p.values = parameterValues(r, n, w);
+      if (!p.flag.empty()) {  // each value must suit the flag
+        const auto list = n["values"];
+        for (std::size_t k = 0; list && k < list.size(); ++k)
+          (void)flagValue(r, list[k], p.flag, w + ".values[" + std::to_string(k) + "]");
+        if (!list && knownFlags().at(p.flag) != FlagKind::kNumber)
+          r.fail(n, w, "values (a list) for the flag " + p.flag);
+      }
+      s.parameters.push_back(std::move(p));
+    }
+  }
+  if (s.zip) {
+    for (const auto& p : s.parameters)
+      if (p.values.size() != s.parameters.front().values.size())
+        r.fail(root["parameters"], "parameters",
+               "lists of one length to zip (" + s.parameters.front().name + " has " +
+                   std::to_string(s.parameters.front().values.size()) + ", " + p.name + " " +
+                   std::to_string(p.values.size()) + ")");
+  }
+  return s;
+}
+
+std::vector<Job> Sweep::plan() const {
+  // The parameter combinations: a grid (the last parameter varies fastest) or a zip.
+  std::vector<std::vector<std::size_t>> combos;
+  if (parameters.empty()) {
+    combos.emplace_back();
+  } else if (zip) {
+    for (std::size_t i = 0; i < parameters.front().values.size(); ++i)
+      combos.emplace_back(parameters.size(), i);
+  } else {
+    std::size_t total = 1;
+    for (const auto& p : parameters) {
+      total *= p.values.size();
+      if (total > 1000000) throw Error(file.string() + ": parameters: more than 10^6 jobs");
+    }
+    for (std::size_t c = 0; c < total; ++c) {
+      std::vector<std::size_t> idx(parameters.size());
+      std::size_t rest = c;
+      for (std::size_t k = parameters.size(); k-- > 0;) {
+        idx[k] = rest % parameters[k].values.size();
+        rest /= parameters[k].values.size();
+      }
+      combos.push_back(std::move(idx));
+    }
+  }
+  const std::vector<std::optional<std::uint64_t>> seed_list = [&] {
+    std::vector<std::optional<std::uint64_t>> v;
+    for (const auto x : seeds) v.emplace_back(x);
+    if (v.empty()) v.emplace_back();
+    return v;
+  }();
+  const std::size_t n = scenarios.size() * combos.size() * seed_list.size();
+  if (n > 1000000) throw Error(file.string() + ": more than 10^6 jobs");
+  const int width = std::max(4, static_cast<int>(std::to_string(n > 0 ? n - 1 : 0).size()));
+  std::vector<Job> jobs;
+  for (const auto& scenario : scenarios) {
+    for (const auto& combo : combos) {
+      for (const auto& seed : seed_list) {
+        Job j;
+        char id[32];
+        std::snprintf(id, sizeof(id), "%0*zu", width, jobs.size());
+        j.id = id;
+        j.scenario = scenario;
+        j.seed = seed;
+        j.flags = flags;
+        if (scenarios.size() > 1) j.params["scenario"] = scenario.stem().string();
+        for (std::size_t k = 0; k < parameters.size(); ++k) {
+          const auto& p = parameters[k];
+          const auto& v = p.values[combo[k]];
+          j.params[p.name] = v;
+          if (!p.set.empty()) {
+            j.set.push_back(p.set + "=" + yamlText(v));
+          } else {
+            j.flags[p.flag] = v;
+          }
+        }
+        if (seeds.size() > 1) j.params["seed"] = *seed;
+        // Check the job's scenario as avsa run will read it.
+        std::vector<sim::ScenarioOverride> overrides;
+        for (const auto& s : j.set) overrides.push_back(sim::ScenarioOverride::parse(s));
+        try {
+          (void)sim::Scenario::load(j.scenario, overrides);
+        } catch (const Error& e) {
+          throw Error(file.string() + ": job " + j.id + " " + j.params.dump() + ": " + e.what());
+        }
+        jobs.push_back(std::move(j));
+      }
+    }
+  }
+  return jobs;
+}
+
+void writePlan(const Layout& layout, const std::vector<Job>& jobs) {
+  std::string text;
+  for (const auto& j : jobs) text += j.toJson().dump() + "\n";
+  if (fs::exists(layout.plan())) {
+    std::ifstream in(layout.plan(), std::ios::binary);
+    const std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (old != text)
+      throw Error(layout.plan().string() +
+                  ": holds another plan (the sweep file changed, or another sweep); expected the "
+                  "same sweep to resume, or a new --out directory");
+    return;
+  }
+  fs::create_directories(layout.dir);
+  writeFileAtomically(layout.plan(), text);
+}
+
+std::vector<Job> readPlan(const Layout& layout) {
+  std::ifstream in(layout.plan());
+  if (!in)
+    throw Error(layout.plan().string() +
+                ": cannot read the plan (expected a sweep directory made by avsa sweep plan or "
+                "run)");
+  std::vector<Job> jobs;
+  int line_no = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_no;
+    ojson j;
+    try {
+      j = ojson::parse(line);
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(layout.plan().string() + ":" + std::to_string(line_no) +
+                  ": expected one JSON object per line (" + e.what() + ")");
+    }
+    jobs.push_back(Job::fromJson(j, layout.plan(), line_no));
+  }
+  if (jobs.empty()) throw Error(layout.plan().string() + ": expected at least one job");
+  return jobs;
+}
+
+}  // namespace avsa::experiment::sweep
