@@ -34,21 +34,20 @@ namespace avsa::experiment {
 
 namespace fs = std::filesystem;
 
-void stageSession(const RunOptions& o, std::optional<StagedDirectory>& session) {
+RunOutputs::RunOutputs(const RunOptions& o) : options_(o), run_(fs::absolute(o.out)) {
   if (o.record.empty()) return;
   if (fs::exists(o.record)) throw Error(o.record + ": exists (a session folder must be new)");
-  session.emplace(o.record);
+  session_.emplace(o.record);
 }
 
-void publishOutputs(const RunOptions& o, StagedDirectory& run,
-                    std::optional<StagedDirectory>& session) {
+void RunOutputs::publish() {
   checkInterrupt();
-  if (session) {
-    for (const auto& [from, name] : o.record_inputs)
-      fs::copy_file(from, session->path() / name, fs::copy_options::overwrite_existing);
-    session->publish();
+  if (session_) {
+    for (const auto& [from, name] : options_.record_inputs)
+      fs::copy_file(from, session_->path() / name, fs::copy_options::overwrite_existing);
+    session_->publish();
   }
-  run.publish();
+  run_.publish();
 }
 
 namespace {
@@ -139,12 +138,9 @@ nlohmann::json runScenario(const RunOptions& o) {
 nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) {
   // Everything goes to a staging directory beside the output; it replaces DIR when complete.
   // So does a recorded session. SIGINT and SIGTERM stop the loop and remove both.
-  const InterruptScope interrupts;
-  const fs::path out = fs::absolute(o.out);
-  StagedDirectory staged(out);
-  const fs::path& staging = staged.path();
-  std::optional<StagedDirectory> staged_session;
-  stageSession(o, staged_session);
+  RunOutputs outputs(o);
+  const fs::path& staging = outputs.dir();
+  const StagedDirectory* staged_session = outputs.session();
   {
     auto cfg = scenario.robot;
     cfg.sounds = sim::ScenarioPlayer::sounds(scenario);
@@ -209,7 +205,7 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
     if (terminal) std::fprintf(stderr, "\n");
     const auto summary = rec.finish(loop, wall());
     att.knowledge().save(staging / "knowledge.yaml");
-    publishOutputs(o, staged, staged_session);
+    outputs.publish();
     spdlog::info("{}: simulated {:.1f} s in {:.1f} s (real-time factor {:.2f})", scenario.name,
                  summary["sim_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
                  summary["real_time_factor"].get<double>());
@@ -218,7 +214,7 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
       spdlog::info("{} {}: {}", c["passed"].get<bool>() ? "passed" : "FAILED",
                    c["name"].get<std::string>(), c["detail"].get<std::string>());
     }
-    spdlog::info("report: {}", (out / "report.html").string());
+    spdlog::info("report: {}", (fs::absolute(o.out) / "report.html").string());
     return summary;
   }
 }

@@ -33,12 +33,9 @@ nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
                           const robot::ReportFrame& report, const RunOptions& o,
                           const std::vector<std::pair<std::string, double>>& keys,
                           const std::function<bool()>& done) {
-  const InterruptScope interrupts;
-  const fs::path out = fs::absolute(o.out);
-  StagedDirectory staged(out);
-  const fs::path& staging = staged.path();
-  std::optional<StagedDirectory> staged_session;
-  stageSession(o, staged_session);
+  RunOutputs outputs(o);
+  const fs::path& staging = outputs.dir();
+  const StagedDirectory* staged_session = outputs.session();
   {
     std::ofstream event_file(staging / "events.jsonl");
     events::EventLog log(
@@ -90,7 +87,7 @@ nlohmann::json runOnRobot(robot::RobotIO& io, const sim::Scenario& scenario,
                                     {"vision_events", loop.visionEvents()},
                                     {"audio_events", loop.audioEvents()}};
     writeFileAtomically(staging / "summary.json", summary.dump(2) + "\n");
-    publishOutputs(o, staged, staged_session);
+    outputs.publish();
     spdlog::info("{} backend: {:.1f} s in {:.1f} s; focus sequence {}, final focus '{}'", o.backend,
                  io.now(), wall, focus.dump(), focusName());
     return summary;

@@ -67,23 +67,24 @@ using FloatBuffer = std::unique_ptr<T, FloatFree>;
 template <typename T>
 using DoubleBuffer = std::unique_ptr<T, DoubleFree>;
 
-/// n zeroed values of a trivially copyable T (a float, a complex value) from fftwf_malloc.
+/// n zeroed values of a trivially copyable T (a float, a complex value) from `allocate`.
+template <typename T, void* (*allocate)(std::size_t), typename Free>
+std::unique_ptr<T, Free> allocateZeroed(std::size_t n) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  auto* p = static_cast<T*>(allocate(sizeof(T) * (n > 0 ? n : 1)));
+  if (p == nullptr) throw std::bad_alloc();
+  std::memset(static_cast<void*>(p), 0, sizeof(T) * n);
+  return std::unique_ptr<T, Free>(p);
+}
+/// n zeroed values from fftwf_malloc.
 template <typename T>
 FloatBuffer<T> allocateFloat(std::size_t n) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  auto* p = static_cast<T*>(fftwf_malloc(sizeof(T) * (n > 0 ? n : 1)));
-  if (p == nullptr) throw std::bad_alloc();
-  std::memset(static_cast<void*>(p), 0, sizeof(T) * n);
-  return FloatBuffer<T>(p);
+  return allocateZeroed<T, fftwf_malloc, FloatFree>(n);
 }
-/// The same from fftw_malloc.
+/// n zeroed values from fftw_malloc.
 template <typename T>
 DoubleBuffer<T> allocateDouble(std::size_t n) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  auto* p = static_cast<T*>(fftw_malloc(sizeof(T) * (n > 0 ? n : 1)));
-  if (p == nullptr) throw std::bad_alloc();
-  std::memset(static_cast<void*>(p), 0, sizeof(T) * n);
-  return DoubleBuffer<T>(p);
+  return allocateZeroed<T, fftw_malloc, DoubleFree>(n);
 }
 
 }  // namespace avsa::fftw
