@@ -9,6 +9,7 @@ add_library(avsa_experiment
   src/environment.cpp
   src/event_log.cpp
   src/image_analysis.cpp
+  src/loop_view.cpp
   src/parse.cpp
   src/plots.cpp
   src/png.cpp

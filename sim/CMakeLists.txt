@@ -9,6 +9,8 @@ add_library(avsa_sim
   src/head_filters.cpp
   src/scenario.cpp
   src/scenario_sounds.cpp
+  src/scenario_timeline.cpp
+  src/polygon.cpp
   src/scene_model.cpp
   src/scenario_player.cpp
   src/camera_model.cpp

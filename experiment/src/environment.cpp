@@ -12,6 +12,7 @@
 #include "avsa/sim/sim_robot.hpp"
 #include "cognition.hpp"
 #include "event_log.hpp"
+#include "loop_view.hpp"
 
 namespace avsa::experiment {
 namespace {
@@ -111,8 +112,9 @@ struct LoopEnvironment::Episode {
         player(scenario, *robot),
         gated(*robot),
         collector([this](nlohmann::json line) { step_events.push_back(std::move(line)); }),
+        observers({&collector, &tracker}),
         cognition(scenario, gated, loopParameters(scenario, robot->world().reportFrame(), o.run),
-                  &collector),
+                  &observers),
         bounds(boundsOf(robot->world())) {}
 
   sim::Scenario scenario;  ///< the episode's copy (its seed); the player keeps a reference
@@ -121,6 +123,8 @@ struct LoopEnvironment::Episode {
   GatedRobot gated;
   std::vector<nlohmann::json> step_events;  ///< the events of the step under way
   events::EventLog collector;
+  LoopViewTracker tracker;
+  ObserverFanOut observers;
   Cognition cognition;
   std::array<std::pair<double, double>, kActionSize> bounds;
   std::vector<std::string> focus_sequence;
@@ -256,8 +260,8 @@ EnvironmentStep LoopEnvironment::step(const std::array<double, kActionSize>& act
   const int ticks = ticksPerStep();
   for (int i = 0; i < ticks; ++i) {
     // The order of avsa run's loop: the timeline, its keys, its end, then one tick.
-    e.player.update();
-    if (const auto k = e.player.takeKey()) {
+    e.player.update(&e.tracker.view());
+    while (const auto k = e.player.takeKey()) {
       const auto f = e.cognition.focus();
       e.focus_sequence.push_back(f.value_or(""));
       out.keys.emplace_back(*k, f);

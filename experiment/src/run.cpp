@@ -27,6 +27,7 @@
 #include "avsa/sim/scene_model.hpp"
 #include "cognition.hpp"
 #include "event_log.hpp"
+#include "loop_view.hpp"
 #include "recorder.hpp"
 #include "run_outputs.hpp"
 
@@ -105,12 +106,29 @@ void applyRunOptions(sim::Scenario& scenario, const RunOptions& o) {
   }
   if (o.frame_rate > 0.0) scenario.frame_rate_hz = o.frame_rate;
   if (!o.until_key.empty()) {  // the timeline ends at that key; so do the expected foci
+    // The keys of one action (a parallel's in its branches), in the file's order.
+    const auto keysIn = [](const sim::ScenarioAction& a) {
+      std::vector<std::pair<std::string, int>> out;
+      const auto collect = [&out](const sim::ScenarioAction& x, const auto& self) -> void {
+        if (x.kind == sim::ScenarioAction::Kind::kKey) out.emplace_back(x.key, x.line);
+        for (const auto& b : x.branches)
+          for (const auto& y : b) self(y, self);
+      };
+      collect(a, collect);
+      return out;
+    };
     std::size_t keys = 0;
     bool found = false;
     for (std::size_t i = 0; i < scenario.timeline.size() && !found; ++i) {
-      if (scenario.timeline[i].kind != sim::ScenarioAction::Kind::kKey) continue;
-      ++keys;
-      if (scenario.timeline[i].key == o.until_key) {
+      const auto& a = scenario.timeline[i];
+      for (const auto& [label, line] : keysIn(a)) {
+        if (a.kind != sim::ScenarioAction::Kind::kKey && label == o.until_key)
+          throw Error("--until-key " + o.until_key + ": " + scenario.file.string() + ":" +
+                      std::to_string(line) + ": the key is inside " + a.field +
+                      "; expected a key of the top-level timeline");
+      }
+      keys += keysIn(a).size();
+      if (a.kind == sim::ScenarioAction::Kind::kKey && a.key == o.until_key) {
         scenario.timeline.resize(i + 1);
         found = true;
       }
@@ -167,8 +185,10 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
       recorded_keys.emplace(staged_session->path() / "keys.jsonl");
     }
     robot::RobotIO& io = recording ? static_cast<robot::RobotIO&>(*recording) : robot;
+    LoopViewTracker tracker;
+    ObserverFanOut observers({&rec, &tracker});
     Cognition cognition(
-        scenario, io, lp, &rec,
+        scenario, io, lp, &observers,
         [&rec](const attention::Question& q, const std::optional<std::string>& a) {
           rec.log(events::teacher(q, a));
         },
@@ -182,8 +202,8 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
     double next_progress = 0.0;
     constexpr double kMaxSimS = 3600.0;
     while (true) {
-      player.update();
-      if (const auto k = player.takeKey()) {
+      player.update(&tracker.view());
+      while (const auto k = player.takeKey()) {
         rec.onKey(*k, robot.now(), att.map());
         if (recorded_keys)
           *recorded_keys << nlohmann::json({{"key", *k}, {"t", robot.now()}}).dump() << '\n';

@@ -9,6 +9,7 @@
 
 #include "avsa/common/error.hpp"
 #include "avsa/common/yaml_reader.hpp"
+#include "polygon.hpp"
 #include "scenario_fields.hpp"
 
 namespace avsa::sim {
@@ -45,29 +46,74 @@ Reader::Origin overrideOrigin(std::span<const ScenarioOverride> overrides) {
   };
 }
 
+/// vertices_cm: [[x, y], ...], 3 to 64 corners of a simple polygon, each within 250 cm.
+std::vector<Eigen::Vector2d> parsePolygon(const Reader& r, const YAML::Node& n,
+                                          const std::string& field) {
+  if (!n || !n.IsSequence() || n.size() < 3 || n.size() > 64)
+    r.fail(n, field, "a list of 3 to 64 corners [x, y] in cm (x right, y up)");
+  std::vector<Eigen::Vector2d> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string f = field + "[" + std::to_string(i) + "]";
+    if (!n[i].IsSequence() || n[i].size() != 2) r.fail(n[i], f, "a corner [x, y] in cm");
+    const Eigen::Vector2d p(r.number(n[i][0], f + "[0]"), r.number(n[i][1], f + "[1]"));
+    if (p.cwiseAbs().maxCoeff() > 250.0) r.fail(n[i], f, "within 250 cm of the object's centre");
+    out.push_back(p);
+  }
+  if (const auto problem = simplePolygonProblem(out)) r.fail(n, field, *problem);
+  return out;
+}
+
 ObjectShape parseShape(const Reader& r, const YAML::Node& n, const std::string& where) {
   ObjectShape sh;
+  using K = ObjectShape::Kind;
+  static const std::map<std::string, K> kKinds = {
+      {"rectangle", K::kRectangle}, {"triangle", K::kTriangle}, {"disc", K::kDisc},
+      {"polygon", K::kPolygon},     {"box", K::kBox},           {"cylinder", K::kCylinder}};
   const auto kind = r.text(n["shape"], where + ".shape");
-  if (kind == "rectangle") {
-    sh.kind = ObjectShape::Kind::kRectangle;
-  } else if (kind == "triangle") {
-    sh.kind = ObjectShape::Kind::kTriangle;
-  } else if (kind == "disc") {
-    sh.kind = ObjectShape::Kind::kDisc;
-  } else {
-    r.fail(n["shape"], where + ".shape", "rectangle, triangle or disc");
-  }
+  const auto it = kKinds.find(kind);
+  if (it == kKinds.end())
+    r.fail(n["shape"], where + ".shape", "rectangle, triangle, disc, polygon, box or cylinder");
+  sh.kind = it->second;
   const auto size = n["size_cm"];
   const std::string sf = where + ".size_cm";
-  if (!size) r.fail(n, sf, "a size (rectangle: [width, height]; triangle: side; disc: diameter)");
-  if (sh.kind == ObjectShape::Kind::kRectangle) {
-    if (!size.IsSequence() || size.size() != 2) r.fail(size, sf, "[width, height] in cm");
-    sh.width_cm = r.positive(size[0], sf + "[0]");
-    sh.height_cm = r.positive(size[1], sf + "[1]");
+  const auto list = [&](std::size_t count, const char* what) {
+    if (!size.IsSequence() || size.size() != count) r.fail(size, sf, what);
+  };
+  if (sh.kind == K::kPolygon) {
+    if (size) r.fail(size, sf, "no size_cm for a polygon (its vertices_cm give it)");
+    sh.vertices_cm = parsePolygon(r, n["vertices_cm"], where + ".vertices_cm");
   } else {
-    sh.width_cm = sh.height_cm = r.positive(size, sf);
+    if (n["vertices_cm"]) r.fail(n["vertices_cm"], where + ".vertices_cm", "vertices only for a polygon");
+    if (!size)
+      r.fail(n, sf,
+             "a size (rectangle: [width, height]; triangle: side; disc: diameter; box: [width, "
+             "height, depth]; cylinder: [diameter, height])");
   }
-  if (sh.width_cm > 500 || sh.height_cm > 500) r.fail(size, sf, "at most 500 cm");
+  switch (sh.kind) {
+    case K::kRectangle:
+      list(2, "[width, height] in cm");
+      sh.width_cm = r.positive(size[0], sf + "[0]");
+      sh.height_cm = r.positive(size[1], sf + "[1]");
+      break;
+    case K::kBox:
+      list(3, "[width, height, depth] in cm");
+      sh.width_cm = r.positive(size[0], sf + "[0]");
+      sh.height_cm = r.positive(size[1], sf + "[1]");
+      sh.depth_cm = r.positive(size[2], sf + "[2]");
+      break;
+    case K::kCylinder:
+      list(2, "[diameter, height] in cm");
+      sh.width_cm = r.positive(size[0], sf + "[0]");
+      sh.height_cm = r.positive(size[1], sf + "[1]");
+      break;
+    case K::kTriangle:
+    case K::kDisc:
+      sh.width_cm = sh.height_cm = r.positive(size, sf);
+      break;
+    case K::kPolygon:
+      break;
+  }
+  if (sh.width_cm > 500 || sh.height_cm > 500 || sh.depth_cm > 500) r.fail(size, sf, "at most 500 cm");
   if (const auto c = n["colour"]) {
     const std::string cf = where + ".colour";
     static const std::map<std::string, Eigen::Vector3d> kNamed = {
@@ -85,6 +131,26 @@ ObjectShape parseShape(const Reader& r, const YAML::Node& n, const std::string& 
     }
   }
   return sh;
+}
+
+/// An object's yaw_deg, pitch_deg, roll_deg (each optional) or `face: robot`.
+ObjectOrientation parseOrientation(const Reader& r, const YAML::Node& n, const std::string& where) {
+  ObjectOrientation o;
+  const auto angle = [&](const char* key, double& out) {
+    if (!n[key]) return;
+    out = r.number(n[key], where + "." + key);
+    if (std::abs(out) > 360.0) r.fail(n[key], where + "." + key, "-360 to 360 degrees");
+  };
+  angle("yaw_deg", o.yaw_deg);
+  angle("pitch_deg", o.pitch_deg);
+  angle("roll_deg", o.roll_deg);
+  if (const auto f = n["face"]) {
+    if (r.text(f, where + ".face") != "robot") r.fail(f, where + ".face", "robot");
+    if (n["yaw_deg"] || n["pitch_deg"])
+      r.fail(f, where + ".face", "face: robot or yaw_deg / pitch_deg, not both");
+    o.face_robot = true;
+  }
+  return o;
 }
 
 int parseSize(const Reader& r, const YAML::Node& n, const std::string& field, int* h) {
@@ -194,18 +260,25 @@ void parseObjects(const Reader& r, const YAML::Node& root, Scenario& scenario) {
     ScenarioObject o;
     o.name = kv.first.as<std::string>();
     const std::string where = "objects." + o.name;
-    r.keys(kv.second, where, {"body", "position_cm", "sound", "shape", "size_cm", "colour"});
+    r.keys(kv.second, where,
+           {"body", "position_cm", "sound", "shape", "size_cm", "colour", "vertices_cm", "yaw_deg",
+            "pitch_deg", "roll_deg", "face"});
+    if (o.name == "any")
+      r.fail(kv.first, where, "another name (`any` stands for any focus in expect.focus_sequence)");
     o.body = kv.second["body"] ? r.text(kv.second["body"], where + ".body") : o.name;
     if (kv.second["shape"]) {
       if (kv.second["body"])
         r.fail(kv.second["body"], where + ".body",
                "no body with a shape (the scenario adds the body)");
       o.shape = parseShape(r, kv.second, where);
-    } else if (kv.second["size_cm"] || kv.second["colour"]) {
-      r.fail(kv.second["size_cm"] ? kv.second["size_cm"] : kv.second["colour"], where,
-             "a shape for size_cm and colour");
+    } else if (kv.second["size_cm"] || kv.second["colour"] || kv.second["vertices_cm"]) {
+      const auto& x = kv.second["size_cm"]   ? kv.second["size_cm"]
+                      : kv.second["colour"] ? kv.second["colour"]
+                                            : kv.second["vertices_cm"];
+      r.fail(x, where, "a shape for size_cm, vertices_cm and colour");
     }
     o.position_cm = vec3(r, kv.second["position_cm"], where + ".position_cm");
+    o.orientation = parseOrientation(r, kv.second, where);
     if (kv.second["sound"]) {
       const YAML::Node sound = kv.second["sound"];
       o.sound = parseSound(r, sound, where + ".sound", o.name, o.body);
@@ -241,84 +314,33 @@ void parseTeacher(const Reader& r, const YAML::Node& n, Scenario& scenario) {
   }
 }
 
-/// timeline: the actions, each checked, and the longest time they can take in all.
-void parseTimeline(const Reader& r, const YAML::Node& root, Scenario& scenario) {
-  std::map<std::string, Eigen::Vector3d> positions;  // objects as the timeline moves them
-  for (const auto& o : scenario.objects) positions[o.name] = o.position_cm;
-  double longest_s = 0.0;
-  const auto timeline = root["timeline"];
-  if (!timeline || !timeline.IsSequence() || timeline.size() == 0)
-    r.fail(timeline ? timeline : root, "timeline", "a list of actions");
-  for (std::size_t i = 0; i < timeline.size(); ++i) {
-    const auto& n = timeline[i];
-    const std::string where = "timeline[" + std::to_string(i) + "]";
-    if (!n.IsMap() || n.size() != 1)
-      r.fail(n, where, "one action: key, wait, wait_settled, move, play or stop");
-    const auto kind = n.begin()->first.as<std::string>();
-    const auto v = n.begin()->second;
-    const std::string w = where + "." + kind;
-    ScenarioAction a;
-    a.line = n.Mark().line + 1;
-    const auto need_object = [&](const YAML::Node& x, const std::string& field) {
-      const auto name = r.text(x, field);
-      if (scenario.object(name) == nullptr) r.fail(x, field, "the name of an object of `objects`");
-      return name;
-    };
-    if (kind == "key") {
-      a.kind = ScenarioAction::Kind::kKey;
-      a.key = r.text(v, w);
-    } else if (kind == "wait") {
-      a.kind = ScenarioAction::Kind::kWait;
-      a.seconds = r.positive(v, w, kMaxActionS, "s");
-    } else if (kind == "wait_settled") {
-      a.kind = ScenarioAction::Kind::kWaitSettled;
-      a.seconds = 20.0;
-      if (v.IsMap()) {
-        r.keys(v, w, {"timeout_s", "still_s"});
-        if (v["timeout_s"])
-          a.seconds = r.positive(v["timeout_s"], w + ".timeout_s", kMaxActionS, "s");
-        if (v["still_s"])
-          a.min_still_s = r.positive(v["still_s"], w + ".still_s", kMaxActionS, "s");
-      } else if (!v.IsNull()) {
-        a.seconds = r.positive(v, w, kMaxActionS, "s");
-      }
-    } else if (kind == "move") {
-      a.kind = ScenarioAction::Kind::kMove;
-      r.keys(v, w, {"object", "to_cm", "by_cm", "speed_cm_s"});
-      a.object = need_object(v["object"], w + ".object");
-      if (v["to_cm"] && !v["by_cm"]) {
-        a.target_cm = vec3(r, v["to_cm"], w + ".to_cm");
-      } else if (v["by_cm"] && !v["to_cm"]) {
-        a.target_cm = vec3(r, v["by_cm"], w + ".by_cm");
-        a.relative = true;
-      } else {
-        r.fail(v, w, "one of to_cm or by_cm");
-      }
-      if (v["speed_cm_s"])
-        a.speed_cm_s = r.positive(v["speed_cm_s"], w + ".speed_cm_s", kMaxSpeedCmS, "cm/s");
-    } else if (kind == "play" || kind == "stop") {
-      a.kind = kind == "play" ? ScenarioAction::Kind::kPlay : ScenarioAction::Kind::kStop;
-      a.object = need_object(v, w);
-      if (!scenario.object(a.object)->sound) r.fail(v, w, "an object with a sound");
-    } else {
-      r.fail(
-          n, where,
-          "one of the actions key, wait, wait_settled, move, play, stop (unknown '" + kind + "')");
+/// robot: the robot at t = 0: joint positions and first servo targets (degrees, by the joint
+/// names of models/sig.xml) and the cameras' zoom.
+void parseStartPose(const Reader& r, const YAML::Node& n, RobotStartPose& pose) {
+  r.keys(n, "robot", {"joints_deg", "targets_deg", "zoom"});
+  const auto joints = [&](const char* key, std::vector<std::pair<robot::Joint, double>>& out) {
+    const auto m = n[key];
+    if (!m) return;
+    const std::string f = std::string("robot.") + key;
+    if (!m.IsMap()) r.fail(m, f, "a mapping of joint names to degrees, e.g. {body_yaw: 30}");
+    for (const auto& kv : m) {
+      const auto name = kv.first.as<std::string>();
+      const auto joint = robot::jointFromName(name);
+      if (!joint)
+        r.fail(kv.first, f + "." + name,
+               "a joint of models/sig.xml: body_yaw, neck_pan, neck_tilt, neck_roll, "
+               "cam_left_pan, cam_left_tilt, cam_right_pan, cam_right_tilt");
+      const double deg = r.number(kv.second, f + "." + name);
+      if (std::abs(deg) > 180.0) r.fail(kv.second, f + "." + name, "-180 to 180 degrees");
+      out.emplace_back(*joint, robot::degToRad(deg));
     }
-    // The longest the timeline can take: waits, timeouts and moves at their speed.
-    Eigen::Vector3d* at = a.object.empty() ? nullptr : &positions.at(a.object);
-    if (a.kind == ScenarioAction::Kind::kWait || a.kind == ScenarioAction::Kind::kWaitSettled) {
-      longest_s += a.seconds;
-    } else if (a.kind == ScenarioAction::Kind::kMove) {
-      const Eigen::Vector3d to = a.relative ? *at + a.target_cm : a.target_cm;
-      longest_s += (to - *at).norm() / a.speed_cm_s;
-      *at = to;
-    }
-    if (longest_s > kMaxTimelineS)
-      r.fail(n, where,
-             "a timeline of at most " + fmtNumber(kMaxTimelineS) +
-                 " s of simulated time in all (waits, timeouts and moves at their speed)");
-    scenario.timeline.push_back(a);
+  };
+  joints("joints_deg", pose.joints_rad);
+  joints("targets_deg", pose.targets_rad);
+  if (n["zoom"]) {
+    const double z = r.number(n["zoom"], "robot.zoom");
+    if (!(z >= 1.0 && z <= 10.0)) r.fail(n["zoom"], "robot.zoom", "a zoom factor 1 (wide) to 10");
+    pose.zoom = z;
   }
 }
 
@@ -339,10 +361,8 @@ void parseExpectations(const Reader& r, const YAML::Node& n, Scenario& scenario)
         r.fail(f[i], field, "the name of an object of `objects` or `sound N`");
       scenario.expect.focus_sequence.push_back(name);
     }
-    const auto keys =
-        std::count_if(scenario.timeline.begin(), scenario.timeline.end(),
-                      [](const auto& a) { return a.kind == ScenarioAction::Kind::kKey; });
-    if (static_cast<std::size_t>(keys) != scenario.expect.focus_sequence.size())
+    const auto keys = scenario.keys().size();
+    if (keys != scenario.expect.focus_sequence.size())
       r.fail(f, "expect.focus_sequence",
              "one name per `key` of the timeline (" + std::to_string(keys) + ")");
   }
@@ -442,7 +462,7 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
   for (const auto& o : overrides) applyOverride(file, root, o);
   r.keys(root, "scenario",
          {"name", "model", "seed", "sensors", "lighting", "audio", "knowledge", "teacher",
-          "objects", "timeline", "expect"});
+          "objects", "timeline", "expect", "robot"});
   Scenario scenario;
   scenario.file = file;
   scenario.name = root["name"] ? r.text(root["name"], "name") : file.stem().string();
@@ -472,9 +492,22 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
   }
   parseObjects(r, root, scenario);
   if (const auto n = root["teacher"]) parseTeacher(r, n, scenario);
-  parseTimeline(r, root, scenario);
+  scenario.timeline = parseTimeline(r, root, scenario);
+  if (const auto n = root["robot"]) parseStartPose(r, n, scenario.start_pose);
   if (const auto n = root["expect"]) parseExpectations(r, n, scenario);
   return scenario;
+}
+
+std::vector<const ScenarioAction*> Scenario::keys() const {
+  std::vector<const ScenarioAction*> out;
+  const auto collect = [&out](const std::vector<ScenarioAction>& actions, const auto& self) -> void {
+    for (const auto& a : actions) {
+      if (a.kind == ScenarioAction::Kind::kKey) out.push_back(&a);
+      for (const auto& b : a.branches) self(b, self);
+    }
+  };
+  collect(timeline, collect);
+  return out;
 }
 
 const ScenarioObject* Scenario::object(const std::string& name) const {

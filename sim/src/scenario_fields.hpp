@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -52,5 +53,10 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
 /// A sound's directivity (its pattern and the direction it faces, `position_cm` its source's).
 Directivity parseDirectivity(const Reader& r, const YAML::Node& n, const std::string& where,
                              const Eigen::Vector3d& position_cm);
+
+/// timeline: the actions, each checked, with the longest time they can take in all bounded
+/// (scenario_timeline.cpp).
+std::vector<ScenarioAction> parseTimeline(const Reader& r, const YAML::Node& root,
+                                          const Scenario& scenario);
 
 }  // namespace avsa::sim::scenario_fields

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "avsa/common/error.hpp"
+#include "polygon.hpp"
 
 namespace avsa::sim {
 
@@ -44,6 +45,62 @@ std::string SceneModel::generatedBodies(const Scenario& scenario) {
         geom = "<geom type=\"mesh\" mesh=\"avsa_shape_" + o.name + "\"";
         break;
       }
+      case ObjectShape::Kind::kPolygon: {
+        // A plate 1 cm thick: front (toward the robot), back and one quad per side, each with
+        // vertices of its own so that every face is shaded flat. (u right, v up, n toward the
+        // robot) is body (-n, -u, v).
+        const auto& p = sh.vertices_cm;
+        const auto n = static_cast<int>(p.size());
+        std::string v;
+        std::string f;
+        int count = 0;
+        const auto vertex = [&](const Eigen::Vector2d& q, double nn) {
+          std::snprintf(b, sizeof(b), "%.6f %.6f %.6f  ", -nn, -q.x() / 100.0, q.y() / 100.0);
+          v += b;
+          return count++;
+        };
+        const auto face = [&](int i, int j, int k) {
+          std::snprintf(b, sizeof(b), "%d %d %d  ", i, j, k);
+          f += b;
+        };
+        const auto triangles = triangulate(p);
+        for (const double side : {0.005, -0.005}) {
+          const int base = count;
+          for (const auto& q : p) (void)vertex(q, side);
+          for (const auto& t : triangles) {
+            if (side > 0) {
+              face(base + t[0], base + t[1], base + t[2]);
+            } else {
+              face(base + t[0], base + t[2], base + t[1]);
+            }
+          }
+        }
+        const bool ccw = twiceSignedArea(p) > 0.0;
+        for (int i = 0; i < n; ++i) {
+          const auto& a = p[static_cast<std::size_t>(ccw ? i : (i + 1) % n)];
+          const auto& c = p[static_cast<std::size_t>(ccw ? (i + 1) % n : i)];
+          const int va = vertex(a, 0.005);
+          const int vb = vertex(a, -0.005);
+          const int vc = vertex(c, -0.005);
+          const int vd = vertex(c, 0.005);
+          face(va, vb, vc);
+          face(va, vc, vd);
+        }
+        assets += "    <mesh name=\"avsa_shape_" + o.name + "\" vertex=\"" + v + "\" face=\"" + f +
+                  "\"/>\n";
+        geom = "<geom type=\"mesh\" mesh=\"avsa_shape_" + o.name + "\"";
+        break;
+      }
+      case ObjectShape::Kind::kBox:
+        std::snprintf(b, sizeof(b), "<geom type=\"box\" size=\"%.6f %.6f %.6f\"",
+                      sh.depth_cm / 200.0, w / 2, h / 2);
+        geom = b;
+        break;
+      case ObjectShape::Kind::kCylinder:
+        // Upright: a cylinder's axis is its z, the world's vertical.
+        std::snprintf(b, sizeof(b), "<geom type=\"cylinder\" size=\"%.6f %.6f\"", w / 2, h / 2);
+        geom = b;
+        break;
       case ObjectShape::Kind::kDisc:
         // A cylinder's axis is its z: turned onto world x, the disc faces the robot.
         std::snprintf(
@@ -75,7 +132,8 @@ SceneModel::SceneModel(const Scenario& scenario) : path_(scenario.model) {
   dir_ = fs::temp_directory_path() /
          ("avsa_scene_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   fs::remove_all(dir_);
-  fs::copy(scenario.model.parent_path(), dir_, fs::copy_options::recursive);
+  // Absolute: a model beside a scenario run by its bare name has an empty parent path.
+  fs::copy(fs::absolute(scenario.model).parent_path(), dir_, fs::copy_options::recursive);
   path_ = dir_ / ("avsa_scene_" + scenario.model.filename().string());
   std::ofstream(path_) << text.substr(0, end) << added << text.substr(end);
 }

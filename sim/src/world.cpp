@@ -252,6 +252,18 @@ void World::setJointTarget(Joint j, double rad) {
   servos_[robot::index(j)].target = std::clamp(rad, info.ctrl_lower, info.ctrl_upper);
 }
 
+void World::setJointPosition(Joint j, double rad) {
+  const JointInfo& info = joint(j);
+  if (!std::isfinite(rad)) throw Error("joint '" + info.name + "': position is not a finite number");
+  Servo& s = servos_[robot::index(j)];
+  const double q = std::clamp(rad, info.lower, info.upper);
+  data_->qpos[s.qpos_adr] = q;
+  data_->qvel[s.dof_adr] = 0.0;
+  s.target = s.setpoint = q;
+  s.was_beyond = false;
+  mj_forward(model_.get(), data_.get());
+}
+
 void World::command(const robot::GazeCommand& cmd) {
   const auto apply = [&](const std::optional<double>& v, std::initializer_list<Joint> joints) {
     if (!v) return;
@@ -340,6 +352,14 @@ void World::setZoom(std::string_view camera, double zoom) {
   if (!std::isfinite(zoom)) throw Error("camera '" + std::string(camera) + "': zoom is not finite");
   auto& z = zooms_[static_cast<std::size_t>(cameraId(camera))];
   z.target = std::clamp(zoom, 1.0, zoom_max_);
+}
+
+void World::setZoomNow(std::string_view camera, double zoom) {
+  setZoom(camera, zoom);
+  auto& z = zooms_[static_cast<std::size_t>(cameraId(camera))];
+  z.current = z.target;
+  applyZoomToModel(z);
+  mj_forward(model_.get(), data_.get());
 }
 
 double World::zoom(std::string_view camera) const {

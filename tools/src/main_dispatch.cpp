@@ -3,9 +3,8 @@
 // `avsa audio` runs here, in an executable that links only what audition needs; every other
 // command is handed, arguments unchanged, to avsa-full beside this executable (exec: the same
 // process, so its exit status and signals are the command's own). The full set of libraries
-// (MuJoCo, OSMesa's LLVM, OpenCV's codecs with GDAL and FFmpeg: some 260 shared objects) costs
-// 0.3 s of dynamic linking at every start, which was most of `avsa audio`'s time on a minute of
-// sound.
+// (MuJoCo, OSMesa's LLVM, OpenCV's codecs with GDAL and FFmpeg) takes longer to load than the
+// analysis of a minute of sound (docs/audition.md, "avsa audio end to end").
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>

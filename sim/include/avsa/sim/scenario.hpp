@@ -8,32 +8,59 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "avsa/robot/types.hpp"
 #include "avsa/sim/sim_robot.hpp"
 
 namespace avsa::sim {
 
-/// The form of an object that the scenario adds to the scene (a flat plate facing the robot at
-/// the zero pose, 1 cm thick, or a disc), instead of a body of the model.
+/// The form of an object that the scenario adds to the scene instead of a body of the model: a
+/// flat plate 1 cm thick (a rectangle, a triangle, a disc or any simple polygon) facing the
+/// robot at the zero pose, or a box or an upright cylinder; centred on its position.
 struct ObjectShape {
-  enum class Kind { kRectangle, kTriangle, kDisc };
+  enum class Kind { kRectangle, kTriangle, kDisc, kPolygon, kBox, kCylinder };
   Kind kind = Kind::kRectangle;
-  double width_cm = 10.0;                 ///< rectangle width; triangle side; disc diameter
-  double height_cm = 10.0;                ///< rectangle height
+  double width_cm = 10.0;   ///< rectangle and box width; triangle side; disc, cylinder diameter
+  double height_cm = 10.0;  ///< rectangle, box and cylinder height
+  double depth_cm = 1.0;    ///< box depth (a plate's thickness otherwise)
+  /// kPolygon: the corners in the plate's plane as the robot sees it at the zero pose (x right,
+  /// y up, cm), relative to the object's position, in order around the polygon.
+  std::vector<Eigen::Vector2d> vertices_cm;
   Eigen::Vector3d rgb{0.04, 0.04, 0.04};  ///< 0..1
 };
 
+/// An object's orientation: yaw about the vertical, then pitch about its horizontal axis, then
+/// roll about its normal (degrees, counter-clockwise positive, REP-103), from the orientation
+/// that faces the robot at the zero pose. `face_robot`: turned to face the robot's head from
+/// where it is (yaw and pitch computed, roll kept).
+struct ObjectOrientation {
+  double yaw_deg = 0.0;
+  double pitch_deg = 0.0;
+  double roll_deg = 0.0;
+  bool face_robot = false;
+};
+
 /// An object of the scene: a mocap body of the model (or one the scenario adds, `shape`), its
-/// start position and its sound.
+/// start position and orientation, and its sound.
 struct ScenarioObject {
   std::string name;
   std::string body;
   std::optional<ObjectShape> shape;
   Eigen::Vector3d position_cm = Eigen::Vector3d::Zero();  ///< report frame (x right, y up, z fwd)
-  std::optional<SoundSource> sound;                       ///< silent until a `play` action
+  ObjectOrientation orientation;
+  std::optional<SoundSource> sound;  ///< silent until a `play` action
+};
+
+/// The robot at t = 0 (`robot:`): joints where they start, the servos' first targets (a robot
+/// already turning) and the cameras' zoom.
+struct RobotStartPose {
+  std::vector<std::pair<robot::Joint, double>> joints_rad;   ///< positions at t = 0
+  std::vector<std::pair<robot::Joint, double>> targets_rad;  ///< servo targets from t = 0
+  std::optional<double> zoom;                                ///< both cameras, at t = 0
 };
 
 /// A teacher's answer given in advance: for a sound by its pitch, for a shape by corner count.
@@ -45,17 +72,49 @@ struct TeacherAnswer {
   std::string name;
 };
 
+/// One leg of a move: to a position (or by an offset from where the leg starts) at a speed.
+struct MoveLeg {
+  Eigen::Vector3d target_cm = Eigen::Vector3d::Zero();  ///< report frame
+  bool relative = false;                                ///< `by_cm` instead of `to_cm`
+  double speed_cm_s = 20.0;
+};
+
+/// What `wait_until` waits for (all of them at once).
+struct WaitCondition {
+  enum class Kind { kFocus, kFocusLeaves, kSettled, kVisible, kOnset, kTime };
+  Kind kind = Kind::kTime;
+  std::string object;  ///< kFocus, kFocusLeaves, kVisible, kOnset ("" for any sound)
+  double value = 0.0;  ///< kSettled: seconds still; kTime: the simulated time
+};
+
 struct ScenarioAction {
-  enum class Kind { kKey, kWait, kWaitSettled, kMove, kPlay, kStop };
+  enum class Kind {
+    kKey,
+    kWait,
+    kWaitSettled,
+    kMove,
+    kPlay,
+    kStop,
+    kParallel,
+    kWaitUntil,
+    kTurn
+  };
   Kind kind = Kind::kWait;
   int line = 0;              ///< line in the scenario file (for messages)
+  std::string field;         ///< its field, e.g. "timeline[3]" (for messages)
   std::string key;           ///< kKey: the key timestamp's label ("0" .. "6")
-  std::string object;        ///< kMove, kPlay, kStop
-  double seconds = 0.0;      ///< kWait: duration; kWaitSettled: timeout; kPlay: 0 = until stopped
+  std::string object;        ///< kMove, kPlay, kStop, kTurn
+  double seconds = 0.0;      ///< kWait: duration; kWaitSettled, kWaitUntil: timeout
   double min_still_s = 0.5;  ///< kWaitSettled: the robot must stay still this long
-  Eigen::Vector3d target_cm = Eigen::Vector3d::Zero();  ///< kMove: report frame
-  bool relative = false;                                ///< kMove: `by_cm` instead of `to_cm`
-  double speed_cm_s = 20.0;                             ///< kMove
+  std::vector<MoveLeg> path;  ///< kMove: one leg or the waypoints of `path:`
+  bool blocking = true;       ///< kMove, kTurn: false (`wait: false`) runs it in the background
+  double after_s = 0.0;       ///< kPlay: the sound starts this long after the action
+  double for_s = 0.0;         ///< kPlay: and stops this long after it started (0: until stopped)
+  std::vector<std::vector<ScenarioAction>> branches;  ///< kParallel: sequences run side by side
+  std::vector<WaitCondition> conditions;              ///< kWaitUntil
+  ObjectOrientation turn;     ///< kTurn: the orientation to turn to
+  bool turn_relative = false; ///< kTurn: `by_deg` (yaw, pitch, roll added) instead of `to_deg`
+  double speed_deg_s = 30.0;  ///< kTurn
 };
 
 struct ScenarioExpectations {
@@ -85,6 +144,7 @@ struct Scenario {
   double audio_block_s = 0.01;
   std::vector<ScenarioObject> objects;
   std::vector<TeacherAnswer> teacher;
+  RobotStartPose start_pose;
   std::vector<ScenarioAction> timeline;
   ScenarioExpectations expect;
 
@@ -96,6 +156,8 @@ struct Scenario {
   static Scenario load(const std::filesystem::path& file,
                        std::span<const ScenarioOverride> overrides = {});
   [[nodiscard]] const ScenarioObject* object(const std::string& name) const;
+  /// Every `key` of the timeline in the order they come in the file, parallel branches included.
+  [[nodiscard]] std::vector<const ScenarioAction*> keys() const;
 };
 
 }  // namespace avsa::sim

@@ -83,6 +83,9 @@ class World {
   /// Sets a joint's target; the servo's set-point slews there at the speed limit. Targets are
   /// clamped to the servo range: beyond the joint range the joint stops on its stopper.
   void setJointTarget(robot::Joint j, double rad);
+  /// Puts a joint at `rad` at once (clamped to its range), at rest, its servo's set-point and
+  /// target there too: a start pose, not a motion.
+  void setJointPosition(robot::Joint j, double rad);
   /// Applies a gaze command; camera pan, tilt and zoom go to both cameras.
   void command(const robot::GazeCommand& cmd);
   [[nodiscard]] double jointPosition(robot::Joint j) const;
@@ -101,6 +104,8 @@ class World {
   [[nodiscard]] std::vector<std::string> cameraNames() const;
   /// Sets the zoom target (factor 1 = wide .. zoomMax()); the zoom moves at the model's rate.
   void setZoom(std::string_view camera, double zoom);
+  /// Sets the zoom at once (a start pose), target and current alike.
+  void setZoomNow(std::string_view camera, double zoom);
   [[nodiscard]] double zoom(std::string_view camera) const;
   [[nodiscard]] double zoomMax() const { return zoom_max_; }
   /// Current vertical field of view (radians) of a camera, given its zoom.
