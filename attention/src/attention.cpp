@@ -39,6 +39,10 @@ nlohmann::json rowJson(const MapObject& o) {
 
 }  // namespace
 
+double FocusContest::margin() const {
+  return std::abs(challenger_value - (focus_value + switch_margin));
+}
+
 AuditoryObservation fromAudioEvent(const audio::AudioEvent& e, const audio::PitchTrack& track,
                                    double head_yaw_deg) {
   AuditoryObservation o;
@@ -322,12 +326,20 @@ Decision SelectiveAttention::process(robot::Timestamp t,
     const MapObject* o = map_.byKey(s.key);
     if (o == nullptr || o == current) continue;
     const double a = attentionValue(*o, t);
+    if (!d.contest || a > d.contest->challenger_value)
+      d.contest = FocusContest{current != nullptr ? current->name : std::string(),
+                               current_a,
+                               o->name,
+                               a,
+                               params_.switch_margin,
+                               false};
     if (a > best_a) {
       best_a = a;
       best = o;
       cause = s;
     }
   }
+  if (d.contest) d.contest->switched = best != current;
   if (best != nullptr) {
     const int key = best->key;
     if (map_.focus_key != key) d.focus_cause = cause;
@@ -365,6 +377,12 @@ Decision SelectiveAttention::process(robot::Timestamp t,
                                                {"v_deg", map_.focus.v_deg}})
                              : nlohmann::json(nullptr)},
            {"recognitions", recognitions_}};
+  if (d.contest) {
+    d.log["contest"] = {
+        {"focus", d.contest->focus},           {"focus_value", d.contest->focus_value},
+        {"challenger", d.contest->challenger}, {"challenger_value", d.contest->challenger_value},
+        {"switched", d.contest->switched},     {"margin", d.contest->margin()}};
+  }
   if (d.focus_cause) {
     d.log["focus_change"] = {
         {"from", current != nullptr ? nlohmann::json(current->name) : nlohmann::json(nullptr)},

@@ -52,6 +52,11 @@ void RunRecorder::log(nlohmann::json line) {
   events_ << line.dump() << '\n';
 }
 
+void RunRecorder::onQuestion(const attention::Question& q, const std::optional<std::string>& a) {
+  ++questions_;
+  log(events::teacher(q, a));
+}
+
 double RunRecorder::truthAzimuthDeg(const std::string& object) const {
   // Sound directions are measured at the head: the azimuth from the head's centre, in the
   // report frame's convention (positive right).
@@ -187,7 +192,11 @@ void RunRecorder::onFrame(const robot::StereoFrame& frame, const std::optional<s
             perception->right_graph.dropped_vertices);
     }
   }
-  if (event) log(events::visionEvent(frame.t, *event, perception));
+  if (event) {
+    log(events::visionEvent(frame.t, *event, perception));
+    for (const auto& o : scenario_.objects)
+      if (player_.visible(o.name)) seen_.insert(o.name);
+  }
   if (!options_.video || video_failed_) return;
   const cv::Mat left = overlay(frame.left.rgb, perception, &last_map_);
   const cv::Mat m = mapPlot(last_map_, left.rows);
@@ -213,6 +222,8 @@ void RunRecorder::onAudioFrames(const std::vector<audio::AnalysisFrame>& frames,
   const double now = robot_.now();
   head_history_.emplace_back(now, robot_.world().bodyPose("head"));
   while (head_history_.size() > 2 && head_history_[1].first < now - 5.0) head_history_.pop_front();
+  for (const auto& o : scenario_.objects)
+    if (o.sound && player_.playing(o.name)) played_.insert(o.name);
   for (const auto& f : frames) {
     if (!spectrogram_ && f.power_db.size() > 1)  // power_db: the fft_size / 2 + 1 bins
       spectrogram_.emplace(robot::AudioBlock::kSampleRate /
@@ -253,9 +264,15 @@ void RunRecorder::onAudioEvent(const audio::AudioEvent& e,
 void RunRecorder::onDecision(const attention::Decision& d, const attention::AttentionMap& map) {
   ++decisions_;
   nlohmann::json line = events::decision(d);
+  if (d.contest) last_contest_ = d.contest;
   if (line.contains("focus_change")) {
     nlohmann::json change = line["focus_change"];
     change["t"] = d.t;
+    if (d.contest && d.contest->switched) {  // the two values compared and the margin
+      change["from_value"] = d.contest->focus_value;
+      change["to_value"] = d.contest->challenger_value;
+      change["margin"] = d.contest->margin();
+    }
     focus_changes_.push_back(change);
   }
   log(line);
@@ -317,6 +334,7 @@ void RunRecorder::onKey(const std::string& key, double t, const attention::Atten
   for (const auto& o : scenario_.objects) r.truth_world[o.name] = player_.objectWorld(o.name);
   r.corners_cm = corners_cm_;
   r.sound_h = sound_h_since_key_;
+  r.contest = last_contest_;
   sound_h_since_key_.clear();
   keys_.push_back(r);
   log(events::key(t, key, r.focus));

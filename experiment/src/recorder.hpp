@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,8 @@ class RunRecorder final : public attention::LoopObserver {
   void onKey(const std::string& key, double t, const attention::AttentionMap& map);
   /// A scenario action happened (logged).
   void log(nlohmann::json line);
+  /// The teacher was asked (logged and counted).
+  void onQuestion(const attention::Question& q, const std::optional<std::string>& answer);
   /// Writes the report files; returns the summary.
   nlohmann::json finish(const attention::AttentionLoop& loop, double wall_s);
 
@@ -57,6 +60,7 @@ class RunRecorder final : public attention::LoopObserver {
     std::map<std::string, Eigen::Vector3d> truth_world;
     std::map<std::string, std::vector<Eigen::Vector3d>> corners_cm;  ///< local, per object
     std::map<std::string, double> sound_h;                           ///< since the previous key
+    std::optional<attention::FocusContest> contest;  ///< the last one before the key
   };
   struct AudioErr {
     double t = 0.0;
@@ -106,7 +110,11 @@ class RunRecorder final : public attention::LoopObserver {
   std::vector<nlohmann::json> first_localisation_;
   std::vector<std::string> localised_;  ///< objects already reported in first_localisation_
   int decisions_ = 0;
-  int truncated_frames_ = 0;  ///< frames whose graph extraction reached its work bound
+  int questions_ = 0;
+  std::optional<attention::FocusContest> last_contest_;
+  std::set<std::string> played_;  ///< objects whose sound played at some time
+  std::set<std::string> seen_;    ///< objects in the left camera's view at a vision event
+  int truncated_frames_ = 0;      ///< frames whose graph extraction reached its work bound
   nlohmann::json focus_changes_ = nlohmann::json::array();  ///< t, from, to, cause
 };
 

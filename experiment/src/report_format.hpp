@@ -15,6 +15,13 @@ inline std::string fmt1(double v) {
   return b;
 }
 
+/// Three decimals: "0.042".
+inline std::string fmt3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.3f", v);
+  return b;
+}
+
 /// A position in whole units: "(12,-3,180)".
 inline std::string triple(const Eigen::Vector3d& v) {
   char b[64];

@@ -35,6 +35,10 @@ namespace avsa::experiment {
 
 namespace fs = std::filesystem;
 
+/// A key's focus decided by less attention value than this is a knife-edge outcome: about 0.4 s
+/// of fading (docs/scenario-format.md, "Writing the expectations").
+constexpr double kKnifeEdge = 0.05;
+
 RunOutputs::RunOutputs(const RunOptions& o) : options_(o), run_(fs::absolute(o.out)) {
   if (o.record.empty()) return;
   if (fs::exists(o.record)) throw Error(o.record + ": exists (a session folder must be new)");
@@ -87,7 +91,7 @@ attention::LoopParameters loopParameters(const sim::Scenario& scenario,
                          : audio::HeadGeometry::kNone;
   lp.audio = !o.no_audio;
   lp.vision = !o.no_vision;
-  lp.vision_events.every_frame = o.every_frame;
+  lp.vision_events.every_frame = o.every_frame || scenario.every_frame;
   lp.audition.noise_cancellation = !o.no_cancellation;
   return lp;
 }
@@ -190,7 +194,7 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
     Cognition cognition(
         scenario, io, lp, &observers,
         [&rec](const attention::Question& q, const std::optional<std::string>& a) {
-          rec.log(events::teacher(q, a));
+          rec.onQuestion(q, a);
         },
         staging / "knowledge.yaml");
     auto& att = cognition.attention();
@@ -231,8 +235,18 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
                  summary["real_time_factor"].get<double>());
     spdlog::info("focus sequence: {}", summary["focus_sequence"].dump());
     for (const auto& c : summary["checks"]) {
-      spdlog::info("{} {}: {}", c["passed"].get<bool>() ? "passed" : "FAILED",
+      const bool evaluated = c.value("evaluated", true);
+      spdlog::info("{} {}: {}", !evaluated ? "-" : (c["passed"].get<bool>() ? "passed" : "FAILED"),
                    c["name"].get<std::string>(), c["detail"].get<std::string>());
+    }
+    for (const auto& k : summary["keys"]) {
+      if (k["margin"].is_null() || k["margin"].get<double>() >= kKnifeEdge) continue;
+      spdlog::warn(
+          "key {}: the focus ({}) was decided by {:.3f} of attention value, less than {}: a "
+          "knife-edge outcome (another frame rate or seed may give another; expect.min_margin "
+          "can require more)",
+          k["key"].get<std::string>(), k["focus"].get<std::string>(), k["margin"].get<double>(),
+          kKnifeEdge);
     }
     spdlog::info("report: {}", (fs::absolute(o.out) / "report.html").string());
     return summary;

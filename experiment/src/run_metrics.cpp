@@ -38,14 +38,28 @@ nlohmann::json RunRecorder::metrics(const attention::AttentionLoop& loop, double
       }
       objs.push_back(j);
     }
-    keys.push_back({{"key", k.key},
-                    {"t", k.t},
-                    {"focus", k.focus ? *k.focus : ""},
-                    {"attention_h_deg", k.focus_angles.h_deg},
-                    {"attention_v_deg", k.focus_angles.v_deg},
-                    {"objects", objs}});
+    nlohmann::json row = {{"key", k.key},
+                          {"t", k.t},
+                          {"focus", k.focus ? *k.focus : ""},
+                          {"attention_h_deg", k.focus_angles.h_deg},
+                          {"attention_v_deg", k.focus_angles.v_deg},
+                          {"objects", objs},
+                          {"margin", nullptr}};
+    if (k.contest) {  // how the last contest before the key was decided
+      row["margin"] = k.contest->margin();
+      row["contest"] = {{"focus", k.contest->focus},
+                        {"focus_value", k.contest->focus_value},
+                        {"challenger", k.contest->challenger},
+                        {"challenger_value", k.contest->challenger_value},
+                        {"switched", k.contest->switched}};
+    }
+    keys.push_back(row);
   }
   s["focus_sequence"] = focus;
+  s["teacher_questions"] = questions_;
+  s["sounds_played"] = played_;
+  s["objects_seen"] = seen_;
+  s["timeline_failures"] = player_.failures();
   s["keys"] = keys;
   // Audio direction errors.
   nlohmann::json ev = nlohmann::json::array();

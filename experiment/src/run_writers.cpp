@@ -96,20 +96,40 @@ void RunRecorder::writeHtml(const nlohmann::json& s) const {
   h << "<!doctype html><html><head><meta charset=\"utf-8\"><title>avsa run: " << scenario_.name
     << "</title><style>body{font-family:sans-serif;max-width:1200px;margin:1em auto}"
        "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:2px 6px;font-size:13px}"
-       "img{max-width:100%}.ok{color:#070}.bad{color:#b00}</style></head><body>"
+       "img{max-width:100%}.ok{color:#070}.bad{color:#b00}.na{color:#666}</style></head><body>"
     << "<h1>" << scenario_.name << "</h1><p>Scenario <code>" << scenario_.file.string()
     << "</code>, seed " << scenario_.seed << "; simulated " << fmt1(s["sim_time_s"].get<double>())
     << " s in " << fmt1(s["wall_time_s"].get<double>()) << " s (real-time factor "
     << fmt1(s["real_time_factor"].get<double>()) << ").</p><h2>Checks</h2><ul>";
   for (const auto& c : s["checks"]) {
     const bool ok = c["passed"].get<bool>();
-    h << "<li class=\"" << (ok ? "ok" : "bad") << "\">" << (ok ? "passed" : "FAILED") << ": "
+    const bool evaluated = c.value("evaluated", true);
+    h << "<li class=\"" << (!evaluated ? "na" : (ok ? "ok" : "bad")) << "\">"
+      << (!evaluated ? "not evaluated" : (ok ? "passed" : "FAILED")) << ": "
       << c["name"].get<std::string>() << " (" << c["detail"].get<std::string>() << ")</li>";
   }
   h << "</ul><h2>Focus of attention</h2><p>";
-  for (const auto& k : s["keys"])
+  for (const auto& k : s["keys"]) {
     h << "t = " << k["key"].get<std::string>() << ": <b>" << k["focus"].get<std::string>()
-      << "</b> &nbsp; ";
+      << "</b>";
+    if (!k["margin"].is_null()) {
+      const double m = k["margin"].get<double>();
+      h << " <span class=\"" << (m < 0.05 ? "bad" : "ok") << "\">(margin " << report::fmt3(m)
+        << ")</span>";
+    }
+    h << " &nbsp; ";
+  }
+  h << "</p><p>Focus changes: ";
+  for (const auto& f : s["focus_changes"]) {
+    h << "t = " << fmt1(f["t"].get<double>()) << " s "
+      << (f["from"].is_null() ? "none" : f["from"].get<std::string>()) << " &rarr; "
+      << f["to"].get<std::string>() << " (" << f["cause"]["kind"].get<std::string>();
+    if (f.contains("margin"))
+      h << ", " << report::fmt3(f["to_value"].get<double>()) << " against "
+        << report::fmt3(f["from_value"].get<double>()) << ", margin "
+        << report::fmt3(f["margin"].get<double>());
+    h << ") &nbsp; ";
+  }
   h << "</p><h2>Table 1</h2><table><tr><th>t</th><th>object</th><th>corners (cm)</th>"
        "<th>H</th><th>V</th><th>sound H</th><th>center (cm)</th><th>truth (cm)</th></tr>";
   // The rows again, from the CSV's fields.

@@ -83,7 +83,8 @@ ObjectShape parseShape(const Reader& r, const YAML::Node& n, const std::string& 
     if (size) r.fail(size, sf, "no size_cm for a polygon (its vertices_cm give it)");
     sh.vertices_cm = parsePolygon(r, n["vertices_cm"], where + ".vertices_cm");
   } else {
-    if (n["vertices_cm"]) r.fail(n["vertices_cm"], where + ".vertices_cm", "vertices only for a polygon");
+    if (n["vertices_cm"])
+      r.fail(n["vertices_cm"], where + ".vertices_cm", "vertices only for a polygon");
     if (!size)
       r.fail(n, sf,
              "a size (rectangle: [width, height]; triangle: side; disc: diameter; box: [width, "
@@ -113,7 +114,8 @@ ObjectShape parseShape(const Reader& r, const YAML::Node& n, const std::string& 
     case K::kPolygon:
       break;
   }
-  if (sh.width_cm > 500 || sh.height_cm > 500 || sh.depth_cm > 500) r.fail(size, sf, "at most 500 cm");
+  if (sh.width_cm > 500 || sh.height_cm > 500 || sh.depth_cm > 500)
+    r.fail(size, sf, "at most 500 cm");
   if (const auto c = n["colour"]) {
     const std::string cf = where + ".colour";
     static const std::map<std::string, Eigen::Vector3d> kNamed = {
@@ -272,7 +274,7 @@ void parseObjects(const Reader& r, const YAML::Node& root, Scenario& scenario) {
                "no body with a shape (the scenario adds the body)");
       o.shape = parseShape(r, kv.second, where);
     } else if (kv.second["size_cm"] || kv.second["colour"] || kv.second["vertices_cm"]) {
-      const auto& x = kv.second["size_cm"]   ? kv.second["size_cm"]
+      const auto& x = kv.second["size_cm"]  ? kv.second["size_cm"]
                       : kv.second["colour"] ? kv.second["colour"]
                                             : kv.second["vertices_cm"];
       r.fail(x, where, "a shape for size_cm, vertices_cm and colour");
@@ -346,7 +348,9 @@ void parseStartPose(const Reader& r, const YAML::Node& n, RobotStartPose& pose) 
 
 /// expect: what `avsa run` checks.
 void parseExpectations(const Reader& r, const YAML::Node& n, Scenario& scenario) {
-  r.keys(n, "expect", {"focus_sequence", "audio_error_deg", "vision_error_cm", "focus_changes"});
+  r.keys(n, "expect",
+         {"focus_sequence", "audio_error_deg", "vision_error_cm", "focus_changes", "objects", "map",
+          "teacher_questions", "min_margin"});
   if (const auto f = n["focus_sequence"]) {
     if (!f.IsSequence()) r.fail(f, "expect.focus_sequence", "a list of object names");
     for (std::size_t i = 0; i < f.size(); ++i) {
@@ -357,8 +361,8 @@ void parseExpectations(const Reader& r, const YAML::Node& n, Scenario& scenario)
       const bool unnamed_sound = name.rfind("sound ", 0) == 0 && name.size() > 6 &&
                                  name.find_first_not_of("0123456789", 6) == std::string::npos &&
                                  name[6] != '0';
-      if (scenario.object(name) == nullptr && !unnamed_sound)
-        r.fail(f[i], field, "the name of an object of `objects` or `sound N`");
+      if (scenario.object(name) == nullptr && !unnamed_sound && name != "any")
+        r.fail(f[i], field, "the name of an object of `objects`, `sound N` or `any`");
       scenario.expect.focus_sequence.push_back(name);
     }
     const auto keys = scenario.keys().size();
@@ -375,6 +379,62 @@ void parseExpectations(const Reader& r, const YAML::Node& n, Scenario& scenario)
     if (c < 0 || c > 10000 || c != std::floor(c))
       r.fail(n["focus_changes"], "expect.focus_changes", "an integer 0 to 10000");
     scenario.expect.focus_changes = static_cast<int>(c);
+  }
+  const auto object = [&](const YAML::Node& x, const std::string& field) {
+    const auto name = r.text(x, field);
+    if (scenario.object(name) == nullptr) r.fail(x, field, "the name of an object of `objects`");
+    return name;
+  };
+  const auto bounds = n["objects"];
+  if (bounds && !bounds.IsMap())
+    r.fail(bounds, "expect.objects", "a mapping of object names to their bounds");
+  for (const auto& kv : bounds ? bounds : YAML::Node(YAML::NodeType::Map)) {
+    const std::string name = object(kv.first, "expect.objects");
+    const std::string f = "expect.objects." + name;
+    r.keys(kv.second, f, {"audio_error_deg", "vision_error_cm"});
+    ObjectBounds b;
+    if (kv.second["audio_error_deg"])
+      b.audio_error_deg = r.positive(kv.second["audio_error_deg"], f + ".audio_error_deg");
+    if (kv.second["vision_error_cm"])
+      b.vision_error_cm = r.positive(kv.second["vision_error_cm"], f + ".vision_error_cm");
+    scenario.expect.objects[name] = b;
+  }
+  if (const auto m = n["map"]) {
+    if (!m.IsSequence())
+      r.fail(m, "expect.map", "a list of {key, present, absent, with_depth, without_depth}");
+    std::vector<std::string> labels;
+    for (const auto* k : scenario.keys()) labels.push_back(k->key);
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const std::string f = "expect.map[" + std::to_string(i) + "]";
+      r.keys(m[i], f, {"key", "present", "absent", "with_depth", "without_depth"});
+      MapExpectation e;
+      e.line = m[i].Mark().line + 1;
+      e.key = r.text(m[i]["key"], f + ".key");
+      if (std::find(labels.begin(), labels.end(), e.key) == labels.end())
+        r.fail(m[i]["key"], f + ".key", "the label of a `key` of the timeline");
+      const auto names = [&](const char* list, std::vector<std::string>& out) {
+        const auto x = m[i][list];
+        if (!x) return;
+        const std::string lf = f + "." + list;
+        if (!x.IsSequence()) r.fail(x, lf, "a list of object names");
+        for (std::size_t j = 0; j < x.size(); ++j)
+          out.push_back(object(x[j], lf + "[" + std::to_string(j) + "]"));
+      };
+      names("present", e.present);
+      names("absent", e.absent);
+      names("with_depth", e.with_depth);
+      names("without_depth", e.without_depth);
+      scenario.expect.map.push_back(e);
+    }
+  }
+  if (n["teacher_questions"])
+    scenario.expect.teacher_questions =
+        r.integer(n["teacher_questions"], "expect.teacher_questions", 0, 10000);
+  if (n["min_margin"]) {
+    const double m = r.number(n["min_margin"], "expect.min_margin");
+    if (!(m >= 0.0 && m <= 1.0))
+      r.fail(n["min_margin"], "expect.min_margin", "0 to 1 (attention value)");
+    scenario.expect.min_margin = m;
   }
 }
 
@@ -462,7 +522,7 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
   for (const auto& o : overrides) applyOverride(file, root, o);
   r.keys(root, "scenario",
          {"name", "model", "seed", "sensors", "lighting", "audio", "knowledge", "teacher",
-          "objects", "timeline", "expect", "robot"});
+          "objects", "timeline", "expect", "robot", "processing"});
   Scenario scenario;
   scenario.file = file;
   scenario.name = root["name"] ? r.text(root["name"], "name") : file.stem().string();
@@ -479,6 +539,11 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
   }
   scenario.robot.acoustics.seed = scenario.seed;
   scenario.robot.camera_seed = scenario.seed;
+  if (const auto n = root["processing"]) {
+    const auto p = r.text(n, "processing");
+    if (p != "events" && p != "every_frame") r.fail(n, "processing", "events or every_frame");
+    scenario.every_frame = p == "every_frame";
+  }
   if (const auto n = root["lighting"]) parseLighting(r, n, scenario.robot.lighting);
   if (const auto n = root["sensors"]) parseSensors(r, n, scenario);
   if (const auto n = root["audio"]) parseAudio(r, n, scenario.robot.acoustics);
@@ -500,7 +565,8 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
 
 std::vector<const ScenarioAction*> Scenario::keys() const {
   std::vector<const ScenarioAction*> out;
-  const auto collect = [&out](const std::vector<ScenarioAction>& actions, const auto& self) -> void {
+  const auto collect = [&out](const std::vector<ScenarioAction>& actions,
+                              const auto& self) -> void {
     for (const auto& a : actions) {
       if (a.kind == ScenarioAction::Kind::kKey) out.push_back(&a);
       for (const auto& b : a.branches) self(b, self);

@@ -51,9 +51,10 @@ Eigen::Quaterniond objectRotation(const ObjectOrientation& o, const Eigen::Vecto
       pitch = std::atan2(-u.z(), std::hypot(u.x(), u.y()));
     }
   }
-  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                            Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                            Eigen::AngleAxisd(robot::degToRad(o.roll_deg), Eigen::Vector3d::UnitX()));
+  return Eigen::Quaterniond(
+      Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+      Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+      Eigen::AngleAxisd(robot::degToRad(o.roll_deg), Eigen::Vector3d::UnitX()));
 }
 
 /// An action under way.
@@ -177,7 +178,7 @@ bool ScenarioPlayer::run(Sequence& seq, double t, const LoopView* view) {
       st.start = st.leg_start = t;
       st.leg_from = objectWorld(a.object);
     }
-    const auto rotation = rotationOf(a.object);
+    const Eigen::Vector3d head = w.bodyPose("head").translation();
     while (true) {
       const MoveLeg& leg = a.path[st.leg];
       const Eigen::Vector3d target =
@@ -187,7 +188,8 @@ bool ScenarioPlayer::run(Sequence& seq, double t, const LoopView* view) {
       const double dist = (target - st.leg_from).norm();
       const double elapsed = t - st.leg_start;
       const double s = dist > 0.0 ? std::min(1.0, elapsed * leg.speed_cm_s / 100.0 / dist) : 1.0;
-      w.setMocapPose(bodyOf(a.object), st.leg_from + s * (target - st.leg_from), rotation);
+      const Eigen::Vector3d p = st.leg_from + s * (target - st.leg_from);
+      w.setMocapPose(bodyOf(a.object), p, objectRotation(orientation_[a.object], p, head));
       if (s < 1.0) return false;
       if (st.leg + 1 >= a.path.size()) return true;
       // The next leg starts when this one arrived, between ticks.
@@ -276,8 +278,8 @@ bool ScenarioPlayer::run(Sequence& seq, double t, const LoopView* view) {
                 holds = view->onsets > st.onsets_at_start;
               } else if (view != nullptr) {
                 const auto it = view->onsets_by_object.find(c.object);
-                holds = it != view->onsets_by_object.end() &&
-                        it->second > st.object_onsets_at_start;
+                holds =
+                    it != view->onsets_by_object.end() && it->second > st.object_onsets_at_start;
               }
               break;
             case WaitCondition::Kind::kTime:

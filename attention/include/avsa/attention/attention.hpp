@@ -60,6 +60,20 @@ struct Stimulus {
 };
 [[nodiscard]] std::string toString(Stimulus::Kind k);
 
+/// How a round with a stimulus decided the focus (docs/attention.md): the strongest object that
+/// drew attention (the challenger) against the focused one, which it must beat by the switch
+/// margin. `margin` is how far the outcome was from going the other way.
+struct FocusContest {
+  std::string focus;         ///< the focused object before the round ("" for none)
+  double focus_value = 0.0;  ///< its attention value (the weak centre's without a focus)
+  std::string challenger;    ///< the strongest other object that drew attention
+  double challenger_value = 0.0;
+  double switch_margin = 0.0;  ///< AttentionParameters::switch_margin
+  bool switched = false;       ///< the challenger took the focus
+  /// |challenger_value - (focus_value + switch_margin)|.
+  [[nodiscard]] double margin() const;
+};
+
 /// The outcome of one processing round.
 struct Decision {
   robot::Timestamp t = 0.0;
@@ -72,6 +86,8 @@ struct Decision {
   /// Set when the focus moved in this round: the stimulus that moved it (the one concerning the
   /// new focus, or else the round's first).
   std::optional<Stimulus> focus_cause;
+  /// Set when a stimulus about an object other than the focus could have moved it.
+  std::optional<FocusContest> contest;
   nlohmann::json log;  ///< the structured log line (time, trigger, stimuli, rows, focus)
 };
 

@@ -88,40 +88,53 @@ struct WaitCondition {
 };
 
 struct ScenarioAction {
-  enum class Kind {
-    kKey,
-    kWait,
-    kWaitSettled,
-    kMove,
-    kPlay,
-    kStop,
-    kParallel,
-    kWaitUntil,
-    kTurn
-  };
+  enum class Kind { kKey, kWait, kWaitSettled, kMove, kPlay, kStop, kParallel, kWaitUntil, kTurn };
   Kind kind = Kind::kWait;
-  int line = 0;              ///< line in the scenario file (for messages)
-  std::string field;         ///< its field, e.g. "timeline[3]" (for messages)
-  std::string key;           ///< kKey: the key timestamp's label ("0" .. "6")
-  std::string object;        ///< kMove, kPlay, kStop, kTurn
-  double seconds = 0.0;      ///< kWait: duration; kWaitSettled, kWaitUntil: timeout
-  double min_still_s = 0.5;  ///< kWaitSettled: the robot must stay still this long
+  int line = 0;               ///< line in the scenario file (for messages)
+  std::string field;          ///< its field, e.g. "timeline[3]" (for messages)
+  std::string key;            ///< kKey: the key timestamp's label ("0" .. "6")
+  std::string object;         ///< kMove, kPlay, kStop, kTurn
+  double seconds = 0.0;       ///< kWait: duration; kWaitSettled, kWaitUntil: timeout
+  double min_still_s = 0.5;   ///< kWaitSettled: the robot must stay still this long
   std::vector<MoveLeg> path;  ///< kMove: one leg or the waypoints of `path:`
   bool blocking = true;       ///< kMove, kTurn: false (`wait: false`) runs it in the background
   double after_s = 0.0;       ///< kPlay: the sound starts this long after the action
   double for_s = 0.0;         ///< kPlay: and stops this long after it started (0: until stopped)
   std::vector<std::vector<ScenarioAction>> branches;  ///< kParallel: sequences run side by side
   std::vector<WaitCondition> conditions;              ///< kWaitUntil
-  ObjectOrientation turn;     ///< kTurn: the orientation to turn to
-  bool turn_relative = false; ///< kTurn: `by_deg` (yaw, pitch, roll added) instead of `to_deg`
-  double speed_deg_s = 30.0;  ///< kTurn
+  ObjectOrientation turn;                             ///< kTurn: the orientation to turn to
+  bool turn_relative = false;  ///< kTurn: `by_deg` (yaw, pitch, roll added) instead of `to_deg`
+  double speed_deg_s = 30.0;   ///< kTurn
+};
+
+/// Bounds for one object's errors (expect.objects.NAME).
+struct ObjectBounds {
+  std::optional<double> audio_error_deg;
+  std::optional<double> vision_error_cm;
+};
+
+/// What the map holds at a key (expect.map): objects present or absent, localised by vision
+/// (with depth) or not.
+struct MapExpectation {
+  std::string key;
+  int line = 0;
+  std::vector<std::string> present;
+  std::vector<std::string> absent;
+  std::vector<std::string> with_depth;
+  std::vector<std::string> without_depth;
 };
 
 struct ScenarioExpectations {
-  std::vector<std::string> focus_sequence;  ///< focus at each key, in order
-  std::optional<double> audio_error_deg;    ///< every audio event's direction error at most
-  std::optional<double> vision_error_cm;    ///< every vision object centre's error at most
+  /// The focus at each key, in order ("any": whatever it is, none included).
+  std::vector<std::string> focus_sequence;
+  std::optional<double> audio_error_deg;  ///< every audio event's direction error at most
+  std::optional<double> vision_error_cm;  ///< every vision object centre's error at most
   std::optional<int> focus_changes;  ///< the focus moves exactly this often (the first included)
+  std::map<std::string, ObjectBounds> objects;  ///< per object
+  std::vector<MapExpectation> map;
+  std::optional<int> teacher_questions;  ///< the teacher is asked exactly this often
+  /// Every key's focus decided by at least this much attention value (the contest before it).
+  std::optional<double> min_margin;
 };
 
 /// A change of one field of a scenario file, as `avsa run --set PATH=VALUE` gives it: PATH is
@@ -141,6 +154,7 @@ struct Scenario {
   std::uint64_t seed = 1;
   SimRobotConfig robot;  ///< sensors (image size, render quality) and acoustics
   double frame_rate_hz = 10.0;
+  bool every_frame = false;  ///< `processing: every_frame` (else events)
   double audio_block_s = 0.01;
   std::vector<ScenarioObject> objects;
   std::vector<TeacherAnswer> teacher;
