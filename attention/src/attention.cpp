@@ -103,7 +103,8 @@ std::optional<std::string> SelectiveAttention::recogniseVisual(const VisualObser
              "an unknown shape with " + std::to_string(o.corners_left.size()) + " corners",
              0.0,
              static_cast<int>(o.corners_left.size()),
-             o.crop};
+             o.crop,
+             orderedAroundCentroid(o.corners_left)};
   const auto answer = teacher_.ask(q);
   if (!answer) return std::nullopt;
   ++answers_;
@@ -140,7 +141,7 @@ std::optional<std::string> SelectiveAttention::recogniseSound(const AuditoryObse
   }
   char text[96];
   std::snprintf(text, sizeof(text), "an unknown sound of %.1f Hz", o.f0_hz);
-  const auto answer = teacher_.ask({Question::Kind::kSound, o.t, text, o.f0_hz, 0, {}});
+  const auto answer = teacher_.ask({Question::Kind::kSound, o.t, text, o.f0_hz, 0, {}, {}});
   if (!answer) return std::nullopt;
   ++answers_;
   kb_.addSound(*answer, {"", o.f0_hz, 0.03, o.harmonics});

@@ -69,10 +69,12 @@ void progress(double sim, double wall, int events) {
 std::vector<attention::ScriptedTeacher::Answer> teacherAnswers(const sim::Scenario& scenario) {
   std::vector<attention::ScriptedTeacher::Answer> answers;
   for (const auto& a : scenario.teacher) {
+    std::vector<cv::Point2d> shape;  // the image's y is down: a reflection, which fitting allows
+    for (const auto& v : a.shape) shape.emplace_back(v.x(), v.y());
     answers.push_back({a.kind == sim::TeacherAnswer::Kind::kSound
                            ? attention::Question::Kind::kSound
                            : attention::Question::Kind::kShape,
-                       a.f0_hz, a.corners, a.name});
+                       a.f0_hz, a.corners, a.name, shape});
   }
   return answers;
 }

@@ -292,25 +292,27 @@ void parseObjects(const Reader& r, const YAML::Node& root, Scenario& scenario) {
   }
 }
 
-/// teacher: answers given in advance, by pitch or by corner count.
+/// teacher: answers given in advance, by pitch, by shape or by corner count.
 void parseTeacher(const Reader& r, const YAML::Node& n, Scenario& scenario) {
-  if (!n.IsSequence()) r.fail(n, "teacher", "a list of answers {sound_hz|corners, name}");
+  if (!n.IsSequence()) r.fail(n, "teacher", "a list of answers {sound_hz|corners|shape, name}");
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string where = "teacher[" + std::to_string(i) + "]";
-    r.keys(n[i], where, {"sound_hz", "corners", "name"});
+    r.keys(n[i], where, {"sound_hz", "corners", "shape", "name"});
     TeacherAnswer a;
     a.name = r.text(n[i]["name"], where + ".name");
-    if (n[i]["sound_hz"] && !n[i]["corners"]) {
+    const int given =
+        (n[i]["sound_hz"] ? 1 : 0) + (n[i]["corners"] ? 1 : 0) + (n[i]["shape"] ? 1 : 0);
+    if (given != 1) r.fail(n[i], where, "one of sound_hz, corners or shape");
+    if (n[i]["sound_hz"]) {
       a.kind = TeacherAnswer::Kind::kSound;
       a.f0_hz = r.positive(n[i]["sound_hz"], where + ".sound_hz", kMaxF0Hz, "Hz");
-    } else if (n[i]["corners"] && !n[i]["sound_hz"]) {
+    } else if (n[i]["corners"]) {
       a.kind = TeacherAnswer::Kind::kShape;
-      const double c = r.number(n[i]["corners"], where + ".corners");
-      if (c < 3 || c > 1000 || c != std::floor(c))
-        r.fail(n[i]["corners"], where + ".corners", "an integer 3 to 1000");
-      a.corners = static_cast<int>(c);
+      a.corners = r.integer(n[i]["corners"], where + ".corners", 3, 1000);
     } else {
-      r.fail(n[i], where, "one of sound_hz or corners");
+      a.kind = TeacherAnswer::Kind::kShape;
+      a.shape = parsePolygon(r, n[i]["shape"], where + ".shape");
+      a.corners = static_cast<int>(a.shape.size());
     }
     scenario.teacher.push_back(a);
   }

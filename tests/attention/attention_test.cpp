@@ -259,7 +259,7 @@ TEST(SelectiveAttention, MotionIsAChiSquareTestOnTheLocalisationsCovariance) {
 }
 
 TEST(SelectiveAttention, EveryFocusChangeNamesTheStimulusThatCausedIt) {
-  ScriptedTeacher teacher({{Question::Kind::kSound, 700.0, 0, "bell"}});
+  ScriptedTeacher teacher({{Question::Kind::kSound, 700.0, 0, "bell", {}}});
   GraphShapeRecognizer recognizer;
   SelectiveAttention att(paperKnowledge(), teacher, recognizer);
   std::vector<Decision> ds;
@@ -386,7 +386,7 @@ TEST(SelectiveAttention, AnInvisibleSoundEntersTheMapAndFusesWithItsShapeLater) 
 
 TEST(SelectiveAttention, LearnsFromATeacherAndPersistsTheKnowledge) {
   ScriptedTeacher teacher(
-      {{Question::Kind::kShape, 0.0, 3, "flute"}, {Question::Kind::kSound, 525.0, 0, "flute"}});
+      {{Question::Kind::kShape, 0.0, 3, "flute", {}}, {Question::Kind::kSound, 525.0, 0, "flute", {}}});
   PolygonShapeRecognizer recognizer;
   const fs::path file = fs::temp_directory_path() / "avsa_kb_learned.yaml";
   fs::remove(file);
@@ -424,7 +424,8 @@ TEST(SelectiveAttention, InteractiveTeacherAsksOnTheTerminalAndSavesTheCrop) {
              "an unknown shape with 4 corners",
              0.0,
              4,
-             cv::Mat(20, 30, CV_8UC3, cv::Scalar(10, 20, 30))};
+             cv::Mat(20, 30, CV_8UC3, cv::Scalar(10, 20, 30)),
+             {}};
   EXPECT_EQ(teacher.ask(q), std::optional<std::string>("violin"));
   EXPECT_THAT(out.str(), ::testing::HasSubstr("unknown shape with 4 corners"));
   EXPECT_TRUE(fs::exists(dir / "question_1.png"));

@@ -22,7 +22,20 @@ struct Question {
   double f0_hz = 0.0;
   int corners = 0;
   cv::Mat crop;
+  std::vector<cv::Point2d> polygon;  ///< kShape: the cluster's corners in the image, in order
 };
+
+/// How well a seen polygon fits a shape (docs/attention.md, "The teacher by shape"): over every
+/// cyclic pairing of the corners, both ways round (a reflection too), the largest difference of
+/// interior angles and the largest ratio of side lengths (each as a share of the perimeter).
+/// Empty for another number of corners.
+struct ShapeFit {
+  double max_angle_diff_deg = 0.0;
+  double max_side_ratio = 1.0;
+  [[nodiscard]] double cost() const;
+};
+std::optional<ShapeFit> fitShape(const std::vector<cv::Point2d>& seen,
+                                 const std::vector<cv::Point2d>& shape);
 
 class Teacher {
  public:
@@ -31,8 +44,9 @@ class Teacher {
   virtual std::optional<std::string> ask(const Question& q) = 0;
 };
 
-/// Answers given in advance (the scenario file): for sounds by frequency, for shapes by corner
-/// count.
+/// Answers given in advance (the scenario file): for sounds by frequency, for shapes by a shape
+/// (the closest within the tolerances: interior angles within kShapeAngleDeg, side shares within
+/// a ratio of kShapeSideRatio) or else by corner count.
 class ScriptedTeacher final : public Teacher {
  public:
   struct Answer {
@@ -40,7 +54,10 @@ class ScriptedTeacher final : public Teacher {
     double f0_hz = 0.0;  ///< sounds: matches within 3 %
     int corners = 0;     ///< shapes: matches this corner count
     std::string name;
+    std::vector<cv::Point2d> shape;  ///< shapes: matches this polygon (x right, y up), if given
   };
+  static constexpr double kShapeAngleDeg = 20.0;
+  static constexpr double kShapeSideRatio = 1.6;
   explicit ScriptedTeacher(std::vector<Answer> answers) : answers_(std::move(answers)) {}
   std::optional<std::string> ask(const Question& q) override;
   [[nodiscard]] int questionsAsked() const { return asked_; }

@@ -63,12 +63,14 @@ struct RobotStartPose {
   std::optional<double> zoom;                                ///< both cameras, at t = 0
 };
 
-/// A teacher's answer given in advance: for a sound by its pitch, for a shape by corner count.
+/// A teacher's answer given in advance: for a sound by its pitch, for a shape by its polygon or
+/// its corner count.
 struct TeacherAnswer {
   enum class Kind { kSound, kShape };
   Kind kind = Kind::kSound;
   double f0_hz = 0.0;
   int corners = 0;
+  std::vector<Eigen::Vector2d> shape;  ///< a shape's corners (x right, y up); empty: by count
   std::string name;
 };
 
