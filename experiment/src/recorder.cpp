@@ -224,6 +224,7 @@ void RunRecorder::onAudioFrames(const std::vector<audio::AnalysisFrame>& frames,
   while (head_history_.size() > 2 && head_history_[1].first < now - 5.0) head_history_.pop_front();
   for (const auto& o : scenario_.objects)
     if (o.sound && player_.playing(o.name)) played_.insert(o.name);
+  trackTruth();
   for (const auto& f : frames) {
     if (!spectrogram_ && f.power_db.size() > 1)  // power_db: the fft_size / 2 + 1 bins
       spectrogram_.emplace(robot::AudioBlock::kSampleRate /
@@ -238,7 +239,7 @@ void RunRecorder::onAudioFrames(const std::vector<audio::AnalysisFrame>& frames,
       const double truth = truthAzimuthDeg(*obj);
       direction_marks_.push_back({f.t, truth, -1, 1});
       direction_marks_.push_back({f.t, measured, 0, 2});
-      frame_errors_.push_back({f.t, *obj, measured, truth, f.motors_active});
+      frame_errors_.push_back({f.t, *obj, measured, truth, f.motors_active, 0.0, 0.0, {}});
     }
   }
 }
@@ -246,19 +247,66 @@ void RunRecorder::onAudioFrames(const std::vector<audio::AnalysisFrame>& frames,
 void RunRecorder::onAudioEvent(const audio::AudioEvent& e,
                                const attention::AuditoryObservation& o) {
   nlohmann::json line = events::audioEvent(e, o);
-  if (const auto obj = soundingObject(e.f0_hz); obj && o.onset) {
-    const double truth = truthAzimuthDeg(*obj);
+  // The onset it is: the nearest rendered onset (a tone's of its pitch), else a tone playing.
+  TruthOnset* truth = o.onset ? matchTruth(e) : nullptr;
+  std::optional<std::string> obj =
+      truth != nullptr ? std::optional(truth->object) : soundingObject(e.f0_hz);
+  if (o.onset && !obj) ++unmatched_onsets_;
+  if (truth != nullptr) {
+    truth->matched = true;
+    line["truth_onset_t"] = truth->t;
+  }
+  if (obj && o.onset) {
+    const double truth_h = truthAzimuthDeg(*obj);
     line["object"] = *obj;
-    line["truth_deg"] = truth;
+    line["truth_deg"] = truth_h;
     const double lateral = truthLateralDeg(*obj, e.t);
-    line["azimuth_error_deg"] = angleDiff(o.azimuth_deg, truth);
+    line["azimuth_error_deg"] = angleDiff(o.azimuth_deg, truth_h);
     line["truth_lateral_deg"] = lateral;
     line["error_deg"] = std::abs(e.h_alpha_deg - lateral);
-    event_errors_.push_back(
-        {e.t, *obj, o.azimuth_deg, truth, robot_.jointState().anyMoving(), e.h_alpha_deg, lateral});
+    event_errors_.push_back({e.t, *obj, o.azimuth_deg, truth_h, robot_.jointState().anyMoving(),
+                             e.h_alpha_deg, lateral,
+                             truth != nullptr ? std::optional(truth->t) : std::nullopt});
     sound_h_since_key_[*obj] = o.azimuth_deg;
   }
   log(line);
+}
+
+RunRecorder::TruthOnset* RunRecorder::matchTruth(const audio::AudioEvent& e) {
+  constexpr double kWindowS = 0.3;  // an onset event comes at most this far from its sound's
+  TruthOnset* best = nullptr;
+  for (auto& t : truth_onsets_) {
+    if (std::abs(t.t - e.t) > kWindowS) continue;
+    const auto* o = scenario_.object(t.object);
+    const auto* tone =
+        o != nullptr && o->sound ? std::get_if<sim::HarmonicTone>(&o->sound->signal) : nullptr;
+    // A pitch belongs to a tone of that pitch; sounds of other kinds take any event.
+    if (tone != nullptr && (e.f0_hz <= 0.0 || std::abs(tone->f0_hz - e.f0_hz) > 0.05 * tone->f0_hz))
+      continue;
+    if (best == nullptr || std::abs(t.t - e.t) < std::abs(best->t - e.t)) best = &t;
+  }
+  return best;
+}
+
+void RunRecorder::trackTruth() {
+  const double now = robot_.now();
+  const Eigen::Vector3d head = robot_.world().bodyPose("head").translation();
+  const double c = scenario_.robot.acoustics.speed_of_sound;
+  for (const auto& o : scenario_.objects) {
+    if (!o.sound) continue;
+    const double delay = (player_.objectWorld(o.name) - head).norm() / c;
+    const double emitted = now - delay;  // what reaches the head now left the source then
+    auto [it, fresh] = emission_checked_.emplace(o.name, -1.0);
+    if (emitted <= it->second) continue;
+    for (const auto& [a, b] :
+         robot_.acoustics().emissionSegments(o.sound->name, it->second, emitted)) {
+      if (a <= it->second + 1e-12) continue;  // the continuation of a segment already seen
+      const double arrival = a + delay;
+      truth_onsets_.push_back(
+          {o.name, arrival, truthLateralDeg(o.name, arrival), truthAzimuthDeg(o.name), false});
+    }
+    it->second = emitted;
+  }
 }
 
 void RunRecorder::onDecision(const attention::Decision& d, const attention::AttentionMap& map) {

@@ -70,6 +70,7 @@ class RunRecorder final : public attention::LoopObserver {
     bool moving = false;
     double lateral_measured = 0.0;  ///< the ear pair's lateral angle (head frame, + right)
     double lateral_truth = 0.0;
+    std::optional<double> truth_onset_t;  ///< the rendered onset it was scored against
   };
   [[nodiscard]] double truthAzimuthDeg(const std::string& object) const;
   /// What an ear pair measures: the lateral angle asin(u . e), u toward the source from the
@@ -77,6 +78,21 @@ class RunRecorder final : public attention::LoopObserver {
   [[nodiscard]] double truthLateralDeg(const std::string& object, double t) const;
   std::deque<std::pair<double, Eigen::Isometry3d>> head_history_;  ///< the last seconds
   [[nodiscard]] std::optional<std::string> soundingObject(double f0_hz) const;
+  /// An onset of a source as rendered: when its direct sound reaches the head, from where.
+  struct TruthOnset {
+    std::string object;
+    double t = 0.0;
+    double lateral_deg = 0.0;  ///< the ear pair's lateral angle then
+    double azimuth_deg = 0.0;  ///< report frame
+    bool matched = false;      ///< an onset event was scored against it
+  };
+  /// Adds the onsets whose direct sound reached the head since the last call.
+  void trackTruth();
+  /// The truth onset an onset event is of, or nullptr.
+  TruthOnset* matchTruth(const audio::AudioEvent& e);
+  std::vector<TruthOnset> truth_onsets_;
+  std::map<std::string, double> emission_checked_;  ///< per object: emission time seen up to
+  int unmatched_onsets_ = 0;                        ///< onset events of no source
   [[nodiscard]] cv::Mat overlay(const cv::Mat& rgb, const vision::StereoPerception* p,
                                 const attention::AttentionMap* map) const;
   [[nodiscard]] cv::Mat mapPlot(const attention::AttentionMap& map, int size) const;

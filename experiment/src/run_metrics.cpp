@@ -80,7 +80,11 @@ nlohmann::json RunRecorder::metrics(const attention::AttentionLoop& loop, double
                   {"azimuth_deg", e.measured},
                   {"truth_deg", e.truth},
                   {"azimuth_error_deg", az_err},
-                  {"robot_moving", e.moving}});
+                  {"robot_moving", e.moving},
+                  {"truth_onset_t",
+                   e.truth_onset_t ? nlohmann::json(*e.truth_onset_t) : nlohmann::json(nullptr)},
+                  {"onset_error_s", e.truth_onset_t ? nlohmann::json(e.t - *e.truth_onset_t)
+                                                    : nlohmann::json(nullptr)}});
   }
   double sum_m = 0.0;
   double sum_s = 0.0;
@@ -91,7 +95,20 @@ nlohmann::json RunRecorder::metrics(const attention::AttentionLoop& loop, double
     (e.moving ? sum_m : sum_s) += err;
     (e.moving ? n_m : n_s) += 1;
   }
+  nlohmann::json truth = nlohmann::json::array();
+  int missed = 0;
+  for (const auto& t : truth_onsets_) {
+    truth.push_back({{"object", t.object},
+                     {"t", t.t},
+                     {"lateral_deg", t.lateral_deg},
+                     {"azimuth_deg", t.azimuth_deg},
+                     {"heard", t.matched}});
+    missed += t.matched ? 0 : 1;
+  }
   s["audio"] = {{"events", ev},
+                {"truth_onsets", truth},
+                {"missed_onsets", missed},
+                {"unmatched_onsets", unmatched_onsets_},
                 {"error_against", "lateral angle asin(u . e) of the ear axis e at the event"},
                 {"max_event_error_deg", max_event},
                 {"max_event_azimuth_error_deg", max_azimuth},

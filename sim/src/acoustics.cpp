@@ -824,6 +824,15 @@ void AcousticPropagator::setSourceActive(std::string_view name, bool active, dou
   throw Error("acoustics: no sound source named '" + std::string(name) + "'");
 }
 
+std::vector<std::pair<double, double>> AcousticPropagator::emissionSegments(std::string_view name,
+                                                                            double from_s,
+                                                                            double to_s) const {
+  for (const auto& s : impl_->sources) {
+    if (s.spec.name == name) return s.activeSegments(from_s, to_s);
+  }
+  throw Error("acoustics: no sound source named '" + std::string(name) + "'");
+}
+
 std::int64_t AcousticPropagator::nextSample() const {
   return impl_->next;
 }

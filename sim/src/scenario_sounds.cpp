@@ -58,7 +58,9 @@ int parseKey(const Reader& r, const YAML::Node& n, const std::string& field) {
 
 InstrumentSignal parseInstrument(const Reader& r, const YAML::Node& n, const std::string& where) {
   InstrumentSignal in;
-  r.keys(n, where, {"program", "soundfont", "notes", "midi", "vibrato_cents", "vibrato_rate_hz"});
+  r.keys(n, where,
+         {"program", "soundfont", "notes", "midi", "vibrato_cents", "vibrato_rate_hz", "loop"});
+  if (n["loop"]) in.loop = r.boolean(n["loop"], where + ".loop");
   if (const auto p = n["program"]) {
     static const std::map<std::string, int> kPrograms = {
         {"piano", 0},    {"guitar", 24}, {"violin", 40},   {"viola", 41}, {"cello", 42},
@@ -126,8 +128,9 @@ SpeechSignal parseSpeech(const Reader& r, const YAML::Node& n, const std::string
     sp.text = r.text(n, where);
     return sp;
   }
-  r.keys(n, where, {"text", "voice", "pitch", "range", "words_per_minute", "pause_s"});
+  r.keys(n, where, {"text", "voice", "pitch", "range", "words_per_minute", "pause_s", "loop"});
   sp.text = r.text(n["text"], where + ".text");
+  if (n["loop"]) sp.loop = r.boolean(n["loop"], where + ".loop");
   if (n["voice"]) sp.voice = r.text(n["voice"], where + ".voice");
   if (n["pitch"]) sp.pitch = r.integer(n["pitch"], where + ".pitch", 0, 100);
   if (n["range"]) sp.range = r.integer(n["range"], where + ".range", 0, 100);

@@ -1,6 +1,8 @@
 #include "source_signal.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "avsa/common/error.hpp"
 #include "avsa/robot/wav.hpp"
@@ -12,6 +14,7 @@ using robot::AudioBlock;
 
 constexpr double kFs = AudioBlock::kSampleRate;
 constexpr int kControl = 48;  // the propagator's control grid: tones resynchronise on it
+constexpr std::size_t kActivityWindow = 240;  // 5 ms: activeSegments' resolution
 
 std::vector<float> loadWav(const SoundSource& src, const WavSignal& wav) {
   const std::string where = "source '" + src.name + "': wav '" + wav.path.string() + "'";
@@ -78,8 +81,65 @@ SignalGenerator::SignalGenerator(SoundSource spec_in, double full_scale_db_spl, 
     unit_rms = r.active_rms;
   }
   amplitude = splToAmplitude(spec.level_db_spl, full_scale_db_spl) / unit_rms;
+  if (!wav.empty()) {
+    std::vector<double> power;
+    for (std::size_t i = 0; i < wav.size(); i += kActivityWindow) {
+      double e = 0.0;
+      const std::size_t end = std::min(wav.size(), i + kActivityWindow);
+      for (std::size_t k = i; k < end; ++k) e += static_cast<double>(wav[k]) * wav[k];
+      power.push_back(e / static_cast<double>(end - i));
+    }
+    const double peak = *std::max_element(power.begin(), power.end());
+    for (const double e : power) wav_active_.push_back(e >= peak * 1e-4);  // -40 dB
+  }
   events.push_back({std::llround(spec.start_s * kFs), true});
   if (std::isfinite(spec.stop_s)) events.push_back({std::llround(spec.stop_s * kFs), false});
+}
+
+std::vector<std::pair<double, double>> SignalGenerator::activeSegments(double from_s,
+                                                                       double to_s) const {
+  std::vector<std::pair<double, double>> out;
+  const auto add = [&](double a, double b) {
+    a = std::max(a, from_s);
+    b = std::min(b, to_s);
+    if (b <= a) return;
+    if (!out.empty() && std::abs(out.back().second - a) < 1e-12) {
+      out.back().second = b;  // a window continuing the last
+    } else {
+      out.emplace_back(a, b);
+    }
+  };
+  // The gate's on intervals, in samples, from the events in order.
+  bool on = false;
+  std::int64_t since = 0;
+  std::vector<std::pair<std::int64_t, std::int64_t>> gates;
+  for (const auto& e : events) {
+    if (e.on && !on) since = e.sample;
+    if (!e.on && on) gates.emplace_back(since, e.sample);
+    on = e.on;
+  }
+  if (on) gates.emplace_back(since, std::numeric_limits<std::int64_t>::max() / 2);
+  for (const auto& [a, b] : gates) {
+    const double ta = static_cast<double>(a) / kFs;
+    const double tb = static_cast<double>(b) / kFs;
+    if (tb <= from_s || ta >= to_s) continue;
+    if (wav.empty()) {
+      add(ta, tb);
+      continue;
+    }
+    // A WAV plays from its start at the gate's onset, looping or once.
+    const auto windows = static_cast<std::int64_t>(wav_active_.size());
+    const std::int64_t first = std::max<std::int64_t>(
+        0, static_cast<std::int64_t>(std::floor((from_s - ta) * kFs / kActivityWindow)) - 1);
+    for (std::int64_t w = first;; ++w) {
+      const double wa = ta + static_cast<double>(w * kActivityWindow) / kFs;
+      if (wa >= std::min(tb, to_s)) break;
+      if (!wav_loop && w >= windows) break;
+      if (wav_active_[static_cast<std::size_t>(w % windows)])
+        add(wa, std::min(tb, wa + static_cast<double>(kActivityWindow) / kFs));
+    }
+  }
+  return out;
 }
 
 double SignalGenerator::sample(std::int64_t n) {

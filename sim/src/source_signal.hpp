@@ -4,6 +4,7 @@
 // off by its events with raised-cosine ramps, one sample at a time at 48 kHz. Private to
 // avsa_sim (the propagator's sources).
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "avsa/sim/acoustics.hpp"
@@ -23,6 +24,11 @@ struct SignalGenerator {
   SignalGenerator(SoundSource spec, double full_scale_db_spl, dsp::Rng rng);
   /// The signal at sample n (called for n = 0, 1, 2, ... in order).
   double sample(std::int64_t n);
+  /// When the source sounds, in emission time (seconds), clipped to [from_s, to_s): while its
+  /// gate is on for a tone or noise; for a WAV, an instrument or speech, where its 5 ms windows
+  /// reach 40 dB below its loudest (notes and phrases apart), as the gate plays them.
+  [[nodiscard]] std::vector<std::pair<double, double>> activeSegments(double from_s,
+                                                                      double to_s) const;
 
   SoundSource spec;
   double amplitude = 0.0;  // RMS target / RMS of the unit signal
@@ -45,6 +51,8 @@ struct SignalGenerator {
 
  private:
   double steadyToneSample(std::int64_t n, bool audible);
+  /// Per 5 ms window of `wav`: whether it reaches 40 dB below the loudest window.
+  std::vector<bool> wav_active_;
 };
 
 }  // namespace avsa::sim

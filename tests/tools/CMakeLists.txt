@@ -63,3 +63,11 @@ target_compile_definitions(avsa_kill_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>
                                                    AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
                                                    AVSA_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 add_dependencies(avsa_kill_tests avsa)
+
+# The scenario language end to end: sound truth, expectations, triggers, bare file names.
+avsa_add_test(avsa_scenario_language_tests
+  SOURCES scenario_language_test.cpp
+  LIBS avsa_sim nlohmann_json::nlohmann_json)
+target_compile_definitions(avsa_scenario_language_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
+                                                    AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+add_dependencies(avsa_scenario_language_tests avsa)

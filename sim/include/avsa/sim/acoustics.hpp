@@ -233,6 +233,12 @@ class AcousticPropagator {
 
   /// Switches a source on or off at time t (seconds; not before the next unrendered sample).
   void setSourceActive(std::string_view name, bool active, double t);
+  /// When a source sounds, in emission time (seconds), within [from_s, to_s): tones and noise
+  /// while switched on; WAVs, instruments and speech where their 5 ms windows reach 40 dB below
+  /// their loudest (docs/acoustics.md, "Truth of every sound"). Throws for an unknown source.
+  [[nodiscard]] std::vector<std::pair<double, double>> emissionSegments(std::string_view name,
+                                                                        double from_s,
+                                                                        double to_s) const;
 
   [[nodiscard]] std::int64_t nextSample() const;
   [[nodiscard]] const AcousticConfig& config() const;

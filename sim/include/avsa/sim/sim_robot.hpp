@@ -43,6 +43,7 @@ class SimRobot final : public robot::RobotIO {
   [[nodiscard]] const World& world() const { return world_; }
   [[nodiscard]] const SimRobotConfig& config() const { return config_; }
   [[nodiscard]] AcousticPropagator& acoustics() { return acoustics_; }
+  [[nodiscard]] const AcousticPropagator& acoustics() const { return acoustics_; }
 
  private:
   SimRobotConfig config_;
