@@ -7,7 +7,9 @@
   flat with random marks), so the model needs no image files: on planes (floor, walls, rug,
   picture) and on the furniture's boards, which are meshes/board.obj (a cube with texture
   coordinates on every face) scaled to each board's size. The furniture stands where a room
-  would have it, not behind the plates' paths (the scenario moves the violin 90 cm left).
+  would have it, not behind the plates' paths (the scenario moves the violin 90 cm left). The
+  furniture's bodies are mocap bodies, so that a scenario can place and turn them as objects
+  (docs/scenario-format.md, "Objects and sounds"); where none does, they stand as given here.
 
   Report frame (docs/architecture.md) and the plates' ground truth: as flute_violin.xml.
   World frame: x ahead of the robot, y left, z up; the robot stands at the origin.
@@ -118,7 +120,7 @@
 
     <!-- A bookshelf against the back wall on the right: 0.8 m wide, 1.8 m high, 0.3 m deep,
          four shelves with books. -->
-    <body name="bookshelf" pos="3.29 -1.9 0">
+    <body name="bookshelf" mocap="true" pos="3.29 -1.9 0">
       <geom name="shelf_side_l" type="mesh" mesh="shelf_side" pos="0 0.4 0.9" material="wood"
             contype="0" conaffinity="0"/>
       <geom name="shelf_side_r" type="mesh" mesh="shelf_side" pos="0 -0.4 0.9" material="wood"
@@ -159,7 +161,7 @@
     </body>
 
     <!-- A table with a chair on the left, beyond the flute: top 1.0 x 0.6 m at 0.74 m. -->
-    <body name="table" pos="2.9 2.85 0">
+    <body name="table" mocap="true" pos="2.9 2.85 0">
       <geom name="table_top" type="mesh" mesh="table_top" pos="0 0 0.74" material="wood"
             contype="0" conaffinity="0"/>
       <geom name="table_leg_0" type="mesh" mesh="table_leg" pos="0.25 0.45 0.36"
@@ -171,7 +173,7 @@
       <geom name="table_leg_3" type="mesh" mesh="table_leg" pos="-0.25 -0.45 0.36"
             material="wood" contype="0" conaffinity="0"/>
     </body>
-    <body name="chair" pos="2.35 2.75 0" euler="0 0 20">
+    <body name="chair" mocap="true" pos="2.35 2.75 0" euler="0 0 20">
       <geom name="chair_seat" type="mesh" mesh="chair_seat" pos="0 0 0.45" material="fabric"
             contype="0" conaffinity="0"/>
       <geom name="chair_back" type="mesh" mesh="chair_back" pos="-0.2 0 0.69" material="fabric"
@@ -187,7 +189,7 @@
     </body>
 
     <!-- A floor lamp between the violin and the bookshelf, 1.6 m high. -->
-    <body name="lamp" pos="3.1 -1.05 0">
+    <body name="lamp" mocap="true" pos="3.1 -1.05 0">
       <geom name="lamp_base" type="cylinder" size="0.13 0.01" pos="0 0 0.01" material="metal"
             contype="0" conaffinity="0"/>
       <geom name="lamp_pole" type="cylinder" size="0.012 0.7" pos="0 0 0.72" material="metal"
@@ -197,7 +199,7 @@
     </body>
 
     <!-- A plant in a pot on the far right. -->
-    <body name="plant" pos="2.6 -2.9 0">
+    <body name="plant" mocap="true" pos="2.6 -2.9 0">
       <geom name="plant_pot" type="cylinder" size="0.14 0.16" pos="0 0 0.16" material="pot"
             contype="0" conaffinity="0"/>
       <geom name="plant_leaves" type="ellipsoid" size="0.28 0.28 0.4" pos="0 0 0.7"

@@ -35,4 +35,9 @@ scenarios:
   - suite/clap_draws_attention.yaml
   - flute_violin_room.yaml
   - suite/room_evening_light.yaml
+  - suite/concurrent_motion_and_sound.yaml
+  - suite/start_turned_away.yaml
+  - suite/turned_plates.yaml
+  - suite/teacher_by_shape.yaml
+  - suite/instrument_and_speech.yaml
 flags: {size: 320x240, no_video: true}

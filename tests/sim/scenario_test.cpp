@@ -329,9 +329,9 @@ TEST(Scenario, InstrumentAndSpeechSoundsAreReadAndBadOnesNamed) {
   };
   EXPECT_NO_THROW((void)Scenario::load(writeScenario("f1.yaml", focus("sound 1"))));
   EXPECT_THAT(loadError("f2.yaml", focus("sound 0")),
-              HasSubstr("expected the name of an object of `objects` or `sound N`"));
+              HasSubstr("expected the name of an object of `objects`, `sound N` or `any`"));
   EXPECT_THAT(loadError("f3.yaml", focus("drum")),
-              HasSubstr("expected the name of an object of `objects` or `sound N`"));
+              HasSubstr("expected the name of an object of `objects`, `sound N` or `any`"));
   EXPECT_THAT(loadError("two.yaml", scenario("{speech: hi, noise: white}")),
               HasSubstr("expected exactly one of preset, f0_hz, wav, noise, instrument, speech"));
 }

@@ -259,6 +259,31 @@ TEST(ScenarioTimeline, ObjectsTurnToTheirAnglesAndFaceTheRobot) {
   for (const double f : facing) EXPECT_NEAR(f, 1.0, 1e-9);
 }
 
+TEST(ScenarioTimeline, TheNewFieldsCanBeSetFromTheCommandLineAndSwept) {
+  std::vector<ScenarioOverride> sets;
+  for (const char* spec :
+       {"objects.violin.yaw_deg=45", "robot.zoom=2", "robot.joints_deg={neck_pan: 10}",
+        "timeline.0.parallel.1.0.wait=0.7", "expect.teacher_questions=3"})
+    sets.push_back(ScenarioOverride::parse(spec));
+  const auto s = Scenario::load(
+      writeScenario("sets.yaml",
+                    kObjects + "timeline:\n  - parallel: [[{wait: 0.2}], [{wait: 0.3}]]\n"),
+      sets);
+  EXPECT_DOUBLE_EQ(s.object("violin")->orientation.yaw_deg, 45.0);
+  EXPECT_DOUBLE_EQ(*s.start_pose.zoom, 2.0);
+  ASSERT_EQ(s.start_pose.joints_rad.size(), 1u);
+  EXPECT_NEAR(s.start_pose.joints_rad[0].second, robot::degToRad(10.0), 1e-12);
+  EXPECT_DOUBLE_EQ(s.timeline[0].branches[1][0].seconds, 0.7);
+  EXPECT_EQ(*s.expect.teacher_questions, 3);
+  // A furniture body of the furnished room is an object like any mocap body.
+  std::ofstream(avsa::test::processTempDir("avsa_timeline") / "chair.yaml")
+      << "model: " << AVSA_MODELS_DIR << "/flute_violin_room.xml\n"
+      << "objects:\n  chair: {body: chair, position_cm: [60, -120, 250], yaw_deg: 200}\n"
+         "timeline:\n  - wait: 0.1\n";
+  Played p(avsa::test::processTempDir("avsa_timeline") / "chair.yaml");
+  EXPECT_LT((p.at("chair") - Eigen::Vector3d(60, -120, 250)).norm(), 1e-9);
+}
+
 TEST(ScenarioTimeline, MalformedActionsNameTheLineAndField) {
   const auto t = [&](const std::string& actions) { return kObjects + "timeline:\n" + actions; };
   EXPECT_THAT(loadError("p1.yaml", t("  - parallel: [[{wait: 1}]]\n")),
