@@ -30,6 +30,7 @@ timeline:
   - wait_settled: {timeout_s: 10, still_s: 0.5}
   - key: "1"
 expect:
+  min_margin: 0.1        # the comments above give every contest at least twice that
   focus_sequence: [violin, flute]
   focus_changes: 2
   audio_error_deg: 5

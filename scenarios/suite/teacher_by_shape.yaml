@@ -28,6 +28,7 @@ timeline:
   - wait_settled: {timeout_s: 10, still_s: 0.5}
   - key: "1"
 expect:
+  min_margin: 0.1        # the comments above give every contest at least twice that
   focus_sequence: [tray, tile]
   focus_changes: 2
   teacher_questions: 2

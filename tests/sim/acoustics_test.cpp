@@ -12,6 +12,8 @@
 #include "avsa/common/error.hpp"
 #include "avsa/robot/sphere_head.hpp"
 
+#include "../support/wav_file.hpp"
+
 namespace avsa::sim {
 namespace {
 
@@ -371,15 +373,7 @@ TEST(AcousticPropagator, CoverAttenuatesAnExternalSourceByItsTransmissionLoss) {
 }
 
 std::string writeWav(const std::string& name, const std::vector<float>& samples, int rate) {
-  const std::string path = (std::filesystem::temp_directory_path() / name).string();
-  SF_INFO info{};
-  info.samplerate = rate;
-  info.channels = 1;
-  info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
-  SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
-  sf_writef_float(f, samples.data(), static_cast<sf_count_t>(samples.size()));
-  sf_close(f);
-  return path;
+  return avsa::test::writeMonoWav(name, samples, rate);
 }
 
 TEST(AcousticPropagator, FloorReflectionArrivesAtTheImageSourceDelay) {

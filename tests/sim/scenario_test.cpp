@@ -16,6 +16,7 @@
 
 #include "../support/temp_dir.hpp"
 #include "avsa/common/error.hpp"
+#include "scenario_files.hpp"
 
 namespace avsa::sim {
 namespace {
@@ -23,26 +24,9 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-fs::path writeScenario(const std::string& name, const std::string& text) {
-  const fs::path f = avsa::test::processTempDir("avsa_scenario") / name;
-  std::ofstream(f) << "model: " << AVSA_MODELS_DIR << "/flute_violin.xml\n" << text;
-  return f;
-}
-
-const std::string kObjects =
-    "objects:\n"
-    "  violin: {body: violin, position_cm: [27, -38, 183], sound: violin}\n"
-    "  flute: {body: flute, position_cm: [-123, -39, 183], sound: {preset: flute, "
-    "level_db_spl: 70}}\n";
-
-std::string loadError(const std::string& name, const std::string& text) {
-  try {
-    (void)Scenario::load(writeScenario(name, text));
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::kObjects;
+using test::loadError;
+using test::writeScenario;
 
 TEST(Scenario, TheShippedFluteViolinScenarioLoads) {
   const auto s = Scenario::load(fs::path(AVSA_MODELS_DIR) / "../scenarios/flute_violin.yaml");

@@ -17,6 +17,7 @@
 #include "avsa/sim/scenario.hpp"
 #include "avsa/sim/scenario_player.hpp"
 #include "avsa/sim/scene_model.hpp"
+#include "scenario_files.hpp"
 
 namespace avsa::sim {
 namespace {
@@ -24,26 +25,9 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-fs::path writeScenario(const std::string& name, const std::string& text) {
-  const fs::path f = avsa::test::processTempDir("avsa_timeline") / name;
-  std::ofstream(f) << "model: " << AVSA_MODELS_DIR << "/flute_violin.xml\n" << text;
-  return f;
-}
-
-const std::string kObjects =
-    "objects:\n"
-    "  violin: {body: violin, position_cm: [27, -38, 183], sound: violin}\n"
-    "  flute: {body: flute, position_cm: [-123, -39, 183], sound: {preset: flute, "
-    "level_db_spl: 70}}\n";
-
-std::string loadError(const std::string& name, const std::string& text) {
-  try {
-    (void)Scenario::load(writeScenario(name, text));
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::kObjects;
+using test::loadError;
+using test::writeScenario;
 
 /// A scenario played on a small robot (nothing is rendered), 10 ms at a time, with `view` as
 /// what the loop knows; `each(t)` after every update.
@@ -276,11 +260,11 @@ TEST(ScenarioTimeline, TheNewFieldsCanBeSetFromTheCommandLineAndSwept) {
   EXPECT_DOUBLE_EQ(s.timeline[0].branches[1][0].seconds, 0.7);
   EXPECT_EQ(*s.expect.teacher_questions, 3);
   // A furniture body of the furnished room is an object like any mocap body.
-  std::ofstream(avsa::test::processTempDir("avsa_timeline") / "chair.yaml")
+  std::ofstream(avsa::test::processTempDir("avsa_scenario") / "chair.yaml")
       << "model: " << AVSA_MODELS_DIR << "/flute_violin_room.xml\n"
       << "objects:\n  chair: {body: chair, position_cm: [60, -120, 250], yaw_deg: 200}\n"
          "timeline:\n  - wait: 0.1\n";
-  Played p(avsa::test::processTempDir("avsa_timeline") / "chair.yaml");
+  Played p(avsa::test::processTempDir("avsa_scenario") / "chair.yaml");
   EXPECT_LT((p.at("chair") - Eigen::Vector3d(60, -120, 250)).norm(), 1e-9);
 }
 

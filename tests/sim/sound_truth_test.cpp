@@ -3,15 +3,13 @@
 // a microphone, delayed by the path: tones, noise, WAV files, instruments and speech.
 #include <gtest/gtest.h>
 
-#include <sndfile.h>
-
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
 
-#include "../support/temp_dir.hpp"
+#include "../support/wav_file.hpp"
 #include "avsa/sim/acoustics.hpp"
 #include "avsa/sim/world.hpp"
 
@@ -22,15 +20,7 @@ constexpr double kFs = robot::AudioBlock::kSampleRate;
 const std::string kScene = AVSA_MODELS_DIR "/flute_violin.xml";
 
 std::string writeWav(const std::string& name, const std::vector<float>& samples) {
-  const auto path = (avsa::test::processTempDir("avsa_truth") / name).string();
-  SF_INFO info{};
-  info.samplerate = 48000;
-  info.channels = 1;
-  info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
-  SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
-  sf_writef_float(f, samples.data(), static_cast<sf_count_t>(samples.size()));
-  sf_close(f);
-  return path;
+  return avsa::test::writeMonoWav(name, samples, 48000);
 }
 
 /// The source switched on at `on_s` (and off at `off_s`) rendered for `seconds` at the external

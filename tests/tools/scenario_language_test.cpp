@@ -159,6 +159,36 @@ TEST(ScenarioLanguage, ExpectationsSayWhatTheyCheckAndMarginsAreReported) {
   EXPECT_NEAR(s["keys"][0]["margin"].get<double>(), first["margin"].get<double>(), 1e-12);
 }
 
+// A parallel timeline with a move, a timed sound and a trigger gives the same bytes twice.
+TEST(ScenarioLanguage, TheSameFileAndSeedGiveTheSameEvents) {
+  const auto file =
+      scenario("twice.yaml",
+               "sensors: {image: 160x120}\n"
+               "objects:\n"
+               "  violin: {body: violin, position_cm: [27, -38, 183], sound: violin}\n"
+               "  flute: {body: flute, position_cm: [-123, -39, 183], sound: flute}\n"
+               "timeline:\n"
+               "  - parallel:\n"
+               "    - - move: {object: violin, path: [{by_cm: [-20, 0, 0]}, {by_cm: [0, 0, 20], "
+               "speed_cm_s: 40}]}\n"
+               "    - - play: {object: flute, after_s: 0.3, for_s: 0.6}\n"
+               "      - wait_until: {onset: any, timeout_s: 2}\n"
+               "  - turn: {object: violin, by_deg: [30, 0, 0]}\n"
+               "  - key: end\n");
+  const auto a = run(file);
+  const fs::path first = dir() / "twice_first.jsonl";
+  fs::copy_file(dir() / "twice_out" / "events.jsonl", first, fs::copy_options::overwrite_existing);
+  const auto b = run(file);
+  ASSERT_EQ(a.cli.status, 0) << a.cli.output;
+  ASSERT_EQ(b.cli.status, 0) << b.cli.output;
+  std::ifstream x(first);
+  std::ifstream y(dir() / "twice_out" / "events.jsonl");
+  const std::string ex((std::istreambuf_iterator<char>(x)), std::istreambuf_iterator<char>());
+  const std::string ey((std::istreambuf_iterator<char>(y)), std::istreambuf_iterator<char>());
+  EXPECT_GT(ex.size(), 1000u);
+  EXPECT_EQ(ex, ey);
+}
+
 // processing: every_frame in the file; a bound with nothing to measure is not evaluated; a
 // wait_until that times out fails the run naming its line; a key inside a parallel cannot end a
 // run; a scenario beside its own model runs by its bare file name.
