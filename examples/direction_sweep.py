@@ -33,14 +33,15 @@ def onset_azimuths(azimuth_deg: float, distance_cm: float, seed: int) -> list[fl
         "timeline": [{"play": "violin"}, {"wait": 1.0}, {"stop": "violin"}, {"wait": 0.3}],
         "expect": {},
     })
-    env = avsa.Env(scenario, seed=seed, size=(160, 120), vision=False)
+    env = avsa.Env(scenario, seed=seed, size=(320, 240), vision=False)
     env.reset()
     found = []
     while True:
-        obs, _, terminated, truncated, _ = env.step(np.full(7, np.nan))
-        found += [e["azimuth_deg"] for e in obs["events"]
+        _, _, terminated, truncated, info = env.step(np.full(7, np.nan))
+        found += [e["azimuth_deg"] for e in info["events"]
                   if e["type"] == "audio_event" and e["kind"] == "onset"]
         if terminated or truncated:
+            env.close()
             return found
 
 

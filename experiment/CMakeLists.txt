@@ -9,6 +9,7 @@ add_library(avsa_experiment
   src/environment.cpp
   src/event_log.cpp
   src/image_analysis.cpp
+  src/live_view.cpp
   src/loop_view.cpp
   src/parse.cpp
   src/plots.cpp
@@ -31,7 +32,8 @@ target_include_directories(avsa_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(avsa_experiment
   PUBLIC avsa_attention avsa_audio avsa_vision avsa_sim avsa_robot avsa_common
          nlohmann_json::nlohmann_json opencv_core
-  PRIVATE avsa_warnings opencv_imgcodecs opencv_imgproc opencv_videoio spdlog::spdlog PNG::PNG)
+  PRIVATE avsa_warnings opencv_highgui opencv_imgcodecs opencv_imgproc opencv_videoio spdlog::spdlog
+          PNG::PNG PkgConfig::XCB)
 if(AVSA_HAVE_DRIVERS)
   target_link_libraries(avsa_experiment PUBLIC avsa_drivers)
   target_compile_definitions(avsa_experiment PRIVATE AVSA_HAVE_DRIVERS)

@@ -22,7 +22,7 @@ set_target_properties(_avsa PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AVSA_PYTHON_DI
                                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
 # The pure-Python files next to the extension, refreshed at every build.
-set(AVSA_PY_FILES __init__.py env.py _avsa.pyi py.typed)
+set(AVSA_PY_FILES __init__.py env.py spaces.py _avsa.pyi py.typed)
 set(AVSA_PY_OUTPUTS)
 foreach(f IN LISTS AVSA_PY_FILES)
   add_custom_command(OUTPUT ${AVSA_PYTHON_DIR}/avsa/${f}
@@ -31,6 +31,9 @@ foreach(f IN LISTS AVSA_PY_FILES)
                      DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/avsa/${f})
   list(APPEND AVSA_PY_OUTPUTS ${AVSA_PYTHON_DIR}/avsa/${f})
 endforeach()
+# Where the registered environments' scenarios are (avsa.make("avsa/FluteViolin-v0")).
+set(AVSA_SCENARIOS_DIR ${CMAKE_SOURCE_DIR}/scenarios)
+configure_file(avsa/_paths.py.in ${AVSA_PYTHON_DIR}/avsa/_paths.py @ONLY)
 add_custom_target(avsa_python_package ALL DEPENDS ${AVSA_PY_OUTPUTS})
 add_dependencies(_avsa avsa_python_package)
 
@@ -42,6 +45,8 @@ install(TARGETS _avsa LIBRARY DESTINATION ${AVSA_PYTHON_INSTALL_DIR}/avsa COMPON
 foreach(f IN LISTS AVSA_PY_FILES)
   install(FILES avsa/${f} DESTINATION ${AVSA_PYTHON_INSTALL_DIR}/avsa COMPONENT python)
 endforeach()
+install(FILES ${AVSA_PYTHON_DIR}/avsa/_paths.py DESTINATION ${AVSA_PYTHON_INSTALL_DIR}/avsa
+        COMPONENT python)
 
 if(AVSA_BUILD_TESTS)
   # pytest (Debian's python3-pytest), with the package from the build tree and the CLI whose

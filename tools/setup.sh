@@ -20,6 +20,8 @@ packages=(
   libfluidsynth-dev timgm6mb-soundfont libespeak-ng-dev espeak-ng-data
   # configuration, CLI, logging
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
+  # the live view (avsa run --view: OpenCV's window on X) and its test under a virtual display
+  libxcb1-dev xvfb x11-apps
   # hardware drivers (VISCA PTZ on a serial port, the motor controller over Modbus, ALSA)
   libserialport-dev libmodbus-dev libasound2-dev
   # tests and benchmarks

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "avsa/attention/loop.hpp"
 #include "avsa/common/error.hpp"
@@ -168,6 +169,29 @@ int LoopEnvironment::steps() const {
 
 std::vector<std::string> LoopEnvironment::focusSequence() const {
   return episode_ ? episode_->focus_sequence : std::vector<std::string>{};
+}
+
+int LoopEnvironment::samplesPerStep() const {
+  return ticksPerStep() *
+         static_cast<int>(std::lround(scenario_.audio_block_s * robot::AudioBlock::kSampleRate));
+}
+
+std::array<std::pair<double, double>, robot::kJointCount> LoopEnvironment::jointBounds() const {
+  std::optional<sim::World> local;
+  const sim::World* world = nullptr;
+  if (episode_) {
+    world = &episode_->robot->world();
+  } else {
+    const sim::SceneModel scene(scenario_);
+    local.emplace(scene.path());
+    world = &*local;
+  }
+  std::array<std::pair<double, double>, robot::kJointCount> b{};
+  for (int j = 0; j < robot::kJointCount; ++j) {
+    const auto& info = world->joint(static_cast<robot::Joint>(j));
+    b[static_cast<std::size_t>(j)] = {info.lower, info.upper};
+  }
+  return b;
 }
 
 std::array<std::pair<double, double>, kActionSize> LoopEnvironment::actionBounds() const {

@@ -43,14 +43,14 @@ from ._avsa import (
     set_log_level,
     stereo_objects,
 )
-from .env import Env, PaperPolicy, RandomPolicy, default_reward
+from .env import FLUTE_VIOLIN_ID, Env, EnvSpec, PaperPolicy, RandomPolicy, default_reward, make
 
 __all__ = [
-    "ACTION_NAMES", "JOINT_NAMES", "AnalysisFrame", "Audition", "AudioEvent", "AvsaError",
-    "CellModel", "CellResult", "Direction", "Env", "Graph", "ObjectModel", "PaperPolicy", "Peak",
-    "Pitch", "RandomPolicy", "RunResult", "Scenario", "Sound", "analyse_wav", "default_reward",
-    "extract_graph", "load_object_model", "load_object_models", "read_image", "recognise", "run",
-    "set_log_level", "stereo_objects",
+    "ACTION_NAMES", "FLUTE_VIOLIN_ID", "JOINT_NAMES", "AnalysisFrame", "Audition", "AudioEvent",
+    "AvsaError", "CellModel", "CellResult", "Direction", "Env", "EnvSpec", "Graph", "ObjectModel",
+    "PaperPolicy", "Peak", "Pitch", "RandomPolicy", "RunResult", "Scenario", "Sound",
+    "analyse_wav", "default_reward", "extract_graph", "load_object_model", "load_object_models",
+    "make", "read_image", "recognise", "run", "set_log_level", "stereo_objects",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]

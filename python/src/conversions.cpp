@@ -59,8 +59,10 @@ ImageView imageArgument(const std::string& name, const py::handle& obj) {
     badArgument(name, "an (h, w, 3) or (h, w) uint8 array", obj);
   ImageView v{py::array_t<std::uint8_t, py::array::c_style>::ensure(a), {}};
   const int type = a.ndim() == 3 ? CV_8UC3 : CV_8UC1;
+  // Read only: a read-only array (a view of a file, a frozen observation) is accepted as it is;
+  // nothing writes through this header.
   v.mat = cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), type,
-                  v.array.mutable_data());
+                  const_cast<std::uint8_t*>(v.array.data()));
   return v;
 }
 

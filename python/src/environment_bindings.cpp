@@ -7,6 +7,7 @@
 
 #include "avsa/common/error.hpp"
 #include "avsa/experiment/environment.hpp"
+#include "avsa/experiment/live_view.hpp"
 #include "avsa/robot/types.hpp"
 
 namespace avsa::python {
@@ -123,6 +124,8 @@ void defineEnvironment(py::module_& m) {
           },
           py::arg("action"))
       .def("action_bounds", &experiment::LoopEnvironment::actionBounds)
+      .def("joint_bounds", &experiment::LoopEnvironment::jointBounds)
+      .def_property_readonly("samples_per_step", &experiment::LoopEnvironment::samplesPerStep)
       .def_property_readonly("step_s", &experiment::LoopEnvironment::stepSeconds)
       .def_property_readonly("steps", &experiment::LoopEnvironment::steps)
       .def_property_readonly("focus_sequence", &experiment::LoopEnvironment::focusSequence)
@@ -144,6 +147,19 @@ void defineEnvironment(py::module_& m) {
             return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           },
           py::arg("steps"));
+
+  // --- the live view (render_mode "human") ---
+  py::class_<experiment::LiveView>(m, "_View")
+      .def(py::init<std::string>(), py::arg("title"))
+      .def(
+          "show",
+          [](experiment::LiveView& view, const py::handle& image) {
+            const auto v = imageArgument("image", image);
+            if (v.mat.channels() != 3) badArgument("image", "an (h, w, 3) uint8 array", image);
+            view.show(v.mat);
+          },
+          py::arg("image"));
+
   py::list names;
   for (const char* n : experiment::kActionNames) names.append(n);
   m.attr("ACTION_NAMES") = names;

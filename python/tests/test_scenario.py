@@ -44,7 +44,7 @@ def test_run_reaches_the_files_focus_sequence_like_the_cli(scratch):
 
 def test_run_writes_the_usual_directory(scratch):
     out = scratch / "run"
-    result = avsa.run(FLUTE_VIOLIN, out=out, size=(160, 120), until_key="1", video=False)
+    result = avsa.run(FLUTE_VIOLIN, out=out, size=(320, 240), until_key="1", video=False)
     assert result.out == str(out)
     for name in ("summary.json", "events.jsonl", "table1.md", "report.html"):
         assert (out / name).is_file(), name
@@ -99,7 +99,7 @@ def test_sigint_stops_a_run_cleanly(scratch):
     script = (
         "import avsa, sys\n"
         "try:\n"
-        f"    avsa.run({str(FLUTE_VIOLIN)!r}, out={str(out)!r}, size=(160, 120), video=False)\n"
+        f"    avsa.run({str(FLUTE_VIOLIN)!r}, out={str(out)!r}, size=(320, 240), video=False)\n"
         "    print('finished')\n"
         "except KeyboardInterrupt:\n"
         "    print('interrupted')\n"
@@ -128,12 +128,12 @@ def test_overlapping_runs_in_threads_give_sigint_back_to_python(scratch):
 
     short_out, long_out = scratch / "short", scratch / "long"
     a = threading.Thread(target=avsa.run, args=(FLUTE_VIOLIN,),
-                         kwargs={"out": short_out, "size": (160, 120), "until_key": "0", "video": False})
+                         kwargs={"out": short_out, "size": (320, 240), "until_key": "0", "video": False})
     a.start()
     while a.is_alive() and not any(p.name.startswith("short.partial-") for p in scratch.iterdir()):
         time.sleep(0.005)
     b = threading.Thread(target=avsa.run, args=(FLUTE_VIOLIN,),
-                         kwargs={"out": long_out, "size": (160, 120), "until_key": "2", "video": False})
+                         kwargs={"out": long_out, "size": (320, 240), "until_key": "2", "video": False})
     b.start()
     a.join()
     b.join()

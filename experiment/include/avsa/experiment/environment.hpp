@@ -79,6 +79,10 @@ class LoopEnvironment {
   [[nodiscard]] const sim::Scenario& scenario() const { return scenario_; }
   [[nodiscard]] double stepSeconds() const;
   [[nodiscard]] int ticksPerStep() const;
+  /// The most audio samples (frames of 4 channels) one step reads: ticksPerStep() blocks.
+  [[nodiscard]] int samplesPerStep() const;
+  /// Each joint's range (radians), in robot::kJointNames order.
+  [[nodiscard]] std::array<std::pair<double, double>, robot::kJointCount> jointBounds() const;
   [[nodiscard]] int steps() const;
   /// The focus at every key reached so far (the focus sequence of avsa run's summary).
   [[nodiscard]] std::vector<std::string> focusSequence() const;
