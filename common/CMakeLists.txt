@@ -1,8 +1,11 @@
 # What every avsa library shares, below the robot's I/O contract: the error type, YAML field
-# reading, atomic file writes, the SIMD attribute and FFTW with its planner lock.
+# reading, atomic file writes, interrupts, progress lines, the SIMD attribute and FFTW with its
+# planner lock.
 add_library(avsa_common
   src/atomic_file.cpp
   src/fftw.cpp
+  src/interrupt.cpp
+  src/progress.cpp
   src/yaml_reader.cpp
 )
 add_library(avsa::common ALIAS avsa_common)

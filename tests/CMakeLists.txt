@@ -34,3 +34,11 @@ add_test(NAME Layering.EachLayerIncludesOnlyTheLayersBelowIt
 # docs/architecture.md names only files of the checkout, and no file cites the starting design.
 add_test(NAME Docs.FileIndexExistsAndNoFileCitesTheStartingDesign
          COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/architecture_paths.cmake)
+# The examples of docs/sweeps.md, docs/python.md and README.md's sweep and Python example, run
+# as written (every sh and python block) with the build's avsa and Python module.
+if(AVSA_BUILD_PYTHON)
+  add_test(NAME Docs.ExamplesRunAsWritten
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_examples.py
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(Docs.ExamplesRunAsWritten PROPERTIES TIMEOUT 1800 LABELS python)
+endif()

@@ -105,12 +105,22 @@ void applyRunOptions(sim::Scenario& scenario, const RunOptions& o) {
   }
   if (!o.size.empty()) {
     const auto [w, h] = parseSize("--size", o.size);
-    if (w < 16 || h < 16 || w > 4096 || h > 4096)
-      throw Error("--size '" + o.size + "': expected WIDTHxHEIGHT, 16 to 4096 each, e.g. 320x240");
+    if (w < robot::kMinCameraSide || h < robot::kMinCameraSide || w > robot::kMaxCameraSide ||
+        h > robot::kMaxCameraSide)
+      throw Error("--size '" + o.size + "': expected WIDTHxHEIGHT, " +
+                  std::to_string(robot::kMinCameraSide) + " to " +
+                  std::to_string(robot::kMaxCameraSide) + " each, e.g. 320x240");
     scenario.robot.image_width = w;
     scenario.robot.image_height = h;
   }
-  if (o.frame_rate > 0.0) scenario.frame_rate_hz = o.frame_rate;
+  if (o.frame_rate != 0.0) {
+    if (!(o.frame_rate >= robot::kMinFrameRateHz && o.frame_rate <= robot::kMaxFrameRateHz)) {
+      char rate[32];
+      std::snprintf(rate, sizeof(rate), "%g", o.frame_rate);
+      throw Error("--frame-rate " + std::string(rate) + ": expected 0.5 to 60 Hz");
+    }
+    scenario.frame_rate_hz = o.frame_rate;
+  }
   if (!o.until_key.empty()) {  // the timeline ends at that key; so do the expected foci
     // The keys of one action (a parallel's in its branches), in the file's order.
     const auto keysIn = [](const sim::ScenarioAction& a) {

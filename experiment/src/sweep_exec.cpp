@@ -24,6 +24,7 @@
 
 #include "avsa/common/atomic_file.hpp"
 #include "avsa/common/error.hpp"
+#include "avsa/common/progress.hpp"
 #include "avsa/experiment/sweep.hpp"
 
 extern char** environ;
@@ -123,6 +124,29 @@ const char* kindName(JobState::Kind k) {
   return "?";
 }
 
+/// What a failed attempt's log says went wrong: its last "avsa: error" line (the one-line
+/// message of exit status 1 or 3), else its last line; at most 300 characters.
+std::string errorLine(const fs::path& log) {
+  std::ifstream in(log, std::ios::binary);
+  if (!in) return {};
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::int64_t>(in.tellg());
+  const std::int64_t from = std::max<std::int64_t>(0, size - 65536);  // the tail suffices
+  in.seekg(from);
+  std::string last;
+  std::string error;
+  for (std::string line; std::getline(in, line);) {
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    if (line.empty()) continue;
+    last = line;
+    if (line.rfind("avsa: error:", 0) == 0 || line.rfind("avsa: internal error:", 0) == 0)
+      error = line;
+  }
+  std::string out = error.empty() ? last : error;
+  if (out.size() > 300) out = out.substr(0, 297) + "...";
+  return out;
+}
+
 JobState jobState(const Layout& layout, const std::string& id) {
   JobState s;
   if (const auto st = readJson(layout.status(id))) {
@@ -137,6 +161,7 @@ JobState jobState(const Layout& layout, const std::string& id) {
     const auto state = st->value("state", std::string());
     s.kind = state == "done" ? JobState::Kind::kDone : JobState::Kind::kFailed;
     s.detail = st->value("detail", std::string());
+    s.error = st->value("error", std::string());
   }
   if (const auto run = readJson(layout.running(id))) {
     // An attempt in progress: here a live process, elsewhere (a SLURM node) assumed alive
@@ -222,6 +247,8 @@ JobState runJob(const Layout& layout, const Job& job, const fs::path& avsa, Chil
     s.detail = s.signal ? "killed by signal " + std::to_string(*s.signal)
                         : "exit status " + std::to_string(s.exit_status.value_or(-1));
     if (s.interrupted) s.detail += ", interrupted";
+    s.error = errorLine(log);
+    if (!s.error.empty()) s.detail += ": " + s.error;
     s.detail += " (log " + fs::relative(log, layout.dir).string() + ")";
   }
   nlohmann::json st = {{"id", job.id},
@@ -233,6 +260,7 @@ JobState runJob(const Layout& layout, const Job& job, const fs::path& avsa, Chil
                        {"signal", s.signal ? nlohmann::json(*s.signal) : nullptr},
                        {"passed", s.passed},
                        {"detail", s.detail},
+                       {"error", s.error},
                        {"log", fs::relative(log, layout.dir).string()},
                        {"host", hostName()},
                        {"ended", nowText()}};
@@ -244,16 +272,17 @@ JobState runJob(const Layout& layout, const Job& job, const fs::path& avsa, Chil
 
 namespace {
 
-/// The jobs a run should attempt now: pending ones, and failed ones with attempts left.
-std::vector<const Job*> toRun(const Layout& layout, const std::vector<Job>& jobs, int max_attempts,
-                              const std::set<std::string>& held) {
-  std::vector<const Job*> out;
-  for (const auto& j : jobs) {
-    if (held.count(j.id) != 0) continue;
-    const auto s = jobState(layout, j.id);
+/// The jobs a run should attempt now (their indices in the plan): pending ones, and failed ones
+/// with attempts left.
+std::vector<std::size_t> toRun(const Layout& layout, const Plan& plan, int max_attempts,
+                               const std::set<std::string>& held) {
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    if (held.count(plan.id(i)) != 0) continue;
+    const auto s = jobState(layout, plan.id(i));
     if (s.kind == JobState::Kind::kPending ||
         (s.kind == JobState::Kind::kFailed && (s.attempts < max_attempts || s.interrupted)))
-      out.push_back(&j);
+      out.push_back(i);
   }
   return out;
 }
@@ -283,10 +312,11 @@ class DirectoryLock {
   int fd_ = -1;
 };
 
-LocalResult runLocal(const Layout& layout, const std::vector<Job>& jobs, const LocalOptions& o,
+LocalResult runLocal(const Layout& layout, const Plan& plan, const LocalOptions& o,
                      const fs::path& avsa) {
   const DirectoryLock lock(layout);
-  const auto todo = toRun(layout, jobs, o.max_attempts, {});
+  const auto todo = toRun(layout, plan, o.max_attempts, {});
+  const auto start = std::chrono::steady_clock::now();
   const int workers = std::max(
       1, std::min<int>(o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()),
                        static_cast<int>(todo.size())));
@@ -316,13 +346,22 @@ LocalResult runLocal(const Layout& layout, const std::vector<Job>& jobs, const L
   const auto work = [&] {
     try {
       for (std::size_t i = next++; i < todo.size(); i = next++) {
-        const auto s = runJob(layout, *todo[i], avsa, &children);
+        const Job job = plan.at(todo[i]);
+        const auto s = runJob(layout, job, avsa, &children);
         const std::lock_guard<std::mutex> guard(print);
         ++finished;
+        // The rate so far says how long the rest will take.
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const auto done = static_cast<double>(finished.load());
+        const double left = elapsed * (static_cast<double>(todo.size()) - done) / done;
         spdlog::info(
-            "[{}/{}] job {} {}{}", finished.load(), todo.size(), todo[i]->id,
+            "[{}/{}] job {} {}{} ({} elapsed{})", finished.load(), todo.size(), job.id,
             s.kind == JobState::Kind::kDone ? (s.passed ? "passed" : "failed a check") : "FAILED",
-            s.detail.empty() ? "" : ": " + s.detail);
+            s.detail.empty() ? "" : ": " + s.detail, formatDuration(elapsed),
+            finished.load() < static_cast<int>(todo.size())
+                ? ", about " + formatDuration(left) + " left"
+                : std::string());
       }
     } catch (...) {
       const std::lock_guard<std::mutex> guard(print);
@@ -423,14 +462,13 @@ std::optional<std::map<std::string, std::string>> slurmHeld(const Layout& layout
 
 }  // namespace
 
-int runSlurm(const Layout& layout, const std::vector<Job>& jobs, const SlurmOptions& o,
-             const fs::path& avsa) {
+int runSlurm(const Layout& layout, const Plan& plan, const SlurmOptions& o, const fs::path& avsa) {
   const DirectoryLock lock(layout);
   std::set<std::string> held;
   for (const auto& [id, state] :
        slurmHeld(layout, nullptr).value_or(std::map<std::string, std::string>{}))
     held.insert(id);
-  const auto todo = toRun(layout, jobs, o.max_attempts, held);
+  const auto todo = toRun(layout, plan, o.max_attempts, held);
   if (todo.empty()) return 0;
   fs::create_directories(layout.slurm());
   fs::create_directories(layout.dir / "jobs");
@@ -443,7 +481,7 @@ int runSlurm(const Layout& layout, const std::vector<Job>& jobs, const SlurmOpti
     const fs::path ids = dir / "slurm" / ("submit-" + std::to_string(number) + ".ids");
     const fs::path script = dir / "slurm" / ("submit-" + std::to_string(number) + ".sh");
     std::string id_text;
-    for (std::size_t k = 0; k < n; ++k) id_text += todo[first + k]->id + "\n";
+    for (std::size_t k = 0; k < n; ++k) id_text += plan.id(todo[first + k]) + "\n";
     writeFileAtomically(ids, id_text);
     writeFileAtomically(
         script, "#!/bin/sh\n# avsa sweep: one array task runs one job of " +
@@ -497,7 +535,7 @@ int runSlurm(const Layout& layout, const std::vector<Job>& jobs, const SlurmOpti
 }
 
 StatusCounts status(const Layout& layout) {
-  const auto jobs = readPlan(layout);
+  const Plan plan = Plan::read(layout);
   StatusCounts c;
   const auto queue = slurmHeld(layout, &c.notes);
   const std::map<std::string, std::string> held =
@@ -522,18 +560,19 @@ StatusCounts status(const Layout& layout) {
       }
     }
   }
-  for (const auto& j : jobs) {
-    auto s = jobState(layout, j.id);
-    const auto h = held.find(j.id);
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    const std::string& id = plan.id(i);
+    auto s = jobState(layout, id);
+    const auto h = held.find(id);
     if (h != held.end() && s.kind != JobState::Kind::kDone) {
       s.kind = h->second == "RUNNING" || h->second == "COMPLETING" ? JobState::Kind::kRunning
                                                                    : JobState::Kind::kPending;
     } else if (s.kind == JobState::Kind::kRunning && queue && h == held.end() &&
-               readJson(layout.running(j.id))
+               readJson(layout.running(id))
                        .value_or(nlohmann::json::object())
                        .value("host", hostName()) != hostName()) {
       // Marked running on another host (a SLURM node), but SLURM no longer holds it.
-      const auto e = ended.find(j.id);
+      const auto e = ended.find(id);
       s.kind = JobState::Kind::kFailed;
       s.detail = "its SLURM task ended without a status" +
                  (e != ended.end() ? " (" + e->second + ")" : std::string());
@@ -546,7 +585,7 @@ StatusCounts status(const Layout& layout) {
         break;
       case JobState::Kind::kFailed:
         ++c.failed;
-        c.notes.push_back(j.id + ": " + s.detail + " after " + std::to_string(s.attempts) +
+        c.notes.push_back(id + ": " + s.detail + " after " + std::to_string(s.attempts) +
                           " attempt(s)");
         break;
       case JobState::Kind::kRunning:

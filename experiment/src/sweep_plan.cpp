@@ -1,9 +1,14 @@
 // Sweep files and their expansion into a plan of jobs (docs/sweeps.md).
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -11,6 +16,8 @@
 #include "avsa/common/error.hpp"
 #include "avsa/common/yaml_reader.hpp"
 #include "avsa/experiment/parse.hpp"
+#include "avsa/experiment/run.hpp"
+#include "avsa/experiment/staged_output.hpp"
 #include "avsa/experiment/sweep.hpp"
 #include "avsa/sim/scenario.hpp"
 
@@ -108,7 +115,8 @@ ojson flagValue(const Reader& r, const YAML::Node& n, const std::string& flag,
       r.fail(n, field, "true or false");
     case FlagKind::kNumber: {
       const double v = r.number(n, field);
-      if (flag == "frame_rate" && !(v >= 0.5 && v <= 60.0)) r.fail(n, field, "0.5 to 60 Hz");
+      if (flag == "frame_rate" && !(v >= robot::kMinFrameRateHz && v <= robot::kMaxFrameRateHz))
+        r.fail(n, field, "0.5 to 60 Hz");
       return v;
     }
     case FlagKind::kText: {
@@ -117,8 +125,11 @@ ojson flagValue(const Reader& r, const YAML::Node& n, const std::string& flag,
         const auto x = v.find('x');
         const auto w = x == std::string::npos ? std::nullopt : parseNumber<int>(v.substr(0, x));
         const auto h = x == std::string::npos ? std::nullopt : parseNumber<int>(v.substr(x + 1));
-        if (!w || !h || *w < 16 || *h < 16 || *w > 4096 || *h > 4096)
-          r.fail(n, field, "WIDTHxHEIGHT, e.g. 320x240 (16 to 4096 each)");
+        if (!w || !h || *w < robot::kMinCameraSide || *h < robot::kMinCameraSide ||
+            *w > robot::kMaxCameraSide || *h > robot::kMaxCameraSide)
+          r.fail(n, field,
+                 "WIDTHxHEIGHT, e.g. 320x240 (" + std::to_string(robot::kMinCameraSide) + " to " +
+                     std::to_string(robot::kMaxCameraSide) + " each)");
       }
       return v;
     }
@@ -216,7 +227,8 @@ Job Job::fromJson(const ojson& j, const fs::path& file, int line) {
     if (!j.at("seed").is_null()) job.seed = j.at("seed").get<std::uint64_t>();
     job.set = j.at("set").get<std::vector<std::string>>();
     job.flags = j.at("flags");
-    job.params = j.at("params");
+    // Plans of earlier versions wrote a sweep without parameters' params as null.
+    job.params = j.at("params").is_null() ? ojson::object() : j.at("params");
     if (job.id.empty() || job.id.find('/') != std::string::npos || job.id[0] == '.')
       throw Error("an id that is a file name");
     if (!job.flags.is_object() || !job.params.is_object())
@@ -361,75 +373,210 @@ Sweep Sweep::load(const fs::path& file) {
   return s;
 }
 
-std::vector<Job> Sweep::plan() const {
-  // The parameter combinations: a grid (the last parameter varies fastest) or a zip.
-  std::vector<std::vector<std::size_t>> combos;
-  if (parameters.empty()) {
-    combos.emplace_back();
-  } else if (zip) {
-    for (std::size_t i = 0; i < parameters.front().values.size(); ++i)
-      combos.emplace_back(parameters.size(), i);
+std::size_t Sweep::jobCount() const {
+  std::size_t combos = 1;
+  if (zip && !parameters.empty()) {
+    combos = parameters.front().values.size();
   } else {
-    std::size_t total = 1;
     for (const auto& p : parameters) {
-      total *= p.values.size();
-      if (total > 1000000) throw Error(file.string() + ": parameters: more than 10^6 jobs");
-    }
-    for (std::size_t c = 0; c < total; ++c) {
-      std::vector<std::size_t> idx(parameters.size());
-      std::size_t rest = c;
-      for (std::size_t k = parameters.size(); k-- > 0;) {
-        idx[k] = rest % parameters[k].values.size();
-        rest /= parameters[k].values.size();
-      }
-      combos.push_back(std::move(idx));
+      combos *= p.values.size();
+      if (combos > 1000000) throw Error(file.string() + ": parameters: more than 10^6 jobs");
     }
   }
-  const std::vector<std::optional<std::uint64_t>> seed_list = [&] {
-    std::vector<std::optional<std::uint64_t>> v;
-    for (const auto x : seeds) v.emplace_back(x);
-    if (v.empty()) v.emplace_back();
-    return v;
-  }();
-  const std::size_t n = scenarios.size() * combos.size() * seed_list.size();
+  const std::size_t n = scenarios.size() * combos * std::max<std::size_t>(1, seeds.size());
   if (n > 1000000) throw Error(file.string() + ": more than 10^6 jobs");
-  const int width = std::max(4, static_cast<int>(std::to_string(n > 0 ? n - 1 : 0).size()));
-  std::vector<Job> jobs;
-  for (const auto& scenario : scenarios) {
-    for (const auto& combo : combos) {
-      for (const auto& seed : seed_list) {
-        Job j;
-        char id[32];
-        std::snprintf(id, sizeof(id), "%0*zu", width, jobs.size());
-        j.id = id;
-        j.scenario = scenario;
-        j.seed = seed;
-        j.flags = flags;
-        if (scenarios.size() > 1) j.params["scenario"] = scenario.stem().string();
-        for (std::size_t k = 0; k < parameters.size(); ++k) {
-          const auto& p = parameters[k];
-          const auto& v = p.values[combo[k]];
-          j.params[p.name] = v;
-          if (!p.set.empty()) {
-            j.set.push_back(p.set + "=" + yamlText(v));
-          } else {
-            j.flags[p.flag] = v;
-          }
-        }
-        if (seeds.size() > 1) j.params["seed"] = *seed;
-        // Check the job's scenario as avsa run will read it.
-        std::vector<sim::ScenarioOverride> overrides;
-        for (const auto& s : j.set) overrides.push_back(sim::ScenarioOverride::parse(s));
-        try {
-          (void)sim::Scenario::load(j.scenario, overrides);
-        } catch (const Error& e) {
-          throw Error(file.string() + ": job " + j.id + " " + j.params.dump() + ": " + e.what());
-        }
-        jobs.push_back(std::move(j));
-      }
+  return n;
+}
+
+namespace {
+
+/// Where job i lies: its scenario, each parameter's value index and its seed.
+struct JobIndex {
+  std::size_t scenario = 0;
+  std::vector<std::size_t> values;
+  std::size_t seed = 0;
+};
+
+JobIndex decode(const Sweep& s, std::size_t i) {
+  const std::size_t seeds = std::max<std::size_t>(1, s.seeds.size());
+  std::size_t combos = 1;
+  if (s.zip && !s.parameters.empty()) {
+    combos = s.parameters.front().values.size();
+  } else {
+    for (const auto& p : s.parameters) combos *= p.values.size();
+  }
+  JobIndex x;
+  x.seed = i % seeds;
+  const std::size_t combo = (i / seeds) % combos;
+  x.scenario = i / seeds / combos;
+  x.values.resize(s.parameters.size());
+  if (s.zip) {
+    std::fill(x.values.begin(), x.values.end(), combo);
+  } else {  // a grid: the last parameter varies fastest
+    std::size_t rest = combo;
+    for (std::size_t k = s.parameters.size(); k-- > 0;) {
+      x.values[k] = rest % s.parameters[k].values.size();
+      rest /= s.parameters[k].values.size();
     }
   }
+  return x;
+}
+
+/// The run options of a job's flags that change the scenario (the rest are switches).
+RunOptions scenarioFlags(const ojson& flags) {
+  RunOptions o;
+  if (const auto it = flags.find("size"); it != flags.end() && it->is_string())
+    o.size = it->get<std::string>();
+  if (const auto it = flags.find("frame_rate"); it != flags.end() && it->is_number())
+    o.frame_rate = it->get<double>();
+  if (const auto it = flags.find("until_key"); it != flags.end() && it->is_string())
+    o.until_key = it->get<std::string>();
+  return o;
+}
+
+/// Checks jobs as avsa run will read them (kFullCheckJobs says which), each distinct scenario,
+/// overrides and flags once.
+class JobChecker {
+ public:
+  explicit JobChecker(const Sweep& sweep)
+      : sweep_(sweep), every_job_(sweep.jobCount() <= kFullCheckJobs) {}
+
+  void check(std::size_t i, const Job& j) {
+    if (!every_job_ && !onAxis(i)) return;
+    std::string key = j.scenario.string();
+    for (const auto& s : j.set) key += "\n" + s;
+    key += "\n" + j.flags.dump();
+    if (!seen_.insert(std::move(key)).second) return;
+    std::vector<sim::ScenarioOverride> overrides;
+    for (const auto& s : j.set) overrides.push_back(sim::ScenarioOverride::parse(s));
+    try {
+      auto scenario = sim::Scenario::load(j.scenario, overrides);
+      applyRunOptions(scenario, scenarioFlags(j.flags));  // the CLI's own checks of its flags
+    } catch (const Error& e) {
+      throw Error(sweep_.file.string() + ": job " + j.id + " " + j.params.dump() + ": " + e.what());
+    }
+  }
+
+ private:
+  /// At most one parameter off its first value (a zip's combinations are all on an axis).
+  [[nodiscard]] bool onAxis(std::size_t i) const {
+    if (sweep_.zip) return true;
+    const auto x = decode(sweep_, i);
+    return std::count_if(x.values.begin(), x.values.end(), [](std::size_t v) { return v != 0; }) <=
+           1;
+  }
+  const Sweep& sweep_;
+  bool every_job_;
+  std::set<std::string> seen_;
+};
+
+void writeAll(int fd, const std::string& data, const fs::path& file) {
+  std::size_t off = 0;
+  while (off < data.size()) {
+    const ssize_t n = ::write(fd, data.data() + off, data.size() - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0)
+      throw Error(file.string() + ": cannot write the plan (" + std::strerror(errno) + ")");
+    off += static_cast<std::size_t>(n);
+  }
+}
+
+Error anotherPlan(const Layout& layout) {
+  return Error(layout.plan().string() +
+               ": holds another plan (the sweep file changed, or another sweep); expected the "
+               "same sweep to resume, or a new --out directory");
+}
+
+}  // namespace
+
+Job Sweep::job(std::size_t i) const {
+  const auto x = decode(*this, i);
+  const std::size_t n = jobCount();
+  const int width = std::max(4, static_cast<int>(std::to_string(n > 0 ? n - 1 : 0).size()));
+  Job j;
+  char id[32];
+  std::snprintf(id, sizeof(id), "%0*zu", width, i);
+  j.id = id;
+  j.scenario = scenarios[x.scenario];
+  if (!seeds.empty()) j.seed = seeds[x.seed];
+  j.flags = flags;
+  j.params = ojson::object();
+  if (scenarios.size() > 1) j.params["scenario"] = j.scenario.stem().string();
+  for (std::size_t k = 0; k < parameters.size(); ++k) {
+    const auto& p = parameters[k];
+    const auto& v = p.values[x.values[k]];
+    j.params[p.name] = v;
+    if (!p.set.empty()) {
+      j.set.push_back(p.set + "=" + yamlText(v));
+    } else {
+      j.flags[p.flag] = v;
+    }
+  }
+  if (seeds.size() > 1) j.params["seed"] = *j.seed;
+  return j;
+}
+
+std::vector<Job> Sweep::plan(const PlanProgress& progress) const {
+  const std::size_t n = jobCount();
+  JobChecker checker(*this);
+  std::vector<Job> jobs;
+  jobs.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i % 64 == 0) checkInterrupt();
+    jobs.push_back(job(i));
+    checker.check(i, jobs.back());
+    if (progress && i % 256 == 0) progress(i, n);
+  }
+  if (progress) progress(n, n);
   return jobs;
+}
+
+std::size_t writePlan(const Layout& layout, const Sweep& sweep, const PlanProgress& progress) {
+  const std::size_t n = sweep.jobCount();
+  JobChecker checker(sweep);
+  // A plan already there must be this one, line for line (the sweep resumes); else it is
+  // written beside the target and renamed into place when complete.
+  std::ifstream old;
+  std::optional<StagingFile> staging;
+  if (fs::exists(layout.plan())) {
+    old.open(layout.plan(), std::ios::binary);
+    if (!old) throw Error(layout.plan().string() + ": cannot read the plan");
+  } else {
+    fs::create_directories(layout.dir);
+    staging.emplace(layout.plan());
+  }
+  std::string buffer;
+  std::string existing;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i % 64 == 0) checkInterrupt();
+    const Job j = sweep.job(i);
+    checker.check(i, j);
+    const std::string line = j.toJson().dump();
+    if (staging) {
+      buffer += line;
+      buffer += '\n';
+      if (buffer.size() >= (1u << 20)) {
+        writeAll(staging->fd(), buffer, layout.plan());
+        buffer.clear();
+      }
+    } else if (!std::getline(old, existing) || existing != line) {
+      throw anotherPlan(layout);
+    }
+    if (progress && i % 256 == 0) progress(i, n);
+  }
+  if (staging) {
+    writeAll(staging->fd(), buffer, layout.plan());
+    staging->publish();
+  } else if (std::getline(old, existing)) {
+    throw anotherPlan(layout);  // the old plan has more jobs
+  }
+  writeFileAtomically(
+      layout.dir / "sweep.json",
+      ojson({{"name", sweep.name}, {"file", fs::absolute(sweep.file).string()}, {"jobs", n}})
+              .dump() +
+          "\n");
+  if (progress) progress(n, n);
+  return n;
 }
 
 void writePlan(const Layout& layout, const std::vector<Job>& jobs) {
@@ -438,24 +585,23 @@ void writePlan(const Layout& layout, const std::vector<Job>& jobs) {
   if (fs::exists(layout.plan())) {
     std::ifstream in(layout.plan(), std::ios::binary);
     const std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (old != text)
-      throw Error(layout.plan().string() +
-                  ": holds another plan (the sweep file changed, or another sweep); expected the "
-                  "same sweep to resume, or a new --out directory");
+    if (old != text) throw anotherPlan(layout);
     return;
   }
   fs::create_directories(layout.dir);
   writeFileAtomically(layout.plan(), text);
 }
 
-std::vector<Job> readPlan(const Layout& layout) {
-  std::ifstream in(layout.plan());
+Plan Plan::read(const Layout& layout) {
+  Plan plan;
+  plan.file_ = layout.plan();
+  std::ifstream in(layout.plan(), std::ios::binary);
   if (!in)
     throw Error(layout.plan().string() +
                 ": cannot read the plan (expected a sweep directory made by avsa sweep plan or "
                 "run)");
-  std::vector<Job> jobs;
   int line_no = 0;
+  std::uint64_t offset = 0;
   for (std::string line; std::getline(in, line);) {
     ++line_no;
     ojson j;
@@ -465,9 +611,49 @@ std::vector<Job> readPlan(const Layout& layout) {
       throw Error(layout.plan().string() + ":" + std::to_string(line_no) +
                   ": expected one JSON object per line (" + e.what() + ")");
     }
-    jobs.push_back(Job::fromJson(j, layout.plan(), line_no));
+    plan.ids_.push_back(Job::fromJson(j, layout.plan(), line_no).id);
+    plan.offsets_.push_back(offset);
+    offset += line.size() + 1;
   }
-  if (jobs.empty()) throw Error(layout.plan().string() + ": expected at least one job");
+  plan.offsets_.push_back(offset);
+  if (plan.ids_.empty()) throw Error(layout.plan().string() + ": expected at least one job");
+  plan.name_ = layout.dir.filename().string();
+  if (plan.name_.empty() || plan.name_ == ".") plan.name_ = fs::absolute(layout.dir).filename();
+  std::ifstream meta(layout.dir / "sweep.json");
+  if (meta) {
+    try {
+      const auto m = nlohmann::json::parse(meta);
+      if (m.contains("name") && m["name"].is_string()) plan.name_ = m["name"].get<std::string>();
+    } catch (const nlohmann::json::exception&) {  // the name is only the report's title
+    }
+  }
+  return plan;
+}
+
+Job Plan::at(std::size_t i) const {
+  std::ifstream in(file_, std::ios::binary);
+  const std::uint64_t length = offsets_[i + 1] - offsets_[i] - 1;
+  std::string line(length, '\0');
+  in.seekg(static_cast<std::streamoff>(offsets_[i]));
+  if (!in.read(line.data(), static_cast<std::streamsize>(length)))
+    throw Error(file_.string() + ": changed while it was in use (expected the plan it had)");
+  try {
+    return Job::fromJson(ojson::parse(line), file_, static_cast<int>(i + 1));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(file_.string() + ":" + std::to_string(i + 1) + ": " + e.what());
+  }
+}
+
+std::optional<std::size_t> Plan::find(const std::string& id) const {
+  const auto it = std::find(ids_.begin(), ids_.end(), id);
+  if (it == ids_.end()) return std::nullopt;
+  return static_cast<std::size_t>(it - ids_.begin());
+}
+
+std::vector<Job> readPlan(const Layout& layout) {
+  const Plan plan = Plan::read(layout);
+  std::vector<Job> jobs;
+  for (std::size_t i = 0; i < plan.size(); ++i) jobs.push_back(plan.at(i));
   return jobs;
 }
 

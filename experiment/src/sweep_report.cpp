@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -17,15 +18,19 @@ namespace {
 using ojson = nlohmann::ordered_json;
 
 struct Row {
-  const Job* job = nullptr;
-  JobState state;
-  std::optional<nlohmann::json> summary;
+  std::string id;
+  std::string scenario;  ///< the scenario file's stem
   std::string seed;
+  std::vector<ojson> values;  ///< per column of the report, null where the job has none
+  JobState state;
+  bool has_result = false;  ///< a summary.json
   std::string focus;
   std::optional<double> audio_err;    ///< max onset direction error, deg
   std::optional<double> audio_still;  ///< mean per-frame error while still, deg
   std::optional<double> vision_err;   ///< max centre error, cm
   std::optional<double> rtf;
+  /// Why it did not pass: its failed checks ("name: detail"), or its error line.
+  std::string why;
 };
 
 std::string fmt(double v, const char* f = "%.3f") {
@@ -82,10 +87,10 @@ struct Groups {
   std::vector<int> of_row;
 };
 
-Groups group(const std::vector<Row>& rows, const std::string& param) {
+Groups group(const std::vector<Row>& rows, std::size_t column) {
   Groups g;
   std::vector<nlohmann::ordered_json> values;
-  for (const auto& r : rows) values.push_back(r.job->params.value(param, nlohmann::ordered_json()));
+  for (const auto& r : rows) values.push_back(r.values[column]);
   const bool numeric =
       std::all_of(values.begin(), values.end(), [](const auto& v) { return v.is_number(); });
   std::set<double> distinct;
@@ -185,6 +190,38 @@ std::string barChart(const std::string& title, const std::string& xlabel, const 
   return s.str();
 }
 
+/// Mean, sample standard deviation and range of some values.
+struct Stats {
+  std::size_t n = 0;
+  double mean = 0.0;
+  double sd = 0.0;
+  double min = 0.0;
+  double max = 0.0;
+};
+Stats stats(const std::vector<double>& v) {
+  Stats s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  s.min = *std::min_element(v.begin(), v.end());
+  s.max = *std::max_element(v.begin(), v.end());
+  for (const double x : v) s.mean += x / static_cast<double>(v.size());
+  if (v.size() > 1) {
+    double ss = 0.0;
+    for (const double x : v) ss += (x - s.mean) * (x - s.mean);
+    s.sd = std::sqrt(ss / static_cast<double>(v.size() - 1));
+  }
+  return s;
+}
+
+/// "1.234 ± 0.456 (0.8–2.0)", or "1.234" for one value, or "–" for none.
+std::string statsText(const std::vector<double>& v) {
+  if (v.empty()) return "–";
+  const auto s = stats(v);
+  if (s.n == 1) return fmt(s.mean);
+  return fmt(s.mean) + " ± " + fmt(s.sd) + " (" + fmt(s.min, "%.3g") + "–" + fmt(s.max, "%.3g") +
+         ")";
+}
+
 /// The smallest 1, 2 or 5 times a power of ten at or above v (1 for nothing to show).
 double niceCeiling(double v) {
   if (!(v > 0)) return 1.0;
@@ -220,13 +257,14 @@ std::string stripChart(const std::string& title, const std::string& xlabel,
       s << "<circle class=\"dot\" cx=\"" << xs[c] + dx << "\" cy=\"" << y(v[c][k])
         << "\" r=\"3.5\" fill=\"#d9632b\" fill-opacity=\"0.75\"/>";
     }
-    if (!sorted.empty()) {
-      const double med = sorted.size() % 2 == 1
-                             ? sorted[sorted.size() / 2]
-                             : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
-      s << "<line x1=\"" << xs[c] - 20 << "\" x2=\"" << xs[c] + 20 << "\" y1=\"" << y(med)
-        << "\" y2=\"" << y(med) << "\" stroke=\"#222\" stroke-width=\"2\"><title>median "
-        << fmt(med) << "</title></line>";
+    if (!sorted.empty()) {  // the mean as a bar, one standard deviation each side
+      const auto st = stats(sorted);
+      s << "<line class=\"mean\" x1=\"" << xs[c] - 20 << "\" x2=\"" << xs[c] + 20 << "\" y1=\""
+        << y(st.mean) << "\" y2=\"" << y(st.mean)
+        << "\" stroke=\"#222\" stroke-width=\"2\"><title>mean " << fmt(st.mean) << ", sd "
+        << fmt(st.sd) << " (" << st.n << " jobs)</title></line><line x1=\"" << xs[c] << "\" x2=\""
+        << xs[c] << "\" y1=\"" << y(std::max(0.0, st.mean - st.sd)) << "\" y2=\""
+        << y(st.mean + st.sd) << "\" stroke=\"#222\" stroke-width=\"1\"/>";
     }
   }
   s << "<text x=\"" << (kLeft + kW) / 2 << "\" y=\"" << kH - 18
@@ -286,131 +324,281 @@ std::string heatMap(const std::string& title, const std::string& px, const std::
   return s.str();
 }
 
+/// Why a done job did not pass: its failed checks, "name: detail" each.
+std::string failedChecks(const nlohmann::json& summary) {
+  std::string why;
+  if (!summary.contains("checks") || !summary["checks"].is_array()) return why;
+  for (const auto& c : summary["checks"]) {
+    if (!c.is_object() || c.value("passed", true) || !c.value("evaluated", true)) continue;
+    why += (why.empty() ? "" : "; ") + c.value("name", std::string("?")) + ": " +
+           c.value("detail", std::string());
+  }
+  return why;
+}
+
+/// A table of groups: one row per value of a parameter (or per combination of them), with the
+/// pass rate and each error's mean, spread and range over the group's jobs (its seeds).
+std::string aggregateTable(const std::string& caption, const std::string& heading,
+                           const std::vector<std::string>& labels, const std::vector<int>& of_row,
+                           const std::vector<Row>& rows) {
+  struct Acc {
+    int n = 0;
+    int passed = 0;
+    std::set<std::string> seeds;
+    std::set<std::string> foci;
+    std::vector<double> audio;
+    std::vector<double> vision;
+  };
+  std::vector<Acc> acc(labels.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    auto& a = acc[static_cast<std::size_t>(of_row[i])];
+    const auto& r = rows[i];
+    ++a.n;
+    a.passed += r.state.passed ? 1 : 0;
+    a.seeds.insert(r.seed);
+    if (r.has_result) a.foci.insert(r.focus);
+    if (r.audio_err) a.audio.push_back(*r.audio_err);
+    if (r.vision_err) a.vision.push_back(*r.vision_err);
+  }
+  std::ostringstream h;
+  h << "<table class=\"aggregate\"><caption>" << html(caption) << "</caption><tr><th>"
+    << html(heading)
+    << "</th><th>jobs</th><th>seeds</th><th>passed</th><th>pass rate</th><th>audio err (deg): "
+       "mean ± sd (range)</th><th>vision err (cm): mean ± sd (range)</th><th>focus "
+       "sequences</th></tr>";
+  for (std::size_t g = 0; g < labels.size(); ++g) {
+    const auto& a = acc[g];
+    if (a.n == 0) continue;
+    h << "<tr><td>" << html(labels[g]) << "</td><td>" << a.n << "</td><td>" << a.seeds.size()
+      << "</td><td>" << a.passed << "</td><td>" << fmt(100.0 * a.passed / std::max(1, a.n), "%.0f")
+      << " %</td><td>" << statsText(a.audio) << "</td><td>" << statsText(a.vision) << "</td><td>"
+      << a.foci.size()
+      << (a.foci.size() == 1 ? " (all alike)"
+          : a.foci.empty()   ? ""
+                             : " different")
+      << "</td></tr>";
+  }
+  h << "</table>";
+  return h.str();
+}
+
 }  // namespace
 
 void writeReport(const Layout& layout, const fs::path& out) {
-  const auto jobs = readPlan(layout);
+  const Plan plan = Plan::read(layout);
+  // The report's columns: the swept parameters in the plan's order (scenario and seed too).
+  std::vector<std::string> params;
   std::vector<Row> rows;
-  std::vector<std::string> params;  // swept columns, in the plan's order (seed, scenario too)
-  for (const auto& j : jobs) {
+  rows.reserve(plan.size());
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    const Job j = plan.at(i);
+    for (const auto& [k, v] : j.params.items())
+      if (std::find(params.begin(), params.end(), k) == params.end()) params.push_back(k);
     Row r;
-    r.job = &j;
+    r.id = j.id;
+    r.scenario = j.scenario.stem().string();
+    for (const auto& p : params) r.values.push_back(j.params.value(p, ojson()));
     r.state = jobState(layout, j.id);
+    std::optional<nlohmann::json> summary;
     if (r.state.kind == JobState::Kind::kDone) {
       std::ifstream in(layout.runDir(j.id) / "summary.json");
       try {
-        r.summary = nlohmann::json::parse(in);
+        summary = nlohmann::json::parse(in);
       } catch (const nlohmann::json::exception&) {
-        r.summary.reset();
+        summary.reset();
       }
     }
     r.seed = j.seed ? std::to_string(*j.seed) : std::string();
-    if (r.summary) {
-      const auto& s = *r.summary;
+    if (summary) {
+      const auto& s = *summary;
+      r.has_result = true;
       if (r.seed.empty() && s.contains("seed")) r.seed = s["seed"].dump();
       if (s.contains("focus_sequence"))
         for (const auto& f : s["focus_sequence"])
-          r.focus +=
-              (r.focus.empty() ? "" : " ") + (f.is_string() ? f.get<std::string>() : f.dump());
-      r.audio_err = number(s, "audio", "max_event_error_deg");
-      r.audio_still = number(s, "audio", "mean_frame_error_still_deg");
-      r.vision_err = number(s, "vision", "max_centre_error_cm");
+          r.focus += (r.focus.empty() ? "" : " ") +
+                     (!f.is_string()                 ? f.dump()
+                      : f.get<std::string>().empty() ? std::string("none")
+                                                     : f.get<std::string>());
+      // A maximum over no measurement is no figure (summary.json says 0 there).
+      const auto measured = [&](const char* part, const char* list, const char* count) {
+        return s.contains(part) &&
+               ((s[part].contains(list) && s[part][list].is_array() && !s[part][list].empty()) ||
+                (s[part].contains(count) && s[part][count].is_number() &&
+                 s[part][count].get<double>() > 0));
+      };
+      if (measured("audio", "events", "")) r.audio_err = number(s, "audio", "max_event_error_deg");
+      if (measured("audio", "", "frames_still"))
+        r.audio_still = number(s, "audio", "mean_frame_error_still_deg");
+      if (measured("vision", "centre_errors", ""))
+        r.vision_err = number(s, "vision", "max_centre_error_cm");
       if (s.contains("real_time_factor") && s["real_time_factor"].is_number())
         r.rtf = s["real_time_factor"].get<double>();
+      if (!r.state.passed) r.why = failedChecks(s);
+    } else if (r.state.kind == JobState::Kind::kFailed) {
+      r.why = !r.state.error.empty() ? r.state.error : r.state.detail;
     }
-    for (const auto& [k, v] : j.params.items())
-      if (std::find(params.begin(), params.end(), k) == params.end()) params.push_back(k);
     rows.push_back(std::move(r));
   }
+  for (auto& r : rows) r.values.resize(params.size());  // columns that came later
+  const auto column = [&](const std::string& p) {
+    return static_cast<std::size_t>(std::find(params.begin(), params.end(), p) - params.begin());
+  };
+  const auto valueOf = [&](const Row& r, const std::string& p) {
+    const auto& v = r.values[column(p)];
+    return v.is_null() ? std::string() : valueText(v);
+  };
   // results.csv
   std::ostringstream csv;
   csv << "id,scenario,seed";
   for (const auto& p : params)
     if (p != "seed" && p != "scenario") csv << "," << csvField(p);
   csv << ",state,exit_status,attempts,passed,focus_sequence,audio_max_event_error_deg,"
-         "audio_mean_frame_error_still_deg,vision_max_centre_error_cm,real_time_factor\n";
+         "audio_mean_frame_error_still_deg,vision_max_centre_error_cm,real_time_factor,why\n";
   for (const auto& r : rows) {
-    csv << r.job->id << "," << csvField(r.job->scenario.stem().string()) << "," << r.seed;
+    csv << r.id << "," << csvField(r.scenario) << "," << r.seed;
     for (const auto& p : params)
-      if (p != "seed" && p != "scenario")
-        csv << "," << csvField(r.job->params.contains(p) ? valueText(r.job->params[p]) : "");
+      if (p != "seed" && p != "scenario") csv << "," << csvField(valueOf(r, p));
     csv << "," << kindName(r.state.kind) << ","
         << (r.state.exit_status ? std::to_string(*r.state.exit_status)
             : r.state.signal    ? "signal " + std::to_string(*r.state.signal)
                                 : "")
         << "," << r.state.attempts << "," << (r.state.passed ? 1 : 0) << "," << csvField(r.focus)
         << "," << fmt(r.audio_err) << "," << fmt(r.audio_still) << "," << fmt(r.vision_err) << ","
-        << fmt(r.rtf) << "\n";
+        << fmt(r.rtf) << "," << csvField(r.why) << "\n";
   }
   // report.html
   int passed = 0;
   int done = 0;
   int failed = 0;
+  int results = 0;
   for (const auto& r : rows) {
     passed += r.state.passed ? 1 : 0;
     done += r.state.kind == JobState::Kind::kDone ? 1 : 0;
     failed += r.state.kind == JobState::Kind::kFailed ? 1 : 0;
+    results += r.has_result ? 1 : 0;
   }
-  std::ostringstream h;
-  h << "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>avsa sweep "
-    << html(layout.dir.filename().string())
-    << "</title><style>body{font-family:sans-serif;margin:24px;color:#222}"
-       ".plots{display:flex;flex-wrap:wrap;gap:16px}.plot{background:#fff;border:1px solid #ccc}"
-       "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:2px 6px}"
-       ".pass{color:#1a7f37}.fail{color:#c0392b}</style></head><body>";
-  h << "<h1>Sweep " << html(layout.dir.filename().string()) << "</h1><p id=\"totals\">"
-    << rows.size() << " jobs: " << done << " done (" << passed << " passed), " << failed
-    << " failed, " << rows.size() - done - failed << " pending or running.</p>";
+  // Seeds are replicates, not a parameter: the plots and tables group by the real parameters
+  // (the scenario among them) and aggregate over the seeds.
   std::vector<std::string> swept;
-  for (const auto& p : params) {
-    const auto g = group(rows, p);
-    if (g.labels.size() > 1) swept.push_back(p);
+  std::set<std::string> seeds;
+  for (const auto& r : rows) seeds.insert(r.seed);
+  for (const auto& p : params)
+    if (p != "seed" && group(rows, column(p)).labels.size() > 1) swept.push_back(p);
+  const std::string& title = plan.name();
+  std::ostringstream h;
+  h << "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << html(title)
+    << " – avsa sweep</title><style>body{font-family:sans-serif;margin:24px;color:#222}"
+       ".plots{display:flex;flex-wrap:wrap;gap:16px}.plot{background:#fff;border:1px solid #ccc}"
+       "table{border-collapse:collapse;font-size:12px;margin:8px 0}td,th{border:1px solid "
+       "#ccc;padding:2px 6px}caption{text-align:left;font-weight:bold;padding:4px 0}"
+       ".pass{color:#1a7f37}.fail{color:#c0392b}.empty{color:#666;font-style:italic}</style>"
+       "</head><body>";
+  h << "<h1 id=\"title\">" << html(title) << "</h1><p class=\"dir\">avsa sweep in "
+    << html(fs::absolute(layout.dir).lexically_normal().string()) << "</p><p id=\"totals\">"
+    << rows.size() << " jobs: " << done << " done (" << passed << " passed, " << done - passed
+    << " failed a check), " << failed << " failed, " << rows.size() - done - failed
+    << " pending or running";
+  if (seeds.size() > 1)
+    h << "; " << seeds.size() << " seeds per combination, aggregated as replicates";
+  h << ".</p>";
+  // Why jobs did not pass, most common first.
+  {
+    std::map<std::string, std::vector<std::string>> reasons;
+    for (const auto& r : rows)
+      if (!r.why.empty()) reasons[r.why].push_back(r.id);
+    if (!reasons.empty()) {
+      std::vector<std::pair<std::string, std::vector<std::string>>> sorted(reasons.begin(),
+                                                                           reasons.end());
+      std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) {
+        return a.second.size() > b.second.size();
+      });
+      h << "<h2>Why jobs did not pass</h2><table id=\"failures\"><tr><th>jobs</th><th>failed "
+           "check or error</th><th>ids</th></tr>";
+      for (const auto& [why, ids] : sorted) {
+        std::string list;
+        for (std::size_t k = 0; k < ids.size() && k < 10; ++k) list += (k ? " " : "") + ids[k];
+        if (ids.size() > 10) list += " …";
+        h << "<tr><td>" << ids.size() << "</td><td class=\"why\">" << html(why) << "</td><td>"
+          << list << "</td></tr>";
+      }
+      h << "</table>";
+    }
   }
-  if (swept.empty() && !params.empty()) swept.push_back(params.front());
+  Groups all;
+  all.labels = {"all jobs"};
+  all.of_row.assign(rows.size(), 0);
   h << "<h2>Pass rate</h2><div class=\"plots\">";
-  if (swept.empty()) {
-    Groups all;
-    all.labels = {"all jobs"};
-    all.of_row.assign(rows.size(), 0);
-    h << barChart("Pass rate", "all jobs", all, rows);
+  if (swept.empty()) h << barChart("Pass rate", "all jobs", all, rows);
+  for (const auto& p : swept) h << barChart("Pass rate by " + p, p, group(rows, column(p)), rows);
+  // A heat map for each pair of real parameters (at most six pairs).
+  int maps = 0;
+  for (std::size_t a = 0; a < swept.size(); ++a)
+    for (std::size_t b = a + 1; b < swept.size() && maps < 6; ++b, ++maps)
+      h << heatMap("Pass rate by " + swept[a] + " and " + swept[b], swept[a], swept[b],
+                   group(rows, column(swept[a])), group(rows, column(swept[b])), rows);
+  h << "</div>";
+  // Aggregates: per value of each parameter, and per combination when seeds replicate it.
+  h << "<h2>By parameter value</h2>";
+  if (swept.empty()) h << aggregateTable("All jobs", "jobs", all.labels, all.of_row, rows);
+  for (const auto& p : swept) {
+    const auto g = group(rows, column(p));
+    h << aggregateTable("By " + p, p, g.labels, g.of_row, rows);
   }
-  for (const auto& p : swept) h << barChart("Pass rate by " + p, p, group(rows, p), rows);
-  if (swept.size() == 2)
-    h << heatMap("Pass rate by " + swept[0] + " and " + swept[1], swept[0], swept[1],
-                 group(rows, swept[0]), group(rows, swept[1]), rows);
-  h << "</div><h2>Errors</h2><div class=\"plots\">";
-  const auto errors = [&](const std::string& p, const Groups& g) {
-    h << stripChart("Audio direction error by " + p, p, "max onset error (deg)", g, rows,
-                    &Row::audio_err)
-      << stripChart("Vision centre error by " + p, p, "max centre error (cm)", g, rows,
-                    &Row::vision_err);
-  };
-  if (swept.empty()) {
-    Groups all;
-    all.labels = {"all jobs"};
-    all.of_row.assign(rows.size(), 0);
-    errors("all jobs", all);
+  if (seeds.size() > 1 && swept.size() > 1) {
+    std::vector<std::string> labels;
+    std::vector<int> of_row;
+    for (const auto& r : rows) {
+      std::string combo;
+      for (const auto& p : swept) combo += (combo.empty() ? "" : ", ") + p + " " + valueOf(r, p);
+      auto it = std::find(labels.begin(), labels.end(), combo);
+      if (it == labels.end()) it = labels.insert(labels.end(), combo);
+      of_row.push_back(static_cast<int>(it - labels.begin()));
+    }
+    h << aggregateTable("By combination, over the seeds", "combination", labels, of_row, rows);
   }
-  for (const auto& p : swept) errors(p, group(rows, p));
-  h << "</div><h2>Jobs</h2><table><tr><th>id</th><th>scenario</th><th>seed</th>";
+  h << "<h2>Errors</h2>";
+  if (results == 0) {
+    h << "<p class=\"empty\" id=\"no-results\">No job has a result yet (" << failed << " failed, "
+      << rows.size() - done - failed
+      << " pending or running): nothing to plot; the failures are listed above.</p>";
+  } else {
+    h << "<div class=\"plots\">";
+    const auto errors = [&](const std::string& p, const Groups& g) {
+      h << stripChart("Audio direction error by " + p, p, "max onset error (deg)", g, rows,
+                      &Row::audio_err)
+        << stripChart("Vision centre error by " + p, p, "max centre error (cm)", g, rows,
+                      &Row::vision_err);
+    };
+    if (swept.empty()) errors("all jobs", all);
+    for (const auto& p : swept) errors(p, group(rows, column(p)));
+    h << "</div>";
+  }
+  // The jobs, up to a page's worth (results.csv has them all).
+  constexpr std::size_t kMaxTableRows = 2000;
+  h << "<h2>Jobs</h2>";
+  if (rows.size() > kMaxTableRows)
+    h << "<p>The first " << kMaxTableRows << " of " << rows.size()
+      << " jobs; results.csv has every one.</p>";
+  h << "<table id=\"jobs\"><tr><th>id</th><th>scenario</th><th>seed</th>";
   for (const auto& p : params)
     if (p != "seed" && p != "scenario") h << "<th>" << html(p) << "</th>";
-  h << "<th>state</th><th>passed</th><th>focus sequence</th><th>audio err (deg)</th><th>vision "
-       "err (cm)</th><th>RTF</th><th>run</th></tr>";
-  for (const auto& r : rows) {
-    h << "<tr><td>" << r.job->id << "</td><td>" << html(r.job->scenario.stem().string())
-      << "</td><td>" << r.seed << "</td>";
+  h << "<th>state</th><th>passed</th><th>why not</th><th>focus sequence</th><th>audio err "
+       "(deg)</th><th>vision err (cm)</th><th>RTF</th><th>run</th></tr>";
+  for (std::size_t i = 0; i < rows.size() && i < kMaxTableRows; ++i) {
+    const auto& r = rows[i];
+    h << "<tr><td>" << r.id << "</td><td>" << html(r.scenario) << "</td><td>" << r.seed << "</td>";
     for (const auto& p : params)
-      if (p != "seed" && p != "scenario")
-        h << "<td>" << html(r.job->params.contains(p) ? valueText(r.job->params[p]) : "")
-          << "</td>";
-    const fs::path rel = fs::relative(layout.runDir(r.job->id) / "report.html", out);
+      if (p != "seed" && p != "scenario") h << "<td>" << html(valueOf(r, p)) << "</td>";
+    const fs::path rel = fs::relative(layout.runDir(r.id) / "report.html", out);
     h << "<td>" << kindName(r.state.kind)
-      << (r.state.detail.empty() ? "" : ": " + html(r.state.detail)) << "</td><td class=\""
-      << (r.state.passed ? "pass\">yes" : "fail\">no") << "</td><td>" << html(r.focus)
-      << "</td><td>" << fmt(r.audio_err) << "</td><td>" << fmt(r.vision_err) << "</td><td>"
-      << fmt(r.rtf) << "</td><td>"
-      << (r.summary ? "<a href=\"" + html(rel.string()) + "\">report</a>" : std::string())
+      << (r.state.kind == JobState::Kind::kRunning && !r.state.detail.empty()
+              ? ": " + html(r.state.detail)
+              : std::string())
+      << "</td><td class=\"" << (r.state.passed ? "pass\">yes" : "fail\">no")
+      << "</td><td class=\"why\">" << html(r.why) << "</td><td>" << html(r.focus) << "</td><td>"
+      << fmt(r.audio_err) << "</td><td>" << fmt(r.vision_err) << "</td><td>" << fmt(r.rtf)
+      << "</td><td>"
+      << (r.has_result ? "<a href=\"" + html(rel.string()) + "\">report</a>" : std::string())
       << "</td></tr>";
   }
   h << "</table></body></html>\n";

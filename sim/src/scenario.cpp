@@ -161,9 +161,12 @@ int parseSize(const Reader& r, const YAML::Node& n, const std::string& field, in
   int w = 0;
   char x = 0;
   char extra = 0;
-  if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, h, &extra) != 3 || x != 'x' || w < 16 || *h < 16 ||
-      w > 4096 || *h > 4096)
-    r.fail(n, field, "WIDTHxHEIGHT, e.g. 640x480 (16 to 4096 each)");
+  if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, h, &extra) != 3 || x != 'x' ||
+      w < robot::kMinCameraSide || *h < robot::kMinCameraSide || w > robot::kMaxCameraSide ||
+      *h > robot::kMaxCameraSide)
+    r.fail(n, field,
+           "WIDTHxHEIGHT, e.g. 640x480 (" + std::to_string(robot::kMinCameraSide) + " to " +
+               std::to_string(robot::kMaxCameraSide) + " each)");
   return w;
 }
 
@@ -198,9 +201,10 @@ void parseSensors(const Reader& r, const YAML::Node& n, Scenario& scenario) {
     scenario.robot.image_width =
         parseSize(r, n["image"], "sensors.image", &scenario.robot.image_height);
   if (n["frame_rate_hz"])
-    scenario.frame_rate_hz = r.positive(n["frame_rate_hz"], "sensors.frame_rate_hz");
-  if (scenario.frame_rate_hz > 60.0)
-    r.fail(n["frame_rate_hz"], "sensors.frame_rate_hz", "at most 60");
+    scenario.frame_rate_hz = r.number(n["frame_rate_hz"], "sensors.frame_rate_hz");
+  if (!(scenario.frame_rate_hz >= robot::kMinFrameRateHz &&
+        scenario.frame_rate_hz <= robot::kMaxFrameRateHz))
+    r.fail(n["frame_rate_hz"], "sensors.frame_rate_hz", "0.5 to 60 Hz");
   if (n["audio_block_s"]) {
     scenario.audio_block_s = r.positive(n["audio_block_s"], "sensors.audio_block_s");
     if (scenario.audio_block_s > 0.1 || scenario.audio_block_s < 0.001)

@@ -15,6 +15,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -197,10 +199,14 @@ TEST(SweepCli, PlanWritesTheJobListAndNothingElseAndRefusesAnotherPlanInTheSameD
                                              "  - {set: timeline.3.wait, values: [1.5, 2]}\n");
   const auto r = avsa("sweep plan " + f.string() + " --out " + (d / "out").string());
   ASSERT_EQ(r.status, 0) << r.output;
-  std::vector<fs::path> files;
-  for (const auto& e : fs::recursive_directory_iterator(d / "out")) files.push_back(e.path());
-  ASSERT_EQ(files.size(), 1u);
-  EXPECT_EQ(files[0].filename(), "plan.jsonl");
+  std::set<std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(d / "out"))
+    files.insert(e.path().filename().string());
+  EXPECT_EQ(files, (std::set<std::string>{"plan.jsonl", "sweep.json"}));
+  std::ifstream meta_in(d / "out" / "sweep.json");
+  const auto meta = nlohmann::json::parse(meta_in);
+  EXPECT_EQ(meta["name"], "s");  // the file's name: the sweep has no name of its own
+  EXPECT_EQ(meta["jobs"], 6);
   const auto lines = planLines(d / "out");
   ASSERT_EQ(lines.size(), 6u);
   EXPECT_EQ(lines[4]["set"][0], "timeline.3.wait=2");
@@ -399,7 +405,9 @@ TEST(SweepReport, ResultsTableAndAPlottedReportThatChromiumRenders) {
   }
   EXPECT_EQ(rows, 4);
   const auto html = readAll(layout.dir / "report.html");
-  EXPECT_THAT(html, HasSubstr("Pass rate by objects.violin.position_cm.0 and seed"));
+  // Seeds are replicates: no plot by seed, and the value's row aggregates its two seeds.
+  EXPECT_THAT(html, testing::Not(HasSubstr("by seed")));
+  EXPECT_THAT(html, HasSubstr("<h1 id=\"title\">short</h1>"));  // the sweep's name
 
   // Chromium, headless: the DOM it builds and a screenshot of the page.
   const char* chromium = "/usr/bin/chromium";
@@ -414,10 +422,13 @@ TEST(SweepReport, ResultsTableAndAPlottedReportThatChromiumRenders) {
   const std::string url = "file://" + (layout.dir / "report.html").string();
   const auto dom = run(flags + "--dump-dom " + url);
   for (const char* title :
-       {"Pass rate by objects.violin.position_cm.0", "Pass rate by seed",
-        "Audio direction error by objects.violin.position_cm.0", "Vision centre error by seed",
-        "Pass rate by objects.violin.position_cm.0 and seed"})
+       {"Pass rate by objects.violin.position_cm.0",
+        "Audio direction error by objects.violin.position_cm.0",
+        "Vision centre error by objects.violin.position_cm.0", "By objects.violin.position_cm.0"})
     EXPECT_THAT(dom.output, HasSubstr(title));
+  // Each value's row: 2 jobs, 2 seeds.
+  EXPECT_THAT(dom.output, testing::ContainsRegex("<td>27</td><td>2</td><td>2</td>"));
+  EXPECT_THAT(dom.output, testing::ContainsRegex("<td>15</td><td>2</td><td>2</td>"));
   const auto shot = run(flags + "--screenshot=" + (d / "shot.png").string() + " " + url);
   ASSERT_TRUE(fs::exists(d / "shot.png")) << shot.output;
   const cv::Mat img = cv::imread((d / "shot.png").string());
@@ -437,6 +448,259 @@ TEST(SweepReport, ResultsTableAndAPlottedReportThatChromiumRenders) {
   EXPECT_GT(ink, img.rows * img.cols / 100);  // not blank
   EXPECT_GT(bars, 1000);                      // the pass-rate bars are drawn
   EXPECT_GT(dots, 20);                        // the error dots are drawn
+  if (std::getenv("AVSA_KEEP_TEST_OUTPUT") == nullptr) fs::remove_all(d);
+}
+
+/// Headless Chromium's DOM of a page, or nullopt where chromium is not installed.
+std::optional<std::string> chromiumDom(const fs::path& page, const fs::path& profile) {
+  const char* chromium = "/usr/bin/chromium";
+  if (!fs::exists(chromium)) return std::nullopt;
+  return run(std::string(chromium) +
+             " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+             "--disable-background-networking --disable-component-update --disable-sync "
+             "--user-data-dir=" +
+             profile.string() + " --dump-dom file://" + page.string())
+      .output;
+}
+
+TEST(SweepCli, ASweepWithoutParametersPlansRunsReportsAndRunsItsJob) {
+  // One scenario, no seeds, no parameters: one job, whose params are {} (not null).
+  const auto d = tempDir("noparams");
+  const auto f = writeFile(
+      d / "s.yaml", "scenarios: " + kScenario + "\nflags: {size: 320x240, until_key: \"0\"}\n");
+  const std::string dir = (d / "out").string();
+  const auto plan = avsa("sweep plan " + f.string() + " --out " + dir);
+  ASSERT_EQ(plan.status, 0) << plan.output;
+  const auto lines = planLines(d / "out");
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_TRUE(lines[0]["params"].is_object() && lines[0]["params"].empty());
+  const auto st = avsa("sweep status " + dir);
+  EXPECT_EQ(st.status, 0) << st.output;
+  EXPECT_THAT(st.output, HasSubstr("1 jobs: 0 done"));
+  // What a SLURM task runs: a result (0 or 2), never bad input.
+  const auto job = avsa("sweep job " + dir + " 0000");
+  EXPECT_TRUE(job.status == 0 || job.status == 2) << job.output;
+  EXPECT_TRUE(fs::exists(Layout{d / "out"}.runDir("0000") / "summary.json"));
+  const auto rep = avsa("sweep report " + dir);
+  EXPECT_EQ(rep.status, 0) << rep.output;
+  EXPECT_THAT(readAll(d / "out" / "report.html"), HasSubstr("Pass rate"));
+  // The end of sweep run: nothing left to run, the counts, exit 0 or 2.
+  const auto again = avsa("sweep run " + f.string() + " --out " + dir);
+  EXPECT_TRUE(again.status == 0 || again.status == 2) << again.output;
+  EXPECT_THAT(again.output, HasSubstr("0 jobs run"));
+  EXPECT_THAT(again.output, HasSubstr("1 jobs: 1 done"));
+  // A plan of an earlier version, "params": null, still reads.
+  {
+    auto text = readAll(d / "out" / "plan.jsonl");
+    text.replace(text.find("\"params\":{}"), 11, "\"params\":null");
+    writeFile(d / "out" / "plan.jsonl", text);
+  }
+  EXPECT_EQ(avsa("sweep status " + dir).status, 0);
+}
+
+TEST(SweepCli, FlagValuesAreCheckedAtPlanTimeAgainstTheCommandLinesOwnBounds) {
+  const auto d = tempDir("flagcheck");
+  const auto plan = [&](const std::string& body) {
+    const auto f = writeFile(d / "s.yaml", "scenarios: " + kScenario + "\n" + body);
+    fs::remove_all(d / "out");
+    return avsa("sweep plan " + f.string() + " --out " + (d / "out").string());
+  };
+  // A range past avsa run's 60 Hz: the job and the flag named, nothing planned.
+  auto r = plan("parameters:\n  - {flag: frame_rate, range: {from: 40, to: 70, step: 10}}\n");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("job 0003 {\"frame_rate\":70}"));
+  EXPECT_THAT(r.output, HasSubstr("--frame-rate 70: expected 0.5 to 60 Hz"));
+  EXPECT_FALSE(fs::exists(d / "out" / "plan.jsonl"));
+  // Random draws below 0.5 Hz (uniform on [0.1, 5]: 20 draws, about 8 % each below).
+  r = plan(
+      "parameters:\n  - {flag: frame_rate, random: {uniform: [0.1, 5], count: 20, seed: 3}}\n");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("expected 0.5 to 60 Hz"));
+  // A key the scenario does not have.
+  r = plan("parameters:\n  - {flag: until_key, values: [\"1\", \"9\"]}\n");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--until-key 9: "));
+  EXPECT_THAT(r.output, HasSubstr("has no key of that label"));
+  // A size below the smallest camera image.
+  r = plan("flags: {size: 16x16}\n");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output,
+              HasSubstr("flags.size: expected WIDTHxHEIGHT, e.g. 320x240 (32 to 4096 each)"));
+  // The local executor refuses SLURM's options, and SLURM the local pool's.
+  const auto f = writeFile(d / "ok.yaml", "scenarios: " + kScenario + "\n");
+  for (const char* option :
+       {"--partition short", "--time 00:10:00", "--mem 2G", "--max-parallel 4", "--wait"}) {
+    const auto e = avsa("sweep run " + f.string() + " --out " + (d / "x").string() + " " + option);
+    EXPECT_EQ(e.status, 1) << option;
+    EXPECT_THAT(e.output, HasSubstr("an option of --executor slurm")) << option;
+  }
+  const auto e = avsa("sweep run " + f.string() + " --out " + (d / "x").string() +
+                      " --executor slurm --jobs 2");
+  EXPECT_EQ(e.status, 1);
+  EXPECT_THAT(e.output, HasSubstr("--jobs: an option of the local executor"));
+  EXPECT_FALSE(fs::exists(d / "x" / "plan.jsonl"));  // refused before anything was planned
+}
+
+TEST(SweepPlan, ALargeGridIsPlannedAsAStreamAndAnInterruptLeavesNoPlan) {
+  // 100 x 100 x 20 = 200000 jobs: above kFullCheckJobs, so the grid's axes are checked (220
+  // scenario loads) and the rest streamed to the file.
+  const auto d = tempDir("large");
+  const auto f = writeFile(
+      d / "s.yaml", "scenarios: " + kScenario +
+                        "\nparameters:\n"
+                        "  - {set: objects.flute.position_cm.2, range: {from: 100, to: 199}}\n"
+                        "  - {set: objects.violin.sound.level_db_spl, range: {from: 40, to: 139}}\n"
+                        "  - {flag: frame_rate, range: {from: 1, to: 20}}\n");
+  const auto sweep = Sweep::load(f);
+  ASSERT_EQ(sweep.jobCount(), 200000u);
+  std::size_t last_done = 0;
+  std::size_t calls = 0;
+  const Layout layout{d / "out"};
+  const auto n =
+      avsa::experiment::sweep::writePlan(layout, sweep, [&](std::size_t done, std::size_t total) {
+        EXPECT_EQ(total, 200000u);
+        EXPECT_GE(done, last_done);
+        last_done = done;
+        ++calls;
+      });
+  EXPECT_EQ(n, 200000u);
+  EXPECT_EQ(last_done, 200000u);
+  EXPECT_GT(calls, 100u);  // progress all along, not only at the end
+  const auto plan = avsa::experiment::sweep::Plan::read(layout);
+  ASSERT_EQ(plan.size(), 200000u);
+  EXPECT_EQ(plan.id(0), "000000");
+  EXPECT_EQ(plan.id(199999), "199999");
+  // Job 123456 = (flute index 61, level index 72, frame rate index 16), built from its index.
+  const auto j = plan.at(123456);
+  EXPECT_EQ(j.toJson().dump(), sweep.job(123456).toJson().dump());
+  EXPECT_EQ(j.params["objects.flute.position_cm.2"], 161);
+  EXPECT_EQ(j.params["objects.violin.sound.level_db_spl"], 112);
+  EXPECT_EQ(j.params["frame_rate"], 17);
+  EXPECT_EQ(*plan.find("123456"), 123456u);
+  // A bad value off the grid's axes is found when its job runs, not here: the axes are clean.
+  // An interrupt (SIGINT) during planning: exit 130 and no plan, no staging file.
+  const auto big =
+      writeFile(d / "big.yaml",
+                "scenarios: " + kScenario +
+                    "\nparameters:\n"
+                    "  - {set: objects.flute.position_cm.2, range: {from: 100, to: 199}}\n"
+                    "  - {set: objects.violin.sound.level_db_spl, range: {from: 40, to: 139}}\n"
+                    "  - {flag: frame_rate, range: {from: 1, to: 50.5, step: 0.5}}\n");
+  const fs::path out = d / "big";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(AVSA_CLI, AVSA_CLI, "sweep", "plan", big.c_str(), "--out", out.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Wait until planning writes its staging file (polls; no timing is asserted), then SIGINT.
+  bool staging = false;
+  for (int i = 0; i < 20000 && !staging; ++i) {
+    std::error_code ec;
+    if (fs::is_directory(out, ec))
+      for (const auto& e : fs::directory_iterator(out, ec))
+        staging = staging || e.path().filename().string().rfind(".plan.jsonl", 0) == 0;
+    if (!staging) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(staging);
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int raw = 0;
+  ASSERT_EQ(::waitpid(pid, &raw, 0), pid);
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 130);  // stopped by the interrupt, not at the end of 10^6 jobs
+  EXPECT_TRUE(fs::is_empty(out));    // no plan.jsonl, no staging file
+  if (std::getenv("AVSA_KEEP_TEST_OUTPUT") == nullptr) fs::remove_all(d);
+}
+
+/// Scenario copies in `d/scenarios` (the models and the knowledge file beside them, as in the
+/// repository), so that a test can break one after planning.
+fs::path scenarioCopy(const fs::path& d, const std::string& name) {
+  fs::create_directories(d / "scenarios");
+  std::error_code ec;
+  fs::create_directory_symlink(AVSA_MODELS_DIR, d / "models", ec);
+  fs::copy_file(AVSA_SCENARIOS_DIR "/flute_violin.knowledge.yaml",
+                d / "scenarios" / "flute_violin.knowledge.yaml",
+                fs::copy_options::overwrite_existing);
+  const fs::path p = d / "scenarios" / (name + ".yaml");
+  fs::copy_file(kScenario, p, fs::copy_options::overwrite_existing);
+  return p;
+}
+
+TEST(SweepReport, SaysWhyJobsFailedAggregatesSeedsAndMapsTheRealParameters) {
+  const auto d = tempDir("why");
+  const auto good = scenarioCopy(d, "good");
+  const auto broken = scenarioCopy(d, "broken");
+  // teacher_questions 10000 cannot hold in a second of the scenario (it asks at most once per
+  // unknown object): a failed check by construction; 0 is what the known objects give.
+  const auto f =
+      writeFile(d / "why.yaml",
+                "name: explained failures\nscenarios: [" + good.string() + ", " + broken.string() +
+                    "]\nseeds: [1, 2]\nmax_attempts: 1\n"
+                    "flags: {size: 320x240, until_key: \"0\"}\nparameters:\n"
+                    "  - {set: expect.teacher_questions, name: questions, values: [0, "
+                    "10000]}\n");
+  const Layout layout{d / "out"};
+  ASSERT_EQ(avsa("sweep plan " + f.string() + " --out " + layout.dir.string()).status, 0);
+  // Broken after planning (sweep run would check it again and refuse): each job run as a
+  // SLURM task runs it, the broken ones fail (exit 1) with the scenario's error.
+  std::ofstream(broken, std::ios::app) << "bogus_key: 1\n";
+  for (const auto& line : planLines(layout.dir)) {
+    const auto id = line["id"].get<std::string>();
+    const auto r = avsa("sweep job " + layout.dir.string() + " " + id);
+    EXPECT_EQ(r.status, line["scenario"] == broken.string() ? 1
+                        : line["params"]["questions"] == 0  ? 0
+                                                            : 2)
+        << id << ": " << r.output;
+  }
+  const auto st = avsa("sweep status " + layout.dir.string());
+  EXPECT_THAT(st.output, HasSubstr("bogus_key: expected one of the known keys"));  // the notes
+  ASSERT_EQ(avsa("sweep report " + layout.dir.string()).status, 0);
+  const auto csv = readAll(layout.dir / "results.csv");
+  EXPECT_THAT(csv, HasSubstr("teacher questions: got 0, expected 10000"));
+  EXPECT_THAT(csv, HasSubstr("broken.yaml:"));
+  const auto page = chromiumDom(layout.dir / "report.html", d / "profile");
+  if (!page) GTEST_SKIP() << "chromium is not installed (tools/setup.sh installs it)";
+  const std::string& dom = *page;
+  EXPECT_THAT(dom, HasSubstr("<h1 id=\"title\">explained failures</h1>"));
+  EXPECT_THAT(dom, HasSubstr("<title>explained failures – avsa sweep</title>"));
+  // Why: the failed check of the done jobs and the error line of the failed ones, with counts.
+  EXPECT_THAT(dom, testing::ContainsRegex("<td>2</td><td class=\"why\">teacher questions: got 0, "
+                                          "expected 10000</td>"));
+  EXPECT_THAT(dom,
+              testing::ContainsRegex("<td>4</td><td class=\"why\">avsa: error: [^<]*broken.yaml:"
+                                     "[0-9]+: scenario.bogus_key: expected one of the known keys"));
+  // The real parameters (scenario, questions) map; the seeds are replicates.
+  EXPECT_THAT(dom, HasSubstr("Pass rate by scenario and questions"));
+  EXPECT_THAT(dom, testing::Not(HasSubstr("by seed")));
+  EXPECT_THAT(dom, HasSubstr("By combination, over the seeds"));
+  // scenario good with 0 questions: both seeds pass (100 %); with 10000: none (0 %).
+  EXPECT_THAT(dom,
+              testing::ContainsRegex(
+                  "<td>scenario good, questions 0</td><td>2</td><td>2</td><td>2</td><td>100 %"));
+  EXPECT_THAT(dom,
+              testing::ContainsRegex(
+                  "<td>scenario good, questions 10000</td><td>2</td><td>2</td><td>0</td><td>0 %"));
+  if (std::getenv("AVSA_KEEP_TEST_OUTPUT") == nullptr) fs::remove_all(d);
+}
+
+TEST(SweepReport, AnAllFailedSweepShowsItsFailuresNotEmptyPlots) {
+  const auto d = tempDir("allfailed");
+  const auto broken = scenarioCopy(d, "broken");
+  const auto f = writeFile(d / "s.yaml", "name: nothing works\nscenarios: " + broken.string() +
+                                             "\nseeds: [1, 2, 3]\nmax_attempts: 1\n");
+  const Layout layout{d / "out"};
+  ASSERT_EQ(avsa("sweep plan " + f.string() + " --out " + layout.dir.string()).status, 0);
+  std::ofstream(broken, std::ios::app) << "bogus_key: 1\n";
+  for (const char* id : {"0000", "0001", "0002"})
+    EXPECT_EQ(avsa("sweep job " + layout.dir.string() + " " + id).status, 1);
+  ASSERT_EQ(avsa("sweep report " + layout.dir.string()).status, 0);
+  const auto page = chromiumDom(layout.dir / "report.html", d / "profile");
+  if (!page) GTEST_SKIP() << "chromium is not installed (tools/setup.sh installs it)";
+  EXPECT_THAT(*page, HasSubstr("3 jobs: 0 done (0 passed, 0 failed a check), 3 failed"));
+  EXPECT_THAT(*page, HasSubstr("id=\"no-results\""));
+  EXPECT_THAT(*page, testing::Not(HasSubstr("Audio direction error by")));
+  EXPECT_THAT(*page,
+              testing::ContainsRegex("<td>3</td><td class=\"why\">avsa: error: [^<]*bogus_key"));
   if (std::getenv("AVSA_KEEP_TEST_OUTPUT") == nullptr) fs::remove_all(d);
 }
 

@@ -9,6 +9,7 @@
 
 #include "avsa/common/error.hpp"
 #include "avsa/experiment/run.hpp"
+#include "avsa/robot/types.hpp"
 #include "commands.hpp"
 
 namespace avsa::tools {
@@ -28,9 +29,10 @@ void addRunCommand(CLI::App& app) {
                   "Set a scenario field, PATH=VALUE (YAML), e.g. "
                   "objects.flute.position_cm=[-100,-39,183] or timeline.3.wait=2; repeatable")
       ->allow_extra_args(false);
-  cmd->add_option("--size", o->size, "Override the camera image size, WIDTHxHEIGHT");
+  cmd->add_option("--size", o->size,
+                  "Override the camera image size, WIDTHxHEIGHT (32 to 4096 each)");
   cmd->add_option("--frame-rate", o->frame_rate, "Override the camera frame rate (Hz)")
-      ->check(CLI::Range(0.5, 60.0));
+      ->check(CLI::Range(robot::kMinFrameRateHz, robot::kMaxFrameRateHz));
   cmd->add_flag("--no-audio", o->no_audio, "Ablation: the robot is deaf");
   cmd->add_flag("--no-vision", o->no_vision, "Ablation: the robot is blind");
   cmd->add_flag("--no-cancellation", o->no_cancellation,
@@ -69,7 +71,7 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_option("SCENARIO", o->scenario, "Scenario file")->capture_default_str();
   cmd->add_option("--size", o->size, "Camera image size")->capture_default_str();
   cmd->add_option("--frame-rate", o->frame_rate, "Camera frame rate (Hz)")
-      ->check(CLI::Range(0.5, 60.0))
+      ->check(CLI::Range(robot::kMinFrameRateHz, robot::kMaxFrameRateHz))
       ->capture_default_str();
   cmd->callback([o] {
     auto opt = *o;

@@ -8,6 +8,8 @@
 #include <memory>
 
 #include "avsa/common/error.hpp"
+#include "avsa/common/interrupt.hpp"
+#include "avsa/common/progress.hpp"
 #include "avsa/experiment/sweep.hpp"
 #include "commands.hpp"
 
@@ -44,6 +46,18 @@ struct SweepCliOptions {
   std::string report_out;
 };
 
+/// Expands and checks the plan into the sweep directory with a progress line (a large grid takes
+/// a while); SIGINT and SIGTERM stop it within a job and leave no partial plan.
+std::size_t planWithProgress(const Sweep& s, const Layout& layout) {
+  const InterruptScope interrupts;
+  ProgressLine progress("avsa sweep plan", "jobs");
+  const std::size_t n = writePlan(layout, s, [&](std::size_t done, std::size_t total) {
+    progress.update(static_cast<double>(done), static_cast<double>(total));
+  });
+  progress.finish();
+  return n;
+}
+
 void printCounts(const StatusCounts& c) {
   std::printf(
       "%d jobs: %d done (%d passed, %d failed a check), %d failed, %d running, %d pending\n",
@@ -64,9 +78,8 @@ void addSweepCommand(CLI::App& app) {
   plan->add_option("--out", o->out, "Sweep directory")->required();
   plan->callback([o] {
     const auto s = Sweep::load(o->file);
-    const auto jobs = s.plan();
-    writePlan(Layout{o->out}, jobs);
-    std::printf("%zu jobs planned in %s\n", jobs.size(), Layout{o->out}.plan().c_str());
+    const std::size_t n = planWithProgress(s, Layout{o->out});
+    std::printf("%zu jobs planned in %s\n", n, Layout{o->out}.plan().c_str());
   });
 
   auto* run = cmd->add_subcommand(
@@ -87,14 +100,26 @@ void addSweepCommand(CLI::App& app) {
   run->add_option("--max-parallel", o->max_parallel, "slurm: tasks of the array at once (%K)")
       ->check(CLI::Range(1, 100000));
   run->add_flag("--wait", o->wait, "slurm: return when the array has finished (sbatch --wait)");
-  run->callback([o] {
+  run->callback([o, run] {
+    // Options of the other executor would be silently ignored: refuse them.
+    const bool local = o->executor == "local";
+    for (const char* flag : {"--partition", "--time", "--mem", "--max-parallel", "--wait"})
+      if (local && run->count(flag) > 0)
+        throw Error(std::string(flag) +
+                    ": an option of --executor slurm; the local executor does not use it "
+                    "(expected --executor slurm, or no " +
+                    flag + ")");
+    if (!local && run->count("--jobs") > 0)
+      throw Error(
+          "--jobs: an option of the local executor; SLURM runs the jobs (expected "
+          "--max-parallel K to bound the tasks at once)");
     const auto s = Sweep::load(o->file);
-    const auto jobs = s.plan();
     const Layout layout{o->out};
-    writePlan(layout, jobs);
+    planWithProgress(s, layout);
+    const Plan plan = Plan::read(layout);
     const int attempts = o->max_attempts > 0 ? o->max_attempts : s.max_attempts;
-    if (o->executor == "local") {
-      const auto r = runLocal(layout, jobs, {o->jobs, attempts}, selfExecutable());
+    if (local) {
+      const auto r = runLocal(layout, plan, {o->jobs, attempts}, selfExecutable());
       spdlog::info("{} jobs run", r.run);
       if (r.signal != 0) {
         spdlog::warn(
@@ -111,7 +136,7 @@ void addSweepCommand(CLI::App& app) {
       so.max_parallel = o->max_parallel;
       so.max_attempts = attempts;
       so.wait = o->wait;
-      const int n = runSlurm(layout, jobs, so, selfExecutable());
+      const int n = runSlurm(layout, plan, so, selfExecutable());
       if (!o->wait) {
         std::printf("%d jobs submitted; avsa sweep status %s\n", n, o->out.c_str());
         return;
@@ -174,11 +199,10 @@ void addSweepCommand(CLI::App& app) {
       id = line;
     }
     if (id.empty()) throw Error("avsa sweep job: expected a job ID or --ids FILE --index I");
-    const auto jobs = readPlan(layout);
-    const auto it =
-        std::find_if(jobs.begin(), jobs.end(), [&](const Job& j) { return j.id == id; });
-    if (it == jobs.end()) throw Error(layout.plan().string() + ": no job " + id);
-    const auto s = runJob(layout, *it, selfExecutable());
+    const Plan plan = Plan::read(layout);
+    const auto index = plan.find(id);
+    if (!index) throw Error(layout.plan().string() + ": no job " + id);
+    const auto s = runJob(layout, plan.at(*index), selfExecutable());
     std::printf("job %s: %s%s\n", id.c_str(), kindName(s.kind),
                 s.detail.empty() ? "" : (": " + s.detail).c_str());
     if (s.signal) throw CLI::RuntimeError(128 + *s.signal);

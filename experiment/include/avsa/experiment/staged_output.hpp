@@ -2,31 +2,17 @@
 // Outputs that are directories (a run, a recorded session): written into a staging directory
 // beside the target and published by swapping it in, so that a kill at any instant leaves the
 // old output or the new one; and SIGINT/SIGTERM turned into an orderly stop.
-#include <csignal>
 #include <filesystem>
-#include <stdexcept>
+
+#include "avsa/common/interrupt.hpp"
 
 namespace avsa::experiment {
 
-/// Thrown by checkInterrupt() after SIGINT or SIGTERM; main() exits with 128 + signal.
-class Interrupted : public std::runtime_error {
- public:
-  explicit Interrupted(int sig) : std::runtime_error("interrupted"), signal(sig) {}
-  int signal;
-};
-
-/// While it lives, SIGINT and SIGTERM only set a flag that checkInterrupt() turns into
-/// Interrupted, so that a run can remove its staging directory before it exits. Scopes may nest
-/// and overlap in threads: the outermost restores the handlers that were there before.
-class InterruptScope {
- public:
-  InterruptScope();
-  ~InterruptScope();
-  InterruptScope(const InterruptScope&) = delete;
-  InterruptScope& operator=(const InterruptScope&) = delete;
-};
-/// Throws Interrupted when a signal came since the scope began.
-void checkInterrupt();
+// SIGINT and SIGTERM as an orderly stop (Interrupted, InterruptScope, checkInterrupt) live in
+// common, so that every layer's long work can poll them.
+using avsa::checkInterrupt;
+using avsa::Interrupted;
+using avsa::InterruptScope;
 
 /// A directory output: created as `OUT.partial-PID` beside OUT (stale ones of dead processes
 /// are removed first; OUT must not be a file); publish() swaps it with OUT (renameat2

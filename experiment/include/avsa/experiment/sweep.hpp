@@ -43,6 +43,9 @@ struct Parameter {
   std::vector<nlohmann::ordered_json> values;
 };
 
+/// How far planning has come: jobs expanded and checked, of all.
+using PlanProgress = std::function<void(std::size_t done, std::size_t total)>;
+
 struct Sweep {
   fs::path file;
   std::string name;
@@ -55,9 +58,20 @@ struct Sweep {
 
   /// Reads a sweep file; errors name the file, the line and the field (avsa::Error).
   static Sweep load(const fs::path& file);
-  /// Every job, in order; each job's scenario is loaded with its overrides to check them.
-  [[nodiscard]] std::vector<Job> plan() const;
+  /// The number of jobs: scenarios x parameter combinations x seeds (at most 10^6).
+  [[nodiscard]] std::size_t jobCount() const;
+  /// Job i of the plan, built from its index alone (nothing else is expanded).
+  [[nodiscard]] Job job(std::size_t i) const;
+  /// Every job, in order, checked as writePlan checks them (for small sweeps: it holds them
+  /// all).
+  [[nodiscard]] std::vector<Job> plan(const PlanProgress& progress = {}) const;
 };
+
+/// Planning checks the jobs' scenarios and flags as avsa run will read them: every job when
+/// there are at most this many (each distinct scenario, overrides and flags once: seeds do not
+/// change what is valid); beyond that, each scenario with each value of each parameter, the
+/// others at their first value (the grid's axes), and the other combinations when they run.
+inline constexpr std::size_t kFullCheckJobs = 10000;
 
 /// The sweep directory's files.
 struct Layout {
@@ -76,9 +90,35 @@ struct Layout {
   [[nodiscard]] fs::path slurm() const { return dir / "slurm"; }
 };
 
-/// Writes the plan (one JSON line per job); when the directory holds another plan already,
-/// throws avsa::Error (a sweep directory belongs to one plan).
+/// Expands, checks and writes the plan (one JSON line per job, streamed: a plan of 10^6 jobs is
+/// never held in memory) with the sweep's name beside it (sweep.json); when the directory
+/// holds another plan already, throws avsa::Error (a sweep directory belongs to one plan).
+/// Polls checkInterrupt(). Returns the number of jobs.
+std::size_t writePlan(const Layout& layout, const Sweep& sweep, const PlanProgress& progress = {});
+/// The same for jobs already expanded (tests, tools that build plans themselves).
 void writePlan(const Layout& layout, const std::vector<Job>& jobs);
+
+/// plan.jsonl, read lazily: the ids and where each line starts; a job is parsed when asked for.
+class Plan {
+ public:
+  /// Throws avsa::Error naming the file for a missing or malformed plan.
+  static Plan read(const Layout& layout);
+  [[nodiscard]] std::size_t size() const { return ids_.size(); }
+  [[nodiscard]] const std::string& id(std::size_t i) const { return ids_[i]; }
+  /// Job i (parsed from its line; safe from several threads).
+  [[nodiscard]] Job at(std::size_t i) const;
+  /// The index of a job id, if the plan has it.
+  [[nodiscard]] std::optional<std::size_t> find(const std::string& id) const;
+  /// The sweep's name (sweep.json; the directory's name for plans written without it).
+  [[nodiscard]] const std::string& name() const { return name_; }
+
+ private:
+  fs::path file_;
+  std::string name_;
+  std::vector<std::string> ids_;
+  std::vector<std::uint64_t> offsets_;  ///< of each line, and the end
+};
+/// Every job of the plan (small plans and tests).
 [[nodiscard]] std::vector<Job> readPlan(const Layout& layout);
 
 /// What the directory says of a job.
@@ -92,6 +132,7 @@ struct JobState {
   std::optional<int> signal;
   bool passed = false;  ///< done and every expectation held
   std::string detail;   ///< why a job failed, where it runs
+  std::string error;    ///< a failed attempt's error line (its log's last "avsa: error")
 };
 [[nodiscard]] JobState jobState(const Layout& layout, const std::string& id);
 [[nodiscard]] const char* kindName(JobState::Kind k);
@@ -126,7 +167,7 @@ struct LocalResult {
 /// Runs every job that is pending, or failed with fewer than max_attempts attempts, on a
 /// bounded pool of workers (one executor per directory at a time). SIGINT, SIGTERM and SIGHUP
 /// stop the running jobs and the pool.
-LocalResult runLocal(const Layout& layout, const std::vector<Job>& jobs, const LocalOptions& o,
+LocalResult runLocal(const Layout& layout, const Plan& plan, const LocalOptions& o,
                      const fs::path& avsa);
 
 struct SlurmOptions {
@@ -140,8 +181,7 @@ struct SlurmOptions {
 };
 /// Submits the jobs to run (as runLocal chooses them, less those SLURM still holds) as
 /// `sbatch --array` submissions (at most 1000 tasks each). Returns the number of jobs submitted.
-int runSlurm(const Layout& layout, const std::vector<Job>& jobs, const SlurmOptions& o,
-             const fs::path& avsa);
+int runSlurm(const Layout& layout, const Plan& plan, const SlurmOptions& o, const fs::path& avsa);
 
 /// Counts by state, from the directory and, where the sweep was submitted to SLURM, from
 /// squeue (queued and running tasks) and sacct (tasks that ended without a status).

@@ -49,6 +49,15 @@ struct CameraImage {
   double zoom = 1.0;  ///< optical zoom factor (1 = wide)
 };
 
+/// The camera image sizes and frame rates a run accepts (a scenario's sensors, avsa run's
+/// --size and --frame-rate, a sweep's flags), in one place. Below 32 px a side the cell model's
+/// largest filters (20 px with their margin) leave nothing to see; docs/rendering.md says at
+/// which sizes the perception still holds.
+inline constexpr int kMinCameraSide = 32;
+inline constexpr int kMaxCameraSide = 4096;
+inline constexpr double kMinFrameRateHz = 0.5;
+inline constexpr double kMaxFrameRateHz = 60.0;
+
 /// Both cameras, captured at one instant.
 struct StereoFrame {
   Timestamp t = 0.0;
