@@ -56,4 +56,8 @@ void checkInterrupt() {
   if (const int sig = g_signal; sig != 0) throw Interrupted(sig);
 }
 
+void checkInterrupt(const std::string& during) {
+  if (const int sig = g_signal; sig != 0) throw Interrupted(sig, during);
+}
+
 }  // namespace avsa

@@ -43,9 +43,9 @@ std::string ProgressLine::text(double done, double total, const std::string& ext
   std::string line = label_ + ": ";
   const bool integral = done == std::floor(done) && total == std::floor(total);
   if (total > 0.0) {
-    std::snprintf(b, sizeof(b),
-                  integral ? "%.0f of %.0f %s (%.0f %%)" : "%.1f of %.1f %s (%.0f %%)", done, total,
-                  unit_.c_str(), 100.0 * std::min(1.0, done / total));
+    std::snprintf(
+        b, sizeof(b), integral ? "%.0f of %s%.0f %s (%.0f %%)" : "%.1f of %s%.1f %s (%.0f %%)",
+        done, bound_ ? "at most " : "", total, unit_.c_str(), 100.0 * std::min(1.0, done / total));
   } else {
     std::snprintf(b, sizeof(b), integral ? "%.0f %s" : "%.1f %s", done, unit_.c_str());
   }
@@ -53,19 +53,20 @@ std::string ProgressLine::text(double done, double total, const std::string& ext
   line += ", " + formatDuration(elapsed) + " elapsed";
   // The rate so far; nothing to say before the first amount.
   if (total > 0.0 && done > 0.0 && done < total)
-    line += ", about " + formatDuration(elapsed * (total - done) / done) + " left";
+    line += std::string(bound_ ? ", at most about " : ", about ") +
+            formatDuration(elapsed * (total - done) / done) + " left";
   if (!extra.empty()) line += ", " + extra;
   return line;
 }
 
+bool ProgressLine::due() const {
+  return out_ != nullptr && clock_() - last_print_ >= (terminal_ ? 0.5 : interval_s_);
+}
+
 void ProgressLine::update(double done, double total, const std::string& extra) {
-  done_ = done;
-  total_ = total;
-  extra_ = extra;
-  if (out_ == nullptr) return;
-  const double now = clock_();
-  if (now - last_print_ < (terminal_ ? 0.5 : interval_s_)) return;
-  last_print_ = now;
+  set(done, total, extra);
+  if (!due()) return;
+  last_print_ = clock_();
   const auto line = text(done, total, extra);
   if (terminal_) {
     std::fprintf(out_, "\r%s\x1b[K", line.c_str());  // erase what a longer line left

@@ -11,6 +11,7 @@
 
 #include "avsa/common/atomic_file.hpp"
 #include "avsa/common/error.hpp"
+#include "avsa/common/progress.hpp"
 #include "avsa/experiment/parse.hpp"
 #include "avsa/experiment/staged_output.hpp"
 #include "avsa/robot/frames.hpp"
@@ -166,6 +167,7 @@ void simulateAudio(const AudioSimulationOptions& o) {
   // Streamed: the samples go to a staging file beside --out every 0.1 s of simulated time, so
   // memory does not grow with --seconds; a failure or a signal leaves --out as it was.
   const InterruptScope interrupts;
+  ProgressLine progress("avsa audio-sim", "s simulated", o.progress ? stderr : nullptr);
   robot::AudioWavWriter wav(o.out);
   const auto total = std::llround(o.seconds * robot::AudioBlock::kSampleRate);
   std::int64_t rendered = 0;
@@ -200,9 +202,12 @@ void simulateAudio(const AudioSimulationOptions& o) {
     if (i % 100 == 0) {
       renderTo(std::min(total, std::llround(world.time() * robot::AudioBlock::kSampleRate)));
       checkInterrupt();
+      progress.update(world.time(), o.seconds);
     }
   }
   renderTo(total);
+  progress.set(o.seconds, o.seconds);
+  progress.finish();
   info["clipped_samples"] = prop.clippedSamples();
   info["stopper_hits"] = hit_count;
   std::filesystem::path sidecar = o.out;

@@ -138,6 +138,7 @@ struct LoopEnvironment::Episode {
 LoopEnvironment::LoopEnvironment(sim::Scenario scenario, EnvironmentOptions options)
     : scenario_(std::move(scenario)), options_(std::move(options)) {
   applyRunOptions(scenario_, options_.run);
+  warnIfImagesTooSmall(scenario_);
   if (!(options_.step_s >= 0.0 && options_.step_s <= 10.0))
     throw Error("step_s " + std::to_string(options_.step_s) +
                 ": expected 0 (the frame period) to 10 seconds");

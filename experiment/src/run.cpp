@@ -15,6 +15,7 @@
 #include "avsa/attention/loop.hpp"
 #include "avsa/common/atomic_file.hpp"
 #include "avsa/common/error.hpp"
+#include "avsa/common/progress.hpp"
 #include "avsa/robot/session.hpp"
 #ifdef AVSA_HAVE_DRIVERS
 #include "avsa/drivers/hardware_robot.hpp"
@@ -55,15 +56,7 @@ void RunOutputs::publish() {
   run_.publish();
 }
 
-namespace {
-
-void progress(double sim, double wall, int events) {
-  std::fprintf(stderr, "\r[avsa run] simulated %6.1f s  wall %6.1f s  events %d ", sim, wall,
-               events);
-  std::fflush(stderr);
-}
-
-}  // namespace
+namespace {}  // namespace
 
 /// The teacher's answers of a scenario.
 std::vector<attention::ScriptedTeacher::Answer> teacherAnswers(const sim::Scenario& scenario) {
@@ -96,6 +89,16 @@ attention::LoopParameters loopParameters(const sim::Scenario& scenario,
   lp.vision_events.every_frame = o.every_frame || scenario.every_frame;
   lp.audition.noise_cancellation = !o.no_cancellation;
   return lp;
+}
+
+void warnIfImagesTooSmall(const sim::Scenario& scenario) {
+  const auto& r = scenario.robot;
+  if (r.image_width >= kSmallestReliableWidth && r.image_height >= kSmallestReliableHeight) return;
+  spdlog::warn(
+      "{}: the perception may not hold at {}x{}: below {}x{} the flute/violin scenario loses "
+      "its foci (docs/rendering.md, \"Image size\")",
+      scenario.file.string(), r.image_width, r.image_height, kSmallestReliableWidth,
+      kSmallestReliableHeight);
 }
 
 void applyRunOptions(sim::Scenario& scenario, const RunOptions& o) {
@@ -173,6 +176,7 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
   // Everything goes to a staging directory beside the output; it replaces DIR when complete.
   // So does a recorded session. SIGINT and SIGTERM stop the loop and remove both.
   RunOutputs outputs(o);
+  warnIfImagesTooSmall(scenario);
   const fs::path& staging = outputs.dir();
   const StagedDirectory* staged_session = outputs.session();
   {
@@ -187,7 +191,6 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
     sim::ScenarioPlayer player(scenario, robot);
     RecorderOptions ro;
     ro.video = !o.no_video;
-    const bool terminal = ::isatty(2) != 0;
     RunRecorder rec(scenario, player, robot, staging, ro);
 
     const auto lp = loopParameters(scenario, robot.world().reportFrame(), o);
@@ -215,7 +218,10 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
     const auto wall = [&] {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
-    double next_progress = 0.0;
+    // How far the simulation is, of the most the timeline can take (on a terminal every 0.5 s,
+    // in a log every 10 s).
+    ProgressLine progress("avsa run", "s simulated");
+    progress.setTotalIsBound(true);
     constexpr double kMaxSimS = 3600.0;
     while (true) {
       player.update(&tracker.view());
@@ -230,15 +236,16 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
         throw Error(scenario.file.string() +
                     ": the timeline did not end within an hour of simulated time");
       loop.tick();
-      if (terminal && wall() >= next_progress) {
-        progress(robot.now(), wall(), loop.visionEvents() + loop.audioEvents());
-        next_progress = wall() + 0.5;
-      }
+      if (progress.due())
+        progress.update(robot.now(), player.latestEndS(),
+                        "events " + std::to_string(loop.visionEvents() + loop.audioEvents()));
     }
     loop.finish();
     if (recording) recording->close();
     if (recorded_keys) recorded_keys->close();
-    if (terminal) std::fprintf(stderr, "\n");
+    progress.set(robot.now(), robot.now(),
+                 "events " + std::to_string(loop.visionEvents() + loop.audioEvents()));
+    progress.finish();
     const auto summary = rec.finish(loop, wall());
     att.knowledge().save(staging / "knowledge.yaml");
     outputs.publish();

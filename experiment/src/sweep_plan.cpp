@@ -522,7 +522,7 @@ std::vector<Job> Sweep::plan(const PlanProgress& progress) const {
   std::vector<Job> jobs;
   jobs.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
-    if (i % 64 == 0) checkInterrupt();
+    if (i % 64 == 0) checkInterrupt("the planning of " + file.string());
     jobs.push_back(job(i));
     checker.check(i, jobs.back());
     if (progress && i % 256 == 0) progress(i, n);
@@ -548,7 +548,7 @@ std::size_t writePlan(const Layout& layout, const Sweep& sweep, const PlanProgre
   std::string buffer;
   std::string existing;
   for (std::size_t i = 0; i < n; ++i) {
-    if (i % 64 == 0) checkInterrupt();
+    if (i % 64 == 0) checkInterrupt("the planning of " + sweep.file.string());
     const Job j = sweep.job(i);
     checker.check(i, j);
     const std::string line = j.toJson().dump();

@@ -16,6 +16,8 @@
 #include "avsa/audio/audition.hpp"
 #include "avsa/common/atomic_file.hpp"
 #include "avsa/common/error.hpp"
+#include "avsa/common/interrupt.hpp"
+#include "avsa/common/progress.hpp"
 #include "avsa/experiment/plots.hpp"
 #include "avsa/experiment/png.hpp"
 #include "avsa/robot/wav.hpp"
@@ -90,7 +92,13 @@ WavAnalysis analyseWav(const WavAnalysisOptions& o) {
   constexpr std::int64_t kStep = 480;
   std::size_t log_at = 0;  // the motor log's entry in force (the log is in time order)
   bool moving = false;
+  const InterruptScope interrupts;
+  ProgressLine progress("avsa audio", "s of audio", o.progress ? stderr : nullptr);
   for (std::int64_t s = 0; s < total; s += kStep) {
+    if (s % (100 * kStep) == 0) {  // every second of the recording
+      checkInterrupt("the analysis of " + o.wav);
+      progress.update(static_cast<double>(s) / 48000.0, static_cast<double>(total) / 48000.0);
+    }
     wav.read(s, std::min(kStep, total - s), chunk);
     for (std::size_t c = 0; c < 4; ++c) {
       const auto& x = chunk.channels[c];
@@ -106,6 +114,8 @@ WavAnalysis analyseWav(const WavAnalysisOptions& o) {
       r.frames.insert(r.frames.end(), std::make_move_iterator(f.begin()),
                       std::make_move_iterator(f.end()));
   }
+  progress.set(static_cast<double>(total) / 48000.0, static_cast<double>(total) / 48000.0);
+  progress.finish();
   // A channel that never changes is a dead microphone or cable: the analysis still runs, but
   // without both external channels there are no directions (and no sounds), and without the
   // internal ones no noise cancellation; say so instead of reporting silence.

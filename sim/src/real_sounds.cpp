@@ -17,6 +17,7 @@
 #include <memory>
 
 #include "avsa/common/error.hpp"
+#include "avsa/common/interrupt.hpp"
 #include "avsa/robot/types.hpp"
 #include "avsa/sim/acoustics.hpp"
 
@@ -114,9 +115,12 @@ RenderedSound renderInstrument(const InstrumentSignal& sig, const std::string& w
     const std::string f = w + ".notes[" + std::to_string(i) + "]";
     if (n.key < 0 || n.key > 127) throw Error(f + ".key: expected a MIDI key 0..127");
     if (n.velocity < 1 || n.velocity > 127) throw Error(f + ".velocity: expected 1..127");
-    if (!(n.start_s >= 0.0 && n.start_s <= 3600.0)) throw Error(f + ".start_s: expected 0..3600 s");
-    if (!(n.duration_s > 0.0 && n.duration_s <= 600.0))
-      throw Error(f + ".duration_s: expected 0 < d <= 600 s");
+    if (!(n.start_s >= 0.0 && n.start_s < kMaxRenderedSoundS))
+      throw Error(f + ".start_s: expected 0 to 600 s");
+    if (!(n.duration_s > 0.0 && n.start_s + n.duration_s <= kMaxRenderedSoundS))
+      throw Error(f +
+                  ".duration_s: expected more than 0, the note ending by 600 s (a rendered "
+                  "sound is held whole: docs/acoustics.md)");
   }
 
   FluidSettings settings(new_fluid_settings());
@@ -141,10 +145,16 @@ RenderedSound renderInstrument(const InstrumentSignal& sig, const std::string& w
     if (!player || fluid_player_add(player.get(), sig.midi.c_str()) != FLUID_OK)
       throw Error(w + ".midi '" + sig.midi.string() + "': not a MIDI file FluidSynth reads");
     fluid_player_play(player.get());
-    const std::size_t cap = static_cast<std::size_t>(3600) * kFs;
-    while (fluid_player_get_status(player.get()) == FLUID_PLAYER_PLAYING && out.size() < cap)
+    const auto cap = static_cast<std::size_t>(kMaxRenderedSoundS * kFs);
+    for (std::size_t n = 0;
+         fluid_player_get_status(player.get()) == FLUID_PLAYER_PLAYING && out.size() < cap; ++n) {
+      if (n % 100 == 0) checkInterrupt("instrument synthesis (" + where + ")");  // every 0.1 s
       writeChunk(synth.get(), out);
-    if (out.size() >= cap) throw Error(w + ".midi '" + sig.midi.string() + "': longer than 1 h");
+    }
+    if (out.size() >= cap)
+      throw Error(w + ".midi '" + sig.midi.string() +
+                  "': plays longer than 600 s (a rendered sound is held whole: "
+                  "docs/acoustics.md)");
     player.reset();
     drain(synth.get(), out);
     return finish(std::move(out), w);
@@ -172,6 +182,7 @@ RenderedSound renderInstrument(const InstrumentSignal& sig, const std::string& w
   const double depth = sig.vibrato_cents / 200.0 * 8192.0;  // bend units at +-2 semitones
   std::size_t next = 0;
   for (std::int64_t chunk = 0; next < events.size(); ++chunk) {
+    if (chunk % 100 == 0) checkInterrupt("instrument synthesis (" + where + ")");  // every 0.1 s
     for (; next < events.size() && events[next].chunk == chunk; ++next) {
       const Event& e = events[next];
       if (e.on) {
@@ -247,12 +258,42 @@ struct Fd {
   }
 };
 
+/// The eSpeak NG child: reaped by wait(); killed and reaped at scope exit otherwise (an error or
+/// an interrupt while it speaks).
+class SpeechProcess {
+ public:
+  explicit SpeechProcess(pid_t pid) : pid_(pid) {}
+  ~SpeechProcess() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
+  SpeechProcess(const SpeechProcess&) = delete;
+  SpeechProcess& operator=(const SpeechProcess&) = delete;
+  /// Its exit status (-1 when a signal ended it).
+  int wait() {
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+ private:
+  pid_t pid_;
+};
+
+using Resampler = std::unique_ptr<SRC_STATE, Deleter<SRC_STATE, src_delete>>;
+
 }  // namespace
 
 RenderedSound renderSpeech(const SpeechSignal& sig, const std::string& where) {
   const std::string w = where + ": speech";
-  if (sig.text.empty() || sig.text.size() > 100000)
-    throw Error(w + ".text: expected 1 to 100000 characters");
+  if (sig.text.empty() || sig.text.size() > kMaxSpeechCharacters)
+    throw Error(w + ".text: expected 1 to " + std::to_string(kMaxSpeechCharacters) +
+                " characters (about 11 minutes of speech)");
   if (sig.pitch < 0 || sig.pitch > 100) throw Error(w + ".pitch: expected 0..100");
   if (sig.range < 0 || sig.range > 100) throw Error(w + ".range: expected 0..100");
   if (sig.words_per_minute < espeakRATE_MINIMUM || sig.words_per_minute > espeakRATE_MAXIMUM)
@@ -275,48 +316,87 @@ RenderedSound renderSpeech(const SpeechSignal& sig, const std::string& where) {
     ::close(fds[0]);
     speakInChild(sig, fds[1]);
   }
+  SpeechProcess child(pid);
   ::close(write_end.fd);
   write_end.fd = -1;
-  std::vector<char> bytes;
-  char chunk[65536];
+  // The samples are resampled as they arrive (eSpeak's voices are 22.05 kHz; libsamplerate's
+  // best sinc to 48 kHz), so that only the 48 kHz result is held, and an interrupt is seen
+  // between two pieces (about 0.1 s of speech each).
+  std::int32_t rate = 0;
+  std::size_t rate_bytes = 0;
+  Resampler resampler;
+  std::vector<float> out;
+  std::vector<float> in;
+  std::vector<float> piece;
+  std::size_t spoken = 0;
+  char carry = 0;  // an odd byte: the first half of a sample split between two reads
+  bool has_carry = false;
+  char chunk[8192];
+  const auto resample = [&](bool last) {
+    SRC_DATA d{};
+    d.data_in = in.data();
+    d.input_frames = static_cast<long>(in.size());
+    d.src_ratio = static_cast<double>(kFs) / rate;
+    d.end_of_input = last ? 1 : 0;
+    piece.resize(static_cast<std::size_t>(std::ceil(static_cast<double>(in.size()) * d.src_ratio)) +
+                 256);
+    for (;;) {
+      d.data_out = piece.data();
+      d.output_frames = static_cast<long>(piece.size());
+      if (const int err = src_process(resampler.get(), &d); err != 0)
+        throw Error(w + ": resampling to 48 kHz failed: " + src_strerror(err));
+      out.insert(out.end(), piece.begin(), piece.begin() + d.output_frames_gen);
+      d.data_in += d.input_frames_used;
+      d.input_frames -= d.input_frames_used;
+      if (d.input_frames == 0 && (!last || d.output_frames_gen == 0)) break;
+    }
+    in.clear();
+  };
   for (;;) {
+    checkInterrupt("speech synthesis (" + where + ")");  // `child` is killed as it goes
     const ssize_t k = ::read(read_end.fd, chunk, sizeof chunk);
-    if (k < 0 && errno == EINTR) continue;
+    if (k < 0 && errno == EINTR) continue;  // a signal: checked above
     if (k <= 0) break;
-    bytes.insert(bytes.end(), chunk, chunk + k);
+    std::size_t at = 0;
+    const auto n = static_cast<std::size_t>(k);
+    while (rate_bytes < sizeof rate && at < n)
+      reinterpret_cast<char*>(&rate)[rate_bytes++] = chunk[at++];
+    if (rate_bytes < sizeof rate || at == n) continue;
+    if (!resampler) {
+      if (rate <= 0 || rate > 192000)
+        throw Error(w + ": eSpeak NG gave a sample rate of " + std::to_string(rate) + " Hz");
+      int err = 0;
+      resampler.reset(src_new(SRC_SINC_BEST_QUALITY, 1, &err));
+      if (!resampler) throw Error(w + ": resampling to 48 kHz failed: " + src_strerror(err));
+    }
+    for (; at < n; ++at) {
+      if (!has_carry) {
+        carry = chunk[at];
+        has_carry = true;
+        continue;
+      }
+      const char two[2] = {carry, chunk[at]};
+      short sample = 0;
+      std::memcpy(&sample, two, sizeof sample);
+      in.push_back(static_cast<float>(sample) / 32768.0f);
+      has_carry = false;
+      ++spoken;
+    }
+    if (in.size() >= 2048) resample(false);
+    if (out.size() > static_cast<std::size_t>(kMaxRenderedSoundS * kFs))
+      throw Error(w +
+                  ".text: its speech lasts longer than 600 s (a rendered sound is held "
+                  "whole: docs/acoustics.md)");
   }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const int code = child.wait();
   if (code == kNoStart)
     throw Error(w + ": eSpeak NG could not start (its data: Debian's espeak-ng-data)");
   if (code == kNoVoice)
     throw Error(w + ".voice '" + sig.voice + "': not an eSpeak NG voice (espeak-ng --voices)");
-  if (code != kSpoken || bytes.size() < sizeof(std::int32_t))
+  if (code != kSpoken || rate_bytes < sizeof rate)
     throw Error(w + ": eSpeak NG failed to synthesise the text");
-  std::int32_t rate = 0;
-  std::memcpy(&rate, bytes.data(), sizeof rate);
-  const std::size_t count = (bytes.size() - sizeof rate) / sizeof(short);
-  if (count == 0 || rate <= 0) throw Error(w + ".text: eSpeak NG produced no sound for it");
-  std::vector<short> samples(count);
-  std::memcpy(samples.data(), bytes.data() + sizeof rate, count * sizeof(short));
-
-  // eSpeak's voices are 22.05 kHz: resample with libsamplerate's best sinc.
-  std::vector<float> in(samples.size());
-  for (std::size_t i = 0; i < in.size(); ++i) in[i] = static_cast<float>(samples[i]) / 32768.0f;
-  const double ratio = static_cast<double>(kFs) / rate;
-  std::vector<float> out(
-      static_cast<std::size_t>(std::ceil(static_cast<double>(in.size()) * ratio)) + 64);
-  SRC_DATA d{};
-  d.data_in = in.data();
-  d.input_frames = static_cast<long>(in.size());
-  d.data_out = out.data();
-  d.output_frames = static_cast<long>(out.size());
-  d.src_ratio = ratio;
-  if (const int err = src_simple(&d, SRC_SINC_BEST_QUALITY, 1); err != 0)
-    throw Error(w + ": resampling to 48 kHz failed: " + src_strerror(err));
-  out.resize(static_cast<std::size_t>(d.output_frames_gen));
+  if (spoken == 0 || !resampler) throw Error(w + ".text: eSpeak NG produced no sound for it");
+  resample(true);
   RenderedSound s = finish(std::move(out), w);
   s.samples.resize(s.samples.size() + static_cast<std::size_t>(std::llround(sig.pause_s * kFs)),
                    0.0f);

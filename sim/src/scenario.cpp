@@ -588,4 +588,8 @@ const ScenarioObject* Scenario::object(const std::string& name) const {
   return it == objects.end() ? nullptr : &*it;
 }
 
+double Scenario::timelineBoundS() const {
+  return timeline.empty() ? 0.0 : timeline.back().latest_end_s;
+}
+
 }  // namespace avsa::sim

@@ -150,6 +150,16 @@ bool ScenarioPlayer::visible(const std::string& name) const {
   return std::abs(pc.x() / pc.z()) < tx && std::abs(pc.y() / pc.z()) < ty;
 }
 
+double ScenarioPlayer::latestEndS() const {
+  const auto& actions = *top_->actions;
+  const double now = robot_.now();
+  if (top_->done()) return now;
+  const std::size_t i = top_->next;
+  const double before = i == 0 ? 0.0 : actions[i - 1].latest_end_s;
+  const double began = top_->state.start >= 0.0 ? top_->state.start : now;
+  return began + scenario_.timelineBoundS() - before;
+}
+
 void ScenarioPlayer::update(const LoopView* view) {
   const double t = robot_.now();
   // Sounds switched by `play` with an offset or a duration, as they come due.

@@ -102,11 +102,14 @@ InstrumentSignal parseInstrument(const Reader& r, const YAML::Node& n, const std
       note.key = parseKey(r, m["key"], f + ".key");
       if (m["start_s"]) {
         note.start_s = r.number(m["start_s"], f + ".start_s");
-        if (note.start_s < 0.0 || note.start_s > 3600.0)
-          r.fail(m["start_s"], f + ".start_s", "0 to 3600 s");
+        if (!(note.start_s >= 0.0 && note.start_s < kMaxRenderedSoundS))
+          r.fail(m["start_s"], f + ".start_s", "0 to 600 s (a rendered sound is held whole)");
       }
       if (m["duration_s"])
         note.duration_s = r.positive(m["duration_s"], f + ".duration_s", 600.0, "s");
+      if (note.start_s + note.duration_s > kMaxRenderedSoundS)
+        r.fail(m["duration_s"] ? m["duration_s"] : m, f + ".duration_s",
+               "a note that ends by 600 s (a rendered sound is held whole)");
       if (m["velocity"]) note.velocity = r.integer(m["velocity"], f + ".velocity", 1, 127);
       in.notes.push_back(note);
     }
@@ -126,10 +129,18 @@ SpeechSignal parseSpeech(const Reader& r, const YAML::Node& n, const std::string
   SpeechSignal sp;
   if (n.IsScalar()) {
     sp.text = r.text(n, where);
+    if (sp.text.empty() || sp.text.size() > kMaxSpeechCharacters)
+      r.fail(n, where,
+             "1 to " + std::to_string(kMaxSpeechCharacters) +
+                 " characters (about 10 minutes of speech; a rendered sound is held whole)");
     return sp;
   }
   r.keys(n, where, {"text", "voice", "pitch", "range", "words_per_minute", "pause_s", "loop"});
   sp.text = r.text(n["text"], where + ".text");
+  if (sp.text.empty() || sp.text.size() > kMaxSpeechCharacters)
+    r.fail(n["text"], where + ".text",
+           "1 to " + std::to_string(kMaxSpeechCharacters) +
+               " characters (about 10 minutes of speech; a rendered sound is held whole)");
   if (n["loop"]) sp.loop = r.boolean(n["loop"], where + ".loop");
   if (n["voice"]) sp.voice = r.text(n["voice"], where + ".voice");
   if (n["pitch"]) sp.pitch = r.integer(n["pitch"], where + ".pitch", 0, 100);

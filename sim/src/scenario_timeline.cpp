@@ -31,6 +31,7 @@ class TimelineReader {
     std::vector<ScenarioAction> out;
     for (std::size_t i = 0; i < n.size(); ++i) {
       out.push_back(action(n[i], where + "[" + std::to_string(i) + "]", budget));
+      out.back().latest_end_s = budget.longest_s;
       if (budget.longest_s > kMaxTimelineS)
         r_.fail(n[i], where + "[" + std::to_string(i) + "]",
                 "a timeline of at most " + fmtNumber(kMaxTimelineS) +
@@ -42,8 +43,7 @@ class TimelineReader {
  private:
   std::string object(const YAML::Node& x, const std::string& field) const {
     const auto name = r_.text(x, field);
-    if (scenario_.object(name) == nullptr)
-      r_.fail(x, field, "the name of an object of `objects`");
+    if (scenario_.object(name) == nullptr) r_.fail(x, field, "the name of an object of `objects`");
     return name;
   }
 
@@ -105,7 +105,8 @@ class TimelineReader {
     } else if (kind == "parallel") {
       parallel(v, w, a, budget);
     } else {
-      r_.fail(n, where, std::string("one of the actions ") + kActions + " (unknown '" + kind + "')");
+      r_.fail(n, where,
+              std::string("one of the actions ") + kActions + " (unknown '" + kind + "')");
     }
     return a;
   }
@@ -191,7 +192,8 @@ class TimelineReader {
 
   void waitUntil(const YAML::Node& v, const std::string& w, ScenarioAction& a) const {
     a.kind = ScenarioAction::Kind::kWaitUntil;
-    r_.keys(v, w, {"focus", "focus_leaves", "settled_s", "visible", "onset", "time_s", "timeout_s"});
+    r_.keys(v, w,
+            {"focus", "focus_leaves", "settled_s", "visible", "onset", "time_s", "timeout_s"});
     a.seconds = 30.0;
     if (v["timeout_s"]) a.seconds = r_.positive(v["timeout_s"], w + ".timeout_s", kMaxActionS, "s");
     using K = WaitCondition::Kind;
@@ -223,7 +225,8 @@ class TimelineReader {
     add("onset", K::kOnset);
     add("time_s", K::kTime);
     if (a.conditions.empty())
-      r_.fail(v, w, "at least one condition: focus, focus_leaves, settled_s, visible, onset, time_s");
+      r_.fail(v, w,
+              "at least one condition: focus, focus_leaves, settled_s, visible, onset, time_s");
   }
 
   void parallel(const YAML::Node& v, const std::string& w, ScenarioAction& a,

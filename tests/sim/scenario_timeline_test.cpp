@@ -388,3 +388,29 @@ TEST(SceneModel, APolygonABoxAndACylinderAreRenderedAtTheirSizeFromTheirGeometry
 
 }  // namespace
 }  // namespace avsa::sim
+
+namespace {
+
+TEST(ScenarioTimeline, ItsBoundIsTheLongestTheActionsCanTake) {
+  // wait 2 s; the flute moved 30 cm at 10 cm/s (3 s) and back along a path of two 15 cm legs
+  // at 15 cm/s (2 s); a parallel whose longest branch waits 4 s; a wait_until of timeout 5 s;
+  // a turn of half a circle at most at 45 deg/s (4 s); play and key take no time: 20 s.
+  const auto f = avsa::sim::test::writeScenario(
+      "bound.yaml", avsa::sim::test::kObjects +
+                        "timeline:\n"
+                        "  - wait: 2\n"
+                        "  - move: {object: flute, by_cm: [30, 0, 0], speed_cm_s: 10}\n"
+                        "  - move: {object: flute, path: [{by_cm: [-15, 0, 0], speed_cm_s: 15}, "
+                        "{by_cm: [-15, 0, 0], speed_cm_s: 15}]}\n"
+                        "  - key: \"0\"\n"
+                        "  - parallel: [[{wait: 1}], [{wait: 4}, {play: violin}]]\n"
+                        "  - wait_until: {focus: violin, timeout_s: 5}\n"
+                        "  - turn: {object: violin, face: robot, speed_deg_s: 45}\n"
+                        "  - key: \"1\"\n");
+  const auto s = avsa::sim::Scenario::load(f);
+  EXPECT_NEAR(s.timelineBoundS(), 20.0, 1e-9);
+  EXPECT_NEAR(s.timeline[1].latest_end_s, 5.0, 1e-9);
+  EXPECT_NEAR(s.timeline[4].latest_end_s, 11.0, 1e-9);
+}
+
+}  // namespace

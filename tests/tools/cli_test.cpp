@@ -278,3 +278,30 @@ TEST(Cli, VisionStereoTriangulatesTheRenderedViolinAtItsTruePosition) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, TheImageSizesItAcceptsAreTheOnesThatRunAndSmallOnesAreWarned) {
+  const std::string scenario = AVSA_MODELS_DIR "/../scenarios/flute_violin.yaml";
+  const auto out = (tempDir() / "sizes").string();
+  // Below the cell model's filters: refused before anything runs, naming the range.
+  const auto tiny = runAvsa("run " + scenario + " --out " + out + " --size 16x16 --no-video");
+  EXPECT_EQ(tiny.status, 1) << tiny.output;
+  EXPECT_THAT(tiny.output, HasSubstr("--size '16x16': expected WIDTHxHEIGHT, 32 to 4096 each"));
+  EXPECT_FALSE(fs::exists(out));
+  // The smallest accepted size runs (a result, 0 or 2), and is warned: the foci need 176x132.
+  const auto smallest =
+      runAvsa("run " + scenario + " --out " + out + " --size 32x32 --until-key 0 --no-video");
+  EXPECT_TRUE(smallest.status == 0 || smallest.status == 2) << smallest.output;
+  EXPECT_THAT(smallest.output, HasSubstr("the perception may not hold at 32x32: below 176x132"));
+  EXPECT_TRUE(fs::exists(fs::path(out) / "summary.json"));
+  const auto enough =
+      runAvsa("run " + scenario + " --out " + out + " --size 176x132 --until-key 0 --no-video");
+  EXPECT_TRUE(enough.status == 0 || enough.status == 2) << enough.output;
+  EXPECT_THAT(enough.output, testing::Not(HasSubstr("may not hold")));
+  // --help states the range that runs.
+  EXPECT_THAT(runAvsa("run --help").output, HasSubstr("32 to 4096 each"));
+  fs::remove_all(out);
+}
+
+}  // namespace

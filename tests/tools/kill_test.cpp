@@ -189,4 +189,57 @@ TEST(InterruptSafeOutputs, AnInterruptedAudioSimLeavesThePreviousRecordingAndNoS
   fs::remove_all(base);
 }
 
+/// The pids of a process's children (Linux: /proc/PID/task/PID/children).
+std::vector<pid_t> childrenOf(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
+  std::vector<pid_t> out;
+  for (pid_t c = 0; in >> c;) out.push_back(c);
+  return out;
+}
+
+TEST(InterruptSafeOutputs, AnInterruptDuringSpeechSynthesisStopsItAndItsProcess) {
+  // Ten thousand characters of speech (about ten minutes): eSpeak NG speaks them in a child
+  // process while the run resamples what arrives. SIGINT while the child lives stops the
+  // synthesis itself (the message says so), kills the child, publishes nothing.
+  const fs::path base = fs::temp_directory_path() / ("avsa_kill_tts_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  fs::create_directories(base);
+  std::string text;
+  while (text.size() < 9990) text += "the robot looks at the talker and listens. ";
+  text.resize(9990);
+  const std::string set = "objects.talker.sound.speech.text=\"" + text + "\"";
+  const std::string scenario = AVSA_SCENARIOS_DIR "/suite/talker_and_violin.yaml";
+  const fs::path out = base / "run";
+  const fs::path log = base / "log.txt";
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen(log.c_str(), "w", stderr);
+    ::execl(AVSA_CLI, AVSA_CLI, "run", scenario.c_str(), "--out", out.c_str(), "--size", "320x240",
+            "--until-key", "0", "--no-video", "--set", set.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Wait for the speech process (polling: nothing is asserted about time).
+  std::vector<pid_t> speaking;
+  for (int i = 0; i < 20000 && speaking.empty(); ++i) {
+    speaking = childrenOf(pid);
+    if (speaking.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_FALSE(speaking.empty()) << "no speech process appeared";
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  const int raw = waitFor(pid);
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 130);
+  std::ifstream in(log);
+  const std::string said((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(said, testing::HasSubstr(
+                        "interrupted by signal 2 during speech synthesis (source 'talker')"));
+  // The child was killed and reaped by the run, not left to speak on.
+  for (const pid_t c : speaking) EXPECT_NE(::kill(c, 0), 0) << "speech process " << c << " lives";
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(siblings(out).empty());
+  fs::remove_all(base);
+}
+
 }  // namespace

@@ -16,6 +16,7 @@ namespace {
 
 void run(WavAnalysisOptions o, const std::string& json, const std::string& plots) {
   o.keep_frames = !plots.empty();  // the spectrogram needs them; nothing else does
+  o.progress = true;
   const WavAnalysis a = experiment::analyseWav(o);
   const auto& tracks = a.tracks;
   for (const auto& w : a.warnings) spdlog::warn("{}: {}", o.wav, w);

@@ -38,7 +38,10 @@ void addAudioSimCommand(CLI::App& app) {
                   "Command a joint to NAME=DEGREES (repeatable) at --joints-at");
   cmd->add_option("--joints-at", o->joints_at, "When the --joint commands are given, seconds")
       ->capture_default_str();
-  cmd->callback([o] { experiment::simulateAudio(*o); });
+  cmd->callback([o] {
+    o->progress = true;
+    experiment::simulateAudio(*o);
+  });
 }
 
 }  // namespace avsa::tools

@@ -28,7 +28,8 @@ int runApp(CLI::App& app, int argc, char** argv) {
     // CLI11's own codes.
     return app.exit(e) == 0 ? 0 : 1;
   } catch (const experiment::Interrupted& e) {
-    std::fprintf(stderr, "\navsa: interrupted by signal %d; nothing was published\n", e.signal);
+    std::fprintf(stderr, "\navsa: interrupted by signal %d%s; nothing was published\n", e.signal,
+                 e.during.empty() ? "" : (" during " + e.during).c_str());
     return 128 + e.signal;
   } catch (const Error& e) {
     std::fprintf(stderr, "avsa: error: %s\n", e.what());

@@ -30,7 +30,8 @@ void addRunCommand(CLI::App& app) {
                   "objects.flute.position_cm=[-100,-39,183] or timeline.3.wait=2; repeatable")
       ->allow_extra_args(false);
   cmd->add_option("--size", o->size,
-                  "Override the camera image size, WIDTHxHEIGHT (32 to 4096 each)");
+                  "Override the camera image size, WIDTHxHEIGHT (32 to 4096 each; the perception "
+                  "holds from 176x132, docs/rendering.md)");
   cmd->add_option("--frame-rate", o->frame_rate, "Override the camera frame rate (Hz)")
       ->check(CLI::Range(robot::kMinFrameRateHz, robot::kMaxFrameRateHz));
   cmd->add_flag("--no-audio", o->no_audio, "Ablation: the robot is deaf");

@@ -3,14 +3,18 @@
 // only set a flag, and long work (a run's loop, a sweep's planning, sound synthesis) polls
 // checkInterrupt() to stop where it can clean up (a staging directory, a temporary file).
 #include <stdexcept>
+#include <string>
 
 namespace avsa {
 
 /// Thrown by checkInterrupt() after SIGINT or SIGTERM; main() exits with 128 + signal.
+/// `during` says what was stopped ("speech synthesis for source 'talker'"), when known.
 class Interrupted : public std::runtime_error {
  public:
-  explicit Interrupted(int sig) : std::runtime_error("interrupted"), signal(sig) {}
+  explicit Interrupted(int sig, std::string what_stopped = {})
+      : std::runtime_error("interrupted"), signal(sig), during(std::move(what_stopped)) {}
   int signal;
+  std::string during;
 };
 
 /// While it lives, SIGINT and SIGTERM only set a flag that checkInterrupt() turns into
@@ -25,5 +29,7 @@ class InterruptScope {
 };
 /// Throws Interrupted when a signal came since the scope began.
 void checkInterrupt();
+/// The same, saying what it stopped ("speech synthesis (source 'talker')").
+void checkInterrupt(const std::string& during);
 
 }  // namespace avsa

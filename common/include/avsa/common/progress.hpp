@@ -20,10 +20,21 @@ class ProgressLine {
                double log_interval_s = 10.0);
   /// Forces terminal (true) or log (false) behaviour instead of asking the stream.
   void setTerminal(bool terminal) { terminal_ = terminal; }
+  /// The total is an upper bound ("12 of at most 40 s"): the work may end sooner.
+  void setTotalIsBound(bool bound) { bound_ = bound; }
+  /// Whether update() would print now (to skip building its `extra` text).
+  [[nodiscard]] bool due() const;
   /// `done` of `total` (total <= 0: unknown, no percentage or ETA), with `extra` at the end
   /// ("events 12"). Prints when due.
   void update(double done, double total, const std::string& extra = {});
-  /// The last state printed at once, and the line ended.
+  /// The state, without printing (finish() prints it).
+  void set(double done, double total, const std::string& extra = {}) {
+    done_ = done;
+    total_ = total;
+    extra_ = extra;
+  }
+  /// The last state printed at once (in a log: only when a line was printed before), and the
+  /// line ended.
   void finish();
   /// The text of the line for this state now (without \r or \n).
   [[nodiscard]] std::string text(double done, double total, const std::string& extra) const;
@@ -35,6 +46,7 @@ class ProgressLine {
   Clock clock_;
   double interval_s_;
   bool terminal_;
+  bool bound_ = false;
   double start_ = 0.0;
   double last_print_ = 0.0;
   double done_ = 0.0;

@@ -20,6 +20,7 @@ struct AudioSimulationOptions {
   double self_noise_dbfs = -60.0;
   std::vector<std::string> joints;
   double joints_at = 0.5;
+  bool progress = false;  ///< a progress line on stderr (the command line's)
 };
 
 /// The four microphone channels of a scene with its sources (BODY:KIND[@DB_SPL][/START-STOP]),

@@ -39,6 +39,13 @@ struct RunOptions {
   std::vector<std::pair<std::string, std::string>> record_inputs;
 };
 
+/// The smallest camera image at which the shipped flute/violin scenario keeps its foci, found by
+/// a sweep of sizes and seeds (docs/rendering.md, "Image size"); runs below it are warned.
+inline constexpr int kSmallestReliableWidth = 176;
+inline constexpr int kSmallestReliableHeight = 132;
+/// Warns (spdlog) when the scenario's images are smaller than that.
+void warnIfImagesTooSmall(const sim::Scenario& scenario);
+
 /// The command line's changes to a loaded scenario: --seed, --size, --frame-rate, --until-key.
 /// Throws avsa::Error naming the flag for a bad value.
 void applyRunOptions(sim::Scenario& scenario, const RunOptions& o);

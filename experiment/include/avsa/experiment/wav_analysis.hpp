@@ -17,6 +17,7 @@ struct WavAnalysisOptions {
   double mic_spacing = 0.18;
   bool no_cancellation = false;
   bool keep_frames = false;  ///< keep every analysis frame (the spectrogram plot needs them)
+  bool progress = false;     ///< a progress line on stderr (the command line's)
 };
 
 struct WavAnalysis {

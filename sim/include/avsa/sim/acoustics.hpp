@@ -102,9 +102,17 @@ struct RenderedSound {
   double active_rms = 0.0;
 };
 
+/// A rendered sound is held whole for the run (4 bytes a sample at 48 kHz: 11.5 MB a minute), so
+/// its length is bounded: an instrument's notes end, and a MIDI file plays, within this many
+/// seconds; speech text has at most kMaxSpeechCharacters (about 10 minutes at 160 words a
+/// minute) and its sound at most this long. 600 s is 115 MB.
+inline constexpr double kMaxRenderedSoundS = 600.0;
+inline constexpr std::size_t kMaxSpeechCharacters = 10000;
+
 /// An instrument (FluidSynth) or speech (eSpeak NG) as a 48 kHz signal. Deterministic. Throws
 /// avsa::Error naming `where` and the field on bad input (a missing SoundFont or MIDI file, an
-/// unknown voice, out-of-range numbers, a silent result).
+/// unknown voice, out-of-range numbers, a silent result, a sound longer than
+/// kMaxRenderedSoundS). Polls checkInterrupt() at least every 0.1 s of the sound it renders.
 [[nodiscard]] RenderedSound renderInstrument(const InstrumentSignal& signal,
                                              const std::string& where);
 [[nodiscard]] RenderedSound renderSpeech(const SpeechSignal& signal, const std::string& where);

@@ -107,6 +107,9 @@ struct ScenarioAction {
   ObjectOrientation turn;                             ///< kTurn: the orientation to turn to
   bool turn_relative = false;  ///< kTurn: `by_deg` (yaw, pitch, roll added) instead of `to_deg`
   double speed_deg_s = 30.0;   ///< kTurn
+  /// The latest this action can end, from the start of its sequence: every wait at its timeout,
+  /// moves at their speed (background ones too), turns of half a circle.
+  double latest_end_s = 0.0;
 };
 
 /// Bounds for one object's errors (expect.objects.NAME).
@@ -174,6 +177,10 @@ struct Scenario {
   [[nodiscard]] const ScenarioObject* object(const std::string& name) const;
   /// Every `key` of the timeline in the order they come in the file, parallel branches included.
   [[nodiscard]] std::vector<const ScenarioAction*> keys() const;
+  /// The simulated time the timeline takes at the most (its last action's latest_end_s; the
+  /// bound the file's checks hold to an hour): for a progress line's total. The loop ends
+  /// sooner when waits are met before their timeouts.
+  [[nodiscard]] double timelineBoundS() const;
 };
 
 }  // namespace avsa::sim

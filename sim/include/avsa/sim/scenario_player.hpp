@@ -60,6 +60,10 @@ class ScenarioPlayer {
   /// What went wrong in the timeline (a `wait_until` that timed out), one line each naming the
   /// file, line and field.
   [[nodiscard]] const std::vector<std::string>& failures() const { return failures_; }
+  /// The latest simulated time the timeline can end, as far as it has come: when the action in
+  /// progress began plus the bound of it and the rest (Scenario::timelineBoundS; waits met
+  /// early bring it forward). For a progress line's total.
+  [[nodiscard]] double latestEndS() const;
   /// Whether an object's centre projects inside the left camera's image now.
   [[nodiscard]] bool visible(const std::string& name) const;
   /// Sound sources for SimRobotConfig (one per object with a sound, silent until played).
