@@ -19,12 +19,14 @@ add_library(avsa_experiment
   src/run.cpp
   src/run_checks.cpp
   src/run_metrics.cpp
+  src/run_figures.cpp
   src/run_writers.cpp
   src/session.cpp
   src/staged_output.cpp
   src/sweep_exec.cpp
   src/sweep_plan.cpp
   src/sweep_report.cpp
+  src/view_composer.cpp
   src/wav_analysis.cpp
 )
 add_library(avsa::experiment ALIAS avsa_experiment)

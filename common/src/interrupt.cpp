@@ -56,6 +56,10 @@ void checkInterrupt() {
   if (const int sig = g_signal; sig != 0) throw Interrupted(sig);
 }
 
+int pendingInterrupt() {
+  return g_signal;
+}
+
 void checkInterrupt(const std::string& during) {
   if (const int sig = g_signal; sig != 0) throw Interrupted(sig, during);
 }

@@ -14,6 +14,7 @@
 #include "cognition.hpp"
 #include "event_log.hpp"
 #include "loop_view.hpp"
+#include "view_composer.hpp"
 
 namespace avsa::experiment {
 namespace {
@@ -113,7 +114,10 @@ struct LoopEnvironment::Episode {
         player(scenario, *robot),
         gated(*robot),
         collector([this](nlohmann::json line) { step_events.push_back(std::move(line)); }),
-        observers({&collector, &tracker}),
+        view(o.view ? std::optional<ViewComposer>(std::in_place, scenario, player, *robot)
+                    : std::nullopt),
+        observers(view ? std::vector<attention::LoopObserver*>{&collector, &tracker, &*view}
+                       : std::vector<attention::LoopObserver*>{&collector, &tracker}),
         cognition(scenario, gated, loopParameters(scenario, robot->world().reportFrame(), o.run),
                   &observers),
         bounds(boundsOf(robot->world())) {}
@@ -125,6 +129,7 @@ struct LoopEnvironment::Episode {
   std::vector<nlohmann::json> step_events;  ///< the events of the step under way
   events::EventLog collector;
   LoopViewTracker tracker;
+  std::optional<ViewComposer> view;  ///< the live view's picture (render_mode "human")
   ObserverFanOut observers;
   Cognition cognition;
   std::array<std::pair<double, double>, kActionSize> bounds;
@@ -318,6 +323,7 @@ EnvironmentStep LoopEnvironment::step(const std::array<double, kActionSize>& act
   e.step_events.clear();
   out.focus = e.cognition.focus();
   out.paper_action = e.gated.proposed();
+  if (e.view) out.view = e.view->last();
   observeTruth(e.scenario, e.player, e.robot->world(), out.frame, e.was_playing, e.last_sounded,
                out);
   return out;

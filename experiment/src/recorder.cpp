@@ -2,6 +2,7 @@
 
 #include "event_log.hpp"
 #include "report_format.hpp"
+#include "run_figures.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -23,16 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using report::angleDiff;
-
-cv::Point2d centroid(const std::vector<cv::Point2d>& pts) {
-  cv::Point2d c(0, 0);
-  for (const auto& p : pts) c += p;
-  return pts.empty() ? c : c * (1.0 / static_cast<double>(pts.size()));
-}
-
-cv::Point px(const cv::Point2d& p) {
-  return {static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))};
-}
 
 }  // namespace
 
@@ -87,95 +78,6 @@ std::optional<std::string> RunRecorder::soundingObject(double f0_hz) const {
   return std::nullopt;
 }
 
-cv::Mat RunRecorder::overlay(const cv::Mat& rgb, const vision::StereoPerception* p,
-                             const attention::AttentionMap* map) const {
-  cv::Mat out = rgb.clone();
-  if (out.empty()) return out;
-  if (p != nullptr) {
-    drawGraphOnto(out, p->left_graph);
-    for (const auto& poly : p->left_polygons) {
-      for (std::size_t i = 0; i < poly.size(); ++i)
-        cv::line(out, px(poly[i]), px(poly[(i + 1) % poly.size()]), cv::Scalar(0, 200, 0), 1,
-                 cv::LINE_AA);
-    }
-  }
-  if (map != nullptr && p != nullptr) {
-    for (const auto& o : map->objects) {
-      if (!o.vision) continue;
-      // Label the clusters of this perception that became map objects.
-      for (const auto& poly : p->left_polygons) {
-        const cv::Point2d d = centroid(poly) - centroid(o.vision->corners_left);
-        if (poly.size() != o.vision->corners_left.size() || std::hypot(d.x, d.y) > 6.0) continue;
-        const bool focus = map->focus_key && *map->focus_key == o.key;
-        cv::putText(out, o.name, px(centroid(poly)) + cv::Point(-20, -40), cv::FONT_HERSHEY_SIMPLEX,
-                    0.5, focus ? cv::Scalar(255, 0, 0) : cv::Scalar(0, 120, 0), focus ? 2 : 1);
-      }
-    }
-  }
-  return out;
-}
-
-cv::Mat RunRecorder::mapPlot(const attention::AttentionMap& map, int size) const {
-  // Top-down view of the report frame: x right, z forward (up in the plot), metres.
-  cv::Mat img(size, size, CV_8UC3, cv::Scalar(250, 250, 250));
-  const double x0 = -2.0;
-  const double x1 = 1.5;
-  const double z0 = -0.5;
-  const double scale = size / (x1 - x0);
-  const auto P = [&](double x, double z) {
-    return cv::Point(static_cast<int>((x - x0) * scale), static_cast<int>(size - (z - z0) * scale));
-  };
-  for (double g = -2.0; g <= 3.0; g += 0.5) {
-    cv::line(img, P(g, z0), P(g, z0 + size / scale), cv::Scalar(230, 230, 230));
-    cv::line(img, P(x0, g), P(x1, g), cv::Scalar(230, 230, 230));
-  }
-  const auto& rf = robot_.world().reportFrame();
-  const cv::Point origin = P(0, 0);
-  cv::circle(img, origin, 8, cv::Scalar(80, 80, 80), cv::FILLED);
-  // Camera direction and field of view now.
-  const auto cam = robot_.world().cameraPose("left");
-  const Eigen::Vector3d fwd =
-      robot::ReportFrame::worldFromReportRotation().transpose() * cam.linear().col(2);
-  const double heading = std::atan2(fwd.x(), fwd.z());
-  const double half_h = std::atan(std::tan(robot_.world().cameraFovy("left") / 2) *
-                                  robot_.config().image_width / robot_.config().image_height);
-  for (double s : {-1.0, 1.0}) {
-    const double a = heading + s * half_h;
-    cv::line(img, origin, P(3.0 * std::sin(a), 3.0 * std::cos(a)), cv::Scalar(200, 200, 200));
-  }
-  // Attention direction.
-  const double fa = robot::degToRad(map.focus.h_deg);
-  cv::line(img, origin, P(2.5 * std::sin(fa), 2.5 * std::cos(fa)), cv::Scalar(255, 0, 0), 2);
-  for (const auto& o : scenario_.objects) {
-    const Eigen::Vector3d t = rf.fromWorld(player_.objectWorld(o.name));
-    cv::circle(img, P(t.x(), t.z()), 7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    cv::putText(img, o.name, P(t.x(), t.z()) + cv::Point(9, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0));
-  }
-  for (const auto& o : map.objects) {
-    if (o.audio && o.audio->playing) {  // the audio direction as a cone of +-5 degrees
-      std::vector<cv::Point> cone = {origin};
-      for (double s : {-5.0, 5.0}) {
-        const double a = robot::degToRad(o.audio->azimuth_deg + s);
-        cone.push_back(P(2.8 * std::sin(a), 2.8 * std::cos(a)));
-      }
-      cv::Mat layer = img.clone();
-      cv::fillConvexPoly(layer, cone, cv::Scalar(255, 170, 60));
-      cv::addWeighted(layer, 0.35, img, 0.65, 0.0, img);
-    }
-    if (o.localised_by_vision) {
-      const Eigen::Vector3d c = rf.fromWorld(o.center_world);
-      const bool focus = map.focus_key && *map.focus_key == o.key;
-      cv::circle(img, P(c.x(), c.z()), 4, focus ? cv::Scalar(255, 0, 0) : cv::Scalar(0, 140, 0),
-                 cv::FILLED, cv::LINE_AA);
-    }
-  }
-  char t[64];
-  std::snprintf(t, sizeof(t), "t = %.1f s  (grid 0.5 m)", robot_.now());
-  cv::putText(img, t, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0));
-  return img;
-}
-
 void RunRecorder::onFrame(const robot::StereoFrame& frame, const std::optional<std::string>& event,
                           const vision::StereoPerception* perception) {
   last_left_ = frame.left.rgb;
@@ -198,8 +100,8 @@ void RunRecorder::onFrame(const robot::StereoFrame& frame, const std::optional<s
       if (player_.visible(o.name)) seen_.insert(o.name);
   }
   if (!options_.video || video_failed_) return;
-  const cv::Mat left = overlay(frame.left.rgb, perception, &last_map_);
-  const cv::Mat m = mapPlot(last_map_, left.rows);
+  const cv::Mat left = perceptionOverlay(frame.left.rgb, perception, Side::kLeft, &last_map_);
+  const cv::Mat m = mapPlot(last_map_, MapScene::of(scenario_, player_, robot_), left.rows);
   cv::Mat both;
   cv::hconcat(left, m, both);
   if (!video_.isOpened()) {
@@ -387,8 +289,10 @@ void RunRecorder::onKey(const std::string& key, double t, const attention::Atten
   keys_.push_back(r);
   log(events::key(t, key, r.focus));
   if (!last_left_.empty()) {
-    writePngAtomically(dir_ / ("key_t" + key + ".png"),
-                       overlay(last_left_, last_perception_ ? &*last_perception_ : nullptr, &map));
+    writePngAtomically(
+        dir_ / ("key_t" + key + ".png"),
+        perceptionOverlay(last_left_, last_perception_ ? &*last_perception_ : nullptr, Side::kLeft,
+                          &map));
   }
 }
 

@@ -93,9 +93,6 @@ class RunRecorder final : public attention::LoopObserver {
   std::vector<TruthOnset> truth_onsets_;
   std::map<std::string, double> emission_checked_;  ///< per object: emission time seen up to
   int unmatched_onsets_ = 0;                        ///< onset events of no source
-  [[nodiscard]] cv::Mat overlay(const cv::Mat& rgb, const vision::StereoPerception* p,
-                                const attention::AttentionMap* map) const;
-  [[nodiscard]] cv::Mat mapPlot(const attention::AttentionMap& map, int size) const;
   /// summary.json's figures (all but the checks).
   [[nodiscard]] nlohmann::json metrics(const attention::AttentionLoop& loop, double wall_s) const;
   void writeAudioDirections(const std::filesystem::path& file) const;

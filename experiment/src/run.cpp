@@ -20,7 +20,9 @@
 #ifdef AVSA_HAVE_DRIVERS
 #include "avsa/drivers/hardware_robot.hpp"
 #endif
+#include "avsa/experiment/live_view.hpp"
 #include "avsa/experiment/parse.hpp"
+#include "avsa/experiment/png.hpp"
 #include "avsa/experiment/run.hpp"
 #include "avsa/experiment/staged_output.hpp"
 #include "avsa/sim/scenario.hpp"
@@ -31,6 +33,7 @@
 #include "loop_view.hpp"
 #include "recorder.hpp"
 #include "run_outputs.hpp"
+#include "view_composer.hpp"
 
 namespace avsa::experiment {
 
@@ -177,6 +180,9 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
   // So does a recorded session. SIGINT and SIGTERM stop the loop and remove both.
   RunOutputs outputs(o);
   warnIfImagesTooSmall(scenario);
+  // The live view's window first: without a display the run stops before it begins.
+  std::optional<LiveView> window;
+  if (o.view || o.view_hold) window.emplace("avsa run: " + scenario.name);
   const fs::path& staging = outputs.dir();
   const StagedDirectory* staged_session = outputs.session();
   {
@@ -205,7 +211,13 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
     }
     robot::RobotIO& io = recording ? static_cast<robot::RobotIO&>(*recording) : robot;
     LoopViewTracker tracker;
-    ObserverFanOut observers({&rec, &tracker});
+    std::optional<ViewComposer> view;
+    std::vector<attention::LoopObserver*> watching = {&rec, &tracker};
+    if (window) {
+      view.emplace(scenario, player, robot, [&window](const cv::Mat& f) { window->show(f); });
+      watching.push_back(&*view);
+    }
+    ObserverFanOut observers(watching);
     Cognition cognition(
         scenario, io, lp, &observers,
         [&rec](const attention::Question& q, const std::optional<std::string>& a) {
@@ -248,6 +260,7 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
     progress.finish();
     const auto summary = rec.finish(loop, wall());
     att.knowledge().save(staging / "knowledge.yaml");
+    if (view && !view->last().empty()) writePngAtomically(staging / "view.png", view->last());
     outputs.publish();
     spdlog::info("{}: simulated {:.1f} s in {:.1f} s (real-time factor {:.2f})", scenario.name,
                  summary["sim_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
@@ -268,6 +281,15 @@ nlohmann::json runSimulated(const RunOptions& o, const sim::Scenario& scenario) 
           kKnifeEdge);
     }
     spdlog::info("report: {}", (fs::absolute(o.out) / "report.html").string());
+    if (window && o.view_hold) {
+      // The run is complete and published; the window stays until it is closed, a key is
+      // pressed in it, or SIGINT/SIGTERM come (which then end the command with the run's status).
+      std::fprintf(stderr,
+                   "avsa run: holding the view; press a key in it or close it (or Ctrl-C) to "
+                   "end\n");
+      std::fflush(stderr);
+      window->hold([] { return pendingInterrupt() != 0; });
+    }
     return summary;
   }
 }

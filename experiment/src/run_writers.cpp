@@ -10,6 +10,7 @@
 #include "recorder.hpp"
 #include "report_format.hpp"
 #include "run_checks.hpp"
+#include "run_figures.hpp"
 
 namespace avsa::experiment {
 
@@ -35,7 +36,8 @@ nlohmann::json RunRecorder::finish(const attention::AttentionLoop& loop, double 
                      directionPlot(direction_marks_, std::max(1.0, robot_.now()),
                                    "sound direction (report frame, + right); red measured, "
                                    "black truth"));
-  writePngAtomically(dir_ / "map.png", mapPlot(last_map_, 600));
+  writePngAtomically(dir_ / "map.png",
+                     mapPlot(last_map_, MapScene::of(scenario_, player_, robot_), 600));
   writeFileAtomically(dir_ / "summary.json", s.dump(2) + "\n");
   writeHtml(s);
   return s;

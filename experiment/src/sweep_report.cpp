@@ -415,10 +415,10 @@ void writeReport(const Layout& layout, const fs::path& out) {
       if (r.seed.empty() && s.contains("seed")) r.seed = s["seed"].dump();
       if (s.contains("focus_sequence"))
         for (const auto& f : s["focus_sequence"])
-          r.focus += (r.focus.empty() ? "" : " ") +
-                     (!f.is_string()                 ? f.dump()
-                      : f.get<std::string>().empty() ? std::string("none")
-                                                     : f.get<std::string>());
+          r.focus += (r.focus.empty() ? "" : " ") + (!f.is_string() ? f.dump()
+                                                     : f.get<std::string>().empty()
+                                                         ? std::string("none")
+                                                         : f.get<std::string>());
       // A maximum over no measurement is no figure (summary.json says 0 there).
       const auto measured = [&](const char* part, const char* list, const char* count) {
         return s.contains(part) &&

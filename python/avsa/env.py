@@ -192,7 +192,7 @@ class Env(_EnvBase):
         self.reward_fn = reward
         self.render_mode = render_mode
         self._env = _avsa._Environment(sc._native, options, 0.0 if step_s is None else float(step_s),
-                                       int(max_steps))
+                                       int(max_steps), render_mode == "human")
         self._seed = sc.seed if seed is None else seed  # the first unseeded episode's
         self._episodes = 0
         self._view = None
@@ -309,10 +309,20 @@ class Env(_EnvBase):
             return None
         return np.concatenate([self._last["left"], self._last["right"]], axis=1)
 
+    @property
+    def last_view(self) -> Optional[np.ndarray]:
+        """``render_mode="human"``: the live view's latest picture, (H, W, 3) uint8 RGB, as the
+        window shows it (both cameras with the perception, the map, the focus, the last 5 s of
+        spectrogram and sound directions); None before the loop's first frame or otherwise."""
+        return None if self._last is None else self._last.get("view")
+
     def _show(self) -> None:
         if self._view is None:
             self._view = _avsa._View("avsa: " + self.scenario.name)
-        self._view.show(np.concatenate([self._last["left"], self._last["right"]], axis=1))
+        picture = self.last_view
+        if picture is None:  # at reset, before the loop's first frame: the cameras
+            picture = np.concatenate([self._last["left"], self._last["right"]], axis=1)
+        self._view.show(picture)
 
     def close(self) -> None:
         """Frees the simulator and the view; later calls raise RuntimeError."""

@@ -63,6 +63,7 @@ py::dict stepToPython(experiment::EnvironmentStep&& s) {
   d["truth"] = truth;
   d["last_sounded"] = s.last_sounded ? py::object(py::str(*s.last_sounded)) : py::none();
   d["gaze_object"] = s.gaze_object ? py::object(py::str(*s.gaze_object)) : py::none();
+  d["view"] = s.view.empty() ? py::object(py::none()) : py::object(matToArray(s.view));
   d["terminated"] = s.terminated;
   d["truncated"] = s.truncated;
   return d;
@@ -86,15 +87,17 @@ std::array<double, experiment::kActionSize> actionArgument(const py::handle& obj
 void defineEnvironment(py::module_& m) {
   // --- the environment ---
   py::class_<experiment::LoopEnvironment>(m, "_Environment")
-      .def(py::init(
-               [](const sim::Scenario& s, const py::dict& options, double step_s, int max_steps) {
-                 experiment::EnvironmentOptions o;
-                 o.run = runOptions(options);
-                 o.step_s = step_s;
-                 o.max_steps = max_steps;
-                 return experiment::LoopEnvironment(s, o);
-               }),
-           py::arg("scenario"), py::arg("options"), py::arg("step_s"), py::arg("max_steps"))
+      .def(py::init([](const sim::Scenario& s, const py::dict& options, double step_s,
+                       int max_steps, bool view) {
+             experiment::EnvironmentOptions o;
+             o.run = runOptions(options);
+             o.step_s = step_s;
+             o.max_steps = max_steps;
+             o.view = view;
+             return experiment::LoopEnvironment(s, o);
+           }),
+           py::arg("scenario"), py::arg("options"), py::arg("step_s"), py::arg("max_steps"),
+           py::arg("view") = false)
       .def(
           "reset",
           [](experiment::LoopEnvironment& env, std::optional<long long> seed) {

@@ -8,6 +8,7 @@ import copy
 import hashlib
 import inspect
 import math
+import os
 import sys
 import threading
 
@@ -466,3 +467,89 @@ def test_gymnasiums_own_checker_where_it_is_installed():
     made = gymnasium.make(avsa.FLUTE_VIOLIN_ID, render_mode="rgb_array")
     check_env(made, skip_render_check=True)
     assert made.spec.max_episode_steps == 300
+
+
+def _xwd_rgb(path):
+    """An X window dump (xwd: ZPixmap, 24 or 32 bits a pixel, LSB first) as (h, w, 3) RGB."""
+    import struct
+
+    data = open(path, "rb").read()
+    f = struct.unpack(">25I", data[:100])
+    header, fmt, width, height, order, bpp, stride, ncolors = (f[0], f[2], f[4], f[5], f[7], f[11],
+                                                               f[12], f[19])
+    assert fmt == 2 and order == 0 and bpp in (24, 32), f
+    off = header + 12 * ncolors
+    raw = np.frombuffer(data[off:off + stride * height], dtype=np.uint8).reshape(height, stride)
+    step = bpp // 8
+    return raw[:, :width * step].reshape(height, width, step)[:, :, [2, 1, 0]]
+
+
+def _find(screen, picture):
+    """Where `picture` lies in `screen`, pixel for pixel, or None."""
+    h, w, _ = picture.shape
+    probe = h // 2
+    needle = np.ascontiguousarray(picture[probe]).tobytes()
+    for y in range(probe, screen.shape[0] - (h - probe) + 1):
+        row = np.ascontiguousarray(screen[y]).tobytes()
+        at = row.find(needle)
+        while at >= 0:
+            if at % 3 == 0:
+                x, top = at // 3, y - probe
+                if x + w <= screen.shape[1] and np.array_equal(screen[top:top + h, x:x + w], picture):
+                    return top, x
+            at = row.find(needle, at + 1)
+    return None
+
+
+def test_render_mode_human_shows_the_live_view_in_a_window(tmp_path, monkeypatch):
+    # Under a virtual X display of this test (Xvfb, stopped by its pid): the window shows the
+    # live view's picture (env.last_view), pixel for pixel.
+    import shutil
+    import subprocess
+    import time
+
+    if shutil.which("Xvfb") is None or shutil.which("xwd") is None:
+        pytest.skip("Xvfb or xwd is not installed (tools/setup.sh installs xvfb and x11-apps)")
+    read_fd, write_fd = os.pipe()
+    xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1280x1024x24",
+                             "-nolisten", "tcp"], pass_fds=(write_fd,), stderr=subprocess.DEVNULL)
+    os.close(write_fd)
+    try:
+        with os.fdopen(read_fd) as r:
+            display = ":" + r.readline().strip()
+        monkeypatch.setenv("DISPLAY", display)
+        env = avsa.Env(FLUTE_VIOLIN, render_mode="human", **SIZE)
+        obs, info = env.reset(seed=1)
+        assert env.last_view is None  # before the loop's first frame: the cameras are shown
+        policy = avsa.PaperPolicy()
+        for _ in range(25):
+            obs, _, _, _, info = env.step(policy(obs, info))
+        picture = env.last_view
+        assert picture.shape == (28 + 240 + 150 + 120, 880, 3) and picture.dtype == np.uint8
+        assert env.render() is None  # human mode: the window is the rendering
+        found = None
+        for _ in range(200):  # X draws asynchronously: dump the screen again until it shows
+            shot = tmp_path / "screen.xwd"
+            subprocess.run(["xwd", "-root", "-silent", "-display", display, "-out", str(shot)],
+                           check=True)
+            found = _find(_xwd_rgb(shot), picture)
+            if found is not None:
+                break
+            time.sleep(0.02)
+        assert found is not None, "the window does not show env.last_view"
+        # The left camera's pane is that step's left image under the perception's drawing.
+        left = picture[28:28 + 240, :320].astype(int)
+        assert np.mean(np.abs(left - obs["left"].astype(int))) < 20
+        env.close()
+    finally:
+        xvfb.terminate()
+        xvfb.wait()
+
+
+def test_render_mode_human_without_a_display_says_so_at_construction(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    with pytest.raises(avsa.AvsaError, match="the live view needs an X display"):
+        avsa.Env(FLUTE_VIOLIN, render_mode="human", **SIZE)
+    monkeypatch.setenv("DISPLAY", ":987")
+    with pytest.raises(avsa.AvsaError, match="cannot connect to the X display ':987'"):
+        avsa.Env(FLUTE_VIOLIN, render_mode="human", **SIZE)

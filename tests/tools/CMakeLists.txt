@@ -71,3 +71,12 @@ avsa_add_test(avsa_scenario_language_tests
 target_compile_definitions(avsa_scenario_language_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
                                                     AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
 add_dependencies(avsa_scenario_language_tests avsa)
+
+# The live view under a virtual X display (Xvfb started and stopped by the test, by its pid):
+# the window shows the run's view.png pixel for pixel; without a display, --view is refused.
+avsa_add_test(avsa_live_view_tests
+  SOURCES live_view_test.cpp
+  LIBS opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+target_compile_definitions(avsa_live_view_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
+                                                        AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+add_dependencies(avsa_live_view_tests avsa)

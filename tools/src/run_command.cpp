@@ -54,7 +54,16 @@ void addRunCommand(CLI::App& app) {
                   "End the run at this key of the timeline (its expectations up to there)");
   cmd->add_flag("--every-frame", o->every_frame,
                 "Process every camera frame (evaluation mode), not only vision events");
+  cmd->add_flag("--view", o->view,
+                "Show the live view in a window as the loop runs (both cameras and the objects, "
+                "the map, the focus, the spectrogram and sound directions); needs an X display; "
+                "writes DIR/view.png");
+  cmd->add_flag("--view-hold", o->view_hold,
+                "With the live view: keep its window open after the run until a key is pressed "
+                "in it, it is closed, or Ctrl-C");
   cmd->callback([o] {
+    if ((o->view || o->view_hold) && o->backend != "sim")
+      throw Error("--view: the live view shows a simulated run (expected --backend sim)");
     const auto summary = experiment::runScenario(*o);
     if (!summary.value("passed", true)) throw CLI::RuntimeError(2);
   });

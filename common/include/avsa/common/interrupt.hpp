@@ -31,5 +31,7 @@ class InterruptScope {
 void checkInterrupt();
 /// The same, saying what it stopped ("speech synthesis (source 'talker')").
 void checkInterrupt(const std::string& during);
+/// The signal that came since the scope began, or 0 (for waits that end on one, not throw).
+[[nodiscard]] int pendingInterrupt();
 
 }  // namespace avsa

@@ -29,6 +29,7 @@ struct EnvironmentOptions {
   double step_s = 0.0;        ///< simulated time per step; 0: the scenario's camera frame period
   int max_steps = 0;          ///< 0: no limit; else the episode is truncated after this many
   double max_sim_s = 3600.0;  ///< truncated beyond this simulated time (avsa run's guard)
+  bool view = false;          ///< compose the live view's picture at every frame (`view`)
 };
 
 /// Ground truth of one scenario object at the end of a step.
@@ -55,8 +56,11 @@ struct EnvironmentStep {
   std::map<std::string, ObjectTruth> truth;
   std::optional<std::string> last_sounded;  ///< the object whose sound started most recently
   std::optional<std::string> gaze_object;   ///< the in-view object nearest the optical axis
-  bool terminated = false;                  ///< the scenario's timeline ended
-  bool truncated = false;                   ///< max_steps or max_sim_s reached
+  /// With EnvironmentOptions::view: the live view's latest picture (RGB; empty before the
+  /// loop's first frame).
+  cv::Mat view;
+  bool terminated = false;  ///< the scenario's timeline ended
+  bool truncated = false;   ///< max_steps or max_sim_s reached
 };
 
 class LoopEnvironment {

@@ -35,6 +35,8 @@ struct RunOptions {
   std::string size;
   double frame_rate = 0.0;
   std::vector<std::string> set;  ///< --set PATH=VALUE overrides of scenario fields
+  bool view = false;             ///< --view: the live view in a window (needs an X display)
+  bool view_hold = false;  ///< --view-hold: keep it open after the run until a key or a signal
   /// Files copied into the recorded session before it is published: {source, name}.
   std::vector<std::pair<std::string, std::string>> record_inputs;
 };
