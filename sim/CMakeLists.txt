@@ -21,5 +21,5 @@ target_include_directories(avsa_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avsa_sim
   PUBLIC avsa_robot
   PRIVATE avsa_warnings mujoco::mujoco PkgConfig::OSMESA
-          spdlog::spdlog opencv_imgproc PkgConfig::FLUIDSYNTH PkgConfig::ESPEAKNG
+          spdlog::spdlog opencv_imgproc PkgConfig::FLUIDSYNTH PkgConfig::GLIB PkgConfig::ESPEAKNG
           PkgConfig::SAMPLERATE)

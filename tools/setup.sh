@@ -17,7 +17,7 @@ packages=(
   # numerics, images, signals
   libeigen3-dev libopencv-dev libfftw3-dev libsndfile1-dev libpng-dev libsamplerate0-dev
   # real sounds: General MIDI instruments (FluidSynth and a small SoundFont), speech (eSpeak NG)
-  libfluidsynth-dev timgm6mb-soundfont libespeak-ng-dev espeak-ng-data
+  libfluidsynth-dev libglib2.0-dev timgm6mb-soundfont libespeak-ng-dev espeak-ng-data
   # configuration, CLI, logging
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   # the live view (avsa run --view: OpenCV's window on X) and its test under a virtual display

@@ -115,6 +115,14 @@ void Reader::fail(const YAML::Node& n, const std::string& field,
   yaml::fail(file_, n, field, expected);
 }
 
+std::string Reader::where(const YAML::Node& n, const std::string& field) const {
+  if (origin_) {
+    if (const auto from = origin_(field)) return file_.string() + ": " + *from + ": " + field;
+  }
+  const int line = n.IsDefined() ? lineOf(n) : 0;
+  return file_.string() + (line > 0 ? ":" + std::to_string(line) : "") + ": " + field;
+}
+
 double Reader::number(const YAML::Node& n, const std::string& field) const {
   double v = 0.0;
   try {

@@ -52,10 +52,24 @@ void removeStaleStaging(const fs::path& out) {
   }
 }
 
-StagedDirectory::StagedDirectory(const fs::path& out) : out_(fs::absolute(out)) {
+void requireDirectoryPath(const fs::path& dir, const std::string& what) {
   std::error_code ec;
-  if (fs::exists(out_, ec) && !fs::is_directory(out_, ec))
-    throw Error(out.string() + ": exists and is not a directory (expected a directory to write)");
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw Error(what + " " + dir.string() +
+                ": exists and is not a directory (expected a directory to write)");
+  for (fs::path up = fs::absolute(dir).parent_path(); !up.empty(); up = up.parent_path()) {
+    if (fs::exists(up, ec)) {
+      if (!fs::is_directory(up, ec))
+        throw Error(what + " " + dir.string() + ": " + up.string() +
+                    " is a file (expected a directory to write in)");
+      return;
+    }
+    if (up == up.parent_path()) return;
+  }
+}
+
+StagedDirectory::StagedDirectory(const fs::path& out) : out_(fs::absolute(out)) {
+  requireDirectoryPath(out, "output");
   if (out_.has_parent_path()) fs::create_directories(out_.parent_path());
   removeStaleStaging(out_);
   staging_ = out_;

@@ -19,6 +19,7 @@
 #include "avsa/experiment/run.hpp"
 #include "avsa/experiment/staged_output.hpp"
 #include "avsa/experiment/sweep.hpp"
+#include "avsa/robot/types.hpp"
 #include "avsa/sim/scenario.hpp"
 
 namespace avsa::experiment::sweep {
@@ -195,11 +196,16 @@ std::vector<ojson> parameterValues(const Reader& r, const YAML::Node& n, const s
         out.emplace_back(std::round((mean + sd * draws.normal()) * 1e6) / 1e6);
       } else {
         const auto [lo, hi] = pair("integer");
-        if (lo != std::floor(lo) || hi != std::floor(hi) || hi < lo)
-          r.fail(d["integer"], f + ".integer", "integers lo <= hi");
-        const auto span = static_cast<long long>(hi - lo) + 1;
-        out.emplace_back(static_cast<long long>(lo) +
-                         std::min(span - 1, static_cast<long long>(draws.uniform() * span)));
+        // Within +-2^53 every integer is exact in a double, a YAML or JSON number and a seed;
+        // the span (up to 2^54) then fits an int64 with room to spare.
+        constexpr double kExact = static_cast<double>(robot::kMaxSeed);
+        if (lo != std::floor(lo) || hi != std::floor(hi) || hi < lo || std::abs(lo) > kExact ||
+            std::abs(hi) > kExact)
+          r.fail(d["integer"], f + ".integer", "integers lo <= hi, each within +-2^53");
+        const auto first = static_cast<std::int64_t>(lo);
+        const auto span = static_cast<std::int64_t>(hi) - first + 1;
+        const auto offset = static_cast<std::int64_t>(draws.uniform() * static_cast<double>(span));
+        out.emplace_back(first + std::min(span - 1, offset));
       }
     }
   }
@@ -290,7 +296,8 @@ Sweep Sweep::load(const fs::path& file) {
   if (const auto n = root["seeds"]) {
     const auto seed = [&](const YAML::Node& x, const std::string& field) {
       const auto v = r.integer(x, field);
-      if (v < 0) r.fail(x, field, "a non-negative integer");
+      if (v < 0 || static_cast<std::uint64_t>(v) > robot::kMaxSeed)
+        r.fail(x, field, "a whole number from 0 to 2^53");
       return static_cast<std::uint64_t>(v);
     };
     if (n.IsSequence()) {
@@ -336,9 +343,16 @@ Sweep Sweep::load(const fs::path& file) {
       const std::string w = "parameters[" + std::to_string(i) + "]";
       r.keys(n, w, {"set", "flag", "name", "values", "range", "random"});
       Parameter p;
+      p.field = w;
+      p.line = n.Mark().line + 1;
       if (n["set"] && !n["flag"]) {
         p.set = r.text(n["set"], w + ".set");
         (void)sim::ScenarioOverride::parse(p.set + "=0");  // the path's form
+        for (std::size_t k = 0; k < s.parameters.size(); ++k)
+          if (s.parameters[k].set == p.set)  // the second would win and the first column lie
+            r.fail(n["set"], w + ".set",
+                   "a field no other parameter sets (" + s.parameters[k].field + ", line " +
+                       std::to_string(s.parameters[k].line) + ", sets " + p.set + ")");
         p.name = p.set;
       } else if (n["flag"] && !n["set"]) {
         p.flag = r.text(n["flag"], w + ".flag");
@@ -434,6 +448,12 @@ RunOptions scenarioFlags(const ojson& flags) {
   return o;
 }
 
+/// A flag's command-line option name (frame_rate: frame-rate).
+std::string flagOption(std::string flag) {
+  for (auto& c : flag) c = c == '_' ? '-' : c;
+  return flag;
+}
+
 /// Checks jobs as avsa run will read them (kFullCheckJobs says which), each distinct scenario,
 /// overrides and flags once.
 class JobChecker {
@@ -453,7 +473,17 @@ class JobChecker {
       auto scenario = sim::Scenario::load(j.scenario, overrides);
       applyRunOptions(scenario, scenarioFlags(j.flags));  // the CLI's own checks of its flags
     } catch (const Error& e) {
-      throw Error(sweep_.file.string() + ": job " + j.id + " " + j.params.dump() + ": " + e.what());
+      // Name the parameter whose value the scenario refused, where the sweep file gives it.
+      const std::string what = e.what();
+      for (const auto& p : sweep_.parameters) {
+        const bool refused = !p.set.empty() ? what.find("--set " + p.set + "=") != std::string::npos
+                                            : what.find("--" + flagOption(p.flag)) == 0;
+        if (refused && p.line > 0)
+          throw Error(sweep_.file.string() + ":" + std::to_string(p.line) + ": " + p.field +
+                      (p.set.empty() ? ".flag " + p.flag : ".set " + p.set) + ", job " + j.id +
+                      " " + j.params.dump() + ": " + what);
+      }
+      throw Error(sweep_.file.string() + ": job " + j.id + " " + j.params.dump() + ": " + what);
     }
   }
 
@@ -542,6 +572,7 @@ std::size_t writePlan(const Layout& layout, const Sweep& sweep, const PlanProgre
     old.open(layout.plan(), std::ios::binary);
     if (!old) throw Error(layout.plan().string() + ": cannot read the plan");
   } else {
+    requireDirectoryPath(layout.dir, "--out");
     fs::create_directories(layout.dir);
     staging.emplace(layout.plan());
   }

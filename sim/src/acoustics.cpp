@@ -368,13 +368,13 @@ struct AcousticPropagator::Impl {
     (void)world.bodyPose("head");
     std::map<std::string, int> names;
     for (const auto& s : specs) {
-      const std::string where = "source '" + s.name + "'";
+      const std::string where = s.label();
       if (s.name.empty()) fail("source name", "a non-empty name");
       if (names[s.name]++ > 0) fail(where, "a unique name");
       try {
         (void)world.bodyPose(s.body);
       } catch (const Error& e) {
-        throw Error(where + ": body: " + e.what());
+        throw Error(where + ": body '" + s.body + "': " + e.what());
       }
       if (!std::isfinite(s.level_db_spl)) fail(where + ": level_db_spl", "a finite level");
       if (!(s.attack_s >= 0.0) || !(s.release_s >= 0.0))
@@ -386,7 +386,7 @@ struct AcousticPropagator::Impl {
         if (!(t->f0_hz > 0.0 && t->f0_hz < 20000.0)) fail(where + ": f0_hz", "0 < f0 < 20000 Hz");
         if (t->harmonic_amplitudes.empty())
           fail(where + ": harmonic_amplitudes", "at least one amplitude");
-        if (!(t->vibrato_depth >= 0.0 && t->vibrato_depth < 0.5))
+        if (!(t->vibrato_depth >= 0.0 && t->vibrato_depth < HarmonicTone::kMaxVibratoDepth))
           fail(where + ": vibrato_depth", "0 <= depth < 0.5");
       }
     }
@@ -460,9 +460,31 @@ struct AcousticPropagator::Impl {
 
   /// A source inside the head (its sphere, or within 1 cm of a free-field microphone) has no
   /// propagation path (at the centre the direction is 0/0: a WAV of NaN); one outside the room,
-  /// or within 1 cm of a wall, has no image sources that mean anything.
+  /// or within 1 cm of a wall, has no image sources that mean anything; nor has a room whose
+  /// walls do not hold the head (its sphere) and every microphone.
   void checkSources(const Snapshot& g) const {
     constexpr double kMargin = 0.01;
+    if (cfg.room.enabled) {
+      const double head_extent = cfg.head == HeadModel::kSphere ? head.radius() : 0.0;
+      const auto holds = [&](const Eigen::Vector3d& p, double extent, const std::string& what) {
+        for (int a = 0; a < 3; ++a) {
+          if (p[a] - extent > cfg.room.min_corner[a] + kMargin &&
+              p[a] + extent < cfg.room.max_corner[a] - kMargin)
+            continue;
+          char b[320];
+          std::snprintf(b, sizeof(b),
+                        ": %s at t = %.3f s, world (%.3f, %.3f, %.3f) m, is not inside the room "
+                        "(its %c spans %.3f to %.3f m); expected a room that holds the robot's "
+                        "head and every source, 1 cm from every wall",
+                        what.c_str(), g.t, p.x(), p.y(), p.z(), "xyz"[a], cfg.room.min_corner[a],
+                        cfg.room.max_corner[a]);
+          throw Error(cfg.room.where + b);
+        }
+      };
+      holds(g.head, head_extent, "the robot's head");
+      for (std::size_t k = 0; k < g.mics.size(); ++k)
+        holds(g.mics[k], 0.0, std::string("microphone ") + kMicSites[k]);
+    }
     for (std::size_t i = 0; i < sources.size(); ++i) {
       const Eigen::Vector3d& p = g.sources[i];
       const auto where = [&] {
@@ -471,7 +493,7 @@ struct AcousticPropagator::Impl {
                       p.z());
         return std::string(b);
       };
-      const std::string name = "acoustics: source '" + sources[i].spec.name + "'";
+      const std::string name = sources[i].spec.label();
       if (cfg.head == HeadModel::kSphere) {
         const double r = (p - g.head).norm();
         if (!(r > head.radius() + kMargin))
@@ -554,13 +576,13 @@ struct AcousticPropagator::Impl {
     }
     const double min_delay = kSincTaps / 2 + 2;
     if (out.delay < min_delay) {
-      throw Error("acoustics: source '" + sources[static_cast<std::size_t>(p.source)].spec.name +
-                  "' is too close to a microphone (delay " + std::to_string(out.delay) +
+      throw Error(sources[static_cast<std::size_t>(p.source)].spec.label() +
+                  " is too close to a microphone (delay " + std::to_string(out.delay) +
                   " samples; the propagator needs >= " + std::to_string(min_delay) + ")");
     }
     if (out.delay > kRing - kSincTaps - 2 * kControl) {
-      throw Error("acoustics: source '" + sources[static_cast<std::size_t>(p.source)].spec.name +
-                  "': a path is longer than the propagator's " +
+      throw Error(sources[static_cast<std::size_t>(p.source)].spec.label() +
+                  ": a path is longer than the propagator's " +
                   std::to_string(static_cast<int>(kRing / kFs * c)) + " m history");
     }
     return out;

@@ -4,7 +4,9 @@
 #include <espeak-ng/speak_lib.h>
 #include <fcntl.h>
 #include <fluidsynth.h>
+#include <glib.h>
 #include <samplerate.h>
+#include <spdlog/spdlog.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,6 +17,8 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "avsa/common/error.hpp"
 #include "avsa/common/interrupt.hpp"
@@ -79,6 +83,76 @@ using FluidSettings =
 using FluidSynth = std::unique_ptr<fluid_synth_t, Deleter<fluid_synth_t, delete_fluid_synth>>;
 using FluidPlayer = std::unique_ptr<fluid_player_t, Deleter<fluid_player_t, delete_fluid_player>>;
 
+/// While it lives, what FluidSynth and GLib (libinstpatch, which FluidSynth reads SoundFonts
+/// with) would print is collected instead: errors and warnings are folded into avsa's own error
+/// line (or logged as a warning when the sound renders), the rest goes to the debug log. Both
+/// libraries keep one handler per process; the default ones are put back at scope exit.
+class LibraryMessages {
+ public:
+  LibraryMessages() {
+    for (const int level : {FLUID_PANIC, FLUID_ERR, FLUID_WARN, FLUID_INFO, FLUID_DBG})
+      fluid_set_log_function(level, onFluid, this);
+    previous_glib_ = g_log_set_default_handler(onGlib, this);
+  }
+  ~LibraryMessages() {
+    for (const int level : {FLUID_PANIC, FLUID_ERR, FLUID_WARN, FLUID_INFO, FLUID_DBG})
+      fluid_set_log_function(level, fluid_default_log_function, nullptr);
+    g_log_set_default_handler(previous_glib_, nullptr);
+  }
+  LibraryMessages(const LibraryMessages&) = delete;
+  LibraryMessages& operator=(const LibraryMessages&) = delete;
+
+  /// " (FluidSynth: ...; GLib: ...)" for an error line, or "" when nothing was said.
+  [[nodiscard]] std::string said() const {
+    std::string out;
+    for (const auto& m : messages_) out += (out.empty() ? " (" : "; ") + m;
+    return out.empty() ? out : out + ")";
+  }
+  /// Logs what was said as one warning naming the source.
+  void warnIfAny(const std::string& where) const {
+    if (!messages_.empty()) spdlog::warn("{}: {}", where, said().substr(2, said().size() - 3));
+  }
+
+ private:
+  static void onFluid(int level, const char* message, void* data) {
+    auto* self = static_cast<LibraryMessages*>(data);
+    const std::string text = message != nullptr ? message : "";
+    if (level <= FLUID_WARN) {
+      self->keep("FluidSynth: " + text);
+    } else {
+      spdlog::debug("FluidSynth: {}", text);
+    }
+  }
+  static void onGlib(const gchar* domain, GLogLevelFlags level, const gchar* message,
+                     gpointer data) {
+    auto* self = static_cast<LibraryMessages*>(data);
+    const std::string text = std::string(domain != nullptr ? domain : "GLib") + ": " +
+                             (message != nullptr ? message : "");
+    if ((level & (G_LOG_LEVEL_ERROR | G_LOG_LEVEL_CRITICAL | G_LOG_LEVEL_WARNING)) != 0) {
+      self->keep(text);
+    } else {
+      spdlog::debug("{}", text);
+    }
+  }
+  void keep(std::string m) {
+    if (messages_.size() < 4) messages_.push_back(std::move(m));  // the first say enough
+  }
+  std::vector<std::string> messages_;
+  GLogFunc previous_glib_ = nullptr;
+};
+
+/// finish() with what the libraries said: in its error, or logged as a warning.
+RenderedSound finished(std::vector<float> x, const std::string& where,
+                       const LibraryMessages& messages) {
+  try {
+    auto r = finish(std::move(x), where);
+    messages.warnIfAny(where);
+    return r;
+  } catch (const Error& e) {
+    throw Error(e.what() + messages.said());
+  }
+}
+
 /// Renders kChunk frames (mono: the mean of FluidSynth's stereo pair) onto out.
 void writeChunk(fluid_synth_t* synth, std::vector<float>& out) {
   float left[kChunk];
@@ -97,6 +171,7 @@ void drain(fluid_synth_t* synth, std::vector<float>& out) {
 
 RenderedSound renderInstrument(const InstrumentSignal& sig, const std::string& where) {
   const std::string w = where + ": instrument";
+  const LibraryMessages messages;
   requireFile(sig.soundfont, w + ".soundfont",
               sig.soundfont == kDefaultSoundfont
                   ? " (install Debian's timgm6mb-soundfont: bash tools/setup.sh)"
@@ -105,7 +180,15 @@ RenderedSound renderInstrument(const InstrumentSignal& sig, const std::string& w
     throw Error(w + ".program: " + std::to_string(sig.program) + "; expected 0..127 (GM, 0-based)");
   if (sig.midi.empty() == sig.notes.empty())
     throw Error(w + ": expected exactly one of notes (a list) and midi (a file)");
-  if (!sig.midi.empty()) requireFile(sig.midi, w + ".midi", "");
+  if (!sig.midi.empty()) {
+    requireFile(sig.midi, w + ".midi", "");
+    if (fluid_is_midifile(sig.midi.c_str()) == 0)
+      throw Error(w + ".midi '" + sig.midi.string() +
+                  "': not a standard MIDI file (expected one starting with an MThd header)");
+  }
+  if (fluid_is_soundfont(sig.soundfont.c_str()) == 0)
+    throw Error(w + ".soundfont '" + sig.soundfont.string() +
+                "': not a SoundFont (expected a RIFF sfbk file, .sf2)");
   if (!(sig.vibrato_cents >= 0.0 && sig.vibrato_cents <= 200.0))
     throw Error(w + ".vibrato_cents: expected 0..200 cents");
   if (!(sig.vibrato_rate_hz > 0.0 && sig.vibrato_rate_hz <= 20.0))
@@ -137,13 +220,14 @@ RenderedSound renderInstrument(const InstrumentSignal& sig, const std::string& w
   const int sfont = fluid_synth_sfload(synth.get(), sig.soundfont.c_str(), 1);
   if (sfont == FLUID_FAILED)
     throw Error(w + ".soundfont '" + sig.soundfont.string() +
-                "': not a SoundFont FluidSynth reads");
+                "': not a SoundFont FluidSynth reads" + messages.said());
 
   std::vector<float> out;
   if (!sig.midi.empty()) {
     FluidPlayer player(new_fluid_player(synth.get()));
     if (!player || fluid_player_add(player.get(), sig.midi.c_str()) != FLUID_OK)
-      throw Error(w + ".midi '" + sig.midi.string() + "': not a MIDI file FluidSynth reads");
+      throw Error(w + ".midi '" + sig.midi.string() + "': not a MIDI file FluidSynth reads" +
+                  messages.said());
     fluid_player_play(player.get());
     const auto cap = static_cast<std::size_t>(kMaxRenderedSoundS * kFs);
     for (std::size_t n = 0;
@@ -157,7 +241,7 @@ RenderedSound renderInstrument(const InstrumentSignal& sig, const std::string& w
                   "docs/acoustics.md)");
     player.reset();
     drain(synth.get(), out);
-    return finish(std::move(out), w);
+    return finished(std::move(out), w + ".midi '" + sig.midi.string() + "'", messages);
   }
 
   if (fluid_synth_program_select(synth.get(), 0, sfont, 0, sig.program) != FLUID_OK)
@@ -200,7 +284,7 @@ RenderedSound renderInstrument(const InstrumentSignal& sig, const std::string& w
     writeChunk(synth.get(), out);
   }
   drain(synth.get(), out);
-  return finish(std::move(out), w);
+  return finished(std::move(out), w, messages);
 }
 
 namespace {
@@ -314,6 +398,11 @@ RenderedSound renderSpeech(const SpeechSignal& sig, const std::string& where) {
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
     ::close(fds[0]);
+    // eSpeak NG's own messages would interleave with avsa's: its exit status says what failed.
+    if (const int null = ::open("/dev/null", O_WRONLY); null >= 0) {
+      ::dup2(null, STDOUT_FILENO);
+      ::dup2(null, STDERR_FILENO);
+    }
     speakInChild(sig, fds[1]);
   }
   SpeechProcess child(pid);

@@ -40,7 +40,9 @@ Reader::Origin overrideOrigin(std::span<const ScenarioOverride> overrides) {
     for (const auto& o : overrides) {
       const bool inside = f == o.path || f.rfind(o.path + ".", 0) == 0;
       const bool around = o.path.rfind(f + ".", 0) == 0;
-      if (inside || around) return "--set " + o.path + "=" + o.value;
+      if (inside || around)  // a long value (a speech text) is shown by its start
+        return "--set " + o.path + "=" +
+               (o.value.size() <= 60 ? o.value : o.value.substr(0, 57) + "...");
     }
     return std::nullopt;
   };

@@ -164,6 +164,7 @@ RoomConfig parseRoom(const Reader& r, const YAML::Node& n) {
          {"world_min_m", "world_max_m", "max_order", "absorption", "air", "late_tail",
           "update_distance_m"});
   RoomConfig room;
+  room.where = r.where(n, "audio.room");
   room.enabled = true;
   room.max_order = 12;
   room.air.enabled = true;
@@ -275,6 +276,7 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
   SoundSource s;
   s.name = object;
   s.body = body;
+  s.where = r.where(n, where);
   s.start_s = 0.0;  // silent until a `play` action switches it on
   s.stop_s = 0.0;
   if (n.IsScalar()) {
@@ -308,6 +310,11 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
     ++kinds;
     HarmonicTone t;
     t.f0_hz = r.positive(n["f0_hz"], where + ".f0_hz", kMaxF0Hz, "Hz");
+    s.signal = t;
+  }
+  // A tone's partials and vibrato, a preset's included (they replace the preset's own).
+  if (auto* tone = std::get_if<HarmonicTone>(&s.signal); tone && (n["preset"] || n["f0_hz"])) {
+    HarmonicTone& t = *tone;
     if (n["harmonics"]) {
       if (!n["harmonics"].IsSequence() || n["harmonics"].size() == 0)
         r.fail(n["harmonics"], where + ".harmonics", "a list of relative amplitudes");
@@ -316,8 +323,15 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
         t.harmonic_amplitudes.push_back(
             r.number(n["harmonics"][i], where + ".harmonics[" + std::to_string(i) + "]"));
     }
-    if (n["vibrato"]) t.vibrato_depth = r.number(n["vibrato"], where + ".vibrato");
-    s.signal = t;
+    if (n["vibrato"]) {
+      t.vibrato_depth = r.number(n["vibrato"], where + ".vibrato");
+      if (!(t.vibrato_depth >= 0.0 && t.vibrato_depth < HarmonicTone::kMaxVibratoDepth))
+        r.fail(n["vibrato"], where + ".vibrato",
+               "a relative depth 0 <= depth < 0.5 (0.005 is +-0.5 %)");
+    }
+  } else if (n["harmonics"] || n["vibrato"]) {
+    const char* key = n["harmonics"] ? "harmonics" : "vibrato";
+    r.fail(n[key], where + "." + key, "a tone's (preset or f0_hz beside it)");
   }
   if (n["wav"]) {
     ++kinds;

@@ -17,12 +17,12 @@ constexpr int kControl = 48;  // the propagator's control grid: tones resynchron
 constexpr std::size_t kActivityWindow = 240;  // 5 ms: activeSegments' resolution
 
 std::vector<float> loadWav(const SoundSource& src, const WavSignal& wav) {
-  const std::string where = "source '" + src.name + "': wav '" + wav.path.string() + "'";
+  const std::string where = src.label() + ": wav '" + wav.path.string() + "'";
   robot::WavData data;
   try {
     data = robot::readWav(wav.path);
   } catch (const Error& e) {
-    throw Error("source '" + src.name + "': wav: " + e.what());
+    throw Error(src.label() + ": wav: " + e.what());
   }
   if (data.sample_rate != AudioBlock::kSampleRate) {
     throw Error(where + ": sample rate " + std::to_string(data.sample_rate) +
@@ -70,12 +70,12 @@ SignalGenerator::SignalGenerator(SoundSource spec_in, double full_scale_db_spl, 
     for (float v : wav) e += static_cast<double>(v) * v;
     unit_rms = std::sqrt(e / static_cast<double>(wav.size()));
   } else if (const auto* inst = std::get_if<InstrumentSignal>(&spec.signal)) {
-    RenderedSound r = renderInstrument(*inst, "source '" + spec.name + "'");
+    RenderedSound r = renderInstrument(*inst, spec.label());
     wav = std::move(r.samples);
     wav_loop = inst->loop;
     unit_rms = r.active_rms;
   } else if (const auto* speech = std::get_if<SpeechSignal>(&spec.signal)) {
-    RenderedSound r = renderSpeech(*speech, "source '" + spec.name + "'");
+    RenderedSound r = renderSpeech(*speech, spec.label());
     wav = std::move(r.samples);
     wav_loop = speech->loop;
     unit_rms = r.active_rms;

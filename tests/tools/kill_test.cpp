@@ -233,8 +233,12 @@ TEST(InterruptSafeOutputs, AnInterruptDuringSpeechSynthesisStopsItAndItsProcess)
   EXPECT_EQ(WEXITSTATUS(raw), 130);
   std::ifstream in(log);
   const std::string said((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_THAT(said, testing::HasSubstr(
-                        "interrupted by signal 2 during speech synthesis (source 'talker')"));
+  // It names the source where the scenario gives it (here through the --set of its text).
+  EXPECT_THAT(said,
+              testing::ContainsRegex("interrupted by signal 2 during speech synthesis \\([^)]*"
+                                     "talker_and_violin.yaml: --set "
+                                     "objects.talker.sound.speech.text=[^)]*\\.\\.\\.: "
+                                     "objects.talker.sound\\)"));
   // The child was killed and reaped by the run, not left to speak on.
   for (const pid_t c : speaking) EXPECT_NE(::kill(c, 0), 0) << "speech process " << c << " lives";
   EXPECT_FALSE(fs::exists(out));

@@ -20,7 +20,9 @@ void addAudioSimCommand(CLI::App& app) {
   cmd->add_option("--out", o->out,
                   "Output WAV (a JSON sidecar with the geometry is written beside it)")
       ->required();
-  cmd->add_option("--seed", o->seed, "Seed of every random source")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of every random source")
+      ->capture_default_str()
+      ->check(seedCheck());
   cmd->add_option("--head", o->head, "Head model: sphere (rigid sphere) or none (free field)")
       ->capture_default_str();
   cmd->add_option("--room", o->room_order,

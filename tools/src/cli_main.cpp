@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <string>
 
 #include "avsa/common/error.hpp"
 #include "avsa/experiment/staged_output.hpp"
@@ -24,9 +25,17 @@ int runApp(CLI::App& app, int argc, char** argv) {
   } catch (const CLI::RuntimeError& e) {
     return e.get_exit_code();  // a command's own status: 2 an expectation failed, 128 + signal
   } catch (const CLI::ParseError& e) {
-    // --help and --version exit 0; every other command-line error is bad input (1), not
-    // CLI11's own codes.
-    return app.exit(e) == 0 ? 0 : 1;
+    // --help and --version exit 0 with CLI11's own text; every other command-line error is bad
+    // input (1), one line in avsa's form naming where to read more.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::string command = "avsa";
+    for (const CLI::App* sub = &app; sub != nullptr;) {
+      const auto parsed = sub->get_subcommands();
+      sub = parsed.empty() ? nullptr : parsed.front();
+      if (sub != nullptr) command += " " + sub->get_name();
+    }
+    std::fprintf(stderr, "avsa: error: %s (%s --help)\n", e.what(), command.c_str());
+    return 1;
   } catch (const experiment::Interrupted& e) {
     std::fprintf(stderr, "\navsa: interrupted by signal %d%s; nothing was published\n", e.signal,
                  e.during.empty() ? "" : (" during " + e.during).c_str());
@@ -35,8 +44,10 @@ int runApp(CLI::App& app, int argc, char** argv) {
     std::fprintf(stderr, "avsa: error: %s\n", e.what());
     return 1;
   } catch (const std::filesystem::filesystem_error& e) {
-    // Output paths the user gave (a directory that is a file, no permission): bad input.
-    std::fprintf(stderr, "avsa: error: %s\n", e.what());
+    // Output paths the user gave (a directory that is a file, no permission): bad input, named
+    // by the path first as every other error names its file.
+    std::fprintf(stderr, "avsa: error: %s: %s\n", e.path1().string().c_str(),
+                 e.code().message().c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "avsa: internal error: %s\n", e.what());

@@ -24,7 +24,7 @@ void addRunCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--out", o->out, "Output directory (replaced atomically when the run completes)")
       ->required();
-  cmd->add_option("--seed", o->seed, "Override the scenario's seed");
+  cmd->add_option("--seed", o->seed, "Override the scenario's seed")->check(seedCheck());
   cmd->add_option("--set", o->set,
                   "Set a scenario field, PATH=VALUE (YAML), e.g. "
                   "objects.flute.position_cm=[-100,-39,183] or timeline.3.wait=2; repeatable")

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <span>
 #include <thread>
@@ -290,6 +291,26 @@ struct CellModel::Impl {
         threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
   }
 
+  /// An upper bound of what prepare() and process() allocate for a w x h image (bytes): the
+  /// FFT grids (per channel, per worker, the kernel spectra uncompacted), the margin regions
+  /// (per channel and worker, the kept complex cells) and the image-size maps; computed before
+  /// anything is allocated, so that an image too large is refused at once.
+  [[nodiscard]] double bufferBytes(int w, int h) const {
+    const double grid = static_cast<double>(GaborTransforms::niceSize(w + 2 * pad)) *
+                        static_cast<double>(GaborTransforms::niceSize(h + 2 * pad));
+    const double region = static_cast<double>(w + 2 * margin) * (h + 2 * margin);
+    const double pixels = static_cast<double>(w) * h;
+    const double n_ch = params.colour ? 3.0 : 1.0;
+    const double n_or = params.orientations;
+    const double s = params.scales;
+    const double nk = static_cast<double>(kernels.size());
+    constexpr double kComplex = 8.0;
+    constexpr double kFloat = 4.0;
+    return kComplex * grid * (n_ch + workers + 1.0 + nk) +
+           kFloat * region * (n_ch * n_or + workers * n_or + nk) +
+           kFloat * pixels * (2.0 * n_ch * s + 2.0 * s + 2.0 + 2.0 + 2.0 * n_ch + 4.0 * workers);
+  }
+
   /// Plans, kernel spectra and maps for an image size.
   void prepare(int w, int h) {
     if (w == width && h == height) return;
@@ -485,6 +506,18 @@ struct CellModel::Impl {
     if (image.cols < min_side || image.rows < min_side) {
       throw Error("vision: image " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                   " is smaller than the cell model's " + std::to_string(min_side) + " px");
+    }
+    if (image.cols != width || image.rows != height) {
+      const double bytes = bufferBytes(image.cols, image.rows);
+      if (bytes > static_cast<double>(kMaxCellModelBytes)) {
+        char b[256];
+        std::snprintf(b, sizeof(b),
+                      "vision: image %dx%d: the cell model's buffers would take %.1f GB; expected "
+                      "an image whose buffers fit in %.0f GB (docs/vision.md, \"Limits\")",
+                      image.cols, image.rows, bytes / 1e9,
+                      static_cast<double>(kMaxCellModelBytes) / 1e9);
+        throw Error(b);
+      }
     }
     prepare(image.cols, image.rows);
     std::vector<cv::Mat> channels;

@@ -36,6 +36,9 @@ class Reader {
 
   [[noreturn]] void fail(const YAML::Node& n, const std::string& field,
                          const std::string& expected) const;
+  /// "FILE:LINE: FIELD" (or "FILE: --set ...: FIELD"), for a check made later by what consumes
+  /// the value (e.g. a room that must hold the robot, known once the model is loaded).
+  [[nodiscard]] std::string where(const YAML::Node& n, const std::string& field) const;
   /// A finite number.
   [[nodiscard]] double number(const YAML::Node& n, const std::string& field) const;
   [[nodiscard]] double positive(const YAML::Node& n, const std::string& field) const;

@@ -3,6 +3,7 @@
 // beside the target and published by swapping it in, so that a kill at any instant leaves the
 // old output or the new one; and SIGINT/SIGTERM turned into an orderly stop.
 #include <filesystem>
+#include <string>
 
 #include "avsa/common/interrupt.hpp"
 
@@ -32,6 +33,10 @@ class StagedDirectory {
   std::filesystem::path staging_;
   bool published_ = false;
 };
+
+/// Throws avsa::Error unless `dir` is a directory or can be made one: it, or the nearest of its
+/// folders that exists, is a file (names the file). `what` names the option, e.g. "--out".
+void requireDirectoryPath(const std::filesystem::path& dir, const std::string& what);
 
 /// Removes `OUT.partial-PID` and `OUT.old-PID` siblings whose process is gone (an `.old-PID`
 /// is put back as OUT when OUT is missing: it is the last complete output).

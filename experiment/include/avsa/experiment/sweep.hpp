@@ -41,6 +41,8 @@ struct Parameter {
   std::string set;   ///< scenario field path, or empty
   std::string flag;  ///< flag name, or empty
   std::vector<nlohmann::ordered_json> values;
+  std::string field;  ///< where the sweep file gives it, "parameters[i]"
+  int line = 0;       ///< its line in the sweep file (1-based; 0 for a parameter built in code)
 };
 
 /// How far planning has come: jobs expanded and checked, of all.

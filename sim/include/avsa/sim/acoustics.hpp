@@ -39,6 +39,8 @@ struct HarmonicTone {
   std::vector<double> harmonic_amplitudes = {1.0};
   double vibrato_depth = 0.0;  ///< relative frequency deviation, e.g. 0.005 = +-0.5 %
   double vibrato_rate_hz = 5.0;
+  /// vibrato_depth is below this (at 0.5 the frequency would reach half and 1.5 times f0).
+  static constexpr double kMaxVibratoDepth = 0.5;
 
   /// Flute-like 525 Hz (Sect. 8.1): strong fundamental, few weak harmonics.
   static HarmonicTone flute();
@@ -144,6 +146,12 @@ struct Directivity {
 struct SoundSource {
   std::string name;
   std::string body;
+  /// Where it was given ("FILE:LINE: objects.NAME.sound"); empty for a source built in code.
+  std::string where;
+  /// How messages name it: `where`, or "source 'NAME'".
+  [[nodiscard]] std::string label() const {
+    return where.empty() ? "source '" + name + "'" : where;
+  }
   SourceSignal signal = HarmonicTone{};
   double level_db_spl = 80.0;
   double start_s = 0.0;  ///< plays from start_s to stop_s (scheduled on/off can be added)
@@ -183,6 +191,8 @@ struct RoomConfig {
   /// The reflections are recomputed when a source or a microphone has moved this far since
   /// they were last computed (they cross-fade over 5.3 ms).
   double update_distance_m = 0.005;
+  /// Where the room was given ("FILE:LINE: audio.room"), for messages about what it holds.
+  std::string where = "acoustics: room";
 
   [[nodiscard]] static std::array<OctaveBands, 6> uniformAbsorption(double alpha);
   /// Area-weighted mean absorption of band b (Eyring's alpha bar).

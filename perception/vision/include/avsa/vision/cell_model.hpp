@@ -84,6 +84,12 @@ struct CellModelResult {
   std::vector<std::vector<cv::Mat>> c_grey;
 };
 
+/// The most memory the cell model's buffers may take for one image size (an upper bound computed
+/// before allocating, about 620 bytes a pixel with the default parameters, so that the largest
+/// camera image, 4096 x 4096, fits): a larger image is refused at once with avsa::Error rather
+/// than allocated for minutes (docs/vision.md, "Limits").
+inline constexpr std::size_t kMaxCellModelBytes = 12'000'000'000;
+
 /// The whole front end for one image size; reuses FFT plans and kernel spectra between frames
 /// of that size (a new size re-plans). Not thread-safe: one per thread.
 class CellModel {
@@ -95,8 +101,8 @@ class CellModel {
   CellModel(CellModel&&) noexcept;
   CellModel& operator=(CellModel&&) noexcept;
 
-  /// `rgb`: CV_8UC3 (RGB) or CV_8UC1 (grey). Throws avsa::Error for other types or an image
-  /// smaller than the kernels.
+  /// `rgb`: CV_8UC3 (RGB) or CV_8UC1 (grey). Throws avsa::Error for other types, an image
+  /// smaller than the kernels or one whose buffers would exceed kMaxCellModelBytes.
   CellModelResult process(const cv::Mat& rgb, bool keep_per_scale = false);
   /// Only the complex cells (Eq. 2): C_{sigma_j, theta_i} per channel, index [channel][j N + i],
   /// image size. The maps are views of the model's buffers, valid until its next call.
