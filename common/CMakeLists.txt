@@ -6,6 +6,7 @@ add_library(avsa_common
   src/fftw.cpp
   src/interrupt.cpp
   src/progress.cpp
+  src/seed.cpp
   src/yaml_reader.cpp
 )
 add_library(avsa::common ALIAS avsa_common)

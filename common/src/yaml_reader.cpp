@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "avsa/common/error.hpp"
+#include "avsa/common/seed.hpp"
 
 namespace avsa::yaml {
 namespace {
@@ -121,6 +122,13 @@ std::string Reader::where(const YAML::Node& n, const std::string& field) const {
   }
   const int line = n.IsDefined() ? lineOf(n) : 0;
   return file_.string() + (line > 0 ? ":" + std::to_string(line) : "") + ": " + field;
+}
+
+std::uint64_t Reader::seed(const YAML::Node& n, const std::string& field) const {
+  if (!n || !n.IsScalar()) fail(n, field, "a whole number from 0 to 2^53");
+  const auto v = parseSeed(n.Scalar());
+  if (!v) fail(n, field, "a whole number from 0 to 2^53");
+  return *v;
 }
 
 double Reader::number(const YAML::Node& n, const std::string& field) const {

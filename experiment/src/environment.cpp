@@ -8,6 +8,7 @@
 
 #include "avsa/attention/loop.hpp"
 #include "avsa/common/error.hpp"
+#include "avsa/common/seed.hpp"
 #include "avsa/sim/scenario_player.hpp"
 #include "avsa/sim/scene_model.hpp"
 #include "avsa/sim/sim_robot.hpp"
@@ -243,7 +244,7 @@ void observeTruth(const sim::Scenario& scenario, const sim::ScenarioPlayer& play
 EnvironmentStep LoopEnvironment::reset(std::optional<std::uint64_t> seed) {
   sim::Scenario s = scenario_;
   if (seed) {
-    if (*seed > (1ULL << 53)) throw Error("seed: expected a whole number from 0 to 2^53");
+    if (*seed > kMaxSeed) throw Error("seed: expected a whole number from 0 to 2^53");
     s.seed = *seed;
     s.robot.acoustics.seed = *seed;
   }

@@ -104,6 +104,14 @@ void warnIfImagesTooSmall(const sim::Scenario& scenario) {
       kSmallestReliableHeight);
 }
 
+void checkFrameRate(double hz) {
+  if (!(hz >= robot::kMinFrameRateHz && hz <= robot::kMaxFrameRateHz)) {
+    char rate[32];
+    std::snprintf(rate, sizeof(rate), "%g", hz);
+    throw Error("--frame-rate " + std::string(rate) + ": expected 0.5 to 60 Hz");
+  }
+}
+
 void applyRunOptions(sim::Scenario& scenario, const RunOptions& o) {
   if (o.seed) {
     scenario.seed = *o.seed;
@@ -120,11 +128,7 @@ void applyRunOptions(sim::Scenario& scenario, const RunOptions& o) {
     scenario.robot.image_height = h;
   }
   if (o.frame_rate != 0.0) {
-    if (!(o.frame_rate >= robot::kMinFrameRateHz && o.frame_rate <= robot::kMaxFrameRateHz)) {
-      char rate[32];
-      std::snprintf(rate, sizeof(rate), "%g", o.frame_rate);
-      throw Error("--frame-rate " + std::string(rate) + ": expected 0.5 to 60 Hz");
-    }
+    checkFrameRate(o.frame_rate);
     scenario.frame_rate_hz = o.frame_rate;
   }
   if (!o.until_key.empty()) {  // the timeline ends at that key; so do the expected foci

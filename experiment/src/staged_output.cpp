@@ -68,6 +68,21 @@ void requireDirectoryPath(const fs::path& dir, const std::string& what) {
   }
 }
 
+CreatedDirectory::CreatedDirectory(const fs::path& dir) {
+  std::error_code ec;
+  for (fs::path p = fs::absolute(dir); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    outermost_ = p;
+    if (p == p.parent_path()) break;
+  }
+  fs::create_directories(dir);
+}
+
+CreatedDirectory::~CreatedDirectory() {
+  if (outermost_.empty()) return;
+  std::error_code ec;
+  fs::remove_all(outermost_, ec);
+}
+
 StagedDirectory::StagedDirectory(const fs::path& out) : out_(fs::absolute(out)) {
   requireDirectoryPath(out, "output");
   if (out_.has_parent_path()) fs::create_directories(out_.parent_path());

@@ -14,6 +14,7 @@
 
 #include "avsa/common/atomic_file.hpp"
 #include "avsa/common/error.hpp"
+#include "avsa/common/seed.hpp"
 #include "avsa/common/yaml_reader.hpp"
 #include "avsa/experiment/parse.hpp"
 #include "avsa/experiment/run.hpp"
@@ -198,7 +199,7 @@ std::vector<ojson> parameterValues(const Reader& r, const YAML::Node& n, const s
         const auto [lo, hi] = pair("integer");
         // Within +-2^53 every integer is exact in a double, a YAML or JSON number and a seed;
         // the span (up to 2^54) then fits an int64 with room to spare.
-        constexpr double kExact = static_cast<double>(robot::kMaxSeed);
+        constexpr double kExact = static_cast<double>(kMaxSeed);
         if (lo != std::floor(lo) || hi != std::floor(hi) || hi < lo || std::abs(lo) > kExact ||
             std::abs(hi) > kExact)
           r.fail(d["integer"], f + ".integer", "integers lo <= hi, each within +-2^53");
@@ -295,10 +296,7 @@ Sweep Sweep::load(const fs::path& file) {
   }
   if (const auto n = root["seeds"]) {
     const auto seed = [&](const YAML::Node& x, const std::string& field) {
-      const auto v = r.integer(x, field);
-      if (v < 0 || static_cast<std::uint64_t>(v) > robot::kMaxSeed)
-        r.fail(x, field, "a whole number from 0 to 2^53");
-      return static_cast<std::uint64_t>(v);
+      return r.seed(x, field);
     };
     if (n.IsSequence()) {
       if (n.size() == 0) r.fail(n, "seeds", "a non-empty list of seeds or {from, to}");
@@ -441,8 +439,11 @@ RunOptions scenarioFlags(const ojson& flags) {
   RunOptions o;
   if (const auto it = flags.find("size"); it != flags.end() && it->is_string())
     o.size = it->get<std::string>();
-  if (const auto it = flags.find("frame_rate"); it != flags.end() && it->is_number())
+  if (const auto it = flags.find("frame_rate"); it != flags.end() && it->is_number()) {
     o.frame_rate = it->get<double>();
+    // 0 is "not given" to avsa run's options, but given here: the run would refuse it.
+    if (o.frame_rate == 0.0) checkFrameRate(0.0);
+  }
   if (const auto it = flags.find("until_key"); it != flags.end() && it->is_string())
     o.until_key = it->get<std::string>();
   return o;
@@ -567,13 +568,16 @@ std::size_t writePlan(const Layout& layout, const Sweep& sweep, const PlanProgre
   // A plan already there must be this one, line for line (the sweep resumes); else it is
   // written beside the target and renamed into place when complete.
   std::ifstream old;
+  // A plan refused (a bad job, an interrupt) leaves no folder it made: declared before the
+  // staging file, which goes first.
+  std::optional<CreatedDirectory> created;
   std::optional<StagingFile> staging;
   if (fs::exists(layout.plan())) {
     old.open(layout.plan(), std::ios::binary);
     if (!old) throw Error(layout.plan().string() + ": cannot read the plan");
   } else {
     requireDirectoryPath(layout.dir, "--out");
-    fs::create_directories(layout.dir);
+    created.emplace(layout.dir);
     staging.emplace(layout.plan());
   }
   std::string buffer;
@@ -598,6 +602,7 @@ std::size_t writePlan(const Layout& layout, const Sweep& sweep, const PlanProgre
   if (staging) {
     writeAll(staging->fd(), buffer, layout.plan());
     staging->publish();
+    created->keep();
   } else if (std::getline(old, existing)) {
     throw anotherPlan(layout);  // the old plan has more jobs
   }

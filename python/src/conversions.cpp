@@ -1,6 +1,7 @@
 #include "bindings.hpp"
 
 #include "avsa/common/error.hpp"
+#include "avsa/common/seed.hpp"
 
 namespace avsa::python {
 
@@ -80,7 +81,8 @@ experiment::RunOptions runOptions(const py::dict& o) {
   experiment::RunOptions r;
   if (o.contains("seed") && !o["seed"].is_none()) {
     const auto seed = o["seed"].cast<long long>();
-    if (seed < 0 || seed > (1LL << 53)) throw Error("seed: expected a whole number from 0 to 2^53");
+    if (seed < 0 || static_cast<std::uint64_t>(seed) > kMaxSeed)
+      throw Error("seed: expected a whole number from 0 to 2^53");
     r.seed = static_cast<std::uint64_t>(seed);
   }
   if (o.contains("size") && !o["size"].is_none()) {

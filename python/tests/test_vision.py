@@ -127,3 +127,25 @@ def test_graph_matching_against_a_learned_model(scratch):
         assert np.min(np.linalg.norm(found[0]["corners"] - e, axis=1)) < 2.0
     with pytest.raises(avsa.AvsaError, match="nonexistent"):
         avsa.load_object_model(str(ROOT / "nonexistent.yaml"))
+
+
+def test_an_image_too_large_for_the_cell_model_is_refused_before_its_buffers():
+    """10000 x 10000 needs tens of GB of buffers: refused from the size alone (docs/vision.md,
+    "Limits"), in a fresh process whose peak memory stays that of the image and the start-up."""
+    import subprocess
+    import sys
+    code = (
+        "import resource, numpy as np, avsa\n"
+        "image = np.zeros((10000, 10000), np.uint8)\n"
+        "try:\n"
+        "    avsa.CellModel(colour=False).process(image)\n"
+        "    print('accepted')\n"
+        "except avsa.AvsaError as e:\n"
+        "    print(e)\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    message, peak_kb = r.stdout.strip().splitlines()
+    assert message.startswith("vision: image 10000x10000: the cell model's buffers would take ")
+    assert "expected an image whose buffers fit in 12 GB" in message
+    # numpy's zeros are not touched; the interpreter, numpy and avsa take about 100 MB.
+    assert int(peak_kb) < 600 * 1024

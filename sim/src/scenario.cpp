@@ -539,12 +539,7 @@ Scenario Scenario::load(const fs::path& file, std::span<const ScenarioOverride> 
   std::error_code ec;  // a name the filesystem rejects (too long, ...) is a missing file
   if (!fs::is_regular_file(scenario.model, ec))
     r.fail(root["model"], "model", "an existing MJCF file: " + scenario.model.string());
-  if (root["seed"]) {
-    const double seed = r.number(root["seed"], "seed");
-    if (seed < 0 || seed != std::floor(seed) || seed > 9007199254740992.0)  // 2^53
-      r.fail(root["seed"], "seed", "a non-negative integer, at most 2^53");
-    scenario.seed = static_cast<std::uint64_t>(seed);
-  }
+  if (root["seed"]) scenario.seed = r.seed(root["seed"], "seed");
   scenario.robot.acoustics.seed = scenario.seed;
   scenario.robot.camera_seed = scenario.seed;
   if (const auto n = root["processing"]) {

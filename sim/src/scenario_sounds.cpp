@@ -90,7 +90,22 @@ InstrumentSignal parseInstrument(const Reader& r, const YAML::Node& n, const std
     return f;
   };
   if (n["soundfont"]) in.soundfont = file(n["soundfont"], where + ".soundfont");
-  if (n["midi"]) in.midi = file(n["midi"], where + ".midi");
+  if (n["midi"]) {
+    in.midi = file(n["midi"], where + ".midi");
+    // Its length before anything is rendered: a rendered sound is held whole.
+    const double length = [&] {
+      try {
+        return midiPlayingTimeS(in.midi, where + ".midi");
+      } catch (const Error&) {
+        r.fail(n["midi"], where + ".midi",
+               "a standard MIDI file ('" + in.midi.string() + "' is not one FluidSynth reads)");
+      }
+    }();
+    if (length > kMaxRenderedSoundS)
+      r.fail(n["midi"], where + ".midi",
+             "a MIDI file that plays at most 600 s (a rendered sound is held whole: "
+             "docs/acoustics.md)");
+  }
   if (const auto notes = n["notes"]) {
     if (!notes.IsSequence() || notes.size() == 0 || notes.size() > 100000)
       r.fail(notes, where + ".notes", "a list of {key, start_s, duration_s, velocity}");
@@ -337,6 +352,9 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
     ++kinds;
     fs::path p = r.text(n["wav"], where + ".wav");
     if (p.is_relative()) p = r.file().parent_path() / p;
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec))
+      r.fail(n["wav"], where + ".wav", "an existing file (" + p.string() + ")");
     s.signal = WavSignal{p, true};
   }
   if (n["noise"]) {

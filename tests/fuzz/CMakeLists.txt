@@ -3,10 +3,11 @@
 # preset (clang-14, AVSA_FUZZ=ON) builds libFuzzer executables instead, with bounded smoke runs.
 add_library(avsa_fuzz_targets STATIC fuzz_targets.cpp)
 target_link_libraries(avsa_fuzz_targets
-  PUBLIC avsa_attention avsa_vision avsa_sim avsa_drivers avsa_robot PRIVATE avsa_warnings)
+  PUBLIC avsa_experiment avsa_attention avsa_vision avsa_sim avsa_drivers avsa_robot
+  PRIVATE avsa_warnings)
 target_include_directories(avsa_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-set(AVSA_FUZZ_NAMES wav scenario knowledge object_model replay visca modbus)
+set(AVSA_FUZZ_NAMES wav scenario knowledge object_model replay visca modbus sweep set midi)
 set(AVSA_FUZZ_SECONDS 20 CACHE STRING "Seconds of each fuzz target's smoke run in CTest")
 if(AVSA_FUZZ)
   foreach(name ${AVSA_FUZZ_NAMES})

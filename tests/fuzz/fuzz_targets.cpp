@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -12,8 +13,10 @@
 #include "avsa/common/error.hpp"
 #include "avsa/drivers/modbus_motors.hpp"
 #include "avsa/drivers/visca.hpp"
+#include "avsa/experiment/sweep.hpp"
 #include "avsa/robot/session.hpp"
 #include "avsa/robot/wav.hpp"
+#include "avsa/sim/acoustics.hpp"
 #include "avsa/sim/scenario.hpp"
 #include "avsa/vision/object_model.hpp"
 
@@ -110,6 +113,60 @@ int modbusRegisters(const std::uint8_t* data, std::size_t size) {
   return expectingOnlyBadInput([&] { (void)drivers::decodeJointRegisters(regs); });
 }
 
+int sweepFile(const std::uint8_t* data, std::size_t size) {
+  // Beside a scenario file it can name ("scenarios: s.yaml"); planning stops short of loading
+  // the scenario for every job (the scenario target fuzzes that), but every job is built.
+  const auto p = put("sweep.yaml", data, size);
+  if (!fs::exists(scratch() / "s.yaml"))
+    std::ofstream(scratch() / "s.yaml") << "model: scene.xml\ntimeline:\n  - key: \"0\"\n";
+  return expectingOnlyBadInput([&] {
+    const auto sweep = experiment::sweep::Sweep::load(p);
+    const std::size_t n = sweep.jobCount();
+    for (std::size_t i = 0; i < std::min<std::size_t>(n, 16); ++i) {
+      const auto job = sweep.job(i);
+      (void)experiment::sweep::Job::fromJson(job.toJson(), p, 1);
+      (void)job.runArguments(scratch() / "out");
+    }
+  });
+}
+
+int scenarioOverrides(const std::uint8_t* data, std::size_t size) {
+  const fs::path base = scratch() / "overridden.yaml";
+  if (!fs::exists(base)) {
+    std::ofstream(scratch() / "scene.xml") << "<mujoco/>\n";
+    std::ofstream(base)
+        << "model: scene.xml\n"
+           "audio:\n  room: {world_min_m: [-4, -3.5, 0], world_max_m: [3.5, 3.5, 3], "
+           "max_order: 3}\n"
+           "objects:\n"
+           "  violin: {body: violin, position_cm: [27, -38, 183], sound: {instrument: "
+           "{program: 40, notes: [{key: G3, start_s: 0, duration_s: 1}]}}}\n"
+           "  talker: {body: flute, position_cm: [-50, -38, 183], sound: {speech: "
+           "{text: hello}}}\n"
+           "timeline:\n"
+           "  - parallel:\n"
+           "      - [{move: {object: violin, by_cm: [10, 0, 0], speed_cm_s: 20}}]\n"
+           "      - [{play: {object: talker, after_s: 0.5}}]\n"
+           "  - key: \"1\"\n";
+  }
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  return expectingOnlyBadInput([&] {
+    std::vector<sim::ScenarioOverride> overrides;
+    std::size_t from = 0;
+    while (from < text.size() && overrides.size() < 16) {
+      const auto end = std::min(text.find('\n', from), text.size());
+      overrides.push_back(sim::ScenarioOverride::parse(text.substr(from, end - from)));
+      from = end + 1;
+    }
+    (void)sim::Scenario::load(base, overrides);
+  });
+}
+
+int midiFile(const std::uint8_t* data, std::size_t size) {
+  const auto p = put("input.mid", data, size);
+  return expectingOnlyBadInput([&] { (void)sim::midiPlayingTimeS(p, "fuzz.midi"); });
+}
+
 Target target(std::string_view name) {
   if (name == "wav") return wavReader;
   if (name == "scenario") return scenarioFile;
@@ -118,6 +175,9 @@ Target target(std::string_view name) {
   if (name == "replay") return replaySession;
   if (name == "visca") return viscaReply;
   if (name == "modbus") return modbusRegisters;
+  if (name == "sweep") return sweepFile;
+  if (name == "set") return scenarioOverrides;
+  if (name == "midi") return midiFile;
   return nullptr;
 }
 

@@ -18,6 +18,11 @@ int objectModelFile(const std::uint8_t* data, std::size_t size);  ///< an object
 int replaySession(const std::uint8_t* data, std::size_t size);    ///< a session's JSON files
 int viscaReply(const std::uint8_t* data, std::size_t size);       ///< VISCA reply packets
 int modbusRegisters(const std::uint8_t* data, std::size_t size);  ///< a register block
+int sweepFile(const std::uint8_t* data, std::size_t size);        ///< a sweep YAML
+/// `--set PATH=VALUE` overrides (one a line) of a scenario with a room, an instrument, speech
+/// and a parallel timeline.
+int scenarioOverrides(const std::uint8_t* data, std::size_t size);
+int midiFile(const std::uint8_t* data, std::size_t size);  ///< a standard MIDI file
 
 /// By name (the corpus folders' names): wav, scenario, knowledge, object_model, replay,
 /// visca, modbus. nullptr for another name.

@@ -35,6 +35,6 @@ TEST_P(FuzzCorpus, EveryInputIsValidOrBadInputNeverABug) {
 
 INSTANTIATE_TEST_SUITE_P(Readers, FuzzCorpus,
                          testing::Values("wav", "scenario", "knowledge", "object_model", "replay",
-                                         "visca", "modbus"));
+                                         "visca", "modbus", "sweep", "set", "midi"));
 
 }  // namespace

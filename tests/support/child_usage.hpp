@@ -18,7 +18,9 @@ struct ChildUsage {
   long peak_rss_kb = 0;  ///< ru_maxrss
 };
 
-inline ChildUsage runChild(const std::string& exe, const std::vector<std::string>& args) {
+/// `output`: where its stdout and stderr go (a file path; /dev/null when empty).
+inline ChildUsage runChild(const std::string& exe, const std::vector<std::string>& args,
+                           const std::string& output = {}) {
   std::vector<std::string> copy = args;
   std::string path = exe;
   std::vector<char*> argv{path.data()};
@@ -27,8 +29,9 @@ inline ChildUsage runChild(const std::string& exe, const std::vector<std::string
   std::fflush(nullptr);  // the child must not print what the parent buffered
   const pid_t pid = ::fork();
   if (pid == 0) {
-    std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
+    const char* to = output.empty() ? "/dev/null" : output.c_str();
+    std::freopen(to, "w", stdout);
+    ::dup2(::fileno(stdout), STDERR_FILENO);
     ::execv(path.c_str(), argv.data());
     ::_exit(127);
   }

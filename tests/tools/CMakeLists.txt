@@ -55,6 +55,13 @@ target_compile_definitions(avsa_bad_input_tests PRIVATE AVSA_CLI="$<TARGET_FILE:
                                                    AVSA_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 add_dependencies(avsa_bad_input_tests avsa)
 
+# Values checked where they are written (#36): exit 1, one line, no output, no work done.
+avsa_add_test(avsa_checked_input_tests SOURCES checked_input_test.cpp LIBS avsa_sim)
+target_compile_definitions(avsa_checked_input_tests PRIVATE AVSA_CLI="$<TARGET_FILE:avsa>"
+                                                           AVSA_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios"
+                                                           AVSA_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+add_dependencies(avsa_checked_input_tests avsa)
+
 # avsa run killed at random instants over an existing output (54 kills, three signals).
 avsa_add_test(avsa_kill_tests
   SOURCES kill_test.cpp

@@ -130,7 +130,7 @@ TEST(BadInput, ScenarioNonFiniteNumbersNeverReachTheModels) {
 TEST(BadInput, ScenarioIntegersBeyondTheirTypesAreRejected) {
   // Found by fuzzing: 5.6e49 converted to the seed's integer type is undefined.
   expectBadScenario("seed_huge.yaml", "seed: 5.6e49\n" + kObjects + kTimeline,
-                    ":2: seed: expected a non-negative integer, at most 2^53");
+                    ":2: seed: expected a whole number from 0 to 2^53");
   expectBadScenario("corners_huge.yaml",
                     kObjects + "teacher:\n  - {corners: 1e300, name: x}\n" + kTimeline,
                     ":5: teacher[0].corners: expected an integer 3 to 1000");
@@ -346,10 +346,12 @@ TEST(BadInput, OutputsAreAllOrNone) {
                        (file / "plots").string());  // a folder inside a file: cannot be made
   EXPECT_EQ(r2.status, 1) << r2.output;
   EXPECT_EQ(fs::file_size(json), 8u);
-  // A run that fails after it started leaves no recorded session (and no run directory).
-  const auto s = scenario("missing_wav.yaml",
+  // A run that fails after it started (the WAV's content is read when the sources are built)
+  // leaves no recorded session (and no run directory).
+  (void)write("not_a_wav.wav", "not a wav file");
+  const auto s = scenario("unreadable_wav.yaml",
                           "objects:\n  violin: {body: violin, position_cm: [27, -38, 183], sound: "
-                          "{wav: nowhere.wav}}\n" +
+                          "{wav: not_a_wav.wav}}\n" +
                               kTimeline);
   const auto r3 = avsa("run " + s.string() + " --out " + (dir() / "failed_run").string() +
                        " --record " + (dir() / "failed_session").string());

@@ -4,7 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-#include "avsa/robot/types.hpp"
+#include "avsa/common/seed.hpp"
 
 namespace avsa::tools {
 
@@ -18,14 +18,12 @@ void addBenchCommand(CLI::App& app);
 void addRecordCommand(CLI::App& app);
 void addSweepCommand(CLI::App& app);
 
-/// --seed's check: the one bound of every seed (robot::kMaxSeed), applied to the text before
+/// --seed's check: the one bound of every seed (kMaxSeed), applied to the text before
 /// CLI11 converts it (which would take -1 as 2^64 - 1 and saturate beyond).
 inline CLI::Validator seedCheck() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        return robot::parseSeed(text)
-                   ? ""
-                   : "expected a whole number from 0 to 2^53, got '" + text + "'";
+        return parseSeed(text) ? "" : "expected a whole number from 0 to 2^53, got '" + text + "'";
       },
       "0..2^53");
 }

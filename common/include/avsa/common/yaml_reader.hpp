@@ -49,6 +49,9 @@ class Reader {
   [[nodiscard]] int integer(const YAML::Node& n, const std::string& field, int lo, int hi) const;
   /// A whole number of magnitude at most 9e15 (exact in a double).
   [[nodiscard]] std::int64_t integer(const YAML::Node& n, const std::string& field) const;
+  /// A seed: a whole number 0 to kMaxSeed (2^53), read from its text (a double would round
+  /// 2^53 + 1 to 2^53).
+  [[nodiscard]] std::uint64_t seed(const YAML::Node& n, const std::string& field) const;
   [[nodiscard]] bool boolean(const YAML::Node& n, const std::string& field) const;
   /// A non-empty string.
   [[nodiscard]] std::string text(const YAML::Node& n, const std::string& field) const;

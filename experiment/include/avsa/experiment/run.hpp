@@ -48,6 +48,9 @@ inline constexpr int kSmallestReliableHeight = 132;
 /// Warns (spdlog) when the scenario's images are smaller than that.
 void warnIfImagesTooSmall(const sim::Scenario& scenario);
 
+/// --frame-rate's bound (robot::kMinFrameRateHz to kMaxFrameRateHz); throws avsa::Error naming
+/// the flag.
+void checkFrameRate(double hz);
 /// The command line's changes to a loaded scenario: --seed, --size, --frame-rate, --until-key.
 /// Throws avsa::Error naming the flag for a bad value.
 void applyRunOptions(sim::Scenario& scenario, const RunOptions& o);

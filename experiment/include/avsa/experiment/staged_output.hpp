@@ -38,6 +38,21 @@ class StagedDirectory {
 /// folders that exists, is a file (names the file). `what` names the option, e.g. "--out".
 void requireDirectoryPath(const std::filesystem::path& dir, const std::string& what);
 
+/// Creates a directory (and its missing parents); unless keep() is called, removes at scope exit
+/// the outermost folder it created, with what was written into it (a refused or interrupted
+/// output leaves nothing behind).
+class CreatedDirectory {
+ public:
+  explicit CreatedDirectory(const std::filesystem::path& dir);
+  ~CreatedDirectory();
+  CreatedDirectory(const CreatedDirectory&) = delete;
+  CreatedDirectory& operator=(const CreatedDirectory&) = delete;
+  void keep() { outermost_.clear(); }
+
+ private:
+  std::filesystem::path outermost_;  ///< empty: nothing to remove
+};
+
 /// Removes `OUT.partial-PID` and `OUT.old-PID` siblings whose process is gone (an `.old-PID`
 /// is put back as OUT when OUT is missing: it is the last complete output).
 void removeStaleStaging(const std::filesystem::path& out);

@@ -58,12 +58,6 @@ inline constexpr int kMaxCameraSide = 4096;
 inline constexpr double kMinFrameRateHz = 0.5;
 inline constexpr double kMaxFrameRateHz = 60.0;
 
-/// Seeds of every random source: whole numbers 0 to 2^53, the range a YAML or JSON number, a
-/// Python int and the command line all hold exactly (one bound for every front end).
-inline constexpr std::uint64_t kMaxSeed = 1ULL << 53;
-/// The seed written as text (the command line): digits only, at most kMaxSeed; nullopt else.
-[[nodiscard]] std::optional<std::uint64_t> parseSeed(std::string_view text);
-
 /// Both cameras, captured at one instant.
 struct StereoFrame {
   Timestamp t = 0.0;

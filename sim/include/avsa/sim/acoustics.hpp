@@ -118,6 +118,11 @@ inline constexpr std::size_t kMaxSpeechCharacters = 10000;
 [[nodiscard]] RenderedSound renderInstrument(const InstrumentSignal& signal,
                                              const std::string& where);
 [[nodiscard]] RenderedSound renderSpeech(const SpeechSignal& signal, const std::string& where);
+/// How long a standard MIDI file plays (s), found by running FluidSynth's player on a synth
+/// without a SoundFont (no voices: about 0.1 s of work for 600 s of music), before anything is
+/// rendered; at most kMaxRenderedSoundS plus a block, a longer file stops there. Throws
+/// avsa::Error naming `where` for a file that is not a MIDI file FluidSynth reads.
+[[nodiscard]] double midiPlayingTimeS(const std::filesystem::path& midi, const std::string& where);
 
 /// How a source radiates: first-order patterns g = 1 - a (1 - cos theta), theta the angle
 /// between the direction of emission and the source's facing axis, a per octave band (at band
