@@ -14,6 +14,7 @@ add_library(avsa_sim
   src/scene_model.cpp
   src/scenario_player.cpp
   src/camera_model.cpp
+  src/midi_length.cpp
   src/real_sounds.cpp
 )
 add_library(avsa::sim ALIAS avsa_sim)

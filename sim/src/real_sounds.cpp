@@ -287,41 +287,6 @@ RenderedSound renderInstrument(const InstrumentSignal& sig, const std::string& w
   return finished(std::move(out), w, messages);
 }
 
-double midiPlayingTimeS(const std::filesystem::path& midi, const std::string& where) {
-  const LibraryMessages messages;
-  requireFile(midi, where, "");
-  if (fluid_is_midifile(midi.c_str()) == 0)
-    throw Error(where + " '" + midi.string() +
-                "': not a standard MIDI file (expected one starting with an MThd header)");
-  FluidSettings settings(new_fluid_settings());
-  if (!settings) throw Error(where + ": FluidSynth could not allocate its settings");
-  fluid_settings_setnum(settings.get(), "synth.sample-rate", kFs);
-  fluid_settings_setint(settings.get(), "synth.reverb.active", 0);
-  fluid_settings_setint(settings.get(), "synth.chorus.active", 0);
-  fluid_settings_setint(settings.get(), "synth.cpu-cores", 1);
-  fluid_settings_setint(settings.get(), "synth.polyphony", 1);
-  fluid_settings_setstr(settings.get(), "player.timing-source", "sample");
-  fluid_settings_setint(settings.get(), "synth.lock-memory", 0);
-  FluidSynth synth(new_fluid_synth(settings.get()));
-  if (!synth) throw Error(where + ": FluidSynth could not start a synthesiser");
-  FluidPlayer player(new_fluid_player(synth.get()));
-  if (!player || fluid_player_add(player.get(), midi.c_str()) != FLUID_OK ||
-      fluid_player_play(player.get()) != FLUID_OK)
-    throw Error(where + " '" + midi.string() + "': not a MIDI file FluidSynth reads" +
-                messages.said());
-  constexpr int kBlock = 4800;  // 0.1 s: the player's clock advances with the samples written
-  std::vector<float> left(kBlock);
-  std::vector<float> right(kBlock);
-  const auto cap = static_cast<std::int64_t>(kMaxRenderedSoundS * kFs);
-  std::int64_t frames = 0;
-  while (fluid_player_get_status(player.get()) == FLUID_PLAYER_PLAYING && frames <= cap) {
-    if (frames % (10 * kBlock) == 0) checkInterrupt("reading " + midi.string());
-    fluid_synth_write_float(synth.get(), kBlock, left.data(), 0, 1, right.data(), 0, 1);
-    frames += kBlock;
-  }
-  return static_cast<double>(frames) / kFs;
-}
-
 namespace {
 
 /// Writes all of [p, p + n) to fd (a pipe), through EINTR; false when the reader is gone.

@@ -95,10 +95,9 @@ InstrumentSignal parseInstrument(const Reader& r, const YAML::Node& n, const std
     // Its length before anything is rendered: a rendered sound is held whole.
     const double length = [&] {
       try {
-        return midiPlayingTimeS(in.midi, where + ".midi");
-      } catch (const Error&) {
-        r.fail(n["midi"], where + ".midi",
-               "a standard MIDI file ('" + in.midi.string() + "' is not one FluidSynth reads)");
+        return midiPlayingTimeS(in.midi, "the file");
+      } catch (const Error& e) {
+        throw Error(r.where(n["midi"], where + ".midi") + ": " + e.what());
       }
     }();
     if (length > kMaxRenderedSoundS)

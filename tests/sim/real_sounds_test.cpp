@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <numeric>
 
+#include "../support/midi_file.hpp"
 #include "avsa/common/error.hpp"
 #include "avsa/sim/acoustics.hpp"
 
@@ -206,6 +207,45 @@ TEST(Instrument, BadInputNamesTheField) {
   midi.notes.clear();
   midi.midi = "/nonexistent/tune.mid";
   EXPECT_NE(message(midi).find("instrument.midi '/nonexistent/tune.mid'"), std::string::npos);
+}
+
+// The playing time read from the file's events (before anything is rendered), against the
+// times the format defines: ticks over the division at the tempo in force.
+TEST(Instrument, AMidiFilesPlayingTimeFollowsItsTempoMapAndDivision) {
+  namespace fs = std::filesystem;
+  const fs::path p = fs::temp_directory_path() / "avsa_midi_length.mid";
+  using avsa::test::midiVarLength;
+  using avsa::test::writeMidiFile;
+  const auto length = [&](std::vector<unsigned char> events, int division) {
+    writeMidiFile(p, std::move(events), division);
+    return midiPlayingTimeS(p, "test");
+  };
+  // One note of 2.5 s at the default 120 bpm (960 ticks a second at 480 a quarter).
+  EXPECT_NEAR(length(avsa::test::midiOneNote(60, 2.5), 480), 2.5, 1e-9);
+  // A quarter at 120 bpm, then FF 51 to 1 s a quarter, then two quarters (running status: the
+  // second note-off has no status byte): 0.5 + 2 = 2.5 s.
+  std::vector<unsigned char> e = {0x90, 60, 100};
+  e.insert(e.begin(), 0x00);
+  auto d = midiVarLength(480);
+  e.insert(e.end(), d.begin(), d.end());
+  e.insert(e.end(), {0xFF, 0x51, 0x03, 0x0F, 0x42, 0x40});  // 1,000,000 us a quarter
+  e.insert(e.end(), {0x00, 0x90, 62, 100});
+  d = midiVarLength(960);
+  e.insert(e.end(), d.begin(), d.end());
+  e.insert(e.end(), {62, 0});  // running status: note 62 velocity 0
+  EXPECT_NEAR(length(e, 480), 2.5, 1e-9);
+  // SMPTE: 25 frames a second of 40 ticks (division 0xE7 0x28): 1000 ticks a second.
+  d = midiVarLength(3000);
+  std::vector<unsigned char> smpte = {0x00, 0x90, 60, 100};
+  smpte.insert(smpte.end(), d.begin(), d.end());
+  smpte.insert(smpte.end(), {0x80, 60, 64});
+  EXPECT_NEAR(length(smpte, 0xE728), 3.0, 1e-9);
+  // A track cut short, and a data byte with no status before it, are not MIDI files.
+  writeMidiFile(p, {0x00, 0x90, 60}, 480);
+  EXPECT_THROW((void)midiPlayingTimeS(p, "test"), Error);
+  writeMidiFile(p, {0x00, 60, 100}, 480);
+  EXPECT_THROW((void)midiPlayingTimeS(p, "test"), Error);
+  fs::remove(p);
 }
 
 TEST(Speech, VoicedPartsHaveAVoicesPitchAndTheTextItsDuration) {

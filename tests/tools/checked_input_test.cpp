@@ -175,7 +175,8 @@ TEST(CheckedInput, SoundFilesAreNamedByTheirScenarioLineAndLibrariesSayNothingRa
   const auto not_midi = write("noise.mid", std::string(1000, '\x5a'));
   expectRunRefused(
       violinScenario("not_midi.yaml", "{instrument: {midi: " + not_midi.string() + "}}"),
-      ":3: objects.violin.sound.instrument.midi: expected a standard MIDI file");
+      ":3: objects.violin.sound.instrument.midi: the file '" + not_midi.string() +
+          "': expected a standard MIDI file: an MThd header");
   // Not a SoundFont: FluidSynth, libinstpatch and GLib printed four lines before avsa's.
   const auto sf = write("bad.sf2", "not a soundfont\n");
   expectRunRefused(

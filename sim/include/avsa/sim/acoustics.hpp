@@ -118,10 +118,11 @@ inline constexpr std::size_t kMaxSpeechCharacters = 10000;
 [[nodiscard]] RenderedSound renderInstrument(const InstrumentSignal& signal,
                                              const std::string& where);
 [[nodiscard]] RenderedSound renderSpeech(const SpeechSignal& signal, const std::string& where);
-/// How long a standard MIDI file plays (s), found by running FluidSynth's player on a synth
-/// without a SoundFont (no voices: about 0.1 s of work for 600 s of music), before anything is
-/// rendered; at most kMaxRenderedSoundS plus a block, a longer file stops there. Throws
-/// avsa::Error naming `where` for a file that is not a MIDI file FluidSynth reads.
+/// How long a standard MIDI file plays (s), from its events and tempo map alone (the last
+/// event of the longest track; SMPTE time, format 2's patterns one after another), before
+/// FluidSynth renders anything: the bound of a rendered sound is checked without the sound.
+/// Throws avsa::Error naming `where` for a file that is not a standard MIDI file (a missing or
+/// short header, a truncated track, an event without a status).
 [[nodiscard]] double midiPlayingTimeS(const std::filesystem::path& midi, const std::string& where);
 
 /// How a source radiates: first-order patterns g = 1 - a (1 - cos theta), theta the angle
