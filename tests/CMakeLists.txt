@@ -15,7 +15,15 @@ if(AVSA_HAVE_DRIVERS)
   add_subdirectory(fuzz)
 endif()
 if(AVSA_FUZZ)
-  return()  # the fuzz preset builds and runs the fuzz targets only
+  # The fuzz preset (clang-14, ASan + UBSan) is CI's sanitizer job: the fuzz targets and the
+  # libraries' unit tests; the CLI's end-to-end tests (tests/tools) run in the other presets.
+  foreach(dir common robot sim vision audio attention)
+    add_subdirectory(${dir})
+  endforeach()
+  if(AVSA_HAVE_DRIVERS)
+    add_subdirectory(drivers)
+  endif()
+  return()
 endif()
 add_subdirectory(common)
 add_subdirectory(robot)

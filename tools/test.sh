@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Sets up (packages, configure, build) and runs the whole test suite with CTest; then builds the
-# libFuzzer targets (the `fuzz` preset, clang-14 with ASan and UBSan) and runs each for a
-# bounded time (docs/reliability.md).
+# Sets up (packages, configure, build) and runs the whole test suite with CTest; then the
+# sanitizer job: the `fuzz` preset (clang-14 with ASan and UBSan) builds the libFuzzer targets
+# and the libraries' unit tests, runs the unit tests and each fuzz target for a bounded time
+# (docs/reliability.md).
 #
 #   bash tools/test.sh [release|debug|asan] [--stress] [--no-fuzz]
 #
@@ -38,5 +39,8 @@ stop_stress
 if ((fuzz)); then
   cmake --preset fuzz >/dev/null
   cmake --build --preset fuzz
-  env -u DISPLAY ctest --preset fuzz -j "$(nproc)"
+  # The unit tests under the sanitizers, without those that render or sweep for minutes there
+  # (docs/reliability.md, "Sanitizers in CI"); the normal presets run every test.
+  long='OnRenders|EndStoppedCorners\.PolygonsAtAnyRotation|InterauralDifferencesMatchThePointSourceSphere'
+  env -u DISPLAY ctest --preset fuzz -j "$(nproc)" -E "$long"
 fi

@@ -162,9 +162,9 @@ TEST(Scenario, MalformedFilesNameTheFileLineAndField) {
   EXPECT_THAT(loadError("unknown.yaml", kObjects + "timeline:\n  - wait: 1\ncolour: red\n"),
               HasSubstr("unknown.yaml:7: scenario.colour"));
   EXPECT_THAT(loadError("type.yaml", kObjects + "seed: one\ntimeline:\n  - wait: 1\n"),
-              HasSubstr("type.yaml:5: seed: expected a number"));
+              HasSubstr("type.yaml:5: seed: expected a whole number from 0 to 2^53"));
   EXPECT_THAT(loadError("seed.yaml", kObjects + "seed: -2\ntimeline:\n  - wait: 1\n"),
-              HasSubstr("seed.yaml:5: seed: expected a non-negative integer"));
+              HasSubstr("seed.yaml:5: seed: expected a whole number from 0 to 2^53"));
   EXPECT_THAT(loadError("missing.yaml", kObjects + "timeline:\n  - play: cello\n"),
               HasSubstr("missing.yaml:6: timeline[0].play: expected the name of an object"));
   EXPECT_THAT(loadError("action.yaml", kObjects + "timeline:\n  - dance: 3\n"),
