@@ -2,6 +2,7 @@
 // events, tempo meta events FF 51), read before FluidSynth renders it (docs/acoustics.md).
 #include <algorithm>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -13,6 +14,8 @@
 
 namespace avsa::sim {
 namespace {
+
+constexpr std::uintmax_t kMaxMidiFileBytes = 16u << 20;
 
 /// Reads big-endian integers and variable-length quantities from a byte range; any read past
 /// its end is an error naming the file.
@@ -119,6 +122,12 @@ double secondsAt(std::uint64_t tick, const std::map<std::uint64_t, std::uint32_t
 }  // namespace
 
 double midiPlayingTimeS(const std::filesystem::path& midi, const std::string& where) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(midi, ec);
+  if (ec) throw Error(where + " '" + midi.string() + "': cannot read the file");
+  if (bytes > kMaxMidiFileBytes)  // a song of ten minutes takes well under a megabyte
+    throw Error(where + " '" + midi.string() + "': " + std::to_string(bytes) +
+                " bytes; expected a MIDI file of at most 16 MB");
   std::ifstream f(midi, std::ios::binary);
   if (!f) throw Error(where + " '" + midi.string() + "': cannot read the file");
   const std::vector<unsigned char> data((std::istreambuf_iterator<char>(f)),
