@@ -135,14 +135,15 @@ def test_an_image_too_large_for_the_cell_model_is_refused_before_its_buffers():
     import subprocess
     import sys
     code = (
-        "import resource, numpy as np, avsa\n"
+        "import numpy as np, avsa\n"
         "image = np.zeros((10000, 10000), np.uint8)\n"
         "try:\n"
         "    avsa.CellModel(colour=False).process(image)\n"
         "    print('accepted')\n"
         "except avsa.AvsaError as e:\n"
         "    print(e)\n"
-        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")
+        # VmHWM: this process image's peak (ru_maxrss would carry the forking parent's over exec)
+        "print(next(l.split()[1] for l in open('/proc/self/status') if l.startswith('VmHWM')))\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     message, peak_kb = r.stdout.strip().splitlines()
     assert message.startswith("vision: image 10000x10000: the cell model's buffers would take ")

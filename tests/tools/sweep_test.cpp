@@ -608,7 +608,7 @@ TEST(SweepPlan, ALargeGridIsPlannedAsAStreamAndAnInterruptLeavesNoPlan) {
   ASSERT_EQ(::waitpid(pid, &raw, 0), pid);
   ASSERT_TRUE(WIFEXITED(raw));
   EXPECT_EQ(WEXITSTATUS(raw), 130);  // stopped by the interrupt, not at the end of 10^6 jobs
-  EXPECT_TRUE(fs::is_empty(out));    // no plan.jsonl, no staging file
+  EXPECT_FALSE(fs::exists(out));     // no plan.jsonl, no staging file, not the folder it made
   if (std::getenv("AVSA_KEEP_TEST_OUTPUT") == nullptr) fs::remove_all(d);
 }
 
