@@ -12,31 +12,48 @@
 namespace avsa::yaml {
 namespace {
 
-/// The 1-based line of the first byte that is not valid UTF-8, or 0.
-int invalidUtf8Line(const std::string& s) {
+/// The 1-based line of the first byte that is not valid UTF-8 (RFC 3629: no overlong forms, no
+/// surrogates, nothing above U+10FFFF), or 0.
+int invalidUtf8Line(std::string_view s) {
   int line = 1;
   for (std::size_t i = 0; i < s.size();) {
     const auto c = static_cast<unsigned char>(s[i]);
     if (c == '\n') ++line;
     std::size_t n = 0;
+    unsigned lo = 0x80;  // the second byte's range
+    unsigned hi = 0xBF;
     if (c < 0x80) {
       n = 1;
-    } else if ((c & 0xE0) == 0xC0 && c >= 0xC2) {
+    } else if (c >= 0xC2 && c <= 0xDF) {
       n = 2;
-    } else if ((c & 0xF0) == 0xE0) {
+    } else if (c >= 0xE0 && c <= 0xEF) {
       n = 3;
-    } else if ((c & 0xF8) == 0xF0 && c <= 0xF4) {
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
       n = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
     } else {
       return line;
     }
     if (i + n > s.size()) return line;
-    for (std::size_t k = 1; k < n; ++k)
-      if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return line;
+    for (std::size_t k = 1; k < n; ++k) {
+      const auto b = static_cast<unsigned char>(s[i + k]);
+      if (k == 1 ? (b < lo || b > hi) : (b & 0xC0) != 0x80) return line;
+    }
     i += n;
   }
   return 0;
 }
+
+}  // namespace
+
+bool isUtf8(std::string_view text) {
+  return invalidUtf8Line(text) == 0;
+}
+
+namespace {
 
 int lineOf(const YAML::Node& n) {
   try {
@@ -183,7 +200,9 @@ bool Reader::boolean(const YAML::Node& n, const std::string& field) const {
 
 std::string Reader::text(const YAML::Node& n, const std::string& field) const {
   if (!n || !n.IsScalar() || n.as<std::string>().empty()) fail(n, field, "a non-empty string");
-  return n.as<std::string>();
+  auto s = n.as<std::string>();
+  if (!isUtf8(s)) fail(n, field, "UTF-8 text (an escape gave other bytes)");
+  return s;
 }
 
 void Reader::keys(const YAML::Node& n, const std::string& where,

@@ -40,19 +40,26 @@ const std::map<std::string, FlagKind>& knownFlags() {
 }
 
 /// A YAML value as JSON (numbers stay numbers, booleans booleans, the rest strings).
-ojson toJson(const YAML::Node& n) {
+ojson toJson(const yaml::Reader& r, const YAML::Node& n, const std::string& field) {
   if (n.IsSequence()) {
     ojson a = ojson::array();
-    for (const auto& e : n) a.push_back(toJson(e));
+    for (std::size_t i = 0; i < n.size(); ++i)
+      a.push_back(toJson(r, n[i], field + "[" + std::to_string(i) + "]"));
     return a;
   }
   if (n.IsMap()) {
     ojson o = ojson::object();
-    for (const auto& kv : n) o[kv.first.as<std::string>()] = toJson(kv.second);
+    for (const auto& kv : n) {
+      const auto key = kv.first.as<std::string>();
+      if (!yaml::isUtf8(key)) r.fail(kv.first, field, "keys of UTF-8 text");
+      o[key] = toJson(r, kv.second, field + "." + key);
+    }
     return o;
   }
   if (!n.IsScalar()) return nullptr;
   const auto s = n.as<std::string>();
+  // An escape ("\xff") can give bytes that no JSON plan line or --set may hold.
+  if (!yaml::isUtf8(s)) r.fail(n, field, "UTF-8 text (an escape gave other bytes)");
   if (n.Tag() != "!") {  // plain scalars may be numbers or booleans; quoted ones stay text
     if (const auto v = parseNumber<long long>(s)) return *v;
     try {
@@ -146,7 +153,8 @@ std::vector<ojson> parameterValues(const Reader& r, const YAML::Node& n, const s
   if (kinds != 1) r.fail(n, w, "exactly one of values, range or random");
   if (const auto v = n["values"]) {
     if (!v.IsSequence() || v.size() == 0) r.fail(v, w + ".values", "a non-empty list of values");
-    for (const auto& e : v) out.push_back(toJson(e));
+    for (std::size_t i = 0; i < v.size(); ++i)
+      out.push_back(toJson(r, v[i], w + ".values[" + std::to_string(i) + "]"));
   } else if (const auto g = n["range"]) {
     r.keys(g, w + ".range", {"from", "to", "step"});
     const double from = r.number(g["from"], w + ".range.from");

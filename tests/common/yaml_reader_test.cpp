@@ -101,5 +101,25 @@ TEST(YamlReader, LoadRefusesRepeatedKeysAndTextThatIsNotUtf8) {
             (twice.parent_path() / "none.yaml").string() + ": cannot read the test file");
 }
 
+// RFC 3629's table: each sequence's first and second bytes.
+TEST(YamlReader, Utf8IsCheckedByRfc3629sRangesAndEscapesCannotSlipOtherBytesIn) {
+  EXPECT_TRUE(isUtf8("plain, \xC3\xA9, \xE2\x82\xAC, \xF0\x9F\x98\x80, \xF4\x8F\xBF\xBF"));
+  EXPECT_FALSE(isUtf8("\xC0\xAF"));          // overlong '/'
+  EXPECT_FALSE(isUtf8("\xE0\x8C\x9A"));      // overlong 3-byte form (a fuzzer's find)
+  EXPECT_FALSE(isUtf8("\xED\xA0\x80"));      // U+D800, a surrogate
+  EXPECT_FALSE(isUtf8("\xF0\x8F\xBF\xBF"));  // overlong 4-byte form
+  EXPECT_FALSE(isUtf8("\xF4\x90\x80\x80"));  // above U+10FFFF
+  EXPECT_FALSE(isUtf8("\xE2\x82"));          // cut short
+  // A file with the fuzzer's overlong form on line 2 is refused by load(), naming the line
+  // (it passed the looser check before and reached the JSON writer of a sweep plan).
+  const auto f = writeFile("overlong.yaml", "a: 1\nname: \"o\xE0\x8C\x9Ao\"\n");
+  try {
+    (void)load(f, "test file");
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("overlong.yaml:2: expected UTF-8 text"));
+  }
+}
+
 }  // namespace
 }  // namespace avsa::yaml

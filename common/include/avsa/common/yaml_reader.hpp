@@ -10,6 +10,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 
 namespace avsa::yaml {
 
@@ -17,6 +18,9 @@ namespace avsa::yaml {
 /// one mapping becomes avsa::Error naming it (`what` says which kind of file it is, e.g.
 /// "knowledge file").
 YAML::Node load(const std::filesystem::path& file, const std::string& what);
+/// Whether `text` is valid UTF-8 (RFC 3629). A file's bytes are checked by load(); a scalar's
+/// value can still hold other bytes through YAML's escapes ("\xff", "\ud800").
+[[nodiscard]] bool isUtf8(std::string_view text);
 /// Throws avsa::Error "FILE:LINE: FIELD: expected EXPECTED" (" (missing)" for an absent node).
 [[noreturn]] void fail(const std::filesystem::path& file, const YAML::Node& node,
                        const std::string& field, const std::string& expected);

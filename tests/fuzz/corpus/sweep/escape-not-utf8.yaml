@@ -1,0 +1,4 @@
+scenarios: s.yaml
+name: "bad \xff \ud800"
+parameters:
+  - {set: a.b, values: ["\udfff"]}
