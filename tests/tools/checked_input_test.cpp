@@ -25,7 +25,7 @@ using testing::HasSubstr;
 
 const std::string kModel = AVSA_MODELS_DIR "/flute_violin.xml";
 const std::string kScenario = AVSA_SCENARIOS_DIR "/flute_violin.yaml";
-// Start-up and parsing of a scenario take about 150 MB here (MuJoCo, OpenCV, the model); the
+// Start-up and parsing of a scenario take 150 to 200 MB here (MuJoCo, OpenCV, the model); the
 // work each case would have done takes a gigabyte or more.
 constexpr long kStartUpKb = 400 * 1024;
 
