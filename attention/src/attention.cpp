@@ -21,6 +21,15 @@ double angleDiff(double a, double b) {
   return std::abs(std::remainder(a - b, 360.0));
 }
 
+std::vector<const AuditoryObservation*> inTimeOrder(const std::vector<AuditoryObservation>& audio) {
+  std::vector<const AuditoryObservation*> sorted;
+  sorted.reserve(audio.size());
+  for (const auto& a : audio) sorted.push_back(&a);
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const auto* x, const auto* y) { return x->t < y->t; });
+  return sorted;
+}
+
 nlohmann::json rowJson(const MapObject& o) {
   nlohmann::json j = {{"key", o.key},
                       {"name", o.name},
@@ -245,6 +254,25 @@ int SelectiveAttention::apply(robot::Timestamp t, const Recognised& r,
   return o.key;
 }
 
+void SelectiveAttention::applyOffset(const AuditoryObservation& a, Decision& d) {
+  for (auto& o : map_.objects) {
+    // An offset ends a sound of its own kind: with pitch or without.
+    if (o.audio && o.audio->playing && o.audio->broadband == a.broadband &&
+        std::abs(a.azimuth_deg - o.audio->azimuth_deg) < 30.0) {
+      const auto* known = kb_.object(o.name);
+      const auto* particle = known ? kb_.sound(known->sound) : nullptr;
+      if (particle == nullptr || a.broadband ||
+          std::abs(a.f0_hz - particle->f0_hz) <= particle->tolerance * particle->f0_hz) {
+        o.audio->playing = false;
+        o.audio->t_offset = a.t;
+        o.audio->azimuth_deg = a.azimuth_deg;  // where it was when it ended
+        d.changed_keys.push_back(o.key);
+        d.stimuli.push_back({Stimulus::Kind::kOffset, o.name, o.key});
+      }
+    }
+  }
+}
+
 Decision SelectiveAttention::process(robot::Timestamp t,
                                      const std::vector<VisualObservation>& vision,
                                      const std::vector<AuditoryObservation>& audio,
@@ -267,28 +295,18 @@ Decision SelectiveAttention::process(robot::Timestamp t,
       if (answers_ != answers) learned.push_back(*name);
     }
   }
-  for (const auto& a : audio) {
-    if (!a.onset) {
-      for (auto& o : map_.objects) {
-        // An offset ends a sound of its own kind: with pitch or without.
-        if (o.audio && o.audio->playing && o.audio->broadband == a.broadband &&
-            std::abs(a.azimuth_deg - o.audio->azimuth_deg) < 30.0) {
-          const auto* known = kb_.object(o.name);
-          const auto* particle = known ? kb_.sound(known->sound) : nullptr;
-          if (particle == nullptr || a.broadband ||
-              std::abs(a.f0_hz - particle->f0_hz) <= particle->tolerance * particle->f0_hz) {
-            o.audio->playing = false;
-            o.audio->t_offset = a.t;
-            o.audio->azimuth_deg = a.azimuth_deg;  // where it was when it ended
-            d.changed_keys.push_back(o.key);
-            d.stimuli.push_back({Stimulus::Kind::kOffset, o.name, o.key});
-          }
-        }
-      }
+  // Audio events apply in time order, whatever order they were collected in: an offset ends
+  // what the onsets before it started (an onset and its offset in one round leave the object
+  // silent), and an offset at or before an onset ends the old sound first, so that the same
+  // sound back is a resumption, not a new stimulus.
+  std::vector<const AuditoryObservation*> offsets;
+  for (const auto* a : inTimeOrder(audio)) {
+    if (!a->onset) {
+      offsets.push_back(a);
       continue;
     }
     const int answers = answers_;
-    const auto name = recogniseSound(a);
+    const auto name = recogniseSound(*a);
     if (!name) continue;
     if (answers_ != answers) learned.push_back(*name);
     // One object: an audio direction and a visual object that agree and are associated.
@@ -296,13 +314,24 @@ Decision SelectiveAttention::process(robot::Timestamp t,
       return r.name == *name && r.a == nullptr;
     });
     if (same != ro.end() && same->v != nullptr &&
-        angleDiff(same->v->direction.h_deg, a.azimuth_deg) <= params_.fuse_angle_deg) {
-      same->a = &a;
+        angleDiff(same->v->direction.h_deg, a->azimuth_deg) <= params_.fuse_angle_deg) {
+      same->a = a;
     } else {
-      ro.push_back({*name, nullptr, &a});
+      ro.push_back({*name, nullptr, a});
     }
   }
-  for (const auto& r : ro) d.changed_keys.push_back(apply(t, r, d.stimuli));
+  // Sightings without sound first (in their order), then everything heard by its onset time.
+  std::stable_sort(ro.begin(), ro.end(), [](const Recognised& x, const Recognised& y) {
+    return (x.a != nullptr) < (y.a != nullptr) ||
+           (x.a != nullptr && y.a != nullptr && x.a->t < y.a->t);
+  });
+  std::size_t next_offset = 0;
+  for (const auto& r : ro) {
+    while (r.a != nullptr && next_offset < offsets.size() && offsets[next_offset]->t <= r.a->t)
+      applyOffset(*offsets[next_offset++], d);
+    d.changed_keys.push_back(apply(t, r, d.stimuli));
+  }
+  while (next_offset < offsets.size()) applyOffset(*offsets[next_offset++], d);
   for (const auto& name : learned) {
     if (const auto* o = map_.find(name))
       d.stimuli.push_back({Stimulus::Kind::kLearned, name, o->key});

@@ -4,9 +4,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -236,6 +238,54 @@ TEST(SelectiveAttention, ASoundBackAfterAShortGapIsOneSound) {
       has(att.process(3.2, {}, {heard(3.2, 262, -16)}, "audio"), Stimulus::Kind::kOnset, "violin"));
 }
 
+/// The audio fields of every map object that do not depend on when the rounds were (the
+/// onset's round time does), for comparing two maps.
+std::vector<std::tuple<std::string, double, bool, double>> audioRows(const AttentionMap& map) {
+  std::vector<std::tuple<std::string, double, bool, double>> rows;
+  for (const auto& o : map.objects)
+    if (o.audio)
+      rows.emplace_back(o.name, o.audio->azimuth_deg, o.audio->playing, o.audio->t_offset);
+  return rows;
+}
+
+TEST(SelectiveAttention, EventsOfOneRoundApplyInTimeOrder) {
+  // A short violin note (onset 1.0, offset 1.1) and the same note back 0.3 s later from the
+  // same direction; a flute that starts and stops. Fed one event per round, and all in one
+  // round collected out of order, the map must be the same.
+  const std::vector<AuditoryObservation> events = {heard(1.0, 262, 20), heard(1.1, 262, 20, false),
+                                                   heard(1.4, 262, 21), heard(1.2, 525, -30),
+                                                   heard(1.3, 525, -30, false)};
+  DecliningTeacher teacher;
+  GraphShapeRecognizer recognizer;
+  SelectiveAttention per_event(paperKnowledge(), teacher, recognizer);
+  std::vector<AuditoryObservation> sorted = events;
+  std::sort(sorted.begin(), sorted.end(), [](const auto& x, const auto& y) { return x.t < y.t; });
+  int onset_stimuli = 0;
+  for (const auto& e : sorted) {
+    const auto d = per_event.process(e.t, {}, {e}, "audio");
+    onset_stimuli +=
+        static_cast<int>(std::count_if(d.stimuli.begin(), d.stimuli.end(),
+                                       [](auto& s) { return s.kind == Stimulus::Kind::kOnset; }));
+  }
+  EXPECT_EQ(onset_stimuli, 0);  // the violin's return is a resumption (0.3 s, 1 degree)
+
+  SelectiveAttention one_round(paperKnowledge(), teacher, recognizer);
+  std::vector<AuditoryObservation> shuffled = {events[4], events[1], events[2], events[0],
+                                               events[3]};
+  const auto d = one_round.process(1.4, {}, shuffled, "audio");
+  EXPECT_FALSE(has(d, Stimulus::Kind::kOnset, "violin"));
+  EXPECT_EQ(audioRows(one_round.map()), audioRows(per_event.map()));
+  ASSERT_NE(one_round.map().find("violin"), nullptr);
+  ASSERT_NE(one_round.map().find("flute"), nullptr);
+  EXPECT_TRUE(one_round.map().find("violin")->audio->playing);
+  EXPECT_DOUBLE_EQ(one_round.map().find("violin")->audio->t_offset, 1.1);
+  // The flute's onset and offset in one round leave it silent, so its next onset within
+  // reonset_s from the same direction is no new stimulus.
+  EXPECT_FALSE(one_round.map().find("flute")->audio->playing);
+  EXPECT_DOUBLE_EQ(one_round.map().find("flute")->audio->t_offset, 1.3);
+  EXPECT_TRUE(one_round.process(1.6, {}, {heard(1.6, 525, -29)}, "audio").stimuli.empty());
+}
+
 TEST(SelectiveAttention, MotionIsAChiSquareTestOnTheLocalisationsCovariance) {
   DecliningTeacher teacher;
   GraphShapeRecognizer recognizer;
@@ -385,8 +435,8 @@ TEST(SelectiveAttention, AnInvisibleSoundEntersTheMapAndFusesWithItsShapeLater) 
 }
 
 TEST(SelectiveAttention, LearnsFromATeacherAndPersistsTheKnowledge) {
-  ScriptedTeacher teacher(
-      {{Question::Kind::kShape, 0.0, 3, "flute", {}}, {Question::Kind::kSound, 525.0, 0, "flute", {}}});
+  ScriptedTeacher teacher({{Question::Kind::kShape, 0.0, 3, "flute", {}},
+                           {Question::Kind::kSound, 525.0, 0, "flute", {}}});
   PolygonShapeRecognizer recognizer;
   const fs::path file = fs::temp_directory_path() / "avsa_kb_learned.yaml";
   fs::remove(file);

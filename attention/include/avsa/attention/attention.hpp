@@ -118,6 +118,7 @@ class SelectiveAttention {
   std::optional<std::string> recogniseSound(const AuditoryObservation& o);
   bool unchanged(const VisualObservation& o) const;
   int apply(robot::Timestamp t, const Recognised& r, std::vector<Stimulus>& stimuli);
+  void applyOffset(const AuditoryObservation& a, Decision& d);
   [[nodiscard]] double mahalanobis2(const Eigen::Vector3d& d, const Eigen::Matrix3d& s) const;
 
   KnowledgeBase kb_;
