@@ -556,3 +556,95 @@ TEST(Broadband, ASilentRoomAndTheRobotsOwnMotorsGiveNothingAHarmonicSoundNoBroad
 
 }  // namespace
 }  // namespace avsa::audio
+
+namespace avsa::audio {
+namespace {
+
+/// A steady noise (a fan, air conditioning) at `level` dB SPL from t = 0 at 35 degrees, 2 m,
+/// and optionally a clap (20 ms of white noise, 1 ms attack, 10 ms decay) 20 dB above it
+/// from -40 degrees at `clap_s`.
+sim::AcousticPropagator steadyNoise(sim::World& world, sim::NoiseSignal::Color color, double level,
+                                    std::uint64_t seed, double clap_s = -1.0) {
+  placeAround(world, 35.0, -40.0);
+  sim::SoundSource fan;
+  fan.name = "fan";
+  fan.body = "violin";
+  fan.signal = sim::NoiseSignal{color};
+  fan.level_db_spl = level;
+  std::vector<sim::SoundSource> sources = {fan};
+  if (clap_s >= 0.0) {
+    sim::SoundSource clap;
+    clap.name = "clap";
+    clap.body = "flute";
+    clap.signal = sim::NoiseSignal{};
+    clap.level_db_spl = level + 20.0;
+    clap.start_s = clap_s;
+    clap.stop_s = clap_s + 0.02;
+    clap.attack_s = 0.001;
+    clap.release_s = 0.01;
+    sources.push_back(clap);
+  }
+  sim::AcousticConfig cfg;
+  cfg.seed = seed;
+  sim::AcousticPropagator prop(world, cfg, sources);
+  prop.capture(world);
+  return prop;
+}
+
+// A noise that is there from the start and never changes is background, never a sound: white
+// and pink, 40 to 70 dB SPL, several seeds, 20 s still and 12 s with the body turning 40
+// degrees (the bands the motors mask come back afterwards). Before this, the background was
+// a minimum tracker sitting at the noise's dips, and 4 of these 32 runs announced a sound.
+TEST(Broadband, ASteadyNoiseFromTheStartIsNeverASound) {
+  int runs = 0;
+  for (const auto color : {sim::NoiseSignal::Color::kWhite, sim::NoiseSignal::Color::kPink}) {
+    const char* name = color == sim::NoiseSignal::Color::kWhite ? "white" : "pink";
+    for (const double level : {40.0, 50.0, 60.0, 70.0}) {
+      for (const std::uint64_t seed : {5u, 6u}) {
+        sim::World still(kScene);
+        auto prop = steadyNoise(still, color, level, seed);
+        Audition audition;
+        audition.feed(prop.render(static_cast<std::size_t>(20 * 48000)), false);
+        audition.finish();
+        EXPECT_TRUE(audition.tracks().empty())
+            << name << " " << level << " dB, seed " << seed << ": " << audition.tracks().size()
+            << " sounds, the first at " << audition.tracks()[0].onset_s << " s";
+        sim::World turning(kScene);
+        auto turned = steadyNoise(turning, color, level, seed + 10);
+        const auto events = eventsThroughATurn(turning, turned, 12.0, 4.0, 40.0);
+        EXPECT_TRUE(events.empty()) << name << " " << level << " dB, seed " << seed + 10
+                                    << ", turning: " << events.size() << " events";
+        runs += 2;
+      }
+    }
+  }
+  std::printf("steady noise: %d runs (512 s of noise), no sound announced\n", runs);
+}
+
+// A clap 20 dB above the steady noise is still announced, once, from its direction (the
+// detector wants 10 dB over the background per subband; the background is the noise and the
+// microphones' self-noise, 40 dB SPL).
+TEST(Broadband, AClapOverASteadyNoiseIsStillOneSoundInItsDirection) {
+  double worst = 0.0;
+  for (const auto color : {sim::NoiseSignal::Color::kWhite, sim::NoiseSignal::Color::kPink}) {
+    for (const double level : {40.0, 55.0, 70.0}) {
+      sim::World world(kScene);
+      auto prop = steadyNoise(world, color, level, 7, 3.0);
+      Audition audition;
+      audition.feed(prop.render(static_cast<std::size_t>(4 * 48000)), false);
+      audition.finish();
+      const auto& tracks = audition.tracks();
+      ASSERT_EQ(tracks.size(), 1u) << level << " dB";
+      EXPECT_TRUE(tracks[0].broadband);
+      EXPECT_NEAR(tracks[0].onset_s, 3.0, 0.03);
+      EXPECT_LT(tracks[0].offset_s - tracks[0].onset_s, 0.15);
+      const double truth = headAzimuth(world, world.bodyPose("flute").translation());
+      worst = std::max(worst, std::abs(tracks[0].h_alpha_deg - truth));
+      EXPECT_NEAR(tracks[0].h_alpha_deg, truth, 5.0) << level << " dB";
+    }
+  }
+  std::printf("clap 20 dB over a steady noise: worst direction error %.2f deg\n", worst);
+}
+
+}  // namespace
+}  // namespace avsa::audio

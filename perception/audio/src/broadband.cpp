@@ -26,6 +26,8 @@ BroadbandDetector::BroadbandDetector(Config config, const ItdModel& itd) : cfg_(
   learn_count_.assign(subbands, 0);
   learn_frames_ = std::max(1, static_cast<int>(std::lround(cfg_.learn_s / cfg_.hop_s)));
   rise_ = std::pow(10.0, cfg_.floor_rise_db_s * cfg_.hop_s / 10.0);
+  follow_rate_ = std::min(1.0, cfg_.hop_s / cfg_.floor_follow_s);
+  fall_rate_ = std::min(1.0, cfg_.hop_s / cfg_.floor_fall_s);
 }
 
 BroadbandDetector::Result BroadbandDetector::analyse(std::span<const std::complex<float>> left,
@@ -74,15 +76,21 @@ BroadbandDetector::Result BroadbandDetector::analyse(std::span<const std::comple
     if (p > active * f) {
       ++active_bands;
       // Risen 3 dB over 2 and 3 frames ago (a window that the onset half fills may lie
-      // between): a sound beginning, where a decay (a room's reverberation) only falls.
-      if (p > 2.0 * std::max(before[1], before[2])) ++rising;
+      // between): a sound beginning, where a decay (a room's reverberation) only falls. A band
+      // not usable in both (masked by the motors) cannot tell.
+      if ((before[1] > 0.0 || before[2] > 0.0) && p > 2.0 * std::max(before[1], before[2]))
+        ++rising;
       for (int k = k0; k < k1; ++k) {
         const auto kk = static_cast<std::size_t>(k);
         use_[kk] = !exclude[kk] && p_int[kk] < p_ext[kk];
       }
+      f *= rise_;  // a lasting sound becomes the background, slowly
+      continue;
     }
-    // A minimum tracker: down at once, up slowly (a lasting sound becomes the background).
-    f = p < f ? p : f * rise_;
+    // The background follows the band's level in dB, down faster than up: near the noise's
+    // own level, not its dips (a minimum tracker sits at the dips of a fan's fluctuation,
+    // which then cross the activity threshold).
+    f *= std::pow(p / f, p < f ? fall_rate_ : follow_rate_);
   }
   r.active =
       !learning && usable >= 4 && active_bands >= std::max(3.0, cfg_.active_fraction * usable);

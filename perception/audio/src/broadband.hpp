@@ -24,6 +24,10 @@ class BroadbandDetector {
     double active_db = 10.0;       ///< a subband is active this far above its background
     double learn_s = 0.3;          ///< the first frames are the background (no detection)
     double floor_rise_db_s = 1.0;  ///< the background follows a lasting sound up this fast
+    /// Time constants (s) of the background's level in dB where no sound is active: up, and
+    /// down (faster, so that the end of a sound is soon background again).
+    double floor_follow_s = 0.5;
+    double floor_fall_s = 0.15;
     double active_fraction = 0.3;  ///< share of the usable subbands that must be active
     /// SRP-PHAT's peak over the bins used (1: one plane wave; a diffuse field, a room's
     /// reverberant tail, gives much less): below it the frame has no direction, no sound.
@@ -69,7 +73,9 @@ class BroadbandDetector {
   std::vector<int> learn_count_;
   int frames_ = 0;
   int learn_frames_ = 0;
-  double rise_ = 1.0;  // per frame
+  double rise_ = 1.0;         // per frame
+  double follow_rate_ = 0.0;  // per frame, of the log level
+  double fall_rate_ = 0.0;
   std::vector<bool> use_;
 };
 

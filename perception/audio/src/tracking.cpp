@@ -30,8 +30,8 @@ std::optional<double> meanOfLast(const std::vector<std::pair<double, double>>& s
   return sum / count;
 }
 
-/// A broadband sound is announced this long after it began (or when it ends, if sooner: a
-/// clap).
+/// A broadband sound is announced this long after it began, a shorter one (a clap) too: a
+/// voice's /h/ may end before its vowel's pitch is there to claim it.
 constexpr double kBroadbandAnnounceS = 0.1;
 /// Broadband energy within this of a harmonic sound's direction, while it sounds or within
 /// kBroadbandNearS of its ends, is that sound's own (a bow's noise, an attack, a consonant).
@@ -307,7 +307,8 @@ void SoundTracker::trackBroadband(const AnalysisFrame& frame) {
     if (frame.head_yaw_deg) bb_.world.push_back(*frame.broadband_h_deg - *frame.head_yaw_deg);
     if (!bb_.announced && !bb_.attributed && frame.t - bb_.onset >= kBroadbandAnnounceS)
       announceBroadband();
-  } else if (bb_.open && frame.t - bb_.last > params_.broadband_gap_s) {
+  } else if (bb_.open && frame.t - bb_.last > params_.broadband_gap_s &&
+             (bb_.announced || bb_.attributed || frame.t - bb_.onset >= kBroadbandAnnounceS)) {
     closeBroadband();
   }
 }
