@@ -32,13 +32,16 @@ constexpr double kMotorReferenceM = 0.1;
 constexpr double kMinMotorDistanceM = 0.02;
 const char* const kMicSites[4] = {"mic_ext_left", "mic_ext_right", "mic_int_left", "mic_int_right"};
 
-/// The direct path of a source whose pattern changes with frequency: y = h * x with h's
-/// response a(f) (the pattern's band values at their centres, joined by cos^2 crossovers in
-/// log frequency), linear phase, kDirectivityTaps long (its delay kDirectivityDelay samples,
-/// by which x is delayed too). Returned reversed, for dsp::dot.
+/// A linear-phase FIR y = h * x whose response is a(f): band values at their centres, joined
+/// by cos^2 crossovers in log frequency (the room's band shaping), 2 delay + 1 taps. Returned
+/// reversed, for dsp::dot. The direct path of a source whose pattern changes with frequency
+/// uses one (kDirectivityDelay: its pattern's bands are wide apart in level), so does the
+/// air's absorption on it (kAirDelay: a smooth response, near 0 where the bands are narrow).
 constexpr int kDirectivityDelay = 383;
 constexpr int kDirectivityTaps = 2 * kDirectivityDelay + 1;
-std::vector<float> directivityFir(const OctaveBands& a) {
+constexpr int kAirDelay = 48;
+std::vector<float> bandFir(const OctaveBands& a, int delay) {
+  const int taps = 2 * delay + 1;
   const auto response = [&](double f) {
     if (f <= kOctaveBandsHz.front()) return a.front();
     if (f >= kOctaveBandsHz.back()) return a.back();
@@ -52,17 +55,17 @@ std::vector<float> directivityFir(const OctaveBands& a) {
   std::vector<double> grid(kGrid / 2 + 1);
   for (int k = 0; k <= kGrid / 2; ++k)
     grid[static_cast<std::size_t>(k)] = response(k * kFs / kGrid);
-  std::vector<float> h(kDirectivityTaps);
-  for (int n = 0; n < kDirectivityTaps; ++n) {
-    const int m = n - kDirectivityDelay;
+  std::vector<float> h(static_cast<std::size_t>(taps));
+  for (int n = 0; n < taps; ++n) {
+    const int m = n - delay;
     double v = grid[0];
     for (int k = 1; k < kGrid / 2; ++k)
       v += 2.0 * grid[static_cast<std::size_t>(k)] * std::cos(2.0 * M_PI * k * m / kGrid);
     v += grid[kGrid / 2] * std::cos(M_PI * m);
     v /= kGrid;
-    const double x = 2.0 * M_PI * n / (kDirectivityTaps - 1);
+    const double x = 2.0 * M_PI * n / (taps - 1);
     const double window = 0.42 - 0.5 * std::cos(x) + 0.08 * std::cos(2.0 * x);
-    h[static_cast<std::size_t>(kDirectivityTaps - 1 - n)] = static_cast<float>(v * window);
+    h[static_cast<std::size_t>(taps - 1 - n)] = static_cast<float>(v * window);
   }
   return h;
 }
@@ -85,6 +88,10 @@ struct PathRun {
   // and its gains, -gain (1 - cos theta) (null: none).
   const float* ring_a;
   double a_gain0, a_gain1;
+  // Air absorption on the path: the ring of the source's alpha(f)-filtered signal (nepers per
+  // metre) and its gains, -gain x range (null: lossless air).
+  const float* ring_air;
+  double air_gain0, air_gain1;
 };
 
 /// Adds one path's sound over [n0, n0 + len) to out: fractional delay and gain interpolated
@@ -127,6 +134,11 @@ void accumulatePath(PathRun& p, std::int64_t i_seg, std::int64_t n0, std::size_t
       const double w = (j0 + static_cast<double>(i)) / kControl;
       v += static_cast<float>(lerp(p.a_gain0, p.a_gain1, w)) *
            dsp::dot(taps, &p.ring_a[static_cast<std::size_t>(base & kRingMask)], kSincTaps);
+    }
+    if (p.ring_air != nullptr) {  // exp(-alpha(f) r) ~ 1 - alpha(f) r
+      const double w = (j0 + static_cast<double>(i)) / kControl;
+      v += static_cast<float>(lerp(p.air_gain0, p.air_gain1, w)) *
+           dsp::dot(taps, &p.ring_air[static_cast<std::size_t>(base & kRingMask)], kSincTaps);
     }
     if (p.fir != nullptr) {
       p.hist_pos = (p.hist_pos + 1) % kFirTaps;
@@ -247,20 +259,35 @@ struct AcousticPropagator::Impl {
   struct Source : SignalGenerator {
     using SignalGenerator::SignalGenerator;
     std::vector<float> ring = std::vector<float>(2 * kRing, 0.0f);  // doubled for contiguous reads
-    // A pattern that changes with frequency: x is delayed by the filter's delay into `ring`,
-    // its a(f)-filtered copy goes into ring_a (both doubled).
+    // A pattern that changes with frequency, or air absorption: linear-phase filters of the
+    // signal read `delay` samples ahead (the longest filter's delay) into dir_hist; x at
+    // their centre goes into `ring`, its a(f)-filtered copy into ring_a, its alpha(f)-filtered
+    // one into ring_air (all doubled).
     std::vector<float> dir_fir;   // reversed taps
-    std::vector<float> dir_hist;  // doubled ring of the raw samples
+    std::vector<float> air_fir;   // reversed taps
+    std::vector<float> dir_hist;  // doubled ring of the raw samples (kDirectivityTaps)
     int dir_pos = 0;
+    int delay = 0;  // samples the signal is read ahead
+    bool primed = false;
     std::vector<float> ring_a;
+    std::vector<float> ring_air;
+    /// Appends a raw sample; returns the newest (newest[-d]: d samples before it).
+    const float* push(float v) {
+      dir_pos = (dir_pos + 1) % kDirectivityTaps;
+      const auto k = static_cast<std::size_t>(dir_pos);
+      dir_hist[k] = v;
+      dir_hist[k + kDirectivityTaps] = v;
+      return &dir_hist[k + kDirectivityTaps];
+    }
   };
 
   struct Ctrl {
     double delay = 0.0;  // samples
     double gain = 0.0;
     double theta = 0.0;
-    double range = 0.0;   // m from the head centre (sphere head)
-    double a_gain = 0.0;  // -gain (1 - cos theta): a pattern that changes with frequency
+    double range = 0.0;     // m from the head centre (sphere head)
+    double a_gain = 0.0;    // -gain (1 - cos theta): a pattern that changes with frequency
+    double air_gain = 0.0;  // -gain x path length: air absorption
   };
 
   struct Path {
@@ -288,10 +315,20 @@ struct AcousticPropagator::Impl {
       Source s(specs[i], cfg.full_scale_db_spl, dsp::Rng(cfg.seed, 100 + i));
       s.spec.directivity.facing_world.normalize();
       if (s.spec.directivity.frequencyDependent()) {
-        s.dir_fir = directivityFir(s.spec.directivity.alpha());
-        s.dir_hist.assign(2 * kDirectivityTaps, 0.0f);
+        s.dir_fir = bandFir(s.spec.directivity.alpha(), kDirectivityDelay);
         s.ring_a.assign(2 * kRing, 0.0f);
+        s.delay = kDirectivityDelay;
       }
+      if (airOnDirectPath()) {
+        OctaveBands alpha{};  // nepers of pressure per metre
+        for (std::size_t b = 0; b < kOctaveBandsHz.size(); ++b)
+          alpha[b] = airAbsorptionDbPerM(kOctaveBandsHz[b], cfg.room.air) * std::log(10.0) / 20.0;
+        s.air_fir = bandFir(alpha, kAirDelay);
+        air_max_np_per_m = *std::max_element(alpha.begin(), alpha.end());
+        s.ring_air.assign(2 * kRing, 0.0f);
+        s.delay = std::max(s.delay, kAirDelay);
+      }
+      if (s.delay > 0) s.dir_hist.assign(2 * kDirectivityTaps, 0.0f);
       sources.push_back(std::move(s));
     }
     for (int s = 0; s < static_cast<int>(sources.size()); ++s) {
@@ -324,6 +361,9 @@ struct AcousticPropagator::Impl {
     self_noise_rms =
         std::isfinite(cfg.self_noise_dbfs) ? std::pow(10.0, cfg.self_noise_dbfs / 20.0) : 0.0;
   }
+
+  /// The air's loss on the direct path, as the room's images have it on theirs.
+  [[nodiscard]] bool airOnDirectPath() const { return cfg.room.enabled && cfg.room.air.enabled; }
 
   static double checkedSpeed(double c) {
     if (!(c > 0.0) || !std::isfinite(c)) throw Error("acoustics: speed_of_sound: expected > 0 m/s");
@@ -563,6 +603,7 @@ struct AcousticPropagator::Impl {
       const double r = (src - g.mics[static_cast<std::size_t>(p.side)]).norm();
       out.delay = r / c * kFs;
       out.gain = 1.0 / r;
+      out.range = r;
     }
     // The pattern for the direction the sound leaves the source in, toward the receiver.
     const Directivity& dir = sources[static_cast<std::size_t>(p.source)].spec.directivity;
@@ -574,6 +615,10 @@ struct AcousticPropagator::Impl {
         out.gain *= dir.gain(0, cos_theta);
       }
     }
+    // exp(-alpha(f) r) as 1 - alpha(f) x with x fitted where alpha is largest (8 kHz):
+    // exact there, and where alpha is small the loss is small.
+    if (air_max_np_per_m > 0.0)
+      out.air_gain = -out.gain * -std::expm1(-air_max_np_per_m * out.range) / air_max_np_per_m;
     const double min_delay = kSincTaps / 2 + 2;
     if (out.delay < min_delay) {
       throw Error(sources[static_cast<std::size_t>(p.source)].spec.label() +
@@ -677,18 +722,34 @@ struct AcousticPropagator::Impl {
     const std::int64_t seg_start = segment * kControl;
     for (Source& s : sources) {
       for (std::int64_t n = n0; n < n1; ++n) {
-        auto v = static_cast<float>(s.sample(n));
         const auto at = static_cast<std::size_t>(n & kRingMask);
-        if (!s.dir_fir.empty()) {
-          s.dir_pos = (s.dir_pos + 1) % kDirectivityTaps;
-          const auto k = static_cast<std::size_t>(s.dir_pos);
-          s.dir_hist[k] = v;
-          s.dir_hist[k + kDirectivityTaps] = v;
-          const float* window = &s.dir_hist[k + 1];  // the last kDirectivityTaps samples
-          const float a = dsp::dot(s.dir_fir.data(), window, kDirectivityTaps);
-          s.ring_a[at] = a;
-          s.ring_a[at + kRing] = a;
-          v = window[kDirectivityTaps - 1 - kDirectivityDelay];  // x delayed as h * x is
+        float v = 0.0f;
+        if (s.delay == 0) {
+          v = static_cast<float>(s.sample(n));
+        } else {
+          // The signal is read s.delay samples ahead, so that the filters' centre, where x
+          // itself is taken, is sample n: the filters delay nothing.
+          if (!s.primed) {
+            for (int m = 0; m < s.delay; ++m) s.push(static_cast<float>(s.sample(n + m)));
+            s.primed = true;
+          }
+          const float* newest = s.push(static_cast<float>(s.sample(n + s.delay)));
+          // A filter of delay D: its window ends s.delay - D samples back from the newest.
+          const auto filtered = [&](const std::vector<float>& fir, int delay) {
+            const int taps = 2 * delay + 1;
+            return dsp::dot(fir.data(), newest - (s.delay - delay) - (taps - 1), taps);
+          };
+          if (!s.dir_fir.empty()) {
+            const float a = filtered(s.dir_fir, kDirectivityDelay);
+            s.ring_a[at] = a;
+            s.ring_a[at + kRing] = a;
+          }
+          if (!s.air_fir.empty()) {
+            const float a = filtered(s.air_fir, kAirDelay);
+            s.ring_air[at] = a;
+            s.ring_air[at + kRing] = a;
+          }
+          v = *(newest - s.delay);
         }
         s.ring[at] = v;
         s.ring[at + kRing] = v;
@@ -707,9 +768,13 @@ struct AcousticPropagator::Impl {
                   p.hist_pos,
                   nullptr,
                   p.c0.a_gain,
-                  p.c1.a_gain};
+                  p.c1.a_gain,
+                  nullptr,
+                  p.c0.air_gain,
+                  p.c1.air_gain};
       const Source& src = sources[static_cast<std::size_t>(p.source)];
       if (!src.ring_a.empty()) run.ring_a = src.ring_a.data();
+      if (!src.ring_air.empty()) run.ring_air = src.ring_air.data();
       accumulatePath(run, n0 - seg_start, n0, len,
                      outside[static_cast<std::size_t>(p.side)].data());
       p.hist_pos = run.hist_pos;
@@ -758,6 +823,7 @@ struct AcousticPropagator::Impl {
   AcousticConfig cfg;
   robot::SphereHead head;
   std::vector<SoundSource> specs;
+  double air_max_np_per_m = 0.0;  // the air's largest band loss, nepers of pressure per metre
   std::unique_ptr<HeadFilterBank> bank;
   /// The nearest a source may be to the head centre: its direct path's read position (the
   /// delay less the head's bulk advance) must stay behind the sinc's half length, and the

@@ -398,6 +398,11 @@ TEST(AcousticPropagator, FloorReflectionArrivesAtTheImageSourceDelay) {
   cfg.room.max_order = 1;
   cfg.room.absorption = RoomConfig::uniformAbsorption(1.0);
   cfg.room.absorption[4].fill(0.0);  // only the floor reflects
+  // The instrument pattern (facing the microphone) and the air's loss filter the direct path
+  // with linear-phase filters: they must delay nothing.
+  s.directivity.pattern = Directivity::Pattern::kInstrument;
+  s.directivity.facing_world = (mic - src).normalized();
+  cfg.room.air.enabled = true;
   AcousticPropagator prop(world, cfg, {s});
   prop.capture(world);
   const AudioBlock b = prop.render(4800);
@@ -422,6 +427,57 @@ TEST(AcousticPropagator, FloorReflectionArrivesAtTheImageSourceDelay) {
               reflected_error);
   EXPECT_NEAR(direct_error, 0.0, 0.1);
   EXPECT_NEAR(reflected_error, 0.0, 0.1);
+}
+
+// Air absorbs the direct path as ISO 9613-1 gives it (the image sources had it, the direct
+// path did not): at the octave-band centres 1 to 8 kHz, 2 and 6 m, 20 C and 50 % or 10 C and
+// 30 %, the level with air over the level without is -alpha(f) r dB, and the phase (the
+// arrival) is unchanged.
+TEST(AcousticPropagator, AirAbsorbsTheDirectPathAsIso9613Gives) {
+  double worst_db = 0.0;
+  double worst_rad = 0.0;
+  for (const double d : {2.0, 6.0}) {
+    for (const auto& [temperature, humidity] : {std::pair{20.0, 50.0}, std::pair{10.0, 30.0}}) {
+      std::array<AudioBlock, 2> blocks;
+      double r = 0.0;
+      AirAbsorption air;
+      air.temperature_c = temperature;
+      air.humidity_percent = humidity;
+      for (const bool with_air : {false, true}) {
+        World world(kScene);
+        const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
+        world.setMocapPose("violin", mic + d * Eigen::Vector3d(0.8, 0.5, 0.0).normalized());
+        r = (world.bodyPose("violin").translation() - mic).norm();
+        HarmonicTone comb{1000.0, std::vector<double>(8, 1.0), 0.0, 5.0};
+        AcousticConfig cfg = quietConfig(HeadModel::kNone);
+        cfg.room.enabled = true;
+        cfg.room.min_corner = {-10.0, -10.0, 0.0};
+        cfg.room.max_corner = {10.0, 10.0, 5.0};
+        cfg.room.max_order = 0;  // the direct path alone
+        cfg.room.late_tail = false;
+        cfg.room.air = air;
+        cfg.room.air.enabled = with_air;
+        AcousticPropagator prop(world, cfg, {toneAt("violin", comb)});
+        prop.capture(world);
+        blocks[with_air ? 1 : 0] = prop.render(static_cast<std::size_t>(0.5 * kFs));
+      }
+      for (const double f : {1000.0, 2000.0, 4000.0, 8000.0}) {
+        const auto z0 = phasor(blocks[0].channels[0], blocks[0].first_sample, 9600, 14400, f);
+        const auto z1 = phasor(blocks[1].channels[0], blocks[1].first_sample, 9600, 14400, f);
+        const double measured = 20.0 * std::log10(std::abs(z1) / std::abs(z0));
+        const double expected = -airAbsorptionDbPerM(f, air) * r;
+        const double phase = std::abs(wrapPi(std::arg(z1) - std::arg(z0)));
+        // The filter's design and the first-order form: within 0.02 dB and 3 %.
+        EXPECT_NEAR(measured, expected, 0.02 + 0.03 * std::abs(expected))
+            << f << " Hz at " << r << " m, " << temperature << " C, " << humidity << " %";
+        EXPECT_LT(phase, 0.005) << f << " Hz";
+        worst_db = std::max(worst_db, std::abs(measured - expected));
+        worst_rad = std::max(worst_rad, phase);
+      }
+    }
+  }
+  std::printf("air on the direct path: within %.4f dB of ISO 9613-1, phase within %.5f rad\n",
+              worst_db, worst_rad);
 }
 
 TEST(AcousticPropagator, SameSeedSameSamplesOtherSeedOtherNoise) {
