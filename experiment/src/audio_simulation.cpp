@@ -17,6 +17,7 @@
 #include "avsa/robot/frames.hpp"
 #include "avsa/robot/wav.hpp"
 #include "avsa/sim/acoustics.hpp"
+#include "avsa/sim/scenario.hpp"
 #include "avsa/sim/world.hpp"
 
 namespace avsa::experiment {
@@ -109,12 +110,20 @@ void simulateAudio(const AudioSimulationOptions& o) {
   } else if (o.head != "sphere") {
     throw Error("--head '" + o.head + "': expected none or sphere");
   }
-  cfg.room.enabled = o.room_order > 0;
-  cfg.room.max_order = o.room_order;
-  if ((o.late_tail || o.air) && o.room_order == 0)
-    throw Error("--late-tail and --air need a room: expected --room N with N >= 1");
-  cfg.room.late_tail = o.late_tail;
-  cfg.room.air.enabled = o.air;
+  if (!o.room_file.empty()) {
+    if (o.room_order > 0 || o.late_tail || o.air)
+      throw Error("--room-file " + o.room_file +
+                  ": expected no --room, --late-tail or --air beside it (the file gives the "
+                  "order, the tail and the air)");
+    cfg.room = sim::loadRoomFile(o.room_file);
+  } else {
+    cfg.room.enabled = o.room_order > 0;
+    cfg.room.max_order = o.room_order;
+    if ((o.late_tail || o.air) && o.room_order == 0)
+      throw Error("--late-tail and --air need a room: expected --room N with N >= 1");
+    cfg.room.late_tail = o.late_tail;
+    cfg.room.air.enabled = o.air;
+  }
   cfg.motors.enabled = !o.no_motor_noise;
   cfg.self_noise_dbfs = o.self_noise_dbfs;
   std::vector<sim::SoundSource> sources;
@@ -140,9 +149,9 @@ void simulateAudio(const AudioSimulationOptions& o) {
       {"sample_rate", robot::AudioBlock::kSampleRate},
       {"channels", {"external_left", "external_right", "internal_left", "internal_right"}},
       {"head_model", o.head},
-      {"room_order", o.room_order},
-      {"room_late_tail", o.late_tail},
-      {"room_air_absorption", o.air},
+      {"room_order", cfg.room.enabled ? cfg.room.max_order : 0},
+      {"room_late_tail", cfg.room.enabled && cfg.room.late_tail},
+      {"room_air_absorption", cfg.room.enabled && cfg.room.air.enabled},
       {"speed_of_sound_m_s", cfg.speed_of_sound},
       {"full_scale_db_spl", cfg.full_scale_db_spl},
       {"cover_tl_db", cfg.cover_tl_db},
@@ -208,6 +217,24 @@ void simulateAudio(const AudioSimulationOptions& o) {
   renderTo(total);
   progress.set(o.seconds, o.seconds);
   progress.finish();
+  if (cfg.room.enabled) {
+    nlohmann::json absorption = nlohmann::json::array();
+    for (const auto& bands : cfg.room.absorption)
+      absorption.push_back(std::vector<double>(bands.begin(), bands.end()));
+    info["room"] = {
+        {"world_min_m", vec(cfg.room.min_corner)},
+        {"world_max_m", vec(cfg.room.max_corner)},
+        {"max_order", cfg.room.max_order},
+        {"late_tail", cfg.room.late_tail},
+        {"absorption_surfaces", {"x_min", "x_max", "y_min", "y_max", "floor", "ceiling"}},
+        {"absorption_bands_hz", sim::kOctaveBandsHz},
+        {"absorption", absorption}};
+    if (cfg.room.air.enabled)
+      info["room"]["air"] = {{"temperature_c", cfg.room.air.temperature_c},
+                             {"humidity_percent", cfg.room.air.humidity_percent},
+                             {"pressure_kpa", cfg.room.air.pressure_kpa}};
+    if (!o.room_file.empty()) info["room"]["file"] = o.room_file;
+  }
   info["clipped_samples"] = prop.clippedSamples();
   info["stopper_hits"] = hit_count;
   std::filesystem::path sidecar = o.out;

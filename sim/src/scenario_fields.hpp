@@ -45,7 +45,7 @@ inline Eigen::Vector3d vec3(const Reader& r, const YAML::Node& n, const std::str
 }
 
 /// audio.room (docs/scenario-format.md): the shoebox, its order, absorption, air and tail.
-RoomConfig parseRoom(const Reader& r, const YAML::Node& n);
+RoomConfig parseRoom(const Reader& r, const YAML::Node& n, const std::string& at = "audio.room");
 /// An object's sound: a preset name, or a mapping (a tone, noise, a WAV file, an instrument,
 /// speech) with its level and timing. `object` and `body` name it.
 SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& where,

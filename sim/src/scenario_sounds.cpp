@@ -6,6 +6,7 @@
 
 #include "avsa/common/error.hpp"
 #include "avsa/robot/frames.hpp"
+#include "avsa/sim/scenario.hpp"
 #include "scenario_fields.hpp"
 
 namespace avsa::sim::scenario_fields {
@@ -170,21 +171,21 @@ SpeechSignal parseSpeech(const Reader& r, const YAML::Node& n, const std::string
 
 }  // namespace
 
-/// audio.room (docs/scenario-format.md): the shoebox in the world frame (metres, the model's
-/// frame), its order, absorption per surface and band, air and late tail. Defaults: the
-/// flute/violin room, order 12, absorption 0.3, air at 20 C and 50 %, the tail on.
-RoomConfig parseRoom(const Reader& r, const YAML::Node& n) {
-  r.keys(n, "audio.room",
+/// audio.room (docs/scenario-format.md; `at` names it in messages): the shoebox in the world frame
+/// (metres, the model's frame), its order, absorption per surface and band, air and late tail.
+/// Defaults: the flute/violin room, order 12, absorption 0.3, air at 20 C and 50 %, the tail on.
+RoomConfig parseRoom(const Reader& r, const YAML::Node& n, const std::string& at) {
+  r.keys(n, at,
          {"world_min_m", "world_max_m", "max_order", "absorption", "air", "late_tail",
           "update_distance_m"});
   RoomConfig room;
-  room.where = r.where(n, "audio.room");
+  room.where = r.where(n, at);
   room.enabled = true;
   room.max_order = 12;
   room.air.enabled = true;
   room.late_tail = true;
   const auto corner = [&](const char* key, Eigen::Vector3d& out) {
-    const std::string field = std::string("audio.room.") + key;
+    const std::string field = at + "." + key;
     const YAML::Node c = n[key];
     if (!c) return;
     if (!c.IsSequence() || c.size() != 3) r.fail(c, field, "a list of three numbers [x, y, z] (m)");
@@ -198,13 +199,13 @@ RoomConfig parseRoom(const Reader& r, const YAML::Node& n) {
   corner("world_max_m", room.max_corner);
   for (int a = 0; a < 3; ++a) {
     if (!(room.max_corner[a] > room.min_corner[a]))
-      r.fail(n["world_max_m"] ? n["world_max_m"] : n, "audio.room.world_max_m",
+      r.fail(n["world_max_m"] ? n["world_max_m"] : n, at + ".world_max_m",
              "a corner above world_min_m on every axis");
   }
   if (n["max_order"]) {
-    const double o = r.number(n["max_order"], "audio.room.max_order");
+    const double o = r.number(n["max_order"], at + ".max_order");
     if (o < 0 || o > RoomConfig::kMaxOrder || o != std::floor(o))
-      r.fail(n["max_order"], "audio.room.max_order",
+      r.fail(n["max_order"], at + ".max_order",
              "an integer 0 to " + std::to_string(RoomConfig::kMaxOrder));
     room.max_order = static_cast<int>(o);
   }
@@ -213,14 +214,14 @@ RoomConfig parseRoom(const Reader& r, const YAML::Node& n) {
     if (ab.IsMap()) {
       static const std::array<const char*, 6> kSurfaces = {"x_min", "x_max", "y_min",
                                                            "y_max", "floor", "ceiling"};
-      r.keys(ab, "audio.room.absorption",
+      r.keys(ab, at + ".absorption",
              {"x_min", "x_max", "y_min", "y_max", "floor", "ceiling", "walls"});
       for (std::size_t w = 0; w < 6; ++w) {
-        const std::string field = std::string("audio.room.absorption.") + kSurfaces[w];
+        const std::string field = at + ".absorption." + kSurfaces[w];
         if (ab[kSurfaces[w]]) {
           room.absorption[w] = parseBands(r, ab[kSurfaces[w]], field);
         } else if (w < 4 && ab["walls"]) {
-          room.absorption[w] = parseBands(r, ab["walls"], "audio.room.absorption.walls");
+          room.absorption[w] = parseBands(r, ab["walls"], at + ".absorption.walls");
         } else {
           r.fail(ab, field,
                  std::string("an absorption for every surface (") + kSurfaces[w] +
@@ -228,15 +229,15 @@ RoomConfig parseRoom(const Reader& r, const YAML::Node& n) {
         }
       }
     } else {
-      room.absorption.fill(parseBands(r, ab, "audio.room.absorption"));
+      room.absorption.fill(parseBands(r, ab, at + ".absorption"));
     }
   }
   if (const YAML::Node air = n["air"]) {
     if (air.IsMap()) {
-      r.keys(air, "audio.room.air", {"temperature_c", "humidity_percent", "pressure_kpa"});
+      r.keys(air, at + ".air", {"temperature_c", "humidity_percent", "pressure_kpa"});
       const auto value = [&](const char* key, double lo, double hi, const char* unit, double& out) {
         if (!air[key]) return;
-        const std::string field = std::string("audio.room.air.") + key;
+        const std::string field = std::string(at + ".air.") + key;
         const double v = r.number(air[key], field);
         if (!(v >= lo && v <= hi))
           r.fail(air[key], field, fmtNumber(lo) + " to " + fmtNumber(hi) + " " + unit);
@@ -246,13 +247,13 @@ RoomConfig parseRoom(const Reader& r, const YAML::Node& n) {
       value("humidity_percent", 0.0, 100.0, "%", room.air.humidity_percent);
       value("pressure_kpa", 10.0, 200.0, "kPa", room.air.pressure_kpa);
     } else {
-      room.air.enabled = r.boolean(air, "audio.room.air");
+      room.air.enabled = r.boolean(air, at + ".air");
     }
   }
-  if (n["late_tail"]) room.late_tail = r.boolean(n["late_tail"], "audio.room.late_tail");
+  if (n["late_tail"]) room.late_tail = r.boolean(n["late_tail"], at + ".late_tail");
   if (n["update_distance_m"])
     room.update_distance_m =
-        r.positive(n["update_distance_m"], "audio.room.update_distance_m", 1.0, "m");
+        r.positive(n["update_distance_m"], at + ".update_distance_m", 1.0, "m");
   return room;
 }
 
@@ -381,3 +382,14 @@ SoundSource parseSound(const Reader& r, const YAML::Node& n, const std::string& 
 }
 
 }  // namespace avsa::sim::scenario_fields
+
+namespace avsa::sim {
+
+RoomConfig loadRoomFile(const std::filesystem::path& file) {
+  const YAML::Node n = yaml::load(file, "room file");
+  const yaml::Reader r(file);
+  if (!n.IsMap()) r.fail(n, "room", "a mapping of the room's fields (docs/acoustics.md)");
+  return scenario_fields::parseRoom(r, n, "room");
+}
+
+}  // namespace avsa::sim

@@ -299,6 +299,73 @@ TEST(BadInput, AudioSimJointsAtZeroMovesAtOnceAndBadTimesAreRefused) {
   EXPECT_FALSE(fs::exists(dir() / "x.wav"));
 }
 
+std::string fileBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// `audio-sim --room-file`: a scenario's audio.room at the top level reaches the per-surface
+// bands, the corners and the air from the command line. Walls that absorb everything, no air
+// and no tail are the free field, sample for sample; the sidecar carries what the file gave;
+// bad files and conflicting flags exit 1 naming the file, its line and the field, and write
+// nothing.
+TEST(BadInput, AudioSimRoomFileGivesEverySurfaceAndTheAirAndBadOnesAreRefused) {
+  const std::string source = " --source violin:violin@70 --seconds 0.3 --out ";
+  ASSERT_EQ(avsa("audio-sim " + kModel + source + (dir() / "free.wav").string()).status, 0);
+  const auto anechoic = write("anechoic.yaml",
+                              "world_min_m: [-3, -3, 0]\nworld_max_m: [3, 3, 3]\nmax_order: 4\n"
+                              "absorption: 1\nair: false\nlate_tail: false\n");
+  const auto r = avsa("audio-sim " + kModel + " --room-file " + anechoic.string() + source +
+                      (dir() / "anechoic.wav").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(fileBytes(dir() / "anechoic.wav"), fileBytes(dir() / "free.wav"));
+
+  const auto hard =
+      write("hard.yaml",
+            "world_min_m: [-2.5, -2.0, 0.0]\nworld_max_m: [2.0, 2.2, 2.5]\nmax_order: 3\n"
+            "late_tail: false\nabsorption:\n  walls: [0.02, 0.02, 0.03, 0.03, 0.04, 0.05, 0.05]\n"
+            "  floor: [0.02, 0.03, 0.05, 0.1, 0.2, 0.3, 0.35]\n  ceiling: 0.6\n"
+            "air: {temperature_c: 25, humidity_percent: 30}\n");
+  ASSERT_EQ(avsa("audio-sim " + kModel + " --room-file " + hard.string() + source +
+                 (dir() / "hard.wav").string())
+                .status,
+            0);
+  std::ifstream sidecar(dir() / "hard.json");
+  const auto room = nlohmann::json::parse(sidecar)["room"];
+  EXPECT_EQ(room["max_order"], 3);
+  EXPECT_EQ(room["late_tail"], false);
+  EXPECT_EQ(room["world_max_m"], nlohmann::json({2.0, 2.2, 2.5}));
+  EXPECT_EQ(room["absorption"][1][6], 0.05);  // x_max, 8 kHz: from `walls`
+  EXPECT_EQ(room["absorption"][4][3], 0.1);   // the floor at 1 kHz
+  EXPECT_EQ(room["absorption"][5][0], 0.6);   // the ceiling, one value for every band
+  EXPECT_EQ(room["air"]["temperature_c"], 25.0);
+  EXPECT_EQ(room["air"]["humidity_percent"], 30.0);
+  EXPECT_NE(fileBytes(dir() / "hard.wav"), fileBytes(dir() / "free.wav"));
+
+  const auto out = (dir() / "refused.wav").string();
+  expectBadInput(
+      avsa("audio-sim " + kModel + " --room-file " +
+           write("band.yaml", "max_order: 3\nabsorption:\n  walls: 0.2\n  floor: [0.1, 2]\n")
+               .string() +
+           source + out),
+      "band.yaml:4: room.absorption.floor: expected an energy absorption 0..1");
+  expectBadInput(
+      avsa("audio-sim " + kModel + " --room-file " +
+           write("small.yaml", "world_min_m: [-2.5, -2, 0]\nworld_max_m: [0, 2, 2.5]\n").string() +
+           source + out),
+      "small.yaml:1: room: the robot's head at t = 0.000 s");
+  expectBadInput(avsa("audio-sim " + kModel + " --room-file " +
+                      write("key.yaml", "max_order: 3\nwalls: 0.2\n").string() + source + out),
+                 "key.yaml:2: room");
+  expectBadInput(
+      avsa("audio-sim " + kModel + " --room-file " + hard.string() + " --air" + source + out),
+      "expected no --room, --late-tail or --air beside it");
+  expectBadInput(
+      avsa("audio-sim " + kModel + " --room-file " + (dir() / "none.yaml").string() + source + out),
+      "none.yaml: cannot read the room file");
+  EXPECT_FALSE(fs::exists(out));
+}
+
 // Speech and MIDI sources in audio-sim: a text may hold '/' and '@', so a suffix after them is
 // a time range or a level only where it reads as one; elsewhere a malformed one is refused.
 TEST(BadInput, AudioSimSpeechTakesItsRangeAndLevelAndMalformedOnesAreRefused) {

@@ -33,6 +33,10 @@ void addAudioSimCommand(CLI::App& app) {
   cmd->add_flag("--late-tail", o->late_tail,
                 "Continue the room's image sources with a late reverberation tail");
   cmd->add_flag("--air", o->air, "Air absorption in the room (ISO 9613-1, 20 C, 50 %)");
+  cmd->add_option("--room-file", o->room_file,
+                  "A room file: a scenario's audio.room mapping (corners, order, absorption per "
+                  "surface and band, air conditions, tail; docs/acoustics.md), instead of "
+                  "--room, --late-tail and --air");
   cmd->add_flag("--no-motor-noise", o->no_motor_noise, "Silence the motors");
   cmd->add_option("--self-noise", o->self_noise_dbfs, "Microphone self-noise, dBFS RMS")
       ->capture_default_str();

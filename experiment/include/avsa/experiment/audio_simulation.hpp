@@ -16,6 +16,7 @@ struct AudioSimulationOptions {
   int room_order = 0;
   bool late_tail = false;
   bool air = false;
+  std::string room_file;  ///< a room file (sim::loadRoomFile) instead of the three above
   bool no_motor_noise = false;
   double self_noise_dbfs = -60.0;
   std::vector<std::string> joints;

@@ -183,4 +183,9 @@ struct Scenario {
   [[nodiscard]] double timelineBoundS() const;
 };
 
+/// A room file (docs/acoustics.md, "Room files"): a scenario's `audio.room` mapping at its top
+/// level, with the same fields, defaults and checks (errors name the field as `room.FIELD`),
+/// for `avsa audio-sim --room-file`.
+RoomConfig loadRoomFile(const std::filesystem::path& file);
+
 }  // namespace avsa::sim
