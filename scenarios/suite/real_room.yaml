@@ -1,7 +1,9 @@
 # The flute/violin scenario in a room as a real one sounds (docs/acoustics.md, "Room"): image
 # sources to order 12 with octave-band surfaces (plastered walls, a carpeted floor, an
 # absorbing ceiling), air absorption (20 C, 50 %) and the late tail. Eyring's reverberation
-# time is about 1.1 s at 125 Hz, 0.6 s at 250 Hz (the violin's fundamental) and 0.26 s at 1 kHz.
+# time is about 1.1 s at 125 Hz, 0.6 s at 250 Hz (the violin's fundamental) and 0.26 s at 1 kHz;
+# Arau-Puchades', which the tail decays with (the absorption is on the floor and the ceiling),
+# about 1.8, 1.2 and 0.5 s.
 # The expected foci are the flute/violin scenario's (Table 1), by the same rules (docs/attention.md):
 # t0 the violin is new (strong, 1.0); t1 its onset keeps it (the only object); t2 its motion keeps it;
 # t3 the flute is new by its sound (1.0 > the violin's 0.6 at most); t4 the violin's first motion

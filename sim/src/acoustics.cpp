@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <optional>
 
@@ -220,6 +221,28 @@ double eyringRt60(const RoomConfig& room, std::size_t band, double c) {
                                     : 0.0;
   const double loss = -room.surfaceArea() * std::log1p(-std::min(alpha, 1.0)) + 4.0 * m * v;
   return 24.0 * std::log(10.0) * v / (c * loss);
+}
+
+double arauPuchadesRt60(const RoomConfig& room, std::size_t band, double c) {
+  const double v = room.volume();
+  const double s = room.surfaceArea();
+  const Eigen::Vector3d l = room.max_corner - room.min_corner;
+  const double m = room.air.enabled ? airAbsorptionDbPerM(kOctaveBandsHz[band], room.air) /
+                                          (10.0 / std::log(10.0))
+                                    : 0.0;
+  // The pairs of opposite surfaces (x walls, y walls, floor and ceiling): each pair's Eyring
+  // time with its own mean absorption, weighted geometrically by the pair's share of the area.
+  const std::array<double, 3> pair_area{2.0 * l.y() * l.z(), 2.0 * l.x() * l.z(),
+                                        2.0 * l.x() * l.y()};
+  double log_t = 0.0;
+  for (std::size_t p = 0; p < 3; ++p) {
+    const double alpha =
+        std::min(0.5 * (room.absorption[2 * p][band] + room.absorption[2 * p + 1][band]), 1.0);
+    const double loss = -s * std::log1p(-alpha) + 4.0 * m * v;
+    if (!(loss > 0.0)) return std::numeric_limits<double>::infinity();
+    log_t += pair_area[p] / s * std::log(24.0 * std::log(10.0) * v / (c * loss));
+  }
+  return std::exp(log_t);
 }
 
 double airAbsorptionDbPerM(double f, const AirAbsorption& air) {

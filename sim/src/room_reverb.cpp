@@ -334,45 +334,32 @@ struct RoomReverb::Impl {
     for (std::size_t b = 0; b < kBands; ++b) gains[b] *= g.directivity.gain(b, cos_theta);
   }
 
-  /// The tail's decay and level per band from the image sources that arrive between half the
-  /// tail start and the tail start. The decay: the images' mean energy loss per second,
-  /// ln((wall x air gain)^2) / t (a diffuse field, where scattering gives every ray the mean
-  /// reflection rate: Eyring's decay for equal walls, Millington and Sette's for unequal ones);
-  /// the level: their energy per second over the last quarter of that span. With fewer than 30
-  /// images there (low orders), Eyring's decay and, without images, diffuse theory's level.
+  /// The tail's decay and level per band. The decay: Arau-Puchades' reverberation time
+  /// (docs/acoustics.md, "Late tail": Eyring's for equal surfaces, and what measured rooms
+  /// with the absorption on some surfaces follow; the images' own mean loss, Millington and
+  /// Sette's decay, was 2-3x shorter there). The level: the energy per second of the images
+  /// arriving in the last quarter of the time before the tail start, carried to it along
+  /// that decay;
+  /// without images there (low orders), diffuse theory's level.
   std::array<double, kBands> slope{};  // ln energy per second
   std::array<double, kBands> level{};  // energy per second at tail_start (unit source)
   void fitTail(const ReverbGeometry& g) {
     const double t1 = tail_start / kFs;
-    const double t0 = 0.5 * t1;
     const double t_level = 0.75 * t1;
-    OctaveBands loss{};
     OctaveBands late{};
-    int count = 0;
     for (const auto& im : images) {
       const double r = (im.offset + im.scale.cwiseProduct(g.source) - g.receivers[0]).norm();
       const double t = r / c;
-      if (t < t0 || t >= t1) continue;
-      const OctaveBands gains = imageGains(im, r, -1);  // the diffuse field at the head
-      // The decay is the walls' and the air's; the level also the source's pattern over the
-      // directions its late images left it in (their mean: the pattern's power average).
-      OctaveBands radiated = gains;
+      if (t < t_level || t >= t1) continue;
+      // The diffuse field at the head, with the source's pattern over the directions its late
+      // images left it in (their mean: the pattern's power average).
+      OctaveBands radiated = imageGains(im, r, -1);
       radiate(radiated, im, g, g.receivers[0]);
-      for (std::size_t b = 0; b < kBands; ++b) {
-        loss[b] += 2.0 * std::log(std::max(gains[b] * r, 1e-300)) / t;
-        if (t >= t_level) late[b] += radiated[b] * radiated[b];
-      }
-      ++count;
+      for (std::size_t b = 0; b < kBands; ++b) late[b] += radiated[b] * radiated[b];
     }
-    const bool from_images = count >= 30;
     for (std::size_t b = 0; b < kBands; ++b) {
-      if (from_images) {
-        slope[b] = loss[b] / count;
-      } else {
-        const double rt = eyringRt60(room, b, c);
-        slope[b] =
-            std::isfinite(rt) && rt > 0.0 ? -kLn1e6 / rt : -std::numeric_limits<double>::infinity();
-      }
+      const double rt = arauPuchadesRt60(room, b, c);
+      slope[b] = std::isfinite(rt) && rt > 0.0 ? -kLn1e6 / rt : 0.0;
       if (late[b] > 0.0) {
         level[b] = late[b] / (t1 - t_level) * std::exp(slope[b] * (t1 - 0.5 * (t_level + t1)));
       } else if (std::isfinite(slope[b])) {

@@ -1062,5 +1062,75 @@ TEST(Room, ReverberationTimeOfOrderTwelveWithTheTailWithinTenPercentOfEyring) {
   }
 }
 
+/// Millington and Sette's reverberation time (s): each surface's own loss -S_w ln(1 - alpha_w).
+double millingtonSetteRt60(const RoomConfig& room, std::size_t b, double c) {
+  const Eigen::Vector3d l = room.max_corner - room.min_corner;
+  const std::array<double, 6> area{l.y() * l.z(), l.y() * l.z(), l.x() * l.z(),
+                                   l.x() * l.z(), l.x() * l.y(), l.x() * l.y()};
+  double loss = 0.0;
+  for (std::size_t w = 0; w < 6; ++w) loss += -area[w] * std::log(1.0 - room.absorption[w][b]);
+  return 24.0 * std::log(10.0) * room.volume() / (c * loss);
+}
+
+// Rooms whose absorption sits on some surfaces (an absorbing ceiling and a carpet between
+// hard walls; one absorbing wall): the decay of order 12 with the tail follows Arau-Puchades'
+// time, which measured rooms of this kind follow (docs/acoustics.md, "Late tail"), not
+// Millington and Sette's, which the tail followed before (2-3x shorter than a ray-traced
+// tail). Arau-Puchades' time is checked against its formula by hand for one room too.
+TEST(Room, ReverberationTimeWithUnequalSurfacesFollowsArauPuchades) {
+  struct Case {
+    const char* name;
+    Eigen::Vector3d min, max;
+    std::array<OctaveBands, 6> absorption;
+  };
+  const OctaveBands hard{0.02, 0.02, 0.03, 0.03, 0.04, 0.05, 0.05};
+  const OctaveBands carpet{0.05, 0.10, 0.20, 0.35, 0.50, 0.60, 0.65};
+  const OctaveBands tiles{0.30, 0.45, 0.60, 0.70, 0.70, 0.65, 0.60};
+  const std::vector<Case> cases = {{"office: hard walls, carpet, absorbing ceiling",
+                                    {-2.5, -2.0, 0.0},
+                                    {2.0, 2.2, 2.5},
+                                    {hard, hard, hard, hard, carpet, tiles}},
+                                   {"one absorbing wall",
+                                    {-3.0, -2.5, 0.0},
+                                    {3.0, 2.5, 3.0},
+                                    {tiles, hard, hard, hard, hard, hard}}};
+  for (const auto& c : cases) {
+    World world(kScene);
+    const Eigen::Vector3d mic = world.sitePose("mic_ext_left").translation();
+    world.setMocapPose("violin", mic + Eigen::Vector3d(1.3, 0.9, -0.2));
+    AcousticConfig cfg = roomConfig();
+    cfg.room.min_corner = c.min;
+    cfg.room.max_corner = c.max;
+    cfg.room.max_order = 12;
+    cfg.room.late_tail = true;
+    cfg.room.absorption = c.absorption;
+    const int len = 4 * 48000;
+    const std::vector<float> h =
+        renderStill(world, cfg, impulseAt("violin", 100, len, "avsa_room_rt_unequal.wav"), len);
+    for (std::size_t b : {std::size_t{1}, std::size_t{3}, std::size_t{5}}) {
+      const double arau = arauPuchadesRt60(cfg.room, b, 340.0);
+      const double eyring = eyringRt60(cfg.room, b, 340.0);
+      const double ms = millingtonSetteRt60(cfg.room, b, 340.0);
+      const double measured = reverberationTime(h, 100, kOctaveBandsHz[b]);
+      std::printf(
+          "%s, %4.0f Hz: RT60 %.3f s; Arau-Puchades %.3f s (%+.1f %%), Eyring %.3f s, "
+          "Millington-Sette %.3f s\n",
+          c.name, kOctaveBandsHz[b], measured, arau, 100.0 * (measured / arau - 1.0), eyring, ms);
+      EXPECT_NEAR(measured / arau, 1.0, 0.15) << c.name << ", " << kOctaveBandsHz[b] << " Hz";
+    }
+  }
+  // By hand, the office at 1 kHz: V = 4.5 x 4.2 x 2.5 = 47.25 m^3, S = 81.3 m^2; the pairs'
+  // mean absorptions 0.03 (x walls, 21 m^2), 0.03 (y walls, 22.5 m^2), 0.525 (floor and
+  // ceiling, 37.8 m^2); Eyring's time of each: 0.161 V / (-S ln(1 - alpha)).
+  RoomConfig office;
+  office.min_corner = cases[0].min;
+  office.max_corner = cases[0].max;
+  office.absorption = cases[0].absorption;
+  const double t_walls = 24.0 * std::log(10.0) * 47.25 / (340.0 * -81.3 * std::log(0.97));
+  const double t_floor = 24.0 * std::log(10.0) * 47.25 / (340.0 * -81.3 * std::log(0.475));
+  const double by_hand = std::pow(t_walls, (21.0 + 22.5) / 81.3) * std::pow(t_floor, 37.8 / 81.3);
+  EXPECT_NEAR(arauPuchadesRt60(office, 3, 340.0), by_hand, 0.01 * by_hand);
+}
+
 }  // namespace
 }  // namespace avsa::sim

@@ -210,6 +210,13 @@ struct RoomConfig {
 /// Eyring's reverberation time of the room in band b (s): 24 ln(10) V / (c (-S ln(1 - alpha
 /// bar) + 4 m V)), m the air's energy attenuation per metre (0 when the air is lossless).
 [[nodiscard]] double eyringRt60(const RoomConfig& room, std::size_t band, double speed_of_sound);
+/// Arau-Puchades' reverberation time (Acustica 65, 1988) in band b (s): the product over the
+/// three pairs of opposite surfaces of Eyring's time with the pair's mean absorption, each to
+/// the power of the pair's share of the surface area. Eyring's when every surface absorbs
+/// alike; longer when the absorption sits on some surfaces (a carpet and an absorbing ceiling
+/// between hard walls), as measured rooms are.
+[[nodiscard]] double arauPuchadesRt60(const RoomConfig& room, std::size_t band,
+                                      double speed_of_sound);
 
 struct MotorNoiseConfig {
   bool enabled = true;
