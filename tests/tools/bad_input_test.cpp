@@ -304,6 +304,16 @@ std::string fileBytes(const fs::path& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+/// A WAV file's samples: its bytes from the data chunk on. The header before it holds
+/// libsndfile's PEAK chunk, whose time stamp is the second the file was written (two runs a
+/// second apart differed there, under load).
+std::string wavSamples(const fs::path& p) {
+  const std::string bytes = fileBytes(p);
+  const auto at = bytes.find("data");
+  EXPECT_NE(at, std::string::npos) << p;
+  return at == std::string::npos ? std::string() : bytes.substr(at);
+}
+
 // `audio-sim --room-file`: a scenario's audio.room at the top level reaches the per-surface
 // bands, the corners and the air from the command line. Walls that absorb everything, no air
 // and no tail are the free field, sample for sample; the sidecar carries what the file gave;
@@ -318,7 +328,9 @@ TEST(BadInput, AudioSimRoomFileGivesEverySurfaceAndTheAirAndBadOnesAreRefused) {
   const auto r = avsa("audio-sim " + kModel + " --room-file " + anechoic.string() + source +
                       (dir() / "anechoic.wav").string());
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(fileBytes(dir() / "anechoic.wav"), fileBytes(dir() / "free.wav"));
+  const std::string free_samples = wavSamples(dir() / "free.wav");
+  EXPECT_GT(free_samples.size(), 0.3 * 48000 * 4 * 4);  // 0.3 s, 4 float channels
+  EXPECT_EQ(wavSamples(dir() / "anechoic.wav"), free_samples);
 
   const auto hard =
       write("hard.yaml",
@@ -340,7 +352,7 @@ TEST(BadInput, AudioSimRoomFileGivesEverySurfaceAndTheAirAndBadOnesAreRefused) {
   EXPECT_EQ(room["absorption"][5][0], 0.6);   // the ceiling, one value for every band
   EXPECT_EQ(room["air"]["temperature_c"], 25.0);
   EXPECT_EQ(room["air"]["humidity_percent"], 30.0);
-  EXPECT_NE(fileBytes(dir() / "hard.wav"), fileBytes(dir() / "free.wav"));
+  EXPECT_NE(wavSamples(dir() / "hard.wav"), free_samples);
 
   const auto out = (dir() / "refused.wav").string();
   expectBadInput(
